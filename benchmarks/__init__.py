@@ -1,0 +1,1 @@
+"""Benchmark suites: ``python -m benchmarks`` lists them; each prints a table (see _harness)."""

@@ -1,0 +1,47 @@
+"""``python -m benchmarks [SUITE] [ARGS]``: list the suites, or run one.
+
+Each suite is a module ``benchmarks/<suite>.py`` with ``main(argv=None) -> int`` whose
+docstring's first line describes it.
+"""
+
+from __future__ import annotations
+
+import importlib
+import pkgutil
+import sys
+from pathlib import Path
+
+
+def suites() -> dict[str, str]:
+    """Suite name -> first docstring line, for every runnable module of this package."""
+    out = {}
+    for info in pkgutil.iter_modules([str(Path(__file__).parent)]):
+        if info.name.startswith("_"):
+            continue
+        mod = importlib.import_module(f"benchmarks.{info.name}")
+        if hasattr(mod, "main"):
+            out[info.name] = (mod.__doc__ or "").strip().splitlines()[0] if mod.__doc__ else ""
+    return out
+
+
+def main(argv: list[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    available = suites()
+    if not argv or argv[0] in ("-l", "--list", "-h", "--help"):
+        print("usage: python -m benchmarks SUITE [ARGS]   (SUITE --help for its options)\n\nsuites:")
+        for name, doc in sorted(available.items()):
+            print(f"  {name:<14} {doc}")
+        return 0
+    name, rest = argv[0], argv[1:]
+    if name not in available:
+        import difflib
+
+        hint = difflib.get_close_matches(name, available, n=1)
+        extra = f"; did you mean {hint[0]!r}?" if hint else ""
+        print(f"unknown suite {name!r}{extra} (available: {', '.join(sorted(available))})", file=sys.stderr)
+        return 2
+    return int(importlib.import_module(f"benchmarks.{name}").main(rest) or 0)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,136 @@
+"""Shared plumbing for benchmark suites: the header line, fixed-width tables, CSV, timing.
+
+Every suite prints one header line (suite, commit, Python, CPU, seed), then a table whose
+column names carry their units, and can write the same rows as CSV (``--csv PATH``).
+Suites assert nothing: they report what they measured.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import os
+import platform
+import statistics
+import subprocess
+import time
+from pathlib import Path
+from typing import Callable, Iterable, Sequence
+
+__all__ = ["header", "Table", "median_time", "add_common_args", "shared_dir", "commit"]
+
+
+def commit() -> str:
+    """Short git commit of the working tree, or ``unknown``."""
+    try:
+        out = subprocess.run(["git", "rev-parse", "--short", "HEAD"], capture_output=True, text=True,
+                             cwd=Path(__file__).resolve().parent, timeout=5)
+        return out.stdout.strip() or "unknown"
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+
+
+def _cpu() -> str:
+    name = platform.processor() or platform.machine()
+    try:
+        for line in Path("/proc/cpuinfo").read_text().splitlines():
+            if line.startswith("model name"):
+                name = line.split(":", 1)[1].strip()
+                break
+    except OSError:
+        pass
+    return f"{os.cpu_count()}-core {name}"
+
+
+def header(suite: str, seed: int | None = None) -> str:
+    """The one-line header every suite prints first."""
+    parts = [f"suite {suite}", f"commit {commit()}", f"python {platform.python_version()}", f"cpu {_cpu()}"]
+    if seed is not None:
+        parts.append(f"seed {seed}")
+    return "   ".join(parts)
+
+
+def shared_dir() -> Path:
+    """The ``shared/`` folder that sits beside the repository (corpus, design)."""
+    return Path(__file__).resolve().parents[1].parent / "shared"
+
+
+def add_common_args(parser: argparse.ArgumentParser, *, seed: int = 2014) -> argparse.ArgumentParser:
+    """``--seed``, ``--repeat`` (k runs, median reported), ``--csv PATH`` and ``--out DIR``."""
+    parser.add_argument("--seed", type=int, default=seed, help="random seed (default %(default)s)")
+    parser.add_argument("--repeat", type=int, default=5, help="runs per measurement; the median is shown")
+    parser.add_argument("--csv", type=Path, default=None, help="also write the rows as CSV")
+    parser.add_argument("--out", type=Path, default=Path("results"), help="folder for figures")
+    return parser
+
+
+def median_time(fn: Callable[[], object], repeat: int = 5, warmup: int = 1) -> float:
+    """Median wall time in seconds of ``fn()`` over ``repeat`` runs after ``warmup`` runs."""
+    for _ in range(warmup):
+        fn()
+    times = []
+    for _ in range(max(1, repeat)):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+class Table:
+    """A fixed-width table printed row by row (so long suites show progress).
+
+    >>> t = Table(["n", "time s"], widths=[4, 8])
+    >>> print(t.header_line())
+       n    time s
+    >>> print(t.format_row([3, 0.25]))
+       3      0.25
+    """
+
+    def __init__(self, columns: Sequence[str], widths: Sequence[int] | None = None) -> None:
+        self.columns = list(columns)
+        self.widths = list(widths) if widths else [max(8, len(c) + 2) for c in columns]
+        self.rows: list[list] = []
+
+    def header_line(self) -> str:
+        return "".join(c.rjust(w) for c, w in zip(self.columns, self.widths))
+
+    @staticmethod
+    def _fmt(v) -> str:
+        if isinstance(v, bool) or v is None:
+            return "-" if v is None else str(v)
+        if isinstance(v, int):
+            return f"{v:,}"
+        if isinstance(v, float):
+            if v != v:
+                return "nan"
+            a = abs(v)
+            if a == 0:
+                return "0"
+            if a >= 1000:
+                return f"{v:,.0f}"
+            if a >= 10:
+                return f"{v:.1f}"
+            if a >= 0.01:
+                return f"{v:.3g}" if a < 1 else f"{v:.2f}"
+            return f"{v:.2e}"
+        return str(v)
+
+    def format_row(self, row: Iterable) -> str:
+        return "".join(self._fmt(v).rjust(w) for v, w in zip(row, self.widths))
+
+    def add(self, row: Sequence, *, echo: bool = True) -> None:
+        self.rows.append(list(row))
+        if echo:
+            print(self.format_row(row), flush=True)
+
+    def print_header(self) -> None:
+        print(self.header_line(), flush=True)
+
+    def write_csv(self, path: Path | None) -> None:
+        if path is None:
+            return
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with open(path, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(self.columns)
+            w.writerows(self.rows)

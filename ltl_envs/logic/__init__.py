@@ -1,0 +1,68 @@
+"""LTL formulas and Büchi automata, in-process (no Spot or ltl2ba binary needed).
+
+Index
+-----
+parse(text) -> Formula          Spot and ltl2ba (Spin) syntax; errors name the column (:mod:`.parse`)
+Formula                         immutable, hash-consed syntax tree (:mod:`.formula`)
+simplify(formula) -> Formula    ltl2ba's rewriting rules and further sound ones (:mod:`.simplify`)
+translate(formula) -> Buchi     LTL -> VWAA -> TGBA -> BA after Gastin & Oddoux (:mod:`.translate`)
+evaluate(formula, u, v) -> bool reference semantics on lasso words u·v^ω (:mod:`.evaluate`)
+Buchi                           state-based Büchi automaton with cube guards (:mod:`.buchi`)
+to_hoa / from_hoa               HOA v1 (:mod:`.hoa`)
+to_never_claim / from_never_claim   Spin never claims as ltl2ba prints them (:mod:`.never`)
+to_dot                          Graphviz (:mod:`.dot`)
+
+Labels and guards
+-----------------
+A label (letter) is a set of propositions; inside an automaton it is an ``int`` bitmask
+over that automaton's ordered ``ap`` tuple. A guard is a DNF of cubes ``(pos, neg)``: a
+letter ``l`` satisfies a cube iff ``l & pos == pos and l & neg == 0``. The distance of a
+letter to a guard (thesis eq. 3.3) is the fewest propositions to flip,
+``min over cubes of popcount((pos & ~l) | (neg & l))`` (:mod:`.guards`).
+"""
+
+from __future__ import annotations
+
+import importlib
+
+from .buchi import Buchi
+from .formula import Formula
+
+__all__ = [
+    "parse",
+    "Formula",
+    "simplify",
+    "translate",
+    "evaluate",
+    "Buchi",
+    "to_hoa",
+    "from_hoa",
+    "to_never_claim",
+    "from_never_claim",
+    "to_dot",
+]
+
+_LAZY = {
+    "parse": ".parse",
+    "simplify": ".simplify",
+    "translate": ".translate",
+    "evaluate": ".evaluate",
+    "to_hoa": ".hoa",
+    "from_hoa": ".hoa",
+    "to_never_claim": ".never",
+    "from_never_claim": ".never",
+    "to_dot": ".dot",
+}
+
+
+def __getattr__(name: str):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'ltl_envs.logic' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module, __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -1,0 +1,488 @@
+"""LTL syntax trees: immutable, hash-consed ``Formula`` nodes (thesis Def. 2.4).
+
+Every node is interned: building the same formula twice returns the same object, so
+equality is identity and formulas are cheap dictionary keys (the translator caches on them).
+Constructors apply only trivially sound normalisations — flattening, sorting and
+deduplicating the operands of ``&``/``|``, absorbing ``true``/``false`` there, ``!!a = a``,
+``F a = true U a`` and ``G a = false R a`` — so a parsed formula stays close to its text and
+``parse(str(f)) is f``. The stronger rewriting of ltl2ba lives in :mod:`.simplify`.
+
+Operators (``Formula.op``): ``true false ap ! & | -> <-> xor X U R W M``. ``F``/``G`` are
+``U``/``R`` with a constant left operand and print as ``F``/``G``.
+"""
+
+from __future__ import annotations
+
+from typing import Iterable, Iterator
+
+__all__ = [
+    "Formula",
+    "TRUE",
+    "FALSE",
+    "Ap",
+    "Not",
+    "And",
+    "Or",
+    "Implies",
+    "Equiv",
+    "Xor",
+    "Next",
+    "Until",
+    "Release",
+    "WeakUntil",
+    "StrongRelease",
+    "Eventually",
+    "Always",
+]
+
+_BINARY = ("->", "<->", "xor", "U", "R", "W", "M")
+_TEMPORAL = ("X", "U", "R", "W", "M")
+
+
+class Formula:
+    """An LTL formula node. Do not instantiate directly: use the constructor functions.
+
+    Attributes
+    ----------
+    op : str
+        One of ``true false ap ! & | -> <-> xor X U R W M``.
+    args : tuple[Formula, ...]
+        Operands (n-ary for ``&`` and ``|``, sorted canonically).
+    name : str | None
+        The proposition name for ``ap`` nodes.
+    """
+
+    __slots__ = ("op", "args", "name", "_hash", "_str", "_props", "_size", "_nnf", "_neg",
+                 "_classes", "__weakref__")
+
+    op: str
+    args: tuple["Formula", ...]
+    name: str | None
+
+    def __setattr__(self, key, value):  # immutability after construction
+        if key in ("op", "args", "name") and hasattr(self, "_hash"):
+            raise AttributeError("Formula is immutable")
+        object.__setattr__(self, key, value)
+
+    def __hash__(self) -> int:
+        return self._hash
+
+    def __eq__(self, other: object) -> bool:
+        return self is other
+
+    def __ne__(self, other: object) -> bool:
+        return self is not other
+
+    def __reduce__(self):  # pickling goes through the constructors so interning survives
+        return (_rebuild, (self.op, self.name, self.args))
+
+    # ---- structure -------------------------------------------------------------------
+    @property
+    def props(self) -> frozenset[str]:
+        """The atomic propositions the formula mentions."""
+        if self._props is None:
+            if self.op == "ap":
+                self._props = frozenset((self.name,))
+            else:
+                out: set[str] = set()
+                for a in self.args:
+                    out |= a.props
+                self._props = frozenset(out)
+        return self._props
+
+    @property
+    def size(self) -> int:
+        """Number of nodes in the syntax tree."""
+        if self._size is None:
+            self._size = 1 + sum(a.size for a in self.args)
+        return self._size
+
+    def subformulas(self) -> Iterator["Formula"]:
+        """All distinct subformulas, children before parents."""
+        seen: set[int] = set()
+        stack: list[tuple[Formula, bool]] = [(self, False)]
+        while stack:
+            f, done = stack.pop()
+            if done:
+                yield f
+                continue
+            if id(f) in seen:
+                continue
+            seen.add(id(f))
+            stack.append((f, True))
+            stack.extend((a, False) for a in reversed(f.args))
+
+    @property
+    def is_literal(self) -> bool:
+        """True for ``true``, ``false``, a proposition or a negated proposition."""
+        return self.op in ("true", "false", "ap") or (self.op == "!" and self.args[0].op == "ap")
+
+    @property
+    def is_propositional(self) -> bool:
+        """True when the formula has no temporal operator."""
+        return not any(f.op in _TEMPORAL for f in self.subformulas())
+
+    @property
+    def is_x_free(self) -> bool:
+        """True when the formula has no ``X``."""
+        return not any(f.op == "X" for f in self.subformulas())
+
+    @property
+    def is_syntactic_stutter_invariant(self) -> bool:
+        """X-free formulas are stutter-invariant (Lamport); others may or may not be."""
+        return self.is_x_free
+
+    # ---- negation and normal form ------------------------------------------------------
+    def __invert__(self) -> "Formula":
+        return Not(self)
+
+    def __and__(self, other: "Formula") -> "Formula":
+        return And(self, other)
+
+    def __or__(self, other: "Formula") -> "Formula":
+        return Or(self, other)
+
+    def negate(self) -> "Formula":
+        """The negation in negation normal form (``nnf(!self)``)."""
+        if self._neg is None:
+            self._neg = _nnf(self, True)
+            self._neg._neg = self.nnf()
+        return self._neg
+
+    def nnf(self) -> "Formula":
+        """Negation normal form over ``true false ap !ap & | X U R``.
+
+        ``->``, ``<->``, ``xor``, ``W`` and ``M`` are expanded
+        (a W b = b R (a | b), a M b = b U (a & b)).
+        """
+        if self._nnf is None:
+            self._nnf = _nnf(self, False)
+        return self._nnf
+
+    # ---- syntactic classes (Manna-Pnueli hierarchy, syntactic approximations) -------------
+    @property
+    def syntactic_classes(self) -> frozenset[str]:
+        """The syntactic classes the NNF of the formula belongs to.
+
+        Subsets of ``{"safety", "co-safety", "obligation", "recurrence", "persistence",
+        "reactivity"}`` following Cerna & Pelanek's syntactic rules: safety is built from
+        literals with ``& | X R``; co-safety with ``& | X U``; obligation closes both under
+        ``& | X`` (plus ``U`` with a co-safety right side and ``R`` with a safety right side);
+        recurrence allows ``R`` over recurrence and ``U`` with a co-safety right side;
+        persistence is the dual (``U`` over persistence, ``R`` with a safety right side).
+        """
+        f = self.nnf()
+        if f._classes is None:
+            _classify(f)
+        return f._classes
+
+    @property
+    def syntactic_class(self) -> str:
+        """The most specific class: co-safety, safety, obligation, recurrence, persistence or reactivity."""
+        c = self.syntactic_classes
+        for name in ("co-safety", "safety", "obligation", "recurrence", "persistence"):
+            if name in c:
+                return name
+        return "reactivity"
+
+    # ---- printing ---------------------------------------------------------------------
+    def __str__(self) -> str:
+        if self._str is None:
+            self._str = _to_str(self, "spot")
+        return self._str
+
+    def to_str(self, syntax: str = "spot") -> str:
+        """Print in ``"spot"`` (``G F & |``) or ``"spin"``/``"ltl2ba"`` (``[] <> && ||``) syntax."""
+        if syntax == "spot":
+            return str(self)
+        if syntax in ("spin", "ltl2ba"):
+            return _to_str(self, "spin")
+        raise ValueError(f"unknown syntax {syntax!r}; expected 'spot', 'spin' or 'ltl2ba'")
+
+    def __repr__(self) -> str:
+        return f"Formula({str(self)!r})"
+
+    def translate(self, **kwargs):
+        """Translate to a Büchi automaton (same as :func:`ltl_envs.logic.translate`)."""
+        from .translate import translate
+
+        return translate(self, **kwargs)
+
+
+_TABLE: dict[tuple, Formula] = {}
+
+
+def _make(op: str, args: tuple[Formula, ...] = (), name: str | None = None) -> Formula:
+    key = (op, name, args)
+    f = _TABLE.get(key)
+    if f is None:
+        f = object.__new__(Formula)
+        object.__setattr__(f, "op", op)
+        object.__setattr__(f, "args", args)
+        object.__setattr__(f, "name", name)
+        for slot in ("_str", "_props", "_size", "_nnf", "_neg", "_classes"):
+            object.__setattr__(f, slot, None)
+        object.__setattr__(f, "_hash", hash(key))
+        _TABLE[key] = f
+    return f
+
+
+def _rebuild(op: str, name: str | None, args: tuple[Formula, ...]) -> Formula:
+    return _make(op, args, name)
+
+
+TRUE = _make("true")
+FALSE = _make("false")
+
+
+def Ap(name: str) -> Formula:
+    """An atomic proposition."""
+    if not isinstance(name, str) or not name:
+        raise ValueError(f"a proposition name must be a non-empty string, got {name!r}")
+    if name in ("true", "false"):
+        return TRUE if name == "true" else FALSE
+    return _make("ap", (), name)
+
+
+def Not(f: Formula) -> Formula:
+    """``!f`` (kept as written; see :meth:`Formula.nnf`)."""
+    if f is TRUE:
+        return FALSE
+    if f is FALSE:
+        return TRUE
+    if f.op == "!":
+        return f.args[0]
+    return _make("!", (f,))
+
+
+_RANK = {op: i for i, op in enumerate(("true", "false", "ap", "!", "X", "U", "R", "W", "M",
+                                        "&", "|", "->", "<->", "xor"))}
+
+
+def _sort_key(f: Formula) -> tuple:
+    return (f.size, _RANK[f.op], str(f))
+
+
+def _nary(op: str, unit: Formula, zero: Formula, items: Iterable[Formula]) -> Formula:
+    flat: dict[Formula, None] = {}
+    for f in items:
+        if f is zero:
+            return zero
+        if f is unit:
+            continue
+        if f.op == op:
+            for g in f.args:
+                flat[g] = None
+        else:
+            flat[f] = None
+    if not flat:
+        return unit
+    if len(flat) == 1:
+        return next(iter(flat))
+    for f in flat:  # a & !a = false, a | !a = true (for any subformula a)
+        if f.op == "!" and f.args[0] in flat:
+            return zero
+    return _make(op, tuple(sorted(flat, key=_sort_key)))
+
+
+def And(*items: Formula) -> Formula:
+    """Conjunction (n-ary, flattened, operands sorted and deduplicated)."""
+    return _nary("&", TRUE, FALSE, items)
+
+
+def Or(*items: Formula) -> Formula:
+    """Disjunction (n-ary, flattened, operands sorted and deduplicated)."""
+    return _nary("|", FALSE, TRUE, items)
+
+
+def Implies(a: Formula, b: Formula) -> Formula:
+    """``a -> b``."""
+    return _make("->", (a, b))
+
+
+def Equiv(a: Formula, b: Formula) -> Formula:
+    """``a <-> b``."""
+    return _make("<->", (a, b))
+
+
+def Xor(a: Formula, b: Formula) -> Formula:
+    """``a xor b``."""
+    return _make("xor", (a, b))
+
+
+def Next(f: Formula) -> Formula:
+    """``X f``."""
+    return _make("X", (f,))
+
+
+def Until(a: Formula, b: Formula) -> Formula:
+    """``a U b``."""
+    if b is TRUE or b is FALSE:
+        return b
+    return _make("U", (a, b))
+
+
+def Release(a: Formula, b: Formula) -> Formula:
+    """``a R b``."""
+    if b is TRUE or b is FALSE:
+        return b
+    return _make("R", (a, b))
+
+
+def WeakUntil(a: Formula, b: Formula) -> Formula:
+    """``a W b`` = ``G a | (a U b)``."""
+    return _make("W", (a, b))
+
+
+def StrongRelease(a: Formula, b: Formula) -> Formula:
+    """``a M b`` = ``b U (a & b)``."""
+    return _make("M", (a, b))
+
+
+def Eventually(f: Formula) -> Formula:
+    """``F f`` = ``true U f``."""
+    return Until(TRUE, f)
+
+
+def Always(f: Formula) -> Formula:
+    """``G f`` = ``false R f``."""
+    return Release(FALSE, f)
+
+
+# ---- negation normal form -----------------------------------------------------------------
+def _nnf(f: Formula, neg: bool) -> Formula:
+    op = f.op
+    if op == "true":
+        return FALSE if neg else TRUE
+    if op == "false":
+        return TRUE if neg else FALSE
+    if op == "ap":
+        return _make("!", (f,)) if neg else f
+    if op == "!":
+        return _nnf(f.args[0], not neg)
+    if op in ("&", "|"):
+        parts = [_nnf(a, neg) for a in f.args]
+        return And(*parts) if (op == "&") != neg else Or(*parts)
+    a = f.args[0]
+    if op == "X":
+        return Next(_nnf(a, neg))
+    b = f.args[1]
+    if op == "->":
+        return _nnf(Or(Not(a), b), neg)
+    if op == "<->":
+        return _nnf(Or(And(a, b), And(Not(a), Not(b))), neg)
+    if op == "xor":
+        return _nnf(Or(And(a, Not(b)), And(Not(a), b)), neg)
+    if op == "U":
+        return Release(_nnf(a, True), _nnf(b, True)) if neg else Until(_nnf(a, False), _nnf(b, False))
+    if op == "R":
+        return Until(_nnf(a, True), _nnf(b, True)) if neg else Release(_nnf(a, False), _nnf(b, False))
+    if op == "W":
+        return _nnf(Release(b, Or(a, b)), neg)
+    if op == "M":
+        return _nnf(Until(b, And(a, b)), neg)
+    raise AssertionError(op)
+
+
+# ---- syntactic classes --------------------------------------------------------------------
+def _classify(f: Formula) -> frozenset[str]:
+    if f._classes is not None:
+        return f._classes
+    all_ = {"safety", "co-safety", "obligation", "recurrence", "persistence", "reactivity"}
+    op = f.op
+    if f.is_literal:
+        c = set(all_)
+    elif op in ("&", "|", "X"):
+        c = set(all_)
+        for a in f.args:
+            c &= _classify(a)
+    elif op == "U":
+        ca, cb = _classify(f.args[0]), _classify(f.args[1])
+        c = {"reactivity"}
+        if "co-safety" in ca and "co-safety" in cb:
+            c |= {"co-safety"}
+        if "obligation" in ca and "co-safety" in cb:
+            c |= {"obligation"}
+        if "recurrence" in ca and "co-safety" in cb:
+            c |= {"recurrence"}
+        if "persistence" in ca and "persistence" in cb:
+            c |= {"persistence"}
+    elif op == "R":
+        ca, cb = _classify(f.args[0]), _classify(f.args[1])
+        c = {"reactivity"}
+        if "safety" in ca and "safety" in cb:
+            c |= {"safety"}
+        if "obligation" in ca and "safety" in cb:
+            c |= {"obligation"}
+        if "recurrence" in ca and "recurrence" in cb:
+            c |= {"recurrence"}
+        if "persistence" in ca and "safety" in cb:
+            c |= {"persistence"}
+    else:  # pragma: no cover - nnf has no other operators
+        raise AssertionError(op)
+    if c & {"safety", "co-safety"}:
+        c |= {"obligation"}
+    if "obligation" in c:
+        c |= {"recurrence", "persistence"}
+    object.__setattr__(f, "_classes", frozenset(c))
+    return f._classes
+
+
+# ---- printing -------------------------------------------------------------------------------
+_SPOT = {"!": "!", "&": " & ", "|": " | ", "->": " -> ", "<->": " <-> ", "xor": " xor ",
+         "X": "X", "F": "F", "G": "G", "U": " U ", "R": " R ", "W": " W ", "M": " M "}
+_SPIN = dict(_SPOT, **{"&": " && ", "|": " || ", "F": "<>", "G": "[]", "R": " V "})
+
+
+def _quote(name: str) -> str:
+    import re
+
+    if re.fullmatch(r"[a-z_][A-Za-z0-9_]*", name) and name not in _RESERVED:
+        return name
+    return '"' + name.replace("\\", "\\\\").replace('"', '\\"') + '"'
+
+
+_RESERVED = frozenset({"true", "false", "U", "R", "W", "M", "V", "X", "F", "G", "xor"})
+
+
+def _to_str(f: Formula, syntax: str) -> str:
+    sym = _SPOT if syntax == "spot" else _SPIN
+
+    def atom(g: Formula) -> str:
+        s = go(g)
+        return s if (g.op in ("true", "false", "ap", "!", "X") or _is_fg(g)) else f"({s})"
+
+    def go(g: Formula) -> str:
+        op = g.op
+        if op in ("true", "false"):
+            return op
+        if op == "ap":
+            return _quote(g.name)
+        if op == "!":
+            return "!" + atom(g.args[0])
+        if op == "X":
+            return sym["X"] + (" " if syntax == "spot" else " ") + atom(g.args[0])
+        if op == "U" and g.args[0] is TRUE:
+            return sym["F"] + (" " if syntax == "spot" else "") + atom(g.args[1])
+        if op == "R" and g.args[0] is FALSE:
+            return sym["G"] + (" " if syntax == "spot" else "") + atom(g.args[1])
+        if op in ("&", "|"):
+            return sym[op].join(atom(a) for a in g.args)
+        if syntax == "spin" and op in ("W", "M", "xor"):  # not in Spin's syntax: expand
+            return go(_expand_for_spin(g))
+        return atom(g.args[0]) + sym[op] + atom(g.args[1])
+
+    return go(f)
+
+
+def _is_fg(g: Formula) -> bool:
+    return (g.op == "U" and g.args[0] is TRUE) or (g.op == "R" and g.args[0] is FALSE)
+
+
+def _expand_for_spin(g: Formula) -> Formula:
+    a, b = g.args
+    if g.op == "W":
+        return Release(b, Or(a, b))
+    if g.op == "M":
+        return Until(b, And(a, b))
+    return Or(And(a, Not(b)), And(Not(a), b))

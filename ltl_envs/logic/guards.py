@@ -1,0 +1,210 @@
+"""Edge guards as DNFs of cubes over an ordered proposition tuple.
+
+A *label* (letter) is an ``int`` bitmask over an automaton's ``ap``: bit ``i`` is set when
+``ap[i]`` holds. A *cube* is ``(pos, neg)``: the conjunction of the propositions in ``pos``
+and the negations of those in ``neg`` (``pos & neg == 0``). A *guard* is a tuple of cubes,
+their disjunction: ``()`` is false and ``((0, 0),)`` is true.
+
+The distance of thesis eq. 3.3, Dist(l, χ), of a label to the letters enabled by a guard is
+the fewest propositions to flip in ``l``: ``min over cubes of popcount((pos & ~l) | (neg & l))``.
+"""
+
+from __future__ import annotations
+
+from typing import Iterable, Sequence
+
+__all__ = [
+    "Cube",
+    "Guard",
+    "TRUE_GUARD",
+    "FALSE_GUARD",
+    "cube_and",
+    "guard_and",
+    "guard_or",
+    "simplify_guard",
+    "satisfies",
+    "distance",
+    "is_tautology",
+    "guard_implies",
+    "guard_to_str",
+    "label_mask",
+]
+
+Cube = tuple[int, int]
+Guard = tuple[Cube, ...]
+
+TRUE_GUARD: Guard = ((0, 0),)
+FALSE_GUARD: Guard = ()
+
+
+def label_mask(props: Iterable[str], ap: Sequence[str]) -> int:
+    """Bitmask of the propositions of ``props`` that are in ``ap`` (others are ignored)."""
+    index = {p: i for i, p in enumerate(ap)}
+    mask = 0
+    for p in props:
+        i = index.get(p)
+        if i is not None:
+            mask |= 1 << i
+    return mask
+
+
+def cube_and(a: Cube, b: Cube) -> Cube | None:
+    """Conjunction of two cubes, or None when contradictory."""
+    pos, neg = a[0] | b[0], a[1] | b[1]
+    return None if pos & neg else (pos, neg)
+
+
+def guard_and(a: Guard, b: Guard) -> Guard:
+    """Conjunction of two guards, simplified."""
+    out = []
+    for x in a:
+        for y in b:
+            c = cube_and(x, y)
+            if c is not None:
+                out.append(c)
+    return simplify_guard(out)
+
+
+def guard_or(a: Guard, b: Guard) -> Guard:
+    """Disjunction of two guards, simplified."""
+    return simplify_guard(tuple(a) + tuple(b))
+
+
+def _subsumes(a: Cube, b: Cube) -> bool:
+    """True when every letter of cube ``b`` satisfies cube ``a`` (a has fewer literals)."""
+    return (a[0] & ~b[0]) == 0 and (a[1] & ~b[1]) == 0
+
+
+def simplify_guard(cubes: Iterable[Cube]) -> Guard:
+    """Minimise a DNF: merge cubes that differ in one opposed literal, drop subsumed cubes.
+
+    The result is canonical for a given set of cubes (sorted), which keeps automata
+    comparable and their printed forms stable.
+    """
+    work = set(cubes)
+    if (0, 0) in work:
+        return TRUE_GUARD
+    changed = True
+    while changed:
+        changed = False
+        # drop subsumed cubes
+        items = sorted(work, key=lambda c: bin(c[0]).count("1") + bin(c[1]).count("1"))
+        kept: list[Cube] = []
+        for c in items:
+            if not any(_subsumes(k, c) for k in kept):
+                kept.append(c)
+        work = set(kept)
+        # merge x&p | x&!p -> x, and resolve x | y&!x -> x | y (one-literal consensus)
+        for a in kept:
+            for b in kept:
+                if a >= b:
+                    continue
+                pa, na = a
+                pb, nb = b
+                diff = (pa ^ pb) | (na ^ nb)
+                if pa ^ pb == na ^ nb and bin(pa ^ pb).count("1") == 1 and (pa | na) == (pb | nb):
+                    merged = (pa & pb, na & nb)
+                    work.discard(a)
+                    work.discard(b)
+                    work.add(merged)
+                    changed = True
+                    break
+                # a and b clash on exactly one variable v, and a without v subsumes b:
+                # b can drop its literal on v.
+                clash = (pa & nb) | (na & pb)
+                if bin(clash).count("1") == 1 and diff:
+                    for x, y in ((a, b), (b, a)):
+                        rx = (x[0] & ~clash, x[1] & ~clash)
+                        if _subsumes(rx, y):
+                            ry = (y[0] & ~clash, y[1] & ~clash)
+                            if ry != y:
+                                work.discard(y)
+                                work.add(ry)
+                                changed = True
+                            break
+                    if changed:
+                        break
+            if changed:
+                break
+        if (0, 0) in work:
+            return TRUE_GUARD
+    return tuple(sorted(work))
+
+
+def satisfies(label: int, guard: Guard) -> bool:
+    """True when the letter ``label`` enables ``guard``."""
+    for pos, neg in guard:
+        if label & pos == pos and label & neg == 0:
+            return True
+    return False
+
+
+def distance(label: int, guard: Guard) -> int | None:
+    """Dist(l, χ) of thesis eq. 3.3: fewest propositions to flip so ``label`` enables ``guard``.
+
+    None for the false guard.
+    """
+    best = None
+    for pos, neg in guard:
+        d = ((pos & ~label) | (neg & label)).bit_count()
+        if best is None or d < best:
+            best = d
+            if d == 0:
+                break
+    return best
+
+
+def is_tautology(guard: Guard, variables: int | None = None) -> bool:
+    """True when every letter enables ``guard`` (Shannon expansion over the mentioned variables)."""
+    cubes = list(guard)
+    if not cubes:
+        return False
+    if any(c == (0, 0) for c in cubes):
+        return True
+    used = 0
+    for p, n in cubes:
+        used |= p | n
+    v = used & -used  # lowest variable still mentioned
+    pos_branch = [(p & ~v, n) for p, n in cubes if not n & v]  # v = 1
+    neg_branch = [(p, n & ~v) for p, n in cubes if not p & v]  # v = 0
+    return is_tautology(tuple(pos_branch)) and is_tautology(tuple(neg_branch))
+
+
+def guard_implies(a: Guard, b: Guard) -> bool:
+    """True when every letter enabling ``a`` also enables ``b``."""
+    for pa, na in a:
+        # cube a_i implies b iff b restricted to a_i is a tautology
+        restricted = []
+        for pb, nb in b:
+            if pb & na or nb & pa:
+                continue
+            restricted.append((pb & ~pa, nb & ~na))
+        if not is_tautology(tuple(restricted)):
+            return False
+    return True
+
+
+def guard_to_str(guard: Guard, ap: Sequence[str], syntax: str = "spot") -> str:
+    """Print a guard: ``"spot"`` (``a & !b | c``), ``"spin"`` (``(a && !b) || (c)``) or ``"hoa"`` (indices)."""
+    if not guard:
+        return "false" if syntax == "spot" else ("0" if syntax in ("spin", "never") else "f")
+    if guard == TRUE_GUARD:
+        return "true" if syntax == "spot" else ("1" if syntax in ("spin", "never") else "t")
+    and_, or_ = {"spot": (" & ", " | "), "spin": (" && ", " || "), "never": (" && ", " || "),
+                 "hoa": ("&", " | ")}[syntax]
+    parts = []
+    for pos, neg in guard:
+        lits = []
+        for i in range(max(pos | neg, 1).bit_length()):
+            name = str(i) if syntax == "hoa" else ap[i]
+            if pos >> i & 1:
+                lits.append(name)
+            elif neg >> i & 1:
+                lits.append("!" + name)
+        text = and_.join(lits)
+        if syntax in ("spin", "never"):
+            text = f"({text})"
+        elif len(guard) > 1 and len(lits) > 1 and syntax == "spot":
+            text = text
+        parts.append(text)
+    return or_.join(parts)
