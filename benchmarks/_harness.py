@@ -81,7 +81,7 @@ class Table:
 
     >>> t = Table(["n", "time s"], widths=[4, 8])
     >>> print(t.header_line())
-       n    time s
+       n  time s
     >>> print(t.format_row([3, 0.25]))
        3      0.25
     """

@@ -1,0 +1,42 @@
+"""Scenarios: workspace + robots + task + action model, as files or generated.
+
+Index
+-----
+load_scenario(name_or_path) -> Scenario   a built-in name or a .toml / .json file (:mod:`.loader`)
+scenario_from_dict(data, path=None)       validate an already parsed file structure (:mod:`.loader`)
+builtin_names() -> tuple[str, ...]        OfficeDeliver, OfficeDeliverTwo, ..., PickDrop, Surveillance
+Scenario, TaskSpec, ActionSpec            the data types (:mod:`.schema`, which documents the file format)
+grid_scenario(n, seed=...)                n x n grid partitions for scaling studies (:mod:`.generators`)
+random_partition(n_regions, seed=...)     random rectangle partitions (:mod:`.generators`)
+ScenarioPropositionError                  ScenarioError that is also an UnknownPropositionError
+
+Propositions
+------------
+``Scenario.propositions`` is the sorted union of the region propositions (each region's name and
+its extra labels), ``workspace.extra_props``, the internal-state propositions and the action names.
+A trace letter at time t is the label of the robot's region, the internal props that hold, and the
+action performed at t (thesis Sec. 3.4).
+"""
+
+from ltl_envs.scenarios.generators import grid_scenario, random_partition
+from ltl_envs.scenarios.loader import (
+    ScenarioPropositionError,
+    builtin_names,
+    check_task,
+    load_scenario,
+    scenario_from_dict,
+)
+from ltl_envs.scenarios.schema import ActionSpec, Scenario, TaskSpec
+
+__all__ = [
+    "load_scenario",
+    "scenario_from_dict",
+    "builtin_names",
+    "check_task",
+    "Scenario",
+    "TaskSpec",
+    "ActionSpec",
+    "ScenarioPropositionError",
+    "grid_scenario",
+    "random_partition",
+]

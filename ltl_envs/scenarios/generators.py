@@ -1,0 +1,135 @@
+"""Procedural scenarios for scaling studies: n × n grids and random partitions.
+
+Both are seeded (``numpy.random.default_rng(seed)``), so the same arguments give the same
+scenario. Cells have no walls; the region graph of an n × n grid is the 4-connected grid.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ltl_envs.scenarios.loader import check_task
+from ltl_envs.scenarios.schema import Scenario, TaskSpec
+from ltl_envs.world.geometry import Rect, Region
+from ltl_envs.world.robot import RobotSpec
+from ltl_envs.world.workspace import Workspace
+
+__all__ = ["grid_scenario", "random_partition"]
+
+
+def _default_task(n_labels: int, goal: str) -> str:
+    if n_labels >= 2:
+        return "[]<>p0 && []<>p1"
+    if n_labels == 1:
+        return "[]<>p0"
+    return f"<>{goal}"
+
+
+def _episode_steps(width: float, height: float, speed: float = 1.0, dt: float = 0.1) -> int:
+    # a few traversals of the workspace at full speed, at least 1000 steps
+    return max(1000, int(6 * (width + height) / (speed * dt)))
+
+
+def grid_scenario(
+    n: int = 4,
+    *,
+    seed: int = 0,
+    cell: float = 1.0,
+    n_labels: int = 3,
+    task: str | None = None,
+    dynamics: str = "single_integrator",
+) -> Scenario:
+    """An n × n partition of square cells ``c{i}_{j}`` (column i, row j) with random labels.
+
+    Labels ``p0 … p{n_labels-1}`` go to distinct random cells other than the start ``c0_0``
+    (seeded). The default task ``[]<>p0 && []<>p1`` (or ``[]<>p0`` / ``<>c{n-1}_{n-1}`` with fewer
+    labels) is satisfiable because the grid is connected. The robot radius is ``0.2 · cell``.
+    """
+    if n < 1:
+        raise ValueError(f"n must be at least 1, got {n}")
+    if not cell > 0:
+        raise ValueError(f"cell must be positive, got {cell}")
+    if not 0 <= n_labels <= max(0, n * n - 1):
+        raise ValueError(f"n_labels must be between 0 and {n * n - 1} for a {n}x{n} grid, got {n_labels}")
+    rng = np.random.default_rng(seed)
+    labels: dict[int, set[str]] = {}
+    cells = rng.choice(np.arange(1, n * n), size=n_labels, replace=False) if n_labels else []
+    for k, c in enumerate(cells):
+        labels.setdefault(int(c), set()).add(f"p{k}")
+    regions = []
+    for idx in range(n * n):
+        i, j = idx % n, idx // n
+        regions.append(Region(f"c{i}_{j}", Rect(i * cell, j * cell, (i + 1) * cell, (j + 1) * cell),
+                              frozenset(labels.get(idx, ()))))
+    ws = Workspace((0.0, 0.0, n * cell, n * cell), regions, partition=True)
+    robot = RobotSpec(name="robot", start=ws.centers[0], radius=0.2 * cell, dynamics=dynamics)
+    text = task if task is not None else _default_task(n_labels, f"c{n - 1}_{n - 1}")
+    spec = TaskSpec(formula=text)
+    name = f"Grid{n}x{n}"
+    check_task(spec, ws.propositions, scenario=name)
+    return Scenario(
+        name=name,
+        description=f"{n}x{n} grid of {cell:g} m cells with {n_labels} random labels (seed {seed}).",
+        workspace=ws,
+        robots=(robot,),
+        task=spec,
+        max_episode_steps=_episode_steps(n * cell, n * cell),
+        dt=0.1,
+    )
+
+
+def random_partition(
+    n_regions: int = 10,
+    *,
+    seed: int = 0,
+    size: tuple[float, float] = (10.0, 10.0),
+    n_labels: int = 3,
+    min_side: float = 1.0,
+    task: str | None = None,
+) -> Scenario:
+    """A random guillotine partition of a ``size`` rectangle into ``n_regions`` rectangles.
+
+    The largest rectangle is split repeatedly at a random position along its longer side
+    (never below ``min_side``); regions are ``q0 … q{n-1}``, labels ``p0 …`` as in
+    :func:`grid_scenario`. Adjacent rectangles share a wall-free boundary, so the region
+    graph is connected.
+    """
+    if n_regions < 1:
+        raise ValueError(f"n_regions must be at least 1, got {n_regions}")
+    if not 0 <= n_labels <= max(0, n_regions - 1):
+        raise ValueError(f"n_labels must be between 0 and {n_regions - 1}, got {n_labels}")
+    rng = np.random.default_rng(seed)
+    w, h = float(size[0]), float(size[1])
+    rects = [(0.0, 0.0, w, h)]
+    while len(rects) < n_regions:
+        rects.sort(key=lambda r: (r[2] - r[0]) * (r[3] - r[1]))
+        x0, y0, x1, y1 = rects.pop()
+        horizontal = (x1 - x0) >= (y1 - y0)
+        lo, hi = (x0, x1) if horizontal else (y0, y1)
+        if hi - lo < 2 * min_side:
+            raise ValueError(f"cannot split {size} into {n_regions} regions with min_side {min_side}")
+        cut = round(float(rng.uniform(lo + min_side, hi - min_side)), 3)
+        if horizontal:
+            rects += [(x0, y0, cut, y1), (cut, y0, x1, y1)]
+        else:
+            rects += [(x0, y0, x1, cut), (x0, cut, x1, y1)]
+    rects.sort(key=lambda r: (r[1], r[0]))
+    cells = rng.choice(np.arange(1, n_regions), size=n_labels, replace=False) if n_labels else []
+    labels: dict[int, set[str]] = {}
+    for k, c in enumerate(cells):
+        labels.setdefault(int(c), set()).add(f"p{k}")
+    regions = [Region(f"q{k}", Rect(*r), frozenset(labels.get(k, ()))) for k, r in enumerate(rects)]
+    ws = Workspace((0.0, 0.0, w, h), regions, partition=True)
+    robot = RobotSpec(name="robot", start=ws.centers[0], radius=0.2 * min_side)
+    spec = TaskSpec(formula=task if task is not None else _default_task(n_labels, f"q{n_regions - 1}"))
+    name = f"RandomPartition{n_regions}"
+    check_task(spec, ws.propositions, scenario=name)
+    return Scenario(
+        name=name,
+        description=f"random partition of {w:g} x {h:g} into {n_regions} rectangles (seed {seed}).",
+        workspace=ws,
+        robots=(robot,),
+        task=spec,
+        max_episode_steps=_episode_steps(w, h),
+        dt=0.1,
+    )

@@ -1,0 +1,532 @@
+"""Load and validate scenario files (format: see :mod:`ltl_envs.scenarios.schema`).
+
+Every problem is reported as a :class:`~ltl_envs.errors.ScenarioError` whose ``path`` is the file
+and whose ``field`` is the dotted field (``robots[1].start``), with a message that says what is
+wrong and why, e.g.::
+
+    office.toml: robots[1].start: [12.0, 3.0] lies inside obstacle 'desk'
+    office.toml: task.formula: uses 'kitchn', which no region, internal state or action defines; did you mean 'kitchen'?
+
+Unknown propositions raise :class:`ScenarioPropositionError`, which is both a ScenarioError and an
+:class:`~ltl_envs.errors.UnknownPropositionError`.
+"""
+
+from __future__ import annotations
+
+import difflib
+import json
+import math
+import os
+import re
+import sys
+from pathlib import Path
+from typing import Any, Iterable
+
+from ltl_envs.errors import LtlSyntaxError, ScenarioError, UnknownPropositionError, WorkspaceError
+from ltl_envs.scenarios.schema import ActionSpec, Scenario, TaskSpec
+from ltl_envs.world.geometry import Circle, Obstacle, Polygon, Rect, Region, Wall
+from ltl_envs.world.robot import DYNAMICS, RobotSpec
+from ltl_envs.world.workspace import Workspace
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+__all__ = [
+    "load_scenario",
+    "scenario_from_dict",
+    "builtin_names",
+    "check_task",
+    "ScenarioPropositionError",
+    "BUILTIN_DIR",
+]
+
+BUILTIN_DIR = Path(__file__).with_name("builtin")
+
+_PROP_RE = re.compile(r"[a-z_][A-Za-z0-9_]*\Z")
+_NAME_RE = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
+_RESERVED = frozenset({"true", "false", "xor"})
+
+_TOP = ("name", "description", "extends", "max_episode_steps", "dt", "workspace", "robots", "task",
+        "actions", "internal")
+_WORKSPACE = ("bounds", "partition", "regions", "walls", "obstacles", "boundary", "boundary_thickness",
+              "extra_props")
+_SHAPE_KEYS = ("rect", "circle", "polygon")
+_REGION = ("name", "props") + _SHAPE_KEYS
+_OBSTACLE = ("name",) + _SHAPE_KEYS
+_WALL = ("a", "b", "thickness")
+_ROBOT = ("name", "start", "heading", "radius", "max_speed", "max_turn_rate", "dynamics", "sensing_radius",
+          "comm_range")
+_TASK = ("formula", "hard", "soft")
+_ACTION = ("name", "cost", "requires", "effects")
+_INTERNAL = ("props", "initial")
+
+
+class ScenarioPropositionError(ScenarioError, UnknownPropositionError):
+    """A scenario's task or action uses a proposition that nothing in the scenario defines."""
+
+
+def builtin_names() -> tuple[str, ...]:
+    """Names of the built-in scenarios (``builtin/*.toml`` not starting with ``_``), sorted."""
+    return tuple(sorted(p.stem for p in BUILTIN_DIR.glob("*.toml") if not p.stem.startswith("_")))
+
+
+def _suggest(word: str, options: Iterable[str]) -> str:
+    close = difflib.get_close_matches(word, list(options), n=1, cutoff=0.6)
+    return f"; did you mean {close[0]!r}?" if close else ""
+
+
+def _fmt(v: Any) -> str:
+    if isinstance(v, (list, tuple)):
+        return "[" + ", ".join(_fmt(x) for x in v) + "]"
+    if isinstance(v, bool):
+        return "true" if v else "false"
+    if isinstance(v, (int, float)):
+        return repr(float(v)) if isinstance(v, float) else repr(v)
+    return repr(v)
+
+
+class _Ctx:
+    """Where we are: the file and helpers that raise ScenarioError with a field."""
+
+    def __init__(self, path: str | None) -> None:
+        self.path = path
+
+    def error(self, field: str | None, message: str, cls: type = ScenarioError) -> ScenarioError:
+        return cls(message, path=self.path, field=field or None)
+
+    # -- structure
+    def table(self, value: Any, field: str) -> dict:
+        if not isinstance(value, dict):
+            raise self.error(field, f"expected a table, got {type(value).__name__} {_fmt(value)}")
+        return value
+
+    def keys(self, table: dict, allowed: tuple[str, ...], field: str, required: tuple[str, ...] = ()) -> None:
+        prefix = f"{field}." if field else ""
+        for key in table:
+            if key not in allowed:
+                raise self.error(
+                    f"{prefix}{key}",
+                    f"unknown key {key!r}{_suggest(key, allowed)} (allowed: {', '.join(allowed)})",
+                )
+        for key in required:
+            if key not in table:
+                raise self.error(f"{prefix}{key}", "required field is missing")
+
+    def array(self, value: Any, field: str) -> list:
+        if not isinstance(value, list):
+            raise self.error(field, f"expected an array, got {type(value).__name__} {_fmt(value)}")
+        return value
+
+    # -- values
+    def number(self, value: Any, field: str, *, positive: bool = False, nonneg: bool = False) -> float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise self.error(field, f"expected a number, got {type(value).__name__} {_fmt(value)}")
+        v = float(value)
+        if not math.isfinite(v):
+            raise self.error(field, f"expected a finite number, got {v}")
+        if positive and not v > 0:
+            raise self.error(field, f"must be positive, got {_fmt(value)}")
+        if nonneg and v < 0:
+            raise self.error(field, f"must not be negative, got {_fmt(value)}")
+        return v
+
+    def integer(self, value: Any, field: str, *, positive: bool = False) -> int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise self.error(field, f"expected an integer, got {type(value).__name__} {_fmt(value)}")
+        if positive and value <= 0:
+            raise self.error(field, f"must be positive, got {value}")
+        return value
+
+    def boolean(self, value: Any, field: str) -> bool:
+        if not isinstance(value, bool):
+            raise self.error(field, f"expected true or false, got {_fmt(value)}")
+        return value
+
+    def string(self, value: Any, field: str) -> str:
+        if not isinstance(value, str):
+            raise self.error(field, f"expected a string, got {type(value).__name__} {_fmt(value)}")
+        return value
+
+    def prop(self, value: Any, field: str) -> str:
+        s = self.string(value, field)
+        if not _PROP_RE.match(s) or s in _RESERVED:
+            raise self.error(
+                field,
+                f"{s!r} is not a valid proposition name: use a lowercase letter or _ followed by "
+                f"letters, digits or _ (not true/false/xor)",
+            )
+        return s
+
+    def props(self, value: Any, field: str) -> list[str]:
+        return [self.prop(v, f"{field}[{k}]") for k, v in enumerate(self.array(value, field))]
+
+    def point(self, value: Any, field: str) -> tuple[float, float]:
+        if not isinstance(value, list) or len(value) != 2:
+            raise self.error(field, f"expected a point [x, y], got {_fmt(value)}")
+        return (self.number(value[0], f"{field}[0]"), self.number(value[1], f"{field}[1]"))
+
+    def shape(self, table: dict, field: str, what: str = "region"):
+        given = [k for k in _SHAPE_KEYS if k in table]
+        if len(given) != 1:
+            found = f"got {', '.join(given)}" if given else "got none"
+            raise self.error(field, f"a {what} needs exactly one of rect, circle or polygon ({found})")
+        key = given[0]
+        value, f = table[key], f"{field}.{key}"
+        try:
+            if key == "rect":
+                if not isinstance(value, list) or len(value) != 4:
+                    raise self.error(f, f"expected [xmin, ymin, xmax, ymax], got {_fmt(value)}")
+                return Rect(*(self.number(v, f"{f}[{k}]") for k, v in enumerate(value)))
+            if key == "circle":
+                t = self.table(value, f)
+                self.keys(t, ("center", "radius"), f, required=("center", "radius"))
+                return Circle(self.point(t["center"], f"{f}.center"),
+                              self.number(t["radius"], f"{f}.radius", positive=True))
+            pts = self.array(value, f)
+            return Polygon(tuple(self.point(p, f"{f}[{k}]") for k, p in enumerate(pts)))
+        except ValueError as exc:
+            if isinstance(exc, ScenarioError):
+                raise
+            raise self.error(f, str(exc)) from None
+
+
+# ---------------------------------------------------------------------- reading files
+def _merge(base: dict, child: dict) -> dict:
+    out = dict(base)
+    for k, v in child.items():
+        out[k] = _merge(out[k], v) if isinstance(v, dict) and isinstance(out.get(k), dict) else v
+    return out
+
+
+def _read(path: Path, shown: str, chain: tuple[Path, ...] = ()) -> dict:
+    ctx = _Ctx(shown)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise ctx.error(None, f"cannot read the file: {exc.strerror or exc}") from None
+    suffix = path.suffix.lower()
+    if suffix == ".toml":
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise ctx.error(None, f"invalid TOML: {exc}") from None
+    elif suffix == ".json":
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise ctx.error(None, f"invalid JSON: {exc.msg} (at line {exc.lineno}, column {exc.colno})") from None
+        if not isinstance(data, dict):
+            raise ctx.error(None, "a JSON scenario must be an object at the top level")
+    else:
+        raise ctx.error(None, f"unsupported file type {path.suffix!r}: use .toml or .json")
+    if "extends" in data:
+        parent = ctx.string(data.pop("extends"), "extends")
+        ppath = (path.parent / parent).resolve()
+        if ppath in chain or ppath == path.resolve():
+            raise ctx.error("extends", f"{parent!r} extends itself (cycle through {ppath.name})")
+        if not ppath.exists():
+            raise ctx.error("extends", f"no such file {parent!r} (looked in {path.parent})")
+        pshown = os.path.join(os.path.dirname(shown), parent) if shown else parent
+        data = _merge(_read(ppath, pshown, chain + (path.resolve(),)), data)
+    return data
+
+
+def _resolve(name_or_path: str | os.PathLike) -> tuple[Path, str]:
+    if isinstance(name_or_path, str) and not name_or_path.lower().endswith((".toml", ".json")) \
+            and os.sep not in name_or_path and "/" not in name_or_path:
+        names = builtin_names()
+        if name_or_path in names:
+            return BUILTIN_DIR / f"{name_or_path}.toml", f"builtin/{name_or_path}.toml"
+        if not Path(name_or_path).exists():
+            raise ScenarioError(
+                f"no built-in scenario or file named {name_or_path!r}{_suggest(name_or_path, names)} "
+                f"(built-ins: {', '.join(names)})"
+            )
+    p = Path(name_or_path)
+    if not p.exists():
+        raise ScenarioError("no such scenario file", path=str(p))
+    return p, str(p)
+
+
+def load_scenario(name_or_path: str | os.PathLike) -> Scenario:
+    """Load a built-in scenario by name (``"OfficeDeliver"``) or a ``.toml`` / ``.json`` file.
+
+    Raises
+    ------
+    ScenarioError
+        With ``path`` and ``field`` set; the message says what is wrong and how to fix it.
+
+    Examples
+    --------
+    >>> sc = load_scenario("OfficeDeliver")
+    >>> sc.task.formula
+    '<>(rball && <>basket) && <>[]r1'
+    >>> sc.robot.start, sorted(sc.workspace.label_at(6.0, 1.0))
+    ((2.0, 5.75), ['r5', 'rball'])
+    >>> load_scenario("OfficeDelivr")  # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ltl_envs.errors.ScenarioError: no built-in scenario or file named 'OfficeDelivr'; did you mean 'OfficeDeliver'? (built-ins: ...)
+    """
+    path, shown = _resolve(name_or_path)
+    return scenario_from_dict(_read(path, shown), path=shown)
+
+
+# ---------------------------------------------------------------------- building
+def check_task(task: TaskSpec, known: Iterable[str], *, scenario: str | None = None,
+               ctx: _Ctx | None = None) -> None:
+    """Parse each part of ``task`` and check that its propositions are in ``known``.
+
+    Raises ScenarioError (malformed formula) / ScenarioPropositionError (unknown proposition)
+    when ``ctx`` is given (loading a file), else LtlSyntaxError / UnknownPropositionError.
+    """
+    from ltl_envs.logic import parse
+
+    known = set(known)
+    for part, text in task.texts.items():
+        field = f"task.{part}"
+        try:
+            props = parse(text).props
+        except LtlSyntaxError as exc:
+            if ctx is None:
+                raise
+            raise ctx.error(field, f"malformed formula: {exc}") from None
+        for p in sorted(props - known):
+            msg = (f"uses {p!r}, which no region, internal state or action defines"
+                   f"{_suggest(p, known)}")
+            if ctx is not None:
+                raise ctx.error(field, msg, ScenarioPropositionError)
+            where = f"task of scenario {scenario!r}" if scenario else "task"
+            raise UnknownPropositionError(f"{where} {msg}")
+
+
+def scenario_from_dict(data: dict, *, path: str | None = None) -> Scenario:
+    """Validate a parsed scenario (the structure of a TOML/JSON file) and build the Scenario."""
+    ctx = _Ctx(path)
+    ctx.table(data, "")
+    data = dict(data)
+    data.pop("extends", None)
+    ctx.keys(data, _TOP, "", required=("name", "workspace", "robots", "task"))
+    name = ctx.string(data["name"], "name")
+    if not _NAME_RE.match(name):
+        raise ctx.error("name", f"{name!r} is not a valid scenario name: use letters, digits and _, "
+                                "starting with a letter")
+    description = ctx.string(data.get("description", ""), "description")
+    max_steps = ctx.integer(data.get("max_episode_steps", 1000), "max_episode_steps", positive=True)
+    dt = ctx.number(data.get("dt", 0.1), "dt", positive=True)
+
+    workspace = _workspace(ctx, ctx.table(data["workspace"], "workspace"))
+    region_props = set(workspace.propositions)
+
+    internal_props: list[str] = []
+    initial: list[str] = []
+    if "internal" in data:
+        it = ctx.table(data["internal"], "internal")
+        ctx.keys(it, _INTERNAL, "internal")
+        internal_props = ctx.props(it.get("props", []), "internal.props")
+        for k, p in enumerate(internal_props):
+            if p in region_props:
+                raise ctx.error(f"internal.props[{k}]", f"{p!r} is already a region proposition")
+            if p in internal_props[:k]:
+                raise ctx.error(f"internal.props[{k}]", f"{p!r} is listed twice")
+        initial = ctx.props(it.get("initial", []), "internal.initial")
+        for k, p in enumerate(initial):
+            if p not in internal_props:
+                raise ctx.error(f"internal.initial[{k}]", f"{p!r} is not one of internal.props"
+                                f"{_suggest(p, internal_props)}", ScenarioPropositionError)
+
+    actions = _actions(ctx, data.get("actions", []), region_props, internal_props)
+    robots = _robots(ctx, data["robots"], workspace)
+
+    tt = ctx.table(data["task"], "task")
+    ctx.keys(tt, _TASK, "task")
+    texts = {k: ctx.string(tt[k], f"task.{k}") for k in _TASK if k in tt}
+    if not texts:
+        raise ctx.error("task", "give task.formula, or task.hard and/or task.soft")
+    if "formula" in texts and len(texts) > 1:
+        raise ctx.error("task", "give either task.formula or task.hard/task.soft, not both")
+    task = TaskSpec(**texts)
+    scenario = Scenario(
+        name=name,
+        description=description,
+        workspace=workspace,
+        robots=robots,
+        task=task,
+        actions=actions,
+        internal_props=tuple(internal_props),
+        initial_internal=frozenset(initial),
+        max_episode_steps=max_steps,
+        dt=dt,
+    )
+    check_task(task, scenario.propositions, ctx=ctx)
+    return scenario
+
+
+def _workspace(ctx: _Ctx, w: dict) -> Workspace:
+    ctx.keys(w, _WORKSPACE, "workspace", required=("bounds", "regions"))
+    b = w["bounds"]
+    if not isinstance(b, list) or len(b) != 4:
+        raise ctx.error("workspace.bounds", f"expected [xmin, ymin, xmax, ymax], got {_fmt(b)}")
+    bounds = tuple(ctx.number(v, f"workspace.bounds[{k}]") for k, v in enumerate(b))
+    if not (bounds[2] > bounds[0] and bounds[3] > bounds[1]):
+        raise ctx.error("workspace.bounds", f"needs xmin < xmax and ymin < ymax, got {_fmt(b)}")
+    partition = ctx.boolean(w.get("partition", False), "workspace.partition")
+
+    regions = []
+    seen: dict[str, str] = {}
+    raw_regions = ctx.array(w["regions"], "workspace.regions")
+    if not raw_regions:
+        raise ctx.error("workspace.regions", "a workspace needs at least one region")
+    for k, r in enumerate(raw_regions):
+        f = f"workspace.regions[{k}]"
+        ctx.keys(ctx.table(r, f), _REGION, f, required=("name",))
+        name = ctx.prop(r["name"], f"{f}.name")
+        if name in seen:
+            raise ctx.error(f"{f}.name", f"region name {name!r} is already used by {seen[name]}")
+        seen[name] = f
+        props = ctx.props(r.get("props", []), f"{f}.props")
+        regions.append(Region(name, ctx.shape(r, f), frozenset(props)))
+    names = set(seen)
+    for k, r in enumerate(regions):
+        for p in sorted(r.props - {r.name}):
+            if p in names:
+                raise ctx.error(f"workspace.regions[{k}].props",
+                                f"{p!r} is the name of another region; a region's name labels only itself")
+
+    walls = []
+    for k, wl in enumerate(ctx.array(w.get("walls", []), "workspace.walls")):
+        f = f"workspace.walls[{k}]"
+        ctx.keys(ctx.table(wl, f), _WALL, f, required=("a", "b"))
+        a, bb = ctx.point(wl["a"], f"{f}.a"), ctx.point(wl["b"], f"{f}.b")
+        if a == bb:
+            raise ctx.error(f, f"wall has zero length (a = b = {_fmt(list(a))})")
+        walls.append(Wall(a, bb, ctx.number(wl.get("thickness", 0.05), f"{f}.thickness", nonneg=True)))
+
+    obstacles = []
+    onames: set[str] = set()
+    for k, o in enumerate(ctx.array(w.get("obstacles", []), "workspace.obstacles")):
+        f = f"workspace.obstacles[{k}]"
+        ctx.keys(ctx.table(o, f), _OBSTACLE, f, required=("name",))
+        oname = ctx.string(o["name"], f"{f}.name")
+        if oname in onames:
+            raise ctx.error(f"{f}.name", f"obstacle name {oname!r} is used twice")
+        onames.add(oname)
+        obstacles.append(Obstacle(oname, ctx.shape(o, f, "obstacle")))
+
+    boundary = None
+    if "boundary" in w:
+        bt = ctx.table(w["boundary"], "workspace.boundary")
+        ctx.keys(bt, _SHAPE_KEYS, "workspace.boundary")
+        boundary = ctx.shape(bt, "workspace.boundary", "boundary")
+        if isinstance(boundary, Rect):
+            boundary = Polygon(boundary.vertices())
+    thickness = ctx.number(w.get("boundary_thickness", 0.05), "workspace.boundary_thickness", nonneg=True)
+    extra = ctx.props(w.get("extra_props", []), "workspace.extra_props")
+    try:
+        return Workspace(bounds, regions, walls, obstacles, partition, boundary=boundary,
+                         boundary_thickness=thickness, extra_props=extra)
+    except WorkspaceError as exc:
+        sub = getattr(exc, "field", None)
+        raise ctx.error(f"workspace.{sub}" if sub else "workspace", str(exc)) from None
+
+
+def _actions(ctx: _Ctx, raw: Any, region_props: set[str], internal: list[str]) -> tuple[ActionSpec, ...]:
+    out: list[ActionSpec] = []
+    literal_props = region_props | set(internal)
+    for k, a in enumerate(ctx.array(raw, "actions")):
+        f = f"actions[{k}]"
+        ctx.keys(ctx.table(a, f), _ACTION, f, required=("name",))
+        name = ctx.prop(a["name"], f"{f}.name")
+        if name in literal_props:
+            raise ctx.error(f"{f}.name", f"{name!r} is already a region or internal proposition; "
+                                         "an action's name is its own proposition")
+        if any(x.name == name for x in out):
+            raise ctx.error(f"{f}.name", f"action name {name!r} is used twice")
+        cost = ctx.number(a.get("cost", 1.0), f"{f}.cost", nonneg=True)
+        requires = []
+        for j, lit in enumerate(ctx.array(a.get("requires", []), f"{f}.requires")):
+            lf = f"{f}.requires[{j}]"
+            lit = ctx.string(lit, lf).strip()
+            neg = lit.startswith("!")
+            p = lit[1:].strip() if neg else lit
+            ctx.prop(p, lf)
+            if p not in literal_props:
+                raise ctx.error(lf, f"uses {p!r}, which no region or internal state defines"
+                                    f"{_suggest(p, literal_props)}", ScenarioPropositionError)
+            requires.append(("!" if neg else "") + p)
+        effects = {}
+        et = ctx.table(a.get("effects", {}), f"{f}.effects")
+        for p, v in et.items():
+            ef = f"{f}.effects.{p}"
+            if p not in internal:
+                raise ctx.error(ef, f"{p!r} is not an internal proposition (internal.props: "
+                                    f"{', '.join(internal) or 'none'}){_suggest(p, internal)}",
+                                ScenarioPropositionError)
+            effects[p] = ctx.boolean(v, ef)
+        out.append(ActionSpec(name, cost, tuple(requires), effects))
+    return tuple(out)
+
+
+def _robots(ctx: _Ctx, raw: Any, ws: Workspace) -> tuple[RobotSpec, ...]:
+    items = ctx.array(raw, "robots")
+    if not items:
+        raise ctx.error("robots", "a scenario needs at least one robot")
+    out: list[RobotSpec] = []
+    for k, r in enumerate(items):
+        f = f"robots[{k}]"
+        ctx.keys(ctx.table(r, f), _ROBOT, f, required=("start",))
+        name = ctx.string(r.get("name", "robot" if k == 0 else f"robot{k}"), f"{f}.name")
+        if any(o.name == name for o in out):
+            raise ctx.error(f"{f}.name", f"robot name {name!r} is used twice")
+        dyn = ctx.string(r.get("dynamics", "single_integrator"), f"{f}.dynamics")
+        if dyn not in DYNAMICS:
+            raise ctx.error(f"{f}.dynamics", f"unknown dynamics {dyn!r}{_suggest(dyn, DYNAMICS)} "
+                                             f"(one of {', '.join(DYNAMICS)})")
+        kw = {}
+        for key, check in (("heading", {}), ("radius", {"positive": True}), ("max_speed", {"positive": True}),
+                           ("max_turn_rate", {"positive": True}), ("sensing_radius", {"nonneg": True}),
+                           ("comm_range", {"nonneg": True})):
+            if key in r:
+                kw[key] = ctx.number(r[key], f"{f}.{key}", **check)
+        spec = RobotSpec(name=name, start=_start(ctx, r["start"], f"{f}.start", ws), dynamics=dyn, **kw)
+        _check_start(ctx, spec, f"{f}.start", ws, r["start"])
+        for j, o in enumerate(out):
+            if math.dist(o.start, spec.start) < o.radius + spec.radius:
+                raise ctx.error(f"{f}.start", f"robot {name!r} at {_fmt(list(spec.start))} overlaps robots[{j}] "
+                                              f"({o.name!r}) at {_fmt(list(o.start))}")
+        out.append(spec)
+    return tuple(out)
+
+
+def _start(ctx: _Ctx, value: Any, field: str, ws: Workspace) -> tuple[float, float]:
+    if isinstance(value, str):
+        if value not in ws.region_names:
+            raise ctx.error(field, f"no region named {value!r}{_suggest(value, ws.region_names)}")
+        return ws.center(value)
+    return ctx.point(value, field)
+
+
+def _check_start(ctx: _Ctx, spec: RobotSpec, field: str, ws: Workspace, raw: Any) -> None:
+    x, y = spec.start
+    shown = _fmt(list(spec.start)) if not isinstance(raw, str) else f"{raw!r} center {_fmt(list(spec.start))}"
+    if not ws.inside(x, y):
+        xmin, ymin, xmax, ymax = ws.bounds
+        what = (f"the workspace bounds [{xmin:g}, {ymin:g}, {xmax:g}, {ymax:g}]" if ws.boundary is None
+                or not (xmin <= x <= xmax and ymin <= y <= ymax) else "the workspace boundary")
+        raise ctx.error(field, f"{shown} lies outside {what}")
+    for o in ws.obstacles:
+        if o.shape.contains(x, y):
+            raise ctx.error(field, f"{shown} lies inside obstacle {o.name!r}")
+    for o in ws.obstacles:
+        d = float(o.shape.distance_many([[x, y]])[0])
+        if d < spec.radius:
+            raise ctx.error(field, f"a robot of radius {spec.radius:g} at {shown} overlaps obstacle {o.name!r} "
+                                   f"(clearance {d:.3g})")
+    for k, w in enumerate(ws.all_walls):
+        d = float(w.distance_many([[x, y]])[0])
+        if d < spec.radius:
+            which = f"workspace.walls[{k}]" if k < len(ws.walls) else "the workspace boundary"
+            raise ctx.error(field, f"a robot of radius {spec.radius:g} at {shown} overlaps {which} "
+                                   f"(clearance {d:.3g})")

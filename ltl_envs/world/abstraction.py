@@ -1,0 +1,58 @@
+"""Check that the region graph is a sound abstraction of the continuous robot (thesis Sec. 2.4).
+
+Def. 2.3 assumes that for every edge (π_i, π_j) of the FTS a controller drives the robot from
+π_i into π_j without visiting a third region. :func:`verify_abstraction` tests that assumption
+by simulation with the controllers of :mod:`ltl_envs.world.control`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from ltl_envs.world.control import WaypointFollower, waypoints_between
+from ltl_envs.world.robot import RobotSpec
+from ltl_envs.world.sim import Simulation
+from ltl_envs.world.workspace import Workspace
+
+__all__ = ["verify_abstraction"]
+
+
+def verify_abstraction(
+    workspace: Workspace,
+    robot: RobotSpec,
+    *,
+    max_steps: int = 2000,
+    dt: float = 0.1,
+    tolerance: float = 0.05,
+) -> list[tuple[str, str]]:
+    """The edges of ``region_graph(robot.radius)`` that the navigation controller cannot realise.
+
+    For each non-self-loop edge (u, v) a fresh :class:`Simulation` starts the robot at u's center
+    (with ``robot.heading``) and follows :func:`waypoints_between`. The edge fails if the robot does
+    not reach v's center within ``max_steps`` steps, or if it ever stands in a region other than
+    u and v (free space between regions is allowed). Returns the failed edges, in graph order.
+    """
+    graph = workspace.region_graph(robot.radius)
+    failed: list[tuple[str, str]] = []
+    for u, v in graph.edges():
+        if u == v:
+            continue
+        i, j = workspace.region_index(u), workspace.region_index(v)
+        spec = replace(robot, start=workspace.centers[i])
+        sim = Simulation(workspace, [spec], dt=dt)
+        follower = WaypointFollower(spec, waypoints_between(workspace, i, j, robot_radius=robot.radius),
+                                    tolerance=tolerance)
+        ok = False
+        for _ in range(max_steps):
+            state = sim.state(0)
+            action = follower(state)
+            if follower.done:
+                ok = sim.region(0) == j
+                break
+            sim.step(action[None, :])
+            k = sim.region(0)
+            if k not in (i, j, -1):
+                break
+        if not ok:
+            failed.append((u, v))
+    return failed

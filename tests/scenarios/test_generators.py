@@ -1,0 +1,56 @@
+"""Procedural scenarios: grids and random partitions are seeded, valid and connected."""
+
+from __future__ import annotations
+
+import networkx as nx
+import numpy as np
+import pytest
+
+from ltl_envs.logic import parse
+from ltl_envs.scenarios import grid_scenario, random_partition
+
+
+@pytest.mark.parametrize("n", [1, 2, 4, 7])
+def test_grid_structure(n):
+    sc = grid_scenario(n, n_labels=min(3, n * n - 1))
+    ws = sc.workspace
+    assert len(ws.regions) == n * n and ws.partition
+    assert {r.name for r in ws.regions} == {f"c{i}_{j}" for i in range(n) for j in range(n)}
+    g = ws.region_graph(sc.robot.radius)
+    assert g.number_of_edges() == 4 * n * (n - 1) + n * n  # 4-connected, both ways, + self-loops
+    assert parse(sc.task.formula).props <= set(sc.propositions)
+    assert ws.label_at(*sc.robot.start) == {"c0_0"}
+
+
+def test_grid_labels_are_seeded():
+    def labels(seed):
+        return [sorted(r.props) for r in grid_scenario(5, seed=seed).workspace.regions]
+
+    assert labels(3) == labels(3)
+    assert any(labels(s) != labels(3) for s in range(4, 8))
+    ws = grid_scenario(5, seed=3, n_labels=4).workspace
+    assert {"p0", "p1", "p2", "p3"} <= set(ws.propositions)
+
+
+def test_grid_cell_size_and_custom_task():
+    sc = grid_scenario(3, cell=2.0, task="<>c2_2 && []!p0")
+    assert sc.workspace.bounds == (0.0, 0.0, 6.0, 6.0)
+    assert sc.workspace.center("c1_2") == (3.0, 5.0)
+    assert sc.task.formula == "<>c2_2 && []!p0"
+    with pytest.raises(ValueError):
+        grid_scenario(3, task="<>nowhere")
+    with pytest.raises(ValueError):
+        grid_scenario(2, n_labels=4)
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_random_partition_is_a_connected_partition(seed):
+    sc = random_partition(9, seed=seed)
+    ws = sc.workspace
+    assert len(ws.regions) == 9
+    assert sum(r.shape.area for r in ws.regions) == pytest.approx(100.0)
+    g = ws.region_graph(sc.robot.radius)
+    assert nx.is_strongly_connected(g)
+    assert random_partition(9, seed=seed).workspace.regions == ws.regions
+    pts = np.random.default_rng(seed).uniform(0, 10, size=(200, 2))
+    assert (ws.regions_at_many(pts) >= 0).all()
