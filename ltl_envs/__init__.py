@@ -18,10 +18,8 @@ from .errors import (  # noqa: E402
     WorkspaceError,
 )
 
-try:  # registration is plain data (string entry points): cheap, no pymunk/pygame import
-    from .envs import registration as _registration  # noqa: F401
-except ImportError:  # pragma: no cover - envs not built yet
-    pass
+# registration is plain data (string entry points): cheap, no pymunk/pygame import
+from .envs import registration as _registration  # noqa: E402,F401
 
 __all__ = [
     "__version__",

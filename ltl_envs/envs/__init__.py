@@ -1,0 +1,43 @@
+"""Gymnasium environments whose reward follows the task's Büchi automaton.
+
+Index
+-----
+LtlEnv                     the single-agent env, ``gymnasium.make("ltl_envs/<Scenario>-v0")`` (:mod:`.ltl_env`)
+Monitor, Verdict           run tracking of a trace through a Büchi automaton (:mod:`.monitor`)
+FlatActionWrapper          a flat ``Box`` action for Box-only learners (:mod:`.wrappers`)
+DiscreteActionWrapper      a ``Discrete`` action: stop, n headings, each scenario action (:mod:`.wrappers`)
+check_determinism          same seed, same actions => same everything, every step (:mod:`.checks`)
+env_ids()                  the registered ids (:mod:`.registration`)
+
+Everything is imported lazily: ``import ltl_envs`` only runs :mod:`.registration` (plain data).
+"""
+
+from __future__ import annotations
+
+import importlib
+
+__all__ = ["LtlEnv", "Monitor", "Verdict", "FlatActionWrapper", "DiscreteActionWrapper",
+           "check_determinism", "env_ids"]
+
+_LAZY = {
+    "LtlEnv": ".ltl_env",
+    "Monitor": ".monitor",
+    "Verdict": ".monitor",
+    "FlatActionWrapper": ".wrappers",
+    "DiscreteActionWrapper": ".wrappers",
+    "check_determinism": ".checks",
+    "env_ids": ".registration",
+}
+
+
+def __getattr__(name: str):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'ltl_envs.envs' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module, __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

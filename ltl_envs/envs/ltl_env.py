@@ -1,0 +1,471 @@
+"""The single-agent Gymnasium env: a pymunk robot whose reward follows its task's Büchi automaton."""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import os
+from collections import deque
+from typing import Any, Mapping
+
+import gymnasium
+import numpy as np
+from gymnasium import spaces
+
+from ltl_envs.envs.monitor import Monitor, Verdict
+from ltl_envs.logic.buchi import Buchi
+
+__all__ = ["LtlEnv", "load_env_scenario", "GENERATORS"]
+
+#: scenario names built by a generator function rather than read from a file (``scenario_kwargs``
+#: are passed to it)
+GENERATORS = {"Grid": "ltl_envs.scenarios.generators:grid_scenario"}
+
+_TWO_PI = 2.0 * math.pi
+
+
+def load_env_scenario(scenario: Any, scenario_kwargs: Mapping[str, Any] | None = None):
+    """A Scenario from a built-in name, a generator name (``"Grid"``), a file path or a Scenario."""
+    from ltl_envs.scenarios import load_scenario
+
+    kwargs = dict(scenario_kwargs or {})
+    if isinstance(scenario, str) and scenario in GENERATORS:
+        module, func = GENERATORS[scenario].split(":")
+        import importlib
+
+        return getattr(importlib.import_module(module), func)(**kwargs)
+    if kwargs:
+        raise TypeError(f"scenario_kwargs {sorted(kwargs)} are only accepted by generated scenarios "
+                        f"({', '.join(GENERATORS)}), not by {scenario!r}")
+    if isinstance(scenario, (str, os.PathLike)):
+        return load_scenario(scenario)
+    if hasattr(scenario, "workspace") and hasattr(scenario, "robots"):
+        return scenario
+    raise TypeError(f"scenario must be a name, a path or a Scenario, got {type(scenario).__name__}")
+
+
+class LtlEnv(gymnasium.Env):
+    """
+    ## Description
+
+    A disk robot simulated with pymunk moves in a workspace of labelled regions (thesis Sec. 2.2)
+    and must satisfy an LTL task (Def. 2.4). Its trace is one letter per step: the propositions of
+    the region it stands in, the internal propositions that hold (e.g. ``has_a``) and the action
+    just performed (e.g. ``drop_a``), Sec. 3.4. The trace is read by the task's Büchi automaton
+    (Def. 2.6) through :class:`~ltl_envs.envs.monitor.Monitor`, which tracks the set S_t of live
+    automaton states the trace can be in; reward and termination follow S_t.
+
+    ## Task
+
+    The scenario's task (``task.formula``, or ``(hard) && (soft)``), translated once to a Büchi
+    automaton ``self.buchi`` with |Q| states. Accepting visits come from subset tracking
+    (S_t ∩ F ≠ ∅) or, when only that is exact, from breakpoint tracking (``self.monitor.tracking``;
+    see :mod:`ltl_envs.envs.monitor`). ``info["exact"]`` says whether they are an exact Büchi
+    signal for this task: True for co-safe tasks and recurrence tasks such as ``GF a & GF b``,
+    False for persistence such as ``F G p`` (no deterministic tracker can be exact there), None
+    when undecided. Violation and satisfaction are always exact.
+
+    ## Observation Space
+
+    A ``Dict`` (fresh arrays every step); with n robots ``state`` is ``(n, 3)``:
+
+    | key         | space                             | meaning                                         |
+    |-------------|-----------------------------------|-------------------------------------------------|
+    | `state`     | `Box(3,)` float32                 | x (m), y (m) within the workspace bounds, heading (rad) in [-π, π] |
+    | `label`     | `MultiBinary(len(propositions))`  | the current letter over `scenario.propositions` (sorted) |
+    | `automaton` | `MultiBinary(automaton_size)`     | S_t as an indicator over automaton states        |
+    | `marks`     | `MultiBinary(automaton_size)`     | O_t of breakpoint tracking (zeros under subset tracking): with S_t and the label it makes the reward Markov |
+
+    ## Action Space
+
+    ``Box(action_low, action_high, (2,), float32)``: velocity (vx, vy) in m/s for a single
+    integrator, (v m/s, ω rad/s) for a unicycle (eq. 2.11); values outside are clipped. With n
+    robots the box is ``(n, 2)``. When the scenario defines actions (Table 3.1) the space is
+    ``Dict({"move": Box, "action": Discrete(1 + len(actions))})`` (``MultiDiscrete`` with n robots):
+    0 is no action, k performs ``scenario.actions[k-1]`` if its precondition holds in the
+    current letter; the robot then stays put that step, the effects update the internal state and
+    the action's name is in that step's letter. A failed precondition is a no-op with
+    ``info["action_failed"] = True``.
+
+    ## Rewards
+
+    ``violation_reward`` (−1) when S_t = ∅ (bad prefix); else ``success_reward`` (+1) when S_t
+    holds a universal state (good prefix); else ``accept_reward`` (+1) on an accepting visit
+    (S_t ∩ F ≠ ∅, or a breakpoint under breakpoint tracking; ``info["accepting_visits"]`` counts
+    them); plus ``step_reward`` (0) every step. E.g. for ``F goal`` a robot that enters ``goal`` at
+    step 12 gets 0 for steps 1–11 and +1 at step 12, where the episode terminates; for
+    Surveillance (``[]<>a1 && []<>a2 && []<>a3 && []!a4``) a patrol through a1, a2 and a3 keeps
+    earning +1 (every round or two, depending on the order), standing still in a1 soon earns
+    nothing, and entering a4 ends the episode with −1.
+
+    ## Starting State
+
+    Every robot at its scenario ``start`` and ``heading``, internal state ``initial_internal``,
+    S_0 = Post(Q_0, σ_0) ∩ Live for the letter σ_0 at the start. A task already violated or
+    satisfied by σ_0 shows in the reset info and terminates at the first step.
+
+    ## Episode End
+
+    - Termination: violation (S_t = ∅) or satisfaction (S_t holds a universal state).
+    - Truncation: only by the ``TimeLimit`` wrapper of registration (the scenario's
+      ``max_episode_steps``); the env itself always returns ``truncated=False``.
+
+    ## Arguments
+
+    | argument           | default          | meaning                                                     |
+    |--------------------|------------------|-------------------------------------------------------------|
+    | `scenario`         | `"OfficeDeliver"`| built-in name, generator name (`"Grid"`), file path or Scenario |
+    | `scenario_kwargs`  | `None`           | keyword arguments of a generator (`{"n": 8, "seed": 1}`)    |
+    | `task`             | `None`           | an LTL formula replacing the scenario's task                |
+    | `dynamics`         | `None`           | `"unicycle"` or `"single_integrator"` for every robot       |
+    | `render_mode`      | `None`           | `"rgb_array"` or `"human"`                                  |
+    | `violation_reward` | `-1.0`           | reward on violation                                         |
+    | `success_reward`   | `1.0`            | reward on satisfaction                                      |
+    | `accept_reward`    | `1.0`            | reward on an accepting visit                                |
+    | `step_reward`      | `0.0`            | reward added every step                                     |
+    | `dt`               | scenario's `dt`  | seconds per step                                            |
+    | `substeps`         | `1`              | physics steps per step                                      |
+    | `tracking`         | `"auto"`         | accepting visits by `"subset"` or `"breakpoint"` tracking; `"auto"` picks an exact one |
+    | `automaton_size`   | `|Q|`            | length of the `automaton` observation (room for other tasks given in `reset(options={"task": ...})`) |
+    | `render_size`      | `(480, 480)`     | frame size in pixels                                        |
+
+    ``reset(options={"task": "F r3"})`` changes the task for that episode (translation cached).
+
+    ## Version History
+
+    - v0: initial version.
+
+    ## Example
+
+    >>> import gymnasium, ltl_envs
+    >>> env = gymnasium.make("ltl_envs/OfficeDeliver-v0")
+    >>> obs, info = env.reset(seed=0)
+    >>> sorted(obs)
+    ['automaton', 'label', 'marks', 'state']
+    >>> info["violation"], info["satisfied"]
+    (False, False)
+    >>> env.close()
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
+
+    def __init__(
+        self,
+        scenario: Any = "OfficeDeliver",
+        *,
+        scenario_kwargs: Mapping[str, Any] | None = None,
+        task: str | None = None,
+        dynamics: str | None = None,
+        render_mode: str | None = None,
+        violation_reward: float = -1.0,
+        success_reward: float = 1.0,
+        accept_reward: float = 1.0,
+        step_reward: float = 0.0,
+        dt: float | None = None,
+        substeps: int = 1,
+        tracking: str = "auto",
+        automaton_size: int | None = None,
+        render_size: tuple[int, int] = (480, 480),
+    ) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, "
+                             f"got {render_mode!r}")
+        sc = load_env_scenario(scenario, scenario_kwargs)
+        if dynamics is not None:
+            from ltl_envs.world.robot import DYNAMICS
+
+            if dynamics not in DYNAMICS:
+                raise ValueError(f"dynamics must be one of {DYNAMICS}, got {dynamics!r}")
+            sc = dataclasses.replace(sc, robots=tuple(dataclasses.replace(r, dynamics=dynamics) for r in sc.robots))
+        if task is not None:
+            sc = sc.with_task(task)  # UnknownPropositionError (with did-you-mean) for unknown props
+        self.scenario = sc
+        self.render_mode = render_mode
+        self.violation_reward = float(violation_reward)
+        self.success_reward = float(success_reward)
+        self.accept_reward = float(accept_reward)
+        self.step_reward = float(step_reward)
+        self.dt = float(sc.dt if dt is None else dt)  # s per step
+        if not self.dt > 0:
+            raise ValueError(f"dt must be positive, got {self.dt}")
+        self.substeps = int(substeps)
+        self.render_size = (int(render_size[0]), int(render_size[1]))
+        self.metadata = dict(self.metadata, render_fps=max(1, int(round(1.0 / self.dt))))
+
+        self.propositions: tuple[str, ...] = sc.propositions
+        bit = {p: 1 << i for i, p in enumerate(self.propositions)}
+        ws = sc.workspace
+        # letter of each region (index -1 = free space = the empty letter)
+        self._region_masks = [sum(bit[p] for p in r.props) for r in ws.regions] + [0]
+        self._initial_internal = sum(bit[p] for p in sc.initial_internal)
+        self._actions = tuple(sc.actions)
+        # per action: (pos mask, neg mask, set mask, clear mask, action bit)
+        self._action_masks = tuple(
+            (sum(bit[p] for p in a.positive), sum(bit[p] for p in a.negative),
+             sum(bit[p] for p, v in a.effects.items() if v), sum(bit[p] for p, v in a.effects.items() if not v),
+             bit[a.name])
+            for a in self._actions)
+
+        self.n_robots = len(sc.robots)
+        self.tracking = tracking
+        self._task_cache: dict[str, tuple[Buchi, Monitor]] = {}
+        self._default_task = sc.task.combined
+        if not self._default_task:
+            raise ValueError(f"scenario {sc.name!r} has no task; pass task='...'")
+        self.buchi, self.monitor = self._task(self._default_task)
+        self.automaton_size = int(automaton_size if automaton_size is not None else self.buchi.n_states)
+        if self.automaton_size < self.buchi.n_states:
+            raise ValueError(f"automaton_size={self.automaton_size} is smaller than the task automaton's "
+                             f"{self.buchi.n_states} states")
+
+        # ---- spaces
+        xmin, ymin, xmax, ymax = ws.bounds
+        low = np.array([xmin, ymin, -math.pi], dtype=np.float32)
+        high = np.array([xmax, ymax, math.pi], dtype=np.float32)
+        if self.n_robots == 1:
+            state_space = spaces.Box(low, high, (3,), np.float32)
+            r = sc.robots[0]
+            move = spaces.Box(r.action_low, r.action_high, (2,), np.float32)
+        else:
+            state_space = spaces.Box(np.tile(low, (self.n_robots, 1)), np.tile(high, (self.n_robots, 1)),
+                                     (self.n_robots, 3), np.float32)
+            move = spaces.Box(np.stack([r.action_low for r in sc.robots]),
+                              np.stack([r.action_high for r in sc.robots]), (self.n_robots, 2), np.float32)
+        self._state_low, self._state_high = low.astype(np.float64), high.astype(np.float64)
+        self._bounds_low, self._bounds_high = (xmin, ymin, -math.pi), (xmax, ymax, math.pi)
+        self.observation_space = spaces.Dict({
+            "state": state_space,
+            "label": spaces.MultiBinary(len(self.propositions)),
+            "automaton": spaces.MultiBinary(self.automaton_size),
+            "marks": spaces.MultiBinary(self.automaton_size),
+        })
+        if self._actions:
+            n_choice = 1 + len(self._actions)
+            choice = (spaces.Discrete(n_choice) if self.n_robots == 1
+                      else spaces.MultiDiscrete([n_choice] * self.n_robots))
+            self.action_space = spaces.Dict({"move": move, "action": choice})
+        else:
+            self.action_space = move
+
+        # ---- per-step caches (filled lazily)
+        self._label_arrays: dict[int, np.ndarray] = {}
+        self._label_sets: dict[int, frozenset] = {}
+        self._verdict_cache: dict[tuple[int, int], tuple[np.ndarray, np.ndarray, tuple]] = {}
+        self._zero_move = np.zeros(2) if self.n_robots == 1 else np.zeros((self.n_robots, 2))
+
+        self.sim = None  # built on reset: no pymunk objects before that
+        self._window = None
+        self._trail: deque | None = None
+        self._verdict: Verdict | None = None
+        self._letter = 0
+        self._region = 0
+        self._internal = self._initial_internal
+        self._accepting_visits = 0
+        self._action_failed = False
+
+    # ------------------------------------------------------------------ tasks
+    def _task(self, text: str) -> tuple[Buchi, Monitor]:
+        """Translate ``text`` (cached per env) and build its monitor over the scenario's letters."""
+        hit = self._task_cache.get(text)
+        if hit is None:
+            from ltl_envs.logic import parse, translate
+
+            formula = parse(text)
+            unknown = sorted(formula.props - set(self.propositions))
+            if unknown:
+                self.scenario.with_task(text)  # raises UnknownPropositionError with a suggestion
+            buchi = translate(formula)
+            hit = (buchi, Monitor(buchi, self.propositions, formula=formula, tracking=self.tracking))
+            self._task_cache[text] = hit
+        return hit
+
+    # ------------------------------------------------------------------ gymnasium API
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        """Rebuild the world (fresh pymunk space), reset the internal state and the monitor with σ_0."""
+        super().reset(seed=seed)
+        from ltl_envs.world.sim import Simulation
+
+        task = (options or {}).get("task")
+        buchi, monitor = self._task(task if task is not None else self._default_task)
+        if buchi.n_states > self.automaton_size:
+            raise ValueError(f"task {task!r} has {buchi.n_states} automaton states but the `automaton` "
+                             f"observation has room for {self.automaton_size}; create the env with "
+                             f"automaton_size={buchi.n_states} or more")
+        self.buchi, self.monitor = buchi, monitor
+        self.sim = Simulation(self.scenario.workspace, self.scenario.robots, dt=self.dt,
+                              substeps=self.substeps, rng=self.np_random)
+        self._internal = self._initial_internal
+        self._region = self._region_letter()
+        self._letter = self._region | self._internal
+        self._verdict = monitor.reset(self._letter)
+        self._accepting_visits = 0
+        self._action_failed = False
+        if self.render_mode is not None:
+            self._trail = deque(maxlen=1000)
+            self._trail.append(self.sim.states()[:, :2].copy())
+        if self.render_mode == "human":
+            self.render()
+        return self._get_obs(), self._get_info()
+
+    def step(self, action):
+        """Apply the action for ``dt``, read the new letter, advance the monitor, reward."""
+        sim = self.sim
+        if sim is None:
+            raise RuntimeError("call reset() before step()")
+        # ---- action: motion, or one discrete action of the action model
+        performed = 0
+        failed = False
+        if self._actions:
+            move = action["move"]
+            choice = action["action"]
+            if self.n_robots == 1:
+                k = int(choice)
+                if k:
+                    performed, failed = self._perform(k)
+                    if performed:
+                        move = self._zero_move
+            else:
+                move = np.array(move, dtype=float).reshape(self.n_robots, 2)
+                for i, k in enumerate(np.asarray(choice).reshape(-1).tolist()):
+                    if k:
+                        done, bad = self._perform(int(k), i)
+                        performed |= done
+                        failed |= bad
+                        if done:
+                            move[i] = 0.0
+        else:
+            move = action
+        # ---- dynamics (the Simulation clips to each robot's bounds)
+        sim.step(move)
+        # ---- the trace letter and the automaton
+        region = self._region_letter()
+        self._region = region
+        letter = region | self._internal | performed
+        self._letter = letter
+        verdict = self.monitor.advance(letter)
+        self._verdict = verdict
+        self._action_failed = failed
+        # ---- termination and reward
+        if verdict.violation:
+            terminated, reward = True, self.violation_reward
+        elif verdict.satisfied:
+            terminated, reward = True, self.success_reward
+        elif verdict.accepting:
+            terminated, reward = False, self.accept_reward
+        else:
+            terminated, reward = False, 0.0
+        if verdict.accepting:
+            self._accepting_visits += 1
+        reward += self.step_reward
+        if self._trail is not None:
+            self._trail.append(sim.states()[:, :2].copy())
+        if self.render_mode == "human":
+            self.render()
+        return self._get_obs(), reward, terminated, False, self._get_info()
+
+    def _perform(self, k: int, robot: int = 0) -> tuple[int, bool]:
+        """Try action k (1-based) where ``robot`` stands; returns (action bit or 0, failed)."""
+        if not 1 <= k <= len(self._actions):
+            raise ValueError(f"action index must be in 0..{len(self._actions)}, got {k}")
+        pos, neg, set_, clear, abit = self._action_masks[k - 1]
+        cur = self._region_masks[self.sim.region(robot)] | self._internal  # where it stands now
+        if cur & pos != pos or cur & neg:
+            return 0, True
+        self._internal = (self._internal & ~clear) | set_
+        return abit, False
+
+    def _region_letter(self) -> int:
+        sim, masks = self.sim, self._region_masks
+        if self.n_robots == 1:
+            return masks[sim.region(0)]
+        out = 0
+        for i in range(self.n_robots):
+            out |= masks[sim.region(i)]
+        return out
+
+    # ------------------------------------------------------------------ observation / info
+    def _get_obs(self) -> dict[str, np.ndarray]:
+        letter = self._letter
+        arr = self._label_arrays.get(letter)
+        if arr is None:
+            arr = np.array([(letter >> i) & 1 for i in range(len(self.propositions))], dtype=np.int8)
+            self._label_arrays[letter] = arr
+        v = self._verdict
+        auto, marks = self._verdict_entry(v)[:2]
+        if self.n_robots == 1:  # plain floats: cheaper than numpy ufuncs on 3 numbers
+            x, y, h = self.sim.state(0).tolist()
+            x0, y0, _ = self._bounds_low
+            x1, y1, _ = self._bounds_high
+            x = x0 if x < x0 else (x1 if x > x1 else x)
+            y = y0 if y < y0 else (y1 if y > y1 else y)
+            state = np.array((x, y, (h + math.pi) % _TWO_PI - math.pi), dtype=np.float32)
+        else:
+            st = self.sim.states()
+            st[:, 2] = (st[:, 2] + math.pi) % _TWO_PI - math.pi
+            np.clip(st, self._state_low, self._state_high, out=st)
+            state = st.astype(np.float32)
+        return {"state": state, "label": arr.copy(), "automaton": auto.copy(), "marks": marks.copy()}
+
+    def _verdict_entry(self, v: Verdict) -> tuple[np.ndarray, np.ndarray, tuple]:
+        """(S_t indicator, O_t indicator, sorted S_t) of a verdict, built once per tracker state."""
+        key = (id(self.monitor), v.index)
+        hit = self._verdict_cache.get(key)
+        if hit is None:
+            auto = np.zeros(self.automaton_size, dtype=np.int8)
+            auto[list(v.states)] = 1
+            marks = np.zeros(self.automaton_size, dtype=np.int8)
+            marks[list(self.monitor.marks(v))] = 1
+            hit = (auto, marks, tuple(sorted(v.states)))
+            self._verdict_cache[key] = hit
+        return hit
+
+    def _get_info(self) -> dict[str, Any]:
+        v = self._verdict
+        letter = self._letter
+        labels = self._label_sets.get(letter)
+        if labels is None:
+            labels = frozenset(p for i, p in enumerate(self.propositions) if letter >> i & 1)
+            self._label_sets[letter] = labels
+        return {
+            "violation": v.violation,
+            "satisfied": v.satisfied,
+            "accepting": v.accepting,
+            "accepting_visits": self._accepting_visits,
+            "automaton_states": self._verdict_entry(v)[2],
+            "label": labels,
+            "exact": self.monitor.exact,
+            "action_failed": self._action_failed,
+        }
+
+    # ------------------------------------------------------------------ rendering
+    def render(self):
+        """An RGB frame (``"rgb_array"``) or a window update (``"human"``); None without a mode."""
+        if self.render_mode is None:
+            gymnasium.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' "
+                                  "or 'human' to the constructor (or gymnasium.make)")
+            return None
+        try:
+            import pygame  # noqa: F401
+        except ImportError as exc:
+            raise gymnasium.error.DependencyNotInstalled(
+                'pygame is needed for rendering: pip install "ltl-envs[render]"') from exc
+        from ltl_envs.world.render import HumanWindow, render_rgb
+
+        if self.sim is None:
+            raise RuntimeError("call reset() before render()")
+        trail = np.array(self._trail) if self._trail is not None and len(self._trail) > 1 else None
+        frame = render_rgb(self.scenario.workspace, self.sim.states(), self.scenario.robots,
+                           size=self.render_size, trail=trail)
+        if self.render_mode == "rgb_array":
+            return frame
+        if self._window is None:
+            self._window = HumanWindow(title=f"ltl_envs {self.scenario.name}", fps=self.metadata["render_fps"])
+        self._window.show(frame)
+        return None
+
+    def close(self) -> None:
+        """Close the window, if any; safe to call more than once."""
+        if self._window is not None:
+            self._window.close()
+            self._window = None
+        self.sim = None

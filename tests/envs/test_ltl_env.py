@@ -1,0 +1,302 @@
+"""Tests of ltl_envs.envs.ltl_env: spaces, the trace letter, rewards, task overrides, rendering."""
+
+from __future__ import annotations
+
+import subprocess
+import sys
+
+import gymnasium
+import numpy as np
+import pytest
+
+import ltl_envs  # noqa: F401  (registers the ids)
+from ltl_envs.envs.ltl_env import LtlEnv
+from ltl_envs.errors import UnknownPropositionError
+from ltl_envs.scenarios import load_scenario
+
+
+def _teleport(env: LtlEnv, region: str) -> None:
+    x, y = env.scenario.workspace.center(region)
+    env.sim.set_state(0, x, y)
+
+
+def _still(env: LtlEnv):
+    """A zero action of the env's action space (no motion, no discrete action)."""
+    if isinstance(env.action_space, gymnasium.spaces.Dict):
+        return {"move": np.zeros(2, dtype=np.float32), "action": 0}
+    return np.zeros(2, dtype=np.float32)
+
+
+def test_no_simulation_before_reset():
+    env = LtlEnv("OfficeDeliver")
+    assert env.sim is None
+    assert "pymunk" not in {type(v).__module__.split(".")[0] for v in vars(env).values()}
+    with pytest.raises(RuntimeError, match="reset"):
+        env.step(_still(env))
+
+
+def test_spaces_and_first_observation():
+    env = LtlEnv("OfficeDeliver")
+    sc = env.scenario
+    obs, info = env.reset(seed=0)
+    assert obs in env.observation_space
+    assert env.observation_space["label"].n == len(sc.propositions)
+    assert env.observation_space["automaton"].n == env.buchi.n_states
+    np.testing.assert_allclose(obs["state"][:2], sc.robot.start, atol=1e-6)
+    on = {p for p, bit in zip(sc.propositions, obs["label"]) if bit}
+    assert on == set(info["label"]) == set(sc.workspace.label_at(*sc.robot.start))
+    assert tuple(np.flatnonzero(obs["automaton"])) == info["automaton_states"]
+    assert env.action_space == gymnasium.spaces.Box(sc.robot.action_low, sc.robot.action_high, (2,), np.float32)
+
+
+def test_observations_are_fresh_arrays():
+    env = LtlEnv("OfficeDeliver")
+    obs, _ = env.reset(seed=0)
+    for v in obs.values():
+        v[...] = 0
+    obs2, *_ = env.step(_still(env))
+    assert obs2["label"].any() and obs2["automaton"].any() and obs2["state"][0] != 0
+
+
+def test_letter_follows_the_robot():
+    env = LtlEnv("OfficeDeliver", task="G F r2")
+    env.reset(seed=0)
+    _teleport(env, "r5")
+    obs, r, term, trunc, info = env.step(_still(env))
+    assert info["label"] == frozenset({"r5", "rball"})
+    assert env.monitor.states == frozenset(info["automaton_states"])
+
+
+@pytest.mark.parametrize("task,region,reward,terminated,key", [
+    ("F r2", "r2", 2.5, True, "satisfied"),
+    ("G !r2", "r2", -3.0, True, "violation"),
+    ("G F r2", "r2", 0.5, False, "accepting"),
+    ("G F r2", "r3", 0.0, False, None),
+], ids=["success", "violation", "accepting", "nothing"])
+def test_reward_values(task, region, reward, terminated, key):
+    env = LtlEnv("OfficeDeliver", task=task, success_reward=2.5, violation_reward=-3.0,
+                 accept_reward=0.5, step_reward=-0.01)
+    env.reset(seed=0)
+    _teleport(env, region)
+    _, r, term, trunc, info = env.step(_still(env))
+    assert r == pytest.approx(reward - 0.01)
+    assert term is terminated and trunc is False
+    for k in ("satisfied", "violation", "accepting"):
+        assert info[k] is (k == key) or (k == "accepting" and key == "satisfied" and info[k])
+
+
+def test_accepting_visits_are_counted():
+    env = LtlEnv("OfficeDeliver", task="G F r2")
+    env.reset(seed=0)
+    rewards = []
+    for region in ("r2", "c2", "r2", "r2", "c1"):
+        _teleport(env, region)
+        _, r, term, _, info = env.step(_still(env))
+        rewards.append(r)
+        assert not term
+    assert rewards == [1.0, 0.0, 1.0, 1.0, 0.0]
+    assert info["accepting_visits"] == 3
+    assert env.reset()[1]["accepting_visits"] == 0
+
+
+def test_exact_flag_in_info():
+    assert LtlEnv("OfficeDeliver", task="F r2").reset()[1]["exact"] is True
+    # <>[] r1 (persistence) cannot be exact under any deterministic tracking
+    assert LtlEnv("OfficeDeliver").reset()[1]["exact"] is False
+    env = LtlEnv("Surveillance")
+    assert env.reset()[1]["exact"] is True and env.monitor.tracking == "breakpoint"
+
+
+def _visits(env: LtlEnv, regions) -> list[float]:
+    out = []
+    for region in regions:
+        _teleport(env, region)
+        obs, r, *_ = env.step(_still(env))
+        out.append(r)
+        assert obs in env.observation_space
+    return out
+
+
+@pytest.mark.parametrize("tracking", ["subset", "auto"])
+def test_recurrence_reward_cannot_be_farmed(tracking):
+    # Surveillance: G F a1 & G F a2 & G F a3 & G !a4 (a1 in s1, a2 in s4, a3 in s12). Patrolling
+    # earns visits; then standing still in s1 must not, yet subset tracking keeps paying there.
+    env = LtlEnv("Surveillance", tracking=tracking)
+    env.reset(seed=0)
+    patrol = _visits(env, ["s12", "s4", "s1"] * 4)
+    stay = _visits(env, ["s1"] * 10)
+    assert sum(patrol) >= 2
+    if env.monitor.exact:
+        assert sum(stay) <= 1
+        assert env._get_obs()["marks"].any() or sum(stay) == 1
+    else:
+        assert sum(stay) >= 9  # the over-count that the exact flag warns about
+
+
+def test_task_override_via_make():
+    env = gymnasium.make("ltl_envs/OfficeDeliver-v0", task="F r3")
+    assert env.unwrapped.scenario.task.formula == "F r3"
+    assert env.unwrapped.buchi.ap == ("r3",)
+    env.close()
+
+
+def test_task_override_via_reset_options():
+    env = LtlEnv("OfficeDeliver", automaton_size=8)
+    default = env.buchi
+    env.reset(seed=0, options={"task": "F r2"})
+    assert env.buchi.ap == ("r2",) and env.buchi is not default
+    _teleport(env, "r2")
+    _, r, term, _, info = env.step(_still(env))
+    assert term and info["satisfied"] and r == 1.0
+    env.reset(seed=0)  # without options: back to the scenario's task
+    assert env.buchi is default
+    env.reset(options={"task": "F r2"})
+    assert env.buchi is env._task("F r2")[0]  # translated once, cached
+
+
+def test_reset_task_too_large_for_observation():
+    env = LtlEnv("OfficeDeliver", task="F r2")
+    with pytest.raises(ValueError, match="automaton_size"):
+        env.reset(options={"task": "F (r2 & F (r3 & F (r4 & F r5)))"})
+
+
+@pytest.mark.parametrize("where", ["make", "reset"])
+def test_unknown_proposition(where):
+    with pytest.raises(UnknownPropositionError, match="'r7'"):
+        if where == "make":
+            gymnasium.make("ltl_envs/OfficeDeliver-v0", task="F r7")
+        else:
+            LtlEnv("OfficeDeliver").reset(options={"task": "F r7"})
+    with pytest.raises(UnknownPropositionError, match="did you mean 'basket'"):
+        LtlEnv("OfficeDeliver", task="F baskt")
+
+
+def test_truncation_only_by_time_limit():
+    env = LtlEnv("OfficeDeliver", task="G F r2")
+    env.reset(seed=0)
+    for _ in range(50):
+        *_, trunc, _ = env.step(env.action_space.sample())
+        assert trunc is False
+    wrapped = gymnasium.make("ltl_envs/OfficeDeliver-v0", task="G F r2", max_episode_steps=5)
+    wrapped.reset(seed=0)
+    outs = [wrapped.step(np.zeros(2, dtype=np.float32)) for _ in range(5)]
+    assert [o[3] for o in outs] == [False] * 4 + [True]
+    assert not any(o[2] for o in outs)
+
+
+def test_time_limit_is_the_scenarios():
+    env = gymnasium.make("ltl_envs/PickDrop-v0")
+    assert env.spec.max_episode_steps == load_scenario("PickDrop").max_episode_steps
+
+
+def test_discrete_actions_follow_the_action_model():
+    env = LtlEnv("PickDrop")
+    names = [a.name for a in env.scenario.actions]
+    assert env.action_space["action"].n == 1 + len(names)
+    pick_a = 1 + names.index("pick_a")
+    drop_a = 1 + names.index("drop_a")
+    env.reset(seed=0)
+    # not in region a: the precondition fails, nothing happens
+    _, _, _, _, info = env.step({"move": np.zeros(2, np.float32), "action": pick_a})
+    assert info["action_failed"] and "pick_a" not in info["label"] and "has_a" not in info["label"]
+    _teleport(env, "r1")
+    env.step(_still(env))
+    before = env.sim.position(0)
+    obs, _, _, _, info = env.step({"move": np.ones(2, np.float32), "action": pick_a})
+    assert not info["action_failed"]
+    assert {"pick_a", "has_a", "a", "r1"} <= info["label"]
+    assert np.allclose(env.sim.position(0), before)  # stays put while acting
+    _, _, _, _, info = env.step(_still(env))
+    assert "pick_a" not in info["label"] and "has_a" in info["label"]
+    # drop needs the office
+    _, _, _, _, info = env.step({"move": np.zeros(2, np.float32), "action": drop_a})
+    assert info["action_failed"]
+    _teleport(env, "r5")
+    _, _, _, _, info = env.step({"move": np.zeros(2, np.float32), "action": drop_a})
+    assert not info["action_failed"] and "drop_a" in info["label"] and "has_a" not in info["label"]
+    env.reset()
+    assert "has_a" not in env._get_info()["label"]
+
+
+def test_dynamics_override():
+    env = LtlEnv("OfficeDeliver", dynamics="unicycle")
+    r = env.scenario.robot
+    assert r.dynamics == "unicycle"
+    np.testing.assert_array_equal(env.action_space.high, [r.max_speed, r.max_turn_rate])
+    env.reset(seed=0)
+    for _ in range(30):
+        obs, *_ = env.step(np.array([0.5, 2.0], dtype=np.float32))
+        assert obs in env.observation_space  # heading stays wrapped into [-pi, pi]
+    with pytest.raises(ValueError, match="dynamics"):
+        LtlEnv("OfficeDeliver", dynamics="hovercraft")
+
+
+def test_grid_scenario_kwargs():
+    env = gymnasium.make("ltl_envs/Grid-v0", scenario_kwargs={"n": 3, "seed": 1})
+    assert env.unwrapped.scenario.name == "Grid3x3"
+    obs, _ = env.reset(seed=0)
+    assert obs in env.observation_space
+    with pytest.raises(TypeError, match="scenario_kwargs"):
+        LtlEnv("OfficeDeliver", scenario_kwargs={"n": 3})
+
+
+def test_scenario_object_and_bad_arguments():
+    env = LtlEnv(load_scenario("Surveillance"))
+    assert env.scenario.name == "Surveillance"
+    with pytest.raises(ValueError, match="render_mode"):
+        LtlEnv("OfficeDeliver", render_mode="ascii")
+    with pytest.raises(TypeError):
+        LtlEnv(42)
+
+
+def test_render_rgb_array_and_close_twice():
+    env = LtlEnv("OfficeDeliver", render_mode="rgb_array", render_size=(120, 80))
+    env.reset(seed=0)
+    env.step(np.ones(2, dtype=np.float32))
+    frame = env.render()
+    assert frame.dtype == np.uint8 and frame.shape == (80, 120, 3)
+    env.close()
+    env.close()
+
+
+def test_render_without_pygame(monkeypatch):
+    env = LtlEnv("OfficeDeliver", render_mode="rgb_array")
+    env.reset(seed=0)
+    monkeypatch.setitem(sys.modules, "pygame", None)
+    with pytest.raises(gymnasium.error.DependencyNotInstalled, match=r"ltl-envs\[render\]"):
+        env.render()
+
+
+def test_import_is_light():
+    code = ("import sys, ltl_envs, gymnasium; gymnasium.spec('ltl_envs/OfficeDeliver-v0');"
+            "bad = [m for m in ('pymunk', 'pygame', 'ltl_envs.world', 'ltl_envs.scenarios') if m in sys.modules];"
+            "print(bad); sys.exit(1 if bad else 0)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60)
+    assert out.returncode == 0, out.stdout + out.stderr
+
+
+def test_several_robots_are_driven_together():
+    import dataclasses
+
+    sc = load_scenario("PickDrop")
+    second = dataclasses.replace(sc.robots[0], name="robot2", start=sc.workspace.center("r1"))
+    env = LtlEnv(dataclasses.replace(sc, robots=(sc.robots[0], second)))
+    assert env.observation_space["state"].shape == (2, 3)
+    assert env.action_space["move"].shape == (2, 2)
+    env.reset(seed=0)
+    pick_a = 1 + [a.name for a in sc.actions].index("pick_a")
+    # robot 2 stands in r1 (label a): its pick succeeds; the letter joins both robots' labels
+    _, _, _, _, info = env.step({"move": np.ones((2, 2), np.float32), "action": np.array([0, pick_a])})
+    assert not info["action_failed"]
+    assert {"pick_a", "has_a", "r1", "r3"} <= info["label"]
+    np.testing.assert_allclose(env.sim.position(1), sc.workspace.center("r1"))
+
+
+def test_make_survives_a_shadowed_logic_package():
+    # translate("...") imports the submodule ltl_envs.logic.parse, which leaves the *module* as
+    # the package attribute `parse`; the scenario loader's `from ltl_envs.logic import parse`
+    # must still get the function when the env is made
+    code = ("from ltl_envs.logic import translate; translate('F a');"
+            "import gymnasium, ltl_envs; gymnasium.make('ltl_envs/Grid-v0').reset(seed=0)")
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
+    assert out.returncode == 0, out.stderr[-2000:]

@@ -1,0 +1,280 @@
+"""Tests of ltl_envs.envs.monitor against the reference LTL semantics (ltl_envs.logic.evaluate).
+
+Bad / good prefixes are checked against brute force over short lasso continuations, and the
+exactness flag against brute-force search for a lasso that the subset automaton accepts but the
+formula rejects.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import pytest
+
+from ltl_envs.envs.monitor import Monitor, Verdict, subset_automaton, subset_exactness, tracking_automaton
+from ltl_envs.errors import UnknownPropositionError
+from ltl_envs.logic.buchi import Buchi
+from ltl_envs.logic.guards import TRUE_GUARD
+
+# through the package's cache: ltl_envs.logic.parse is both a module and a function
+from ltl_envs.logic import evaluate, parse, translate
+
+AP = ("a", "b")
+LETTERS = [frozenset(p for p, bit in zip(AP, bits) if bit) for bits in itertools.product((0, 1), repeat=2)]
+# continuations u·v^ω with |u| <= 1 and 1 <= |v| <= 2: enough for the small formulas below
+CONTINUATIONS = [(list(u), list(v)) for nu in (0, 1) for u in itertools.product(LETTERS, repeat=nu)
+                 for nv in (1, 2) for v in itertools.product(LETTERS, repeat=nv)]
+PREFIXES = [list(w) for n in (1, 2, 3) for w in itertools.product(LETTERS, repeat=n)]
+
+FORMULAS = ["G !a", "F a & G !b", "F a", "G F a", "a U b", "F (a & F b)", "G (a -> F b)", "X a",
+            "F G a", "G F a & G F b", "!a U (b & X b)", "G (a -> X !a)"]
+
+
+def _letters(m: Monitor, word) -> list[int]:
+    return [m.letter(x) for x in word]
+
+
+def _run(m: Monitor, word) -> Verdict:
+    v = m.reset(word[0])
+    for x in word[1:]:
+        v = m.advance(x)
+    return v
+
+
+def _monitor_accepts(m: Monitor, prefix, cycle) -> bool:
+    """Whether the subset automaton (as the monitor runs it) accepts prefix·cycle^ω."""
+    word = list(prefix) + list(cycle)
+    v = m.reset(word[0])
+    seen: dict[tuple[int, int], int] = {}
+    history: list[bool] = []
+    pos = 0  # index of the letter just read
+    while True:
+        if pos >= len(prefix):
+            key = (v.index, (pos - len(prefix)) % len(cycle))
+            if key in seen:
+                return any(history[seen[key]:])
+            seen[key] = len(history)
+        history.append(v.accepting)
+        pos += 1
+        letter = word[pos] if pos < len(word) else cycle[(pos - len(prefix)) % len(cycle)]
+        v = m.advance(letter)
+
+
+# ---- bad and good prefixes ----------------------------------------------------------------------
+@pytest.mark.parametrize("text", FORMULAS, ids=FORMULAS)
+def test_violation_exactly_on_bad_prefixes(text):
+    f = parse(text)
+    m = Monitor(translate(f), AP, exact=None)
+    for w in PREFIXES:
+        v = _run(m, w)
+        extendable = any(evaluate(f, w + u, c) for u, c in CONTINUATIONS)
+        assert v.violation == (not extendable), (text, [sorted(x) for x in w])
+        assert v.violation == (not v.states)
+
+
+@pytest.mark.parametrize("text", FORMULAS, ids=FORMULAS)
+def test_satisfaction_only_on_good_prefixes(text):
+    f = parse(text)
+    m = Monitor(translate(f), AP, exact=None)
+    for w in PREFIXES:
+        if _run(m, w).satisfied:
+            assert all(evaluate(f, w + u, c) for u, c in CONTINUATIONS), (text, [sorted(x) for x in w])
+
+
+@pytest.mark.parametrize("text,word,violation,satisfied", [
+    ("G !a", [set(), {"a"}], True, False),
+    ("G !a", [set(), {"b"}, set()], False, False),
+    ("F a & G !b", [set(), {"b"}], True, False),
+    ("F a & G !b", [{"a"}], False, False),
+    ("F a & G !b", [{"a"}, {"a", "b"}], True, False),
+    ("F a", [{"b"}, set(), {"b"}], False, False),
+    ("F a", [{"b"}, {"a"}], False, True),
+    ("F a", [{"a", "b"}], False, True),
+    ("G F a", [{"a"}, {"a"}, {"a"}], False, False),
+    ("a U b", [{"a"}, set()], True, False),
+    ("a U b", [{"a"}, {"b"}], False, True),
+], ids=lambda x: str(x) if not isinstance(x, list) else "-".join("".join(sorted(s)) or "_" for s in x))
+def test_scripted_verdicts(text, word, violation, satisfied):
+    m = Monitor(translate(text), AP)
+    v = _run(m, word)
+    assert (v.violation, v.satisfied) == (violation, satisfied)
+
+
+def test_violation_is_absorbing():
+    m = Monitor(translate("G !a"), AP)
+    assert _run(m, [{"a"}]).violation
+    for x in LETTERS:
+        assert m.advance(x).violation
+
+
+# ---- accepting visits -----------------------------------------------------------------------------
+@pytest.mark.parametrize("text,word,expected", [
+    ("G F a", [set(), {"a"}, set(), {"a"}, {"a"}, {"b"}], 3),          # one visit per 'a'
+    ("G F a", [{"b"}] * 5, 0),
+    ("G (a -> F b)", [{"a"}, set(), {"b"}, set(), {"a", "b"}], None),  # counted against the automaton
+], ids=["GFa-three", "GFa-none", "response"])
+def test_accepting_visit_counts(text, word, expected):
+    b = translate(text)
+    m = Monitor(b, AP)
+    verdicts = [m.reset(word[0])] + [m.advance(x) for x in word[1:]]
+    count = sum(v.accepting for v in verdicts)
+    # reference: replay Post by hand, straight from the automaton's edges
+    s = set(b.initial)
+    ref = 0
+    for x in word:
+        mask = b.label(x)
+        s = {t for q in s for t, g in b.edges[q] if any(mask & p == p and not mask & n for p, n in g)} & b.live
+        ref += bool(s & b.accepting)
+    assert count == ref
+    if expected is not None:
+        assert count == expected
+
+
+# ---- exactness ----------------------------------------------------------------------------------
+def _counterexample(m: Monitor, f) -> tuple | None:
+    """A short lasso on which the monitor's accepting visits recur but the formula fails, or
+    the other way round, if any."""
+    for nu in (0, 1, 2):
+        for u in itertools.product(LETTERS, repeat=nu):
+            for nv in (1, 2, 3):
+                for v in itertools.product(LETTERS, repeat=nv):
+                    word_u, word_v = list(u), list(v)
+                    if _monitor_accepts(m, word_u, word_v) != evaluate(f, word_u, word_v):
+                        return word_u, word_v
+    return None
+
+
+@pytest.mark.parametrize("tracking", ["subset", "breakpoint"])
+def test_fg_is_inexact(tracking):
+    # F G p has no deterministic Büchi automaton, and the subset automaton is one: it must accept
+    # more than F G p (here (p !p)^ω, which keeps the subset {q0, q1} recurring), so subset
+    # tracking over-counts accepting visits and the emptiness test must say so.
+    # The same holds for any deterministic tracker, so breakpoint tracking cannot be exact either.
+    f = parse("F G a")
+    m = Monitor(translate(f), AP, tracking=tracking)
+    assert m.exact is False
+    assert _counterexample(m, f) is not None
+    p, np_ = {"a"}, set()
+    if tracking == "subset":
+        assert _monitor_accepts(m, [], [p, np_]) and not evaluate(f, [], [p, np_])
+
+
+@pytest.mark.parametrize("text", ["F a", "F (a & F b)", "a U b", "F a & F b", "!a U b"])
+def test_cosafe_tasks_are_exact(text):
+    f = parse(text)
+    m = Monitor(translate(f), AP)
+    assert m.exact is True
+    assert _counterexample(m, f) is None
+
+
+@pytest.mark.parametrize("tracking", ["subset", "breakpoint", "auto"])
+@pytest.mark.parametrize("text", FORMULAS, ids=FORMULAS)
+def test_exact_flag_agrees_with_brute_force(text, tracking):
+    # exact is True iff the tracker's language is the formula's; brute force over short lassos
+    # finds a witness when it is not (these small automata need no longer ones)
+    f = parse(text)
+    m = Monitor(translate(f), AP, tracking=tracking)
+    witness = _counterexample(m, f)
+    assert m.exact is not None
+    assert m.exact == (witness is None), (text, m.tracking, witness)
+
+
+def test_gf_conjunction_deterministic_automaton_is_exact():
+    # GF a & GF b with the deterministic automaton "wait for a, then for b": exact. (Whether the
+    # translator's automaton is exact depends on its shape; test_exact_flag_agrees_with_brute_force
+    # checks that the flag tells the truth for it.)
+    A, B, nA, nB = (1, 0), (2, 0), (0, 1), (0, 2)
+    edges = [
+        [(0, (nA,)), (1, ((1, 2),)), (2, ((3, 0),))],   # q0: waiting for a
+        [(1, (nB,)), (2, (B,))],                         # q1: waiting for b
+        [(0, (nA,)), (1, ((1, 2),)), (2, ((3, 0),))],   # q2: accepting, then wait for a again
+    ]
+    det = Buchi(AP, edges, [0], [2], formula="G F a & G F b")
+    assert det.is_deterministic
+    m = Monitor(det)
+    assert m.exact is True
+    assert _counterexample(m, parse("G F a & G F b")) is None
+    assert subset_exactness(det, None) is True  # deterministic: exact even without a formula
+    del A, B
+
+
+def test_gf_conjunction_needs_breakpoints():
+    # the translator's G F a & G F b is nondeterministic: a state waiting for one letter can stay
+    # in S_t (a true self-loop), so under subset tracking the other letter alone keeps counting
+    # visits (e.g. b·a^ω or a·b^ω, depending on the automaton's shape) ...
+    f = parse("G F a & G F b")
+    b = translate(f)
+    sub = Monitor(b, AP, tracking="subset")
+    if b.is_deterministic:
+        pytest.skip("the translator now gives a deterministic automaton")
+    a_, b_ = {"a"}, {"b"}
+    witness = _counterexample(sub, f)
+    assert sub.exact is False and witness is not None
+    assert _monitor_accepts(sub, *witness) and not evaluate(f, *witness)
+    # ... breakpoint tracking needs a visit of F on every tracked run between two visits: exact
+    bp = Monitor(b, AP)
+    assert (bp.tracking, bp.exact) == ("breakpoint", True)
+    assert not _monitor_accepts(bp, *witness)
+    assert not _monitor_accepts(bp, [a_], [b_]) and not _monitor_accepts(bp, [b_], [a_])
+    assert _monitor_accepts(bp, [], [a_, b_])
+    assert _counterexample(bp, f) is None
+
+
+def test_exactness_unknown_beyond_cap():
+    b = translate("F G a")
+    assert not b.is_deterministic
+    assert Monitor(b, max_states=1).exact is None
+    assert subset_automaton(b, max_states=1) is None
+
+
+def test_exactness_unknown_without_formula():
+    b = translate("F G a")
+    nf = Buchi(b.ap, [[(t, g) for t, g in out] for out in b.edges], b.initial, b.accepting)
+    assert Monitor(nf).exact is None
+
+
+@pytest.mark.parametrize("tracking", ["subset", "breakpoint"])
+@pytest.mark.parametrize("text", FORMULAS, ids=FORMULAS)
+def test_tracking_automaton_matches_monitor(text, tracking):
+    m = Monitor(translate(text), AP, tracking=tracking, exact=None)
+    d = tracking_automaton(m.buchi, tracking)
+    assert d.is_deterministic
+    for u, v in CONTINUATIONS:
+        assert d.accepts(u, v) == _monitor_accepts(m, u, v)
+
+
+# ---- letters and the hot path -------------------------------------------------------------------
+def test_letters_are_remapped_from_the_scenario_order():
+    b = translate("F (a & X b)")
+    props = ("b", "z", "a")  # scenario order differs from the automaton's ap
+    m = Monitor(b, props)
+    ref = Monitor(b)
+    for w in PREFIXES:
+        assert _run(m, [m.letter(x) for x in w]).states == _run(ref, w).states
+        assert _run(m, w).states == _run(ref, w).states  # sets are accepted too
+
+
+def test_memoised_step_returns_the_same_verdict():
+    m = Monitor(translate("G F a"), AP)
+    v1 = m.reset(1)
+    v2 = m.advance(0)
+    assert m.reset(1) is v1
+    assert m.advance(0) is v2
+    assert m.n_tracked >= 3
+
+
+def test_unknown_propositions():
+    with pytest.raises(UnknownPropositionError, match="'b'"):
+        Monitor(translate("F a & F b"), ("a", "c"))
+    m = Monitor(translate("F a"), ("a",))
+    with pytest.raises(UnknownPropositionError, match="'kitchen'"):
+        m.advance({"kitchen"})
+
+
+def test_verdict_fields():
+    b = Buchi(("goal",), [[(0, ((0, 1),)), (1, ((1, 0),))], [(1, TRUE_GUARD)]], [0], [1])
+    m = Monitor(b)
+    v = m.reset(0)
+    assert v == Verdict(frozenset({0}), False, False, False, v.index)
+    v = m.advance(1)
+    assert (v.states, v.violation, v.satisfied, v.accepting) == (frozenset({1}), False, True, True)
