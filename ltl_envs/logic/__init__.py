@@ -23,10 +23,15 @@ letter to a guard (thesis eq. 3.3) is the fewest propositions to flip,
 
 from __future__ import annotations
 
-import importlib
-
 from .buchi import Buchi
+from .dot import to_dot
+from .evaluate import evaluate
 from .formula import Formula
+from .hoa import from_hoa, to_hoa
+from .never import from_never_claim, to_never_claim
+from .parse import parse
+from .simplify import simplify
+from .translate import translate
 
 __all__ = [
     "parse",
@@ -41,28 +46,3 @@ __all__ = [
     "from_never_claim",
     "to_dot",
 ]
-
-_LAZY = {
-    "parse": ".parse",
-    "simplify": ".simplify",
-    "translate": ".translate",
-    "evaluate": ".evaluate",
-    "to_hoa": ".hoa",
-    "from_hoa": ".hoa",
-    "to_never_claim": ".never",
-    "from_never_claim": ".never",
-    "to_dot": ".dot",
-}
-
-
-def __getattr__(name: str):
-    module = _LAZY.get(name)
-    if module is None:
-        raise AttributeError(f"module 'ltl_envs.logic' has no attribute {name!r}")
-    value = getattr(importlib.import_module(module, __name__), name)
-    globals()[name] = value
-    return value
-
-
-def __dir__() -> list[str]:
-    return sorted(set(globals()) | set(__all__))
