@@ -1,0 +1,67 @@
+"""Model-checking planners of thesis Ch. 2-4: FTS x Büchi product, exact optimal lasso plans.
+
+Index
+-----
+plan(fts, task) -> Plan                    translate, build the product, optimal lasso (:mod:`.plan`)
+Plan                                       prefix, suffix (repeated forever), costs, stats (:mod:`.plan`)
+compile_fts(G) -> CompiledFTS              networkx FTS -> CSR arrays (:mod:`.fts`, Def. 2.3)
+grid_fts(n), label_cells, fts_from_json    FTS generators and readers (:mod:`.fts`)
+build_product(fts, buchi) -> Product       exact (Def. 2.9) or relaxed (Def. 3.1) product (:mod:`.product`)
+product_from_distances(...)                the generic product kernel (:mod:`.product`)
+optimal_lasso(product) -> LassoResult      exact optimum of eq. 2.10 (:mod:`.search`)
+relaxed_product, relax_buchi, plan_relaxed, pareto    infeasible tasks, Sec. 3.2 (:mod:`.relaxed`)
+relaxed_intersection, safety_product, plan_hard_soft  hard and soft tasks, Sec. 3.3 (:mod:`.hardsoft`)
+ActionModel, Action, compose, actions_of   action models, Sec. 3.4 (:mod:`.actions`)
+PlannerAgent, RandomAgent                  agents that drive the envs (:mod:`.agents`)
+
+Product representation
+----------------------
+A product state is the integer ``fts_index * n_q + q``. The product is a CSR graph
+(``indptr``, ``indices``, ``weights``) whose edge ``<π_i,q> -> <π_j,q'>`` reads the label of
+``π_i``, the state being left (Def. 2.9). Shortest paths run in ``scipy.sparse.csgraph``.
+"""
+
+from __future__ import annotations
+
+import importlib
+
+from .fts import CompiledFTS, compile_fts, fts_from_json, grid_fts, label_cells, label_masks
+from .plan import Plan, plan
+from .product import Product, build_product, guard_distances, product_from_distances
+from .search import LassoResult, optimal_lasso
+
+__all__ = [
+    # planning
+    "plan", "Plan",
+    # FTS
+    "CompiledFTS", "compile_fts", "label_masks", "grid_fts", "label_cells", "fts_from_json",
+    # product and search
+    "Product", "build_product", "product_from_distances", "guard_distances", "optimal_lasso", "LassoResult",
+    # relaxed, hard/soft, actions, agents (loaded on first use)
+    "relaxed_product", "relax_buchi", "plan_relaxed", "pareto",
+    "RelaxedIntersection", "relaxed_intersection", "safety_product", "plan_hard_soft",
+    "Action", "ActionModel", "Step", "compose", "actions_of",
+    "PlannerAgent", "RandomAgent",
+]
+
+_LAZY = {
+    "relaxed_product": ".relaxed", "relax_buchi": ".relaxed", "plan_relaxed": ".relaxed", "pareto": ".relaxed",
+    "RelaxedIntersection": ".hardsoft", "relaxed_intersection": ".hardsoft", "safety_product": ".hardsoft",
+    "plan_hard_soft": ".hardsoft",
+    "Action": ".actions", "ActionModel": ".actions", "Step": ".actions", "compose": ".actions",
+    "actions_of": ".actions",
+    "PlannerAgent": ".agents", "RandomAgent": ".agents",
+}
+
+
+def __getattr__(name: str):
+    module = _LAZY.get(name)
+    if module is None:
+        raise AttributeError(f"module 'planners' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module, __name__), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(__all__))

@@ -1,0 +1,435 @@
+"""Agents that drive the ``ltl_envs`` environments: the planner baseline and a random policy.
+
+:class:`PlannerAgent` is the thesis's hybrid controller (Alg. 5–6): the model-checking planner
+(:func:`planners.plan`, Alg. 1–3) computes a discrete plan — a lasso of region-graph nodes, with
+action steps when the scenario has an action model (Sec. 3.4) — and the continuous navigation
+controller of :mod:`ltl_envs.world.control` (eq. 2.12 for unicycles) executes it:
+
+- the robot drives toward the next region of the plan, through the door between the regions
+  (:func:`~ltl_envs.world.control.waypoints_between`);
+- it switches to the following step as soon as it *enters* that region (the region-graph edge is
+  realised, Def. 2.3);
+- when the next step is an action at the current region, it performs the action;
+- after the prefix it loops the suffix forever.
+
+The agent plans exactly first. When the task is infeasible it plans in the relaxed product
+(Ch. 3, Def. 3.1) with ``alpha`` and executes the least-violating plan; an infeasible hard/soft
+task goes to the safety-ensured product (Def. 3.3–3.4), which never relaxes the hard part.
+
+:class:`RandomAgent` samples the env's action space (the baseline a learner must beat).
+
+Both have ``reset(obs, info)`` and ``act(obs, info) -> action``.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import time
+from typing import Any, Hashable
+
+import numpy as np
+
+from ltl_envs.errors import InfeasibleTaskError
+
+__all__ = ["PlannerAgent", "RandomAgent"]
+
+#: points sampled per metre when checking that a straight move stays in the allowed regions
+_SAMPLES_PER_M = 20
+#: steps without entering the next region before the route is recomputed through region centers
+_STUCK_STEPS = 150
+#: times a refused action (``info["action_failed"]``) is retried before the plan moves on
+_ACTION_RETRIES = 3
+
+
+def _plan_function():
+    """:func:`planners.plan` (re-exported by the package, defined in :mod:`planners.plan`)."""
+    import planners
+
+    fn = getattr(planners, "plan", None)
+    if not callable(fn):  # the attribute is the submodule when the package does not re-export
+        from planners.plan import plan as fn
+    return fn
+
+
+def _task_spec(env):
+    """The task the env runs now: the scenario's, or the formula of ``reset(options={"task": …})``.
+
+    The env's automaton ``env.unwrapped.buchi`` records its formula; when it is not the
+    scenario's task (a per-episode task), that formula is planned for instead.
+    """
+    from ltl_envs.logic import parse
+    from ltl_envs.scenarios import TaskSpec
+
+    u = env.unwrapped
+    spec = u.scenario.task
+    text = getattr(getattr(u, "buchi", None), "formula", None)
+    if text and spec.combined and parse(text) is not parse(spec.combined):
+        return TaskSpec(formula=text)
+    return spec
+
+
+class PlannerAgent:
+    """The model-checking planner's plan executed by the hybrid controller (thesis Alg. 5–6).
+
+    Parameters
+    ----------
+    env : gymnasium.Env
+        An ``ltl_envs`` env (``env.unwrapped`` exposes ``scenario``, ``sim``, ``buchi``).
+    gamma : float
+        Weight of the suffix cost in the plan cost prefix + γ·suffix (eq. 2.10).
+    alpha : float
+        Weight of the violation distance in the relaxed product (eq. 3.4) or of the soft part's
+        in the hard/soft product (eq. 3.14), used only when the task is infeasible (exact
+        planning raised :class:`~ltl_envs.errors.InfeasibleTaskError`).
+    method : str
+        Passed to :func:`planners.plan` (``"full"`` builds the whole product).
+
+    Attributes
+    ----------
+    plan : Plan or None
+        The current plan (after :meth:`reset`).
+    stats : dict
+        ``plan_s`` (planning wall time, s), ``relaxed`` (bool), ``replans`` (plans after the
+        first), ``initial`` (the initial FTS node), ``fts_nodes``, ``fts_edges``, ``composed``
+        (whether the action model was composed in) and ``planner`` (the plan's own ``stats``:
+        product sizes, times).
+
+    Notes
+    -----
+    Every plan step is realised by at least one env step: a move by the steps it takes to enter
+    the next region, a stay (self-loop) by one step holding still, an action by one step with
+    the discrete action. A refused action (``info["action_failed"]``) is retried up to
+    ``_ACTION_RETRIES`` times. If the robot does not reach the next region within
+    ``_STUCK_STEPS`` steps, the route is recomputed through the current region's center.
+
+    Examples
+    --------
+    >>> import gymnasium, ltl_envs
+    >>> env = gymnasium.make("ltl_envs/OfficeDeliver-v0")
+    >>> obs, info = env.reset(seed=0)
+    >>> agent = PlannerAgent(env)
+    >>> agent.reset(obs, info)
+    >>> agent.plan_regions
+    ['r1', 'c1', 'c2', 'r5', 'c2', 'r2', 'c2', 'c1', 'r1']
+    >>> for _ in range(300):
+    ...     obs, reward, terminated, truncated, info = env.step(agent.act(obs, info))
+    >>> info["accepting_visits"] > 0, info["violation"]
+    (True, False)
+    >>> env.close()
+    """
+
+    def __init__(self, env, *, gamma: float = 1.0, alpha: float = 10.0, method: str = "full") -> None:
+        self.env = env
+        self.gamma = float(gamma)
+        self.alpha = float(alpha)
+        self.method = method
+        self.plan = None
+        self.stats: dict[str, Any] = {"replans": 0}
+        self._fts = None
+        self._fts_key = None
+        self._composed = False
+        self._action_index: dict[str, int] = {}
+        self._plan_key = None
+        self._prefix: list[Hashable] = []
+        self._suffix: list[Hashable] = []
+
+    # ------------------------------------------------------------------ properties
+    @property
+    def _u(self):
+        return self.env.unwrapped
+
+    @property
+    def workspace(self):
+        return self._u.scenario.workspace
+
+    @property
+    def robot(self):
+        """The spec of the controlled robot as simulated (dynamics may be overridden by the env)."""
+        sim = getattr(self._u, "sim", None)
+        if sim is not None and getattr(sim, "robots", None):
+            return sim.robots[0]
+        return self._u.scenario.robots[0]
+
+    @property
+    def relaxed(self) -> bool:
+        return bool(self.stats.get("relaxed", False))
+
+    # ------------------------------------------------------------------ abstraction
+    def _build_fts(self):
+        """Region graph for the robot's radius (Def. 2.3), composed with the action model."""
+        scen = self._u.scenario
+        radius = float(self.robot.radius)
+        key = (id(scen), radius)
+        if self._fts_key == key:
+            return self._fts
+        fts = self.workspace.region_graph(radius)
+        actions = tuple(getattr(scen, "actions", ()) or ())
+        self._composed = bool(actions)
+        self._action_index = {}
+        if actions:
+            from planners.actions import ActionModel, compose
+
+            model = ActionModel.from_specs(
+                actions, getattr(scen, "internal_props", ()), getattr(scen, "initial_internal", ())
+            )
+            fts = compose(fts, model)
+            self._action_index = {a.name: k + 1 for k, a in enumerate(actions)}
+        self._fts, self._fts_key = fts, key
+        self.stats["fts_nodes"] = fts.number_of_nodes()
+        self.stats["fts_edges"] = fts.number_of_edges()
+        self.stats["composed"] = self._composed
+        return fts
+
+    def _region_index_at(self, xy) -> int:
+        """Region containing ``xy``; in free space, the region nearest to it (distance to its shape)."""
+        ws = self.workspace
+        k = ws.region_at(float(xy[0]), float(xy[1]))
+        if k >= 0:
+            return k
+        p = np.asarray(xy, dtype=float).reshape(1, 2)
+        best, best_d = 0, math.inf
+        for i, reg in enumerate(ws.regions):
+            d = float(reg.shape.distance_many(p)[0])
+            c = ws.centers[i]
+            d = d + 1e-6 * math.hypot(c[0] - p[0, 0], c[1] - p[0, 1])
+            if d < best_d:
+                best, best_d = i, d
+        return best
+
+    def _initial_node(self, fts, region: str):
+        if not self._composed:
+            return region
+        scen = self._u.scenario
+        internal = frozenset(getattr(scen, "initial_internal", ()) or ())
+        for cand in ((region, internal, None),):
+            if cand in fts:
+                return cand
+        for n in fts.nodes:  # the composed graph may spell the initial internal state differently
+            if n[0] == region and frozenset(n[1]) == internal and n[2] is None:
+                return n
+        raise KeyError(f"composed FTS has no initial node for region {region!r} and internal {set(internal)}")
+
+    # ------------------------------------------------------------------ planning
+    def _solve(self, fts, initial, spec):
+        """(plan, relaxed): the exact optimum if one exists, else the least-violating plan.
+
+        A hard/soft task is first planned exactly as ``(hard) && (soft)``; only when that is
+        infeasible does the safety-ensured product (Def. 3.4) relax the soft part, never the
+        hard one (Thm. 3.3). A plain task falls back to the relaxed product (Def. 3.1).
+        """
+        plan = _plan_function()
+        hard = getattr(spec, "hard", None)
+        soft = getattr(spec, "soft", None)
+        kw: dict[str, Any] = dict(gamma=self.gamma, initial=initial, method=self.method)
+        task = spec.combined if getattr(spec, "combined", None) else self._u.buchi
+        try:
+            return plan(fts, task, **kw), False
+        except InfeasibleTaskError:
+            if hard is not None or soft is not None:
+                return plan(fts, None, hard=hard, soft=soft, alpha=self.alpha, **kw), True
+            return plan(fts, task, alpha=self.alpha, **kw), True
+
+    def reset(self, obs: dict, info: dict | None = None) -> None:
+        """Plan for the env's current task from the region the robot stands in (or the nearest).
+
+        The plan is cached: a reset with the same task and initial region reuses it.
+        """
+        fts = self._build_fts()
+        state = np.asarray(obs["state"] if isinstance(obs, dict) else self._u.sim.state(0), dtype=float)
+        state = state.reshape(-1)[:3]
+        k0 = self._region_index_at(state[:2])
+        region = self.workspace.region_names[k0]
+        initial = self._initial_node(fts, region)
+        spec = _task_spec(self.env)
+        key = (spec, self._fts_key, initial, self.gamma, self.alpha, self.method)
+        if key != self._plan_key:
+            t0 = time.perf_counter()
+            self.plan, relaxed = self._solve(fts, initial, spec)
+            self.stats["plan_s"] = time.perf_counter() - t0
+            self.stats["relaxed"] = relaxed
+            self.stats["initial"] = initial
+            if self._plan_key is not None:
+                self.stats["replans"] += 1
+            self._plan_key = key
+            self.stats["planner"] = dict(getattr(self.plan, "stats", None) or {})
+        self._prefix = list(self.plan.prefix)
+        self._suffix = list(self.plan.suffix)
+        if not self._prefix or self._prefix[0] != initial:
+            self._prefix.insert(0, initial)
+        self._k = 0
+        self._route: list[tuple[float, float]] | None = None
+        self._route_step = 0
+        self._steps_on_edge = 0
+        self._hold_key = None
+        self._hold_ok = False
+        self._pending_action = None
+        self._retries = 0
+        # in free space the plan starts at the nearest region: drive into it first
+        inside = self.workspace.region_at(float(state[0]), float(state[1])) >= 0
+        self._enter_first = None if inside else k0
+
+    # ------------------------------------------------------------------ run of the plan
+    def node(self, k: int) -> Hashable:
+        """The k-th node of the infinite run prefix · suffix^ω."""
+        n = len(self._prefix)
+        if k < n:
+            return self._prefix[k]
+        if not self._suffix:
+            return self._prefix[-1]
+        return self._suffix[(k - n) % len(self._suffix)]
+
+    def _region(self, node) -> str:
+        return node[0] if self._composed else node
+
+    def _action(self, node):
+        return node[2] if self._composed else None
+
+    @property
+    def plan_regions(self) -> list[str]:
+        """Region names of the prefix then one round of the suffix (consecutive repeats merged)."""
+        out: list[str] = []
+        for node in list(self._prefix) + list(self._suffix):
+            r = self._region(node)
+            if not out or out[-1] != r:
+                out.append(r)
+        return out
+
+    # ------------------------------------------------------------------ control
+    def _allowed_segment(self, a, b, allowed: set[int], *, free: bool = True) -> bool:
+        """Whether the straight move a→b stays within ``allowed`` regions (and free space if
+        ``free``) with clearance for the robot."""
+        ws = self.workspace
+        length = math.hypot(b[0] - a[0], b[1] - a[1])
+        n = max(2, int(length * _SAMPLES_PER_M) + 1)
+        t = np.linspace(0.0, 1.0, n)[1:]
+        pts = np.column_stack([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])])
+        regs = ws.regions_at_many(pts)
+        if not np.isin(regs, list(allowed | ({-1} if free else set()))).all():
+            return False
+        return bool((ws.clearance_many(pts) >= self.robot.radius * 0.9).all())
+
+    def _make_route(self, pos, cur: str, nxt: str, *, via_center: bool = False) -> list[tuple[float, float]]:
+        from ltl_envs.world.control import waypoints_between
+
+        ws = self.workspace
+        i, j = ws.region_index(cur), ws.region_index(nxt)
+        try:
+            pts = list(waypoints_between(ws, i, j, robot_radius=float(self.robot.radius)))
+        except ValueError:  # not adjacent for this radius (should not happen on a plan edge)
+            pts = [ws.centers[j]]
+        here = ws.region_at(float(pos[0]), float(pos[1]))
+        if via_center or here not in (i, -1) or not self._allowed_segment(pos, pts[0], {i, j}):
+            pts.insert(0, ws.centers[i])
+        return [(float(p[0]), float(p[1])) for p in pts]
+
+    def _follow(self, state) -> np.ndarray:
+        from ltl_envs.world.control import navigate
+
+        spec = self.robot
+        route = self._route
+        while self._route_step < len(route) - 1:
+            p = route[self._route_step]
+            if math.hypot(p[0] - state[0], p[1] - state[1]) > 0.1:
+                break
+            self._route_step += 1
+        target = route[self._route_step]
+        return navigate(state, target, spec, tolerance=0.02)
+
+    def _hold(self, state, region: str) -> np.ndarray:
+        """Stay in ``region``: drift to its center if the straight way there stays inside it."""
+        from ltl_envs.world.control import navigate
+
+        ws = self.workspace
+        i = ws.region_index(region)
+        c = ws.centers[i]
+        if self._hold_key != region:  # decided once per stay region
+            self._hold_key = region
+            self._hold_ok = ws.region_at(float(state[0]), float(state[1])) == i and \
+                self._allowed_segment(state[:2], c, {i}, free=False)
+        if not self._hold_ok:
+            return np.zeros(2, dtype=np.float32)
+        return navigate(state, c, self.robot, tolerance=0.05)
+
+    def _format(self, move: np.ndarray, action: int = 0):
+        space = self.env.action_space
+        move = np.asarray(move, dtype=np.float32).reshape(2)
+        if hasattr(space, "spaces") and "move" in getattr(space, "spaces", {}):
+            box = space["move"]
+            move = np.clip(move, box.low, box.high).astype(np.float32)
+            return {"move": move, "action": int(action)}
+        return np.clip(move, space.low, space.high).astype(np.float32)
+
+    def act(self, obs: dict, info: dict | None = None) -> np.ndarray | dict:
+        """The next action, in the form of ``env.action_space`` (float32 ``(2,)`` or the Dict).
+
+        A move toward the plan's next region, one step of holding still for a stay, or the
+        plan's next action (with zero motion).
+        """
+        if self.plan is None:
+            raise RuntimeError("PlannerAgent.act called before reset(obs, info)")
+        state = np.asarray(obs["state"] if isinstance(obs, dict) else obs, dtype=float).reshape(-1)[:3]
+        ws = self.workspace
+        if self._pending_action is not None:  # the env refused the last action: retry it a few times
+            if info and info.get("action_failed", False) and self._retries < _ACTION_RETRIES:
+                self._retries += 1
+                self._k -= 1
+            else:
+                self._retries = 0
+            self._pending_action = None
+        here = ws.region_at(float(state[0]), float(state[1]))
+        if self._enter_first is not None:
+            if here != self._enter_first:
+                from ltl_envs.world.control import navigate
+
+                return self._format(navigate(state, ws.centers[self._enter_first], self.robot, tolerance=0.02))
+            self._enter_first = None
+        # walk the run: switch on entering the next region, else act, stay or move
+        budget = len(self._prefix) + len(self._suffix) + 2
+        for _ in range(budget):
+            cur, nxt = self.node(self._k), self.node(self._k + 1)
+            rc, rn = self._region(cur), self._region(nxt)
+            a = self._action(nxt)
+            if rn == rc:
+                if a is not None and nxt != cur:
+                    self._k += 1
+                    self._route = None
+                    self._pending_action = a
+                    return self._format(np.zeros(2), self._action_index[a])
+                # a stay (motion self-loop): one step holding in the region
+                self._k += 1
+                self._route = None
+                return self._format(self._hold(state, rc))
+            if here == ws.region_index(rn):  # entered the next region of the plan: switch
+                self._k += 1
+                self._route = None
+                continue
+            if self._route is None:
+                self._hold_key = None  # leaving: the next stay decides afresh how to hold
+                self._route = self._make_route(state[:2], rc, rn)
+                self._route_step = 0
+                self._steps_on_edge = 0
+            self._steps_on_edge += 1
+            if self._steps_on_edge % _STUCK_STEPS == 0:  # stuck (e.g. on a corner): go via the center
+                self._route = self._make_route(state[:2], rc, rn, via_center=True)
+                self._route_step = 0
+            return self._format(self._follow(state))
+        return self._format(self._hold(state, self._region(self.node(self._k))))
+
+
+class RandomAgent:
+    """Uniformly random actions from the env's action space, seeded (``reset``/``act`` like PlannerAgent)."""
+
+    def __init__(self, env, seed: int | None = None) -> None:
+        self.env = env
+        self.space = copy.deepcopy(env.action_space)  # own RNG: do not reseed the env's space
+        self.space.seed(seed)
+        self.plan = None
+        self.stats: dict[str, Any] = {}
+
+    def reset(self, obs: dict, info: dict | None = None) -> None:
+        """Nothing to prepare (kept for the common agent interface)."""
+
+    def act(self, obs: dict, info: dict | None = None) -> np.ndarray | dict:
+        """A uniform sample of the action space."""
+        return self.space.sample()
