@@ -1,0 +1,95 @@
+"""LTL -> Büchi translation over the corpus: our sizes and times against ltl2ba's sizes.
+
+For every formula of ``shared/corpus/ltl.tsv``: the states and transitions (one per source,
+target and guard cube, as ltl2ba's never claims count them) of ``translate(formula)``, the
+sizes ltl2ba reports there, and the median wall time of ``--repeat`` translations, each on a
+cleared cache, after one warm-up. Then the totals, the formulas where ours has more states,
+the median and maximum times, and formula 186 (the thesis's scaling-study task).
+
+``python -m benchmarks translate [--corpus PATH] [--repeat K] [--csv PATH]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+from pathlib import Path
+
+from benchmarks._harness import Table, add_common_args, header
+
+__all__ = ["main", "read_corpus", "DEFAULT_CORPUS"]
+
+DEFAULT_CORPUS = Path(__file__).resolve().parents[1].parent / "shared" / "corpus" / "ltl.tsv"
+
+
+def read_corpus(path: Path) -> list[dict]:
+    """Rows of the corpus TSV as dicts with ``id family formula ltl2ba_states ltl2ba_transitions``."""
+    lines = [ln for ln in Path(path).read_text().splitlines() if ln.strip()]
+    cols = lines[0].split("\t")
+    rows = []
+    for ln in lines[1:]:
+        row = dict(zip(cols, ln.split("\t")))
+        row["ltl2ba_states"] = int(row["ltl2ba_states"])
+        row["ltl2ba_transitions"] = int(row["ltl2ba_transitions"])
+        rows.append(row)
+    return rows
+
+
+def _time(text: str, repeat: int) -> float:
+    from ltl_envs.logic.translate import translate
+
+    times = []
+    for k in range(repeat + 1):  # run 0 is the warm-up
+        translate.cache_clear()
+        t0 = time.perf_counter()
+        translate(text)
+        if k:
+            times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the suite; returns 0 (a suite asserts nothing)."""
+    parser = argparse.ArgumentParser(prog="python -m benchmarks translate", description=__doc__.splitlines()[0])
+    add_common_args(parser)
+    parser.add_argument("--corpus", type=Path, default=DEFAULT_CORPUS, help="corpus TSV (default %(default)s)")
+    args = parser.parse_args(argv)
+    if not args.corpus.is_file():
+        print(f"corpus not found at {args.corpus}; pass --corpus PATH (CI has shared/ beside the clone)")
+        return 2
+    from ltl_envs.logic.translate import translate
+
+    rows = read_corpus(args.corpus)
+    print(header("translate", seed=args.seed))
+    table = Table(["id", "family", "states", "trans", "ltl2ba st", "ltl2ba tr", "time ms"],
+                  widths=[5, 14, 8, 8, 11, 11, 10])
+    table.print_header()
+    larger, times = [], {}
+    tot = [0, 0, 0, 0]
+    for r in rows:
+        a = translate(r["formula"])
+        ms = 1000 * _time(r["formula"], args.repeat)
+        times[r["id"]] = ms
+        figs = [a.n_states, a.n_transitions, r["ltl2ba_states"], r["ltl2ba_transitions"]]
+        tot = [x + y for x, y in zip(tot, figs)]
+        if a.n_states > r["ltl2ba_states"]:
+            larger.append(f"{r['id']} ({a.n_states} > {r['ltl2ba_states']})")
+        table.add([r["id"], r["family"], *figs, ms])
+    table.write_csv(args.csv)
+    print(f"\ntotal states       ours {tot[0]:>6}   ltl2ba {tot[2]:>6}   ({tot[0] / max(tot[2], 1):.2f}x)")
+    print(f"total transitions  ours {tot[1]:>6}   ltl2ba {tot[3]:>6}   ({tot[1] / max(tot[3], 1):.2f}x)")
+    print(f"more states than ltl2ba: {', '.join(larger) if larger else 'none'}")
+    ms = sorted(times.values())
+    worst = max(times, key=times.get)
+    print(f"time ms            median {statistics.median(ms):.2f}   max {ms[-1]:.1f} (formula {worst})")
+    for r in rows:
+        if r["id"] == "186":
+            a = translate(r["formula"])
+            print(f"formula 186        {a.n_states} states / {a.n_transitions} transitions in "
+                  f"{times['186']:.1f} ms (ltl2ba: {r['ltl2ba_states']} / {r['ltl2ba_transitions']})")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

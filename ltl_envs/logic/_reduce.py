@@ -1,0 +1,277 @@
+"""Stage 4 of the translation: language-preserving reduction of state-based Büchi automata.
+
+The automaton is ``edges[s] = {target: [cube, ...]}``, ``accepting[s]``, initial state 0.
+Reductions, iterated to a fixpoint:
+
+* trimming: keep the states reachable from the initial state that reach an accepting cycle;
+  accepting states on no cycle are made non-accepting (they are never visited infinitely often);
+* direct simulation [1]: ``q ≼ r`` when ``q`` accepting implies ``r`` accepting and every
+  letter's move of ``q`` is matched by a move of ``r`` into a simulating state. States that
+  simulate each other are merged (the quotient keeps the language; this subsumes bisimulation,
+  i.e. merging states with the same successors, guards and acceptance), and an edge ``q → s``
+  is dropped when every letter enabling it also leads ``q`` into a state strictly simulating
+  ``s`` (Somenzi & Bloem's "little brothers" [2]); when only some letters do, they are cut
+  from the guard if that does not add cubes (this often makes the automaton deterministic).
+
+The simulation is computed on letters (over the propositions the guards mention, letters
+with identical moves merged) with numpy boolean matrix products; for guards over more than
+12 propositions it is computed symbolically on the guards instead (slower, same relation),
+and automata too large for either are only quotiented by bisimulation.
+
+.. [1] K. Etessami, T. Wilke, R. A. Schuller, "Fair Simulation Relations, Parity Games, and
+       State Space Reduction for Büchi Automata", SIAM J. Comput. 34(5), 2005.
+.. [2] F. Somenzi, R. Bloem, "Efficient Büchi Automata from LTL Formulae", CAV 2000.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .buchi import _tarjan
+from .guards import guard_and, guard_implies, simplify_guard
+
+__all__ = ["reduce_buchi", "trim"]
+
+Edges = list[dict[int, list[tuple[int, int]]]]
+
+_MAX_LETTERS = 1 << 12  # letters are enumerated for guards over at most 12 propositions
+_MAX_CELLS = 4e7  # and when the letter matrix (letters * states^2 booleans) stays below this
+_MAX_WORK = 3e7  # and when letter classes * states^3 stays below this
+_MAX_GUARD_STATES = 80  # otherwise the simulation works on guards, up to 80 states
+
+
+def trim(edges: Edges, accepting: list[bool]) -> tuple[Edges, list[bool], list[int]]:
+    """Restrict to states reachable from 0 that reach an accepting cycle.
+
+    Returns ``(edges, accepting, old)`` with ``old[new_state] = old_state``; the initial
+    state stays 0. When nothing is live the result is one non-accepting state without edges.
+    """
+    n = len(edges)
+    comp = _tarjan(n, [list(out) for out in edges])
+    size: dict[int, int] = {}
+    for c in comp:
+        size[c] = size.get(c, 0) + 1
+    cyclic = [size[comp[q]] > 1 or q in edges[q] for q in range(n)]
+    good = {comp[q] for q in range(n) if accepting[q] and cyclic[q]}
+    pred: list[list[int]] = [[] for _ in range(n)]
+    for q, out in enumerate(edges):
+        for t in out:
+            pred[t].append(q)
+    live = [comp[q] in good for q in range(n)]
+    stack = [q for q in range(n) if live[q]]
+    while stack:
+        x = stack.pop()
+        for p in pred[x]:
+            if not live[p]:
+                live[p] = True
+                stack.append(p)
+    if not live[0]:
+        return [{}], [False], [0]
+    order = [0]
+    new = {0: 0}
+    k = 0
+    while k < len(order):
+        for t in edges[order[k]]:
+            if live[t] and t not in new:
+                new[t] = len(order)
+                order.append(t)
+        k += 1
+    out_edges = [{new[t]: g for t, g in edges[q].items() if t in new} for q in order]
+    out_acc = [accepting[q] and cyclic[q] for q in order]
+    return out_edges, out_acc, order
+
+
+def _letter_matrix(edges: Edges) -> np.ndarray | None:
+    """``S[a, q, s]``: letter class ``a`` enables ``q → s``; None when the guards mention more
+    than 12 propositions or the matrix would be too large. Letters range over the
+    propositions the guards mention, and letters with identical moves are merged."""
+    n = len(edges)
+    support = 0
+    for out in edges:
+        for cubes in out.values():
+            for p, ng in cubes:
+                support |= p | ng
+    bits = [i for i in range(support.bit_length()) if support >> i & 1]
+    n_letters = 1 << len(bits)
+    if n_letters > _MAX_LETTERS or n_letters * n * n > _MAX_CELLS:
+        return None
+    idx = np.arange(n_letters, dtype=np.int64)
+    letters = np.zeros(n_letters, dtype=np.int64)
+    for i, b in enumerate(bits):
+        letters |= ((idx >> i) & 1) << b
+    s = np.zeros((n_letters, n, n), dtype=bool)
+    for q, out in enumerate(edges):
+        for t, cubes in out.items():
+            cb = np.asarray(cubes, dtype=np.int64).reshape(-1, 2)
+            pos, neg = cb[:, :1], cb[:, 1:]
+            s[:, q, t] = (((letters & pos) == pos) & ((letters & neg) == 0)).any(axis=0)
+    packed = np.packbits(s.reshape(n_letters, n * n), axis=1)
+    first: dict[bytes, int] = {}
+    for a in range(n_letters):
+        first.setdefault(packed[a].tobytes(), a)
+    return s[sorted(first.values())]
+
+
+def _simulation(s: np.ndarray, accepting: list[bool]) -> np.ndarray:
+    """Greatest direct simulation on letters: ``G[r, q]`` is True when ``r`` simulates ``q``.
+
+    Refines ``q accepting => r accepting`` until ``r`` matches every move of ``q``:
+    ``D[a, r, q'] = OR_r' S[a, r, r'] & G[r', q']`` and the pair survives when
+    ``S[a, q, :] <= D[a, r, :]`` for every letter class ``a`` (stacked matrix products; the
+    stacked form stays on numpy's own loops, which beat threaded BLAS on busy machines).
+    """
+    acc = np.asarray(accepting, dtype=bool)
+    g = ~(acc[None, :] & ~acc[:, None])  # q accepting -> r accepting
+    enabled = s.any(axis=2)  # (a, q)
+    g &= ~(enabled[:, None, :] & ~enabled[:, :, None]).any(axis=0)
+    sf = s.astype(np.float32)
+    while True:
+        d = np.matmul(sf, g.astype(np.float32)) > 0  # d[a, r, q']
+        nd = (~d).astype(np.float32).transpose(0, 2, 1)
+        viol = np.matmul(sf, nd).sum(axis=0) > 0  # viol[q, r]: a move of q that r misses
+        new = g & ~viol.T
+        if np.array_equal(new, g):
+            return g
+        g = new
+
+
+def _by_letters(edges: Edges, accepting: list[bool]):
+    """``(G, dominated, partly)`` computed on letter classes, or None when too costly."""
+    n = len(edges)
+    s = _letter_matrix(edges)
+    if s is None or s.shape[0] * n ** 3 > _MAX_WORK:
+        return None
+    g = _simulation(s, accepting)
+    strict = g & ~g.T
+    cover = np.matmul(s.astype(np.float32), strict.astype(np.float32)) > 0  # a bigger brother
+    return g, (~s | cover).all(axis=0), (s & cover).any(axis=0)
+
+
+def _by_guards(edges: Edges, accepting: list[bool]):
+    """``(G, dominated, partly)`` computed symbolically on guards (for large alphabets)."""
+    n = len(edges)
+    if n > _MAX_GUARD_STATES:
+        return None
+    guards = [{t: simplify_guard(c) for t, c in out.items()} for out in edges]
+    enabled = [simplify_guard(c for gd in out.values() for c in gd) for out in guards]
+    sim = [{r for r in range(n) if (accepting[r] or not accepting[q])
+            and guard_implies(enabled[q], enabled[r])} for q in range(n)]  # sim[q]: r >= q
+    changed = True
+    while changed:
+        changed = False
+        for q in range(n):
+            for r in list(sim[q]):
+                if r != q and not all(
+                        guard_implies(gq, tuple(c for u, gu in guards[r].items() if u in sim[t] for c in gu))
+                        for t, gq in guards[q].items()):
+                    sim[q].discard(r)
+                    changed = True
+    g = np.zeros((n, n), dtype=bool)
+    for q in range(n):
+        g[list(sim[q]), q] = True
+    strict = g & ~g.T
+    dominated = np.zeros((n, n), dtype=bool)
+    partly = np.zeros((n, n), dtype=bool)
+    for q in range(n):
+        for t, gq in guards[q].items():
+            bigger = tuple(c for u, gu in guards[q].items() if strict[u, t] for c in gu)
+            if bigger:
+                dominated[q, t] = guard_implies(gq, bigger)
+                partly[q, t] = bool(guard_and(gq, bigger))
+    return g, dominated, partly
+
+
+def _by_bisimulation(edges: Edges, accepting: list[bool]):
+    """``(G, dominated, partly)`` for the coarsest bisimulation (same acceptance, same guard
+    into each class), the cheap fallback for automata too large for simulation."""
+    n = len(edges)
+    block = [int(a) for a in accepting]
+    count = len(set(block))
+    while True:
+        sigs: dict[tuple, int] = {}
+        new = []
+        for q in range(n):
+            into: dict[int, list] = {}
+            for t, cubes in edges[q].items():
+                into.setdefault(block[t], []).extend(cubes)
+            key = (block[q], frozenset((b, simplify_guard(c)) for b, c in into.items()))
+            new.append(sigs.setdefault(key, len(sigs)))
+        if len(sigs) == count:
+            break
+        block, count = new, len(sigs)
+    arr = np.asarray(block)
+    none = np.zeros((n, n), dtype=bool)
+    return arr[:, None] == arr[None, :], none, none
+
+
+def _reduce_once(edges: Edges, accepting: list[bool]):
+    n = len(edges)
+    if n <= 1:
+        return None
+    g, dominated, partly = (_by_letters(edges, accepting) or _by_guards(edges, accepting)
+                            or _by_bisimulation(edges, accepting))
+    eq = g & g.T
+    rep = [int(np.argmax(eq[q])) for q in range(n)]  # smallest equivalent state (0 stays 0)
+    strict = g & ~g.T
+    changed = any(rep[q] != q for q in range(n))
+    new_edges: Edges = [dict() for _ in range(n)]
+    for q in range(n):
+        if rep[q] != q:
+            continue
+        for t, cubes in edges[q].items():
+            if dominated[q, t]:
+                changed = True
+                continue
+            if partly[q, t]:
+                bigger = simplify_guard(c for u, cs in edges[q].items() if strict[u, t] for c in cs)
+                narrowed = _guard_minus(cubes, bigger)
+                if narrowed is not None and len(narrowed) <= len(simplify_guard(cubes)):
+                    cubes = narrowed
+                    changed = True
+            new_edges[q].setdefault(rep[t], []).extend(cubes)
+    if not changed:
+        return None
+    return new_edges
+
+
+_MAX_PIECES = 64
+
+
+def _guard_minus(g, h) -> tuple | None:
+    """The cubes of ``g & !h`` (disjoint cube differences, then minimised); None when the
+    difference grows beyond ``_MAX_PIECES`` cubes on the way (the caller then keeps ``g``)."""
+    pieces = list(g)
+    for dp, dn in h:
+        out = []
+        for cp, cn in pieces:
+            if cp & dn or cn & dp:  # disjoint: nothing to remove
+                out.append((cp, cn))
+                continue
+            pos, neg = cp, cn
+            for i in range(max(dp | dn, 1).bit_length()):
+                bit = 1 << i
+                if dp & bit and not cp & bit:
+                    out.append((pos, neg | bit))
+                    pos |= bit
+                elif dn & bit and not cn & bit:
+                    out.append((pos | bit, neg))
+                    neg |= bit
+        if len(out) > _MAX_PIECES:
+            return None
+        pieces = out
+    return simplify_guard(pieces)
+
+
+def reduce_buchi(edges: Edges, accepting: list[bool]) -> tuple[Edges, list[bool], list[int]]:
+    """Trim, then quotient by direct simulation and drop little-brother edges, to a fixpoint.
+
+    Returns ``(edges, accepting, old)`` as :func:`trim` does (``old`` maps to the input states).
+    """
+    edges, accepting, old = trim(edges, accepting)
+    for _ in range(8):
+        red = _reduce_once(edges, accepting)
+        if red is None:
+            break
+        edges, accepting, old2 = trim(red, accepting)
+        old = [old[q] for q in old2]
+    return edges, accepting, old

@@ -1,0 +1,157 @@
+"""LTL -> Büchi translation in-process, after Gastin & Oddoux [1] (thesis Def. 2.4 to Def. 2.6).
+
+The pipeline is the paper's: the formula is put in negation normal form and rewritten
+(:func:`~.simplify.simplify`), translated into a very weak alternating automaton whose
+states are the formula, its ``U``/``R`` subformulas and the operands of its ``X``
+(:mod:`._vwaa`), then into a generalized Büchi
+automaton with one acceptance set per ``U`` subformula built on the fly from the initial
+state, then degeneralised into a state-based Büchi automaton (:mod:`._tgba`), each stage with
+the paper's simplifications. The result is then reduced further than ltl2ba does
+(:mod:`._reduce`): per-SCC degeneralisation counters, trimming of unreachable and dead
+states, and direct-simulation quotienting with little-brother edge removal. On the corpus
+of ``shared/corpus/ltl.tsv`` no automaton has more states than ltl2ba's, and in total they
+have about two thirds of its states and half of its transitions
+(``python -m benchmarks translate``).
+
+References
+----------
+.. [1] P. Gastin, D. Oddoux, "Fast LTL to Büchi Automata Translation", CAV 2001,
+       LNCS 2102, pp. 53-65.
+"""
+
+from __future__ import annotations
+
+from .buchi import Buchi
+from .formula import Formula
+from .guards import TRUE_GUARD, simplify_guard
+from .simplify import clear_caches as _clear_simplify_caches, simplify as _simplify_formula
+from ._reduce import reduce_buchi
+from ._tgba import build_tgba, degeneralize
+from ._vwaa import build_vwaa
+
+__all__ = ["translate"]
+
+_BY_INPUT: dict[tuple[object, bool], Buchi] = {}
+_BY_FORMULA: dict[tuple[Formula, tuple[str, ...]], tuple] = {}
+_CACHE_LIMIT = 4096
+
+
+def translate(formula: str | Formula, *, simplify: bool = True) -> Buchi:
+    """Translate an LTL formula into a state-based Büchi automaton.
+
+    Parameters
+    ----------
+    formula : str or Formula
+        Text in Spot or ltl2ba (Spin) syntax, or a parsed formula.
+    simplify : bool
+        Rewrite the formula first (:func:`~.simplify.simplify`); the automaton reductions
+        are always applied.
+
+    Returns
+    -------
+    Buchi
+        ``ap`` are the sorted propositions of the input formula (also those the rewriting
+        removes), ``formula`` the ``str`` of the input formula, state names as ltl2ba
+        prints them (``T0_init``, ``accept_S2``, ``T1_S3``, ``accept_all``). Results are
+        cached per input and per rewritten formula; the automaton is immutable, so sharing
+        it is safe.
+
+    Raises
+    ------
+    LtlSyntaxError
+        When ``formula`` is text that does not parse.
+
+    Notes
+    -----
+    Stages: NNF + rewriting -> VWAA -> generalized Büchi (transition-based) -> Büchi
+    (state-based) -> simulation-based reduction; see the module docstring.
+
+    Examples
+    --------
+    >>> a = translate("F goal")
+    >>> a
+    Buchi(states=2, ap=('goal',), accepting={1}, deterministic=True)
+    >>> a.names
+    ('T0_init', 'accept_all')
+    >>> a.accepts([set()], [{"goal"}]), a.accepts([], [set()])
+    (True, False)
+    """
+    key = (formula, simplify)
+    hit = _BY_INPUT.get(key)
+    if hit is not None:
+        return hit
+    if isinstance(formula, Formula):
+        f = formula
+    else:
+        from .parse import parse
+
+        f = parse(formula)
+    ap = tuple(sorted(f.props))
+    g = _simplify_formula(f) if simplify else f.nnf()
+    core = _BY_FORMULA.get((g, ap))
+    if core is None:
+        core = _translate_nnf(g, ap)
+        if len(_BY_FORMULA) >= _CACHE_LIMIT:
+            _BY_FORMULA.clear()
+        _BY_FORMULA[(g, ap)] = core
+    edges, initial, accepting, names = core
+    out = Buchi(ap, edges, initial, accepting, names=names, formula=str(f))
+    if len(_BY_INPUT) >= _CACHE_LIMIT:
+        _BY_INPUT.clear()
+    _BY_INPUT[key] = out
+    return out
+
+
+def cache_clear() -> None:
+    """Forget every cached translation (and the rewriting caches); for benchmarks."""
+    _BY_INPUT.clear()
+    _BY_FORMULA.clear()
+    _clear_simplify_caches()
+
+
+translate.cache_clear = cache_clear  # type: ignore[attr-defined]  # like functools caches
+
+
+_VARIANT_LIMIT = (40, 400)  # variants are compared up to 40 BA states and 400 TGBA transitions
+
+
+def _translate_nnf(g: Formula, ap: tuple[str, ...]) -> tuple:
+    """``(edges, initial, accepting, names)`` of the reduced Büchi automaton of NNF ``g``.
+
+    Small automata (see ``_VARIANT_LIMIT``) are degeneralised with every counter order and
+    entry level of :func:`._tgba.degeneralize` that can make a difference, and the smallest
+    reduced result (states, then cubes) is kept.
+    """
+    tgba = build_tgba(build_vwaa(g, ap))
+    best, n_raw, counters = _to_buchi(tgba, True, True)
+    small = n_raw <= _VARIANT_LIMIT[0] and sum(len(ts) for ts in tgba.trans) <= _VARIANT_LIMIT[1]
+    if small and counters and best[0][0] > 1:
+        others = [(True, False)] if counters == 1 else [(False, True), (True, False), (False, False)]
+        for reverse, enter in others:
+            best = min(best, _to_buchi(tgba, reverse, enter)[0], key=lambda b: b[0])
+    _, guards, acc, levels = best
+    return guards, (0,), tuple(q for q in range(len(acc)) if acc[q]), _names(guards, acc, levels)
+
+
+def _to_buchi(tgba, reverse: bool, enter: bool):
+    """Degeneralise and reduce: ``((size, guards, accepting, levels), raw states, counters)``."""
+    raw, acc, levels, counters = degeneralize(tgba, reverse=reverse, enter_accepting=enter)
+    edges, acc, old = reduce_buchi(raw, acc)
+    guards = [[(t, simplify_guard(c)) for t, c in sorted(out.items())] for out in edges]
+    size = (len(guards), sum(len(gd) for out in guards for _, gd in out))
+    return (size, guards, acc, [levels[q] for q in old]), len(raw), counters
+
+
+def _names(edges, accepting, levels) -> tuple[str, ...]:
+    """ltl2ba-style state names: ``T0_init``/``accept_init``, ``accept_all``, ``accept_S<k>``, ``T<l>_S<k>``."""
+    names = []
+    for q, out in enumerate(edges):
+        if q == 0:
+            names.append("accept_init" if accepting[q] else "T0_init")
+        elif accepting[q] and out == [(q, TRUE_GUARD)]:
+            names.append("accept_all")
+        elif accepting[q]:
+            names.append(f"accept_S{q}")
+        else:
+            names.append(f"T{levels[q]}_S{q}")
+    return tuple(names)
