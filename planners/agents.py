@@ -81,7 +81,10 @@ class PlannerAgent:
     alpha : float
         Weight of the violation distance in the relaxed product (eq. 3.4) or of the soft part's
         in the hard/soft product (eq. 3.14), used only when the task is infeasible (exact
-        planning raised :class:`~ltl_envs.errors.InfeasibleTaskError`).
+        planning raised :class:`~ltl_envs.errors.InfeasibleTaskError`). The default, 100, makes
+        one flipped proposition dearer than crossing the built-in workspaces, so the agent
+        satisfies as much of an infeasible task as it can rather than idling (in
+        OfficeInfeasible it still fetches the red ball: dist_φ = 1, against 2 for α = 10).
     method : str
         Passed to :func:`planners.plan` (``"full"`` builds the whole product).
 
@@ -119,7 +122,7 @@ class PlannerAgent:
     >>> env.close()
     """
 
-    def __init__(self, env, *, gamma: float = 1.0, alpha: float = 10.0, method: str = "full") -> None:
+    def __init__(self, env, *, gamma: float = 1.0, alpha: float = 100.0, method: str = "full") -> None:
         self.env = env
         self.gamma = float(gamma)
         self.alpha = float(alpha)

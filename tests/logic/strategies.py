@@ -1,6 +1,6 @@
 """Reusable hypothesis strategies for LTL tests: random formulas and lasso words u·v^ω.
 
-Import them from test modules of ``tests/logic`` as ``from strategies import formulas, lassos``
+Import them from test modules of ``tests/logic`` as ``from tests.logic.strategies import formulas, lassos``
 (``tests/logic/conftest.py`` puts this directory on ``sys.path``).
 """
 

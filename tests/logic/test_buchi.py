@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 from hypothesis import given, settings
-from strategies import lassos
+from tests.logic.strategies import lassos
 
 from ltl_envs.logic.buchi import Buchi
 from ltl_envs.logic.evaluate import evaluate

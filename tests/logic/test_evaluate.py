@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from strategies import formulas, lassos
+from tests.logic.strategies import formulas, lassos
 
 from ltl_envs.logic.evaluate import evaluate, evaluate_at
 from ltl_envs.logic.parse import parse

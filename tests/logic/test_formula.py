@@ -6,7 +6,7 @@ import pickle
 
 import pytest
 from hypothesis import given, settings
-from strategies import formulas, lassos
+from tests.logic.strategies import formulas, lassos
 
 from ltl_envs.logic.evaluate import evaluate
 from ltl_envs.logic.formula import FALSE, TRUE, And, Ap, Always, Eventually, Not, Or, Until

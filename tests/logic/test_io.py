@@ -7,7 +7,7 @@ import re
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from strategies import buchis, formulas, lassos
+from tests.logic.strategies import buchis, formulas, lassos
 
 from ltl_envs.cli import main
 from ltl_envs.errors import AutomatonFormatError

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from strategies import SPIN_OPS, formulas
+from tests.logic.strategies import SPIN_OPS, formulas
 
 from ltl_envs.errors import LtlSyntaxError
 from ltl_envs.logic.formula import (

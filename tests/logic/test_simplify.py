@@ -9,7 +9,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from strategies import formulas, lassos
+from tests.logic.strategies import formulas, lassos
 
 from ltl_envs.logic.evaluate import evaluate
 from ltl_envs.logic.parse import parse

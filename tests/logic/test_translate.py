@@ -10,7 +10,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from strategies import formulas, lassos
+from tests.logic.strategies import formulas, lassos
 
 from ltl_envs.logic.evaluate import evaluate
 from ltl_envs.logic.formula import Ap, Eventually, Not

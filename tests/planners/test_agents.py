@@ -125,6 +125,20 @@ def test_planner_agent_relaxed_plan_on_infeasible(dynamics):
         env.close()
 
 
+def test_default_alpha_satisfies_as_much_of_an_infeasible_task_as_it_can():
+    # OfficeInfeasible has no basket: with the default alpha the least-violating plan still
+    # fetches the red ball (one flipped proposition, 'basket'), instead of idling in r1 (two)
+    env = gymnasium.make(INFEASIBLE)
+    try:
+        agent = PlannerAgent(env)
+        info, labels, steps = run(env, agent, seed=0, max_steps=600)
+        assert agent.relaxed
+        assert agent.plan.dist_phi == 1
+        assert any("rball" in lab for lab in labels)
+    finally:
+        env.close()
+
+
 @pytest.mark.parametrize("env_id", IDS)
 def test_plan_is_a_lasso_of_region_graph_edges(env_id):
     env = gymnasium.make(env_id)
