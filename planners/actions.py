@@ -13,10 +13,11 @@ states are ``(region, internal_state, last_action)``:
 * the label of ``(r, s, a)`` is ``L(r) ∪ s ∪ {a}``: the action proposition holds in the state
   reached by performing it, so a task such as ``<>(pick_a && <>drop_a)`` speaks of actions.
 
-The only self-loops kept are the motion self-loops ``(r, s, None) -> (r, s, None)``; an action
-that would leave the composed state unchanged (repeating it where it has no effect) is not
-an edge. The composed FTS is an ordinary ``networkx.DiGraph`` and is planned on like any
-other region graph.
+Self-loops are the motion self-loops ``(r, s, None) -> (r, s, None)`` and the repetitions of an
+action without effect, ``(r, s, b) -> (r, s, b)`` (taking a photo again): the env lets a robot
+perform an enabled action at every step, and each such step's letter holds ``b``, so a task
+such as ``<>[] photo`` is feasible and the composed FTS must have that run. The composed FTS is
+an ordinary ``networkx.DiGraph`` and is planned on like any other region graph.
 
 References
 ----------
@@ -357,8 +358,6 @@ def compose(motion_fts: nx.DiGraph, model: ActionModel, *, strict: bool = True) 
             if not b.enabled(here):
                 continue
             tgt = (r, b.apply(s), b.name)
-            if tgt == node:  # repeating an action without effect: not an edge
-                continue
             if tgt not in seen:
                 seen.add(tgt)
                 add(tgt)

@@ -394,7 +394,7 @@ class PlannerAgent:
             rc, rn = self._region(cur), self._region(nxt)
             a = self._action(nxt)
             if rn == rc:
-                if a is not None and nxt != cur:
+                if a is not None:  # an action, or its repetition (an action self-loop, e.g. photo again)
                     self._k += 1
                     self._route = None
                     self._pending_action = a

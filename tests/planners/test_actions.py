@@ -54,9 +54,7 @@ def independent_compose(motion, model):
                     if pos <= here and not (neg & here):
                         s2 = frozenset((s - {k for k, v in act.effects.items() if not v})
                                        | {k for k, v in act.effects.items() if v})
-                        v = (r, s2, act.name)
-                        if v != u:
-                            g.add_edge(u, v, weight=act.cost)
+                        g.add_edge(u, (r, s2, act.name), weight=act.cost)  # a repeat may be a self-loop
     init = motion.graph["initial"]
     starts = [(r, model.initial_internal, None) for r in ([init] if init in motion else init)]
     keep = set().union(*(nx.descendants(g, s) | {s} for s in starts))
@@ -99,7 +97,33 @@ def test_compose_matches_independent_enumeration(n_regions, p_edge):
         r, s, a = n
         assert d["label"] == frozenset(g.nodes[r]["label"]) | s | ({a} if a else set())
     loops = [u for u, v in c.edges if u == v]
-    assert all(u[2] is None and g.has_edge(u[0], u[0]) for u in loops), "only motion self-loops"
+    by_name = {a.name: a for a in model.actions}
+    for u in loops:  # a motion self-loop, or an enabled action repeated without effect
+        r, s, a = u
+        if a is None:
+            assert g.has_edge(r, r) and c.edges[u, u]["kind"] == "move"
+        else:
+            act = by_name[a]
+            assert act.enabled(frozenset(g.nodes[r]["label"]) | s) and act.apply(s) == s
+            assert c.edges[u, u]["kind"] == "action" and c.edges[u, u]["weight"] == act.cost
+
+
+@pytest.mark.parametrize("task,suffix_len", [("F G photo", 1), ("G F (photo & X photo)", 1)],
+                         ids=["FG-photo", "GF-photo-twice"])
+def test_repeating_an_action_is_a_run(line, task, suffix_len):
+    """The env lets a robot take a photo at every step (each letter holds ``photo``), so the
+    composed FTS has the repetition as a self-loop and these tasks are feasible, not relaxed."""
+    from planners.plan import plan
+
+    model = ActionModel((Action("photo", 1.0, ("rb",), {}),), ())
+    c = compose(line, model)
+    shot = ("rb", frozenset(), "photo")
+    assert c.has_edge(shot, shot) and c.edges[shot, shot]["kind"] == "action"
+    p = plan(c, task, initial=[("m", frozenset(), None)])
+    u, v = lasso_word(c, p)
+    assert evaluate(task, u, v)
+    assert p.suffix == [shot] * suffix_len and p.suffix_cost == 1.0
+    assert [st.kind for st in actions_of(p)][-1] == "action"
 
 
 def test_pick_then_drop_plan(line):

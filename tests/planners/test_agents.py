@@ -278,3 +278,20 @@ def test_planner_agent_hard_soft_never_breaks_hard(env_id, hard, soft, feasible)
             assert agent.plan.dist_phi > 0
     finally:
         env.close()
+
+
+def test_planner_agent_repeats_an_action_every_step():
+    """``<>[] photo`` in PickDrop: the env lets the robot take a photo at every step in the office,
+    so the plan is exact (not relaxed) and the agent keeps performing the action."""
+    env = gymnasium.make("ltl_envs/PickDrop-v0", task="<>[] photo")
+    obs, info = env.reset(seed=0)
+    agent = PlannerAgent(env)
+    agent.reset(obs, info)
+    assert agent.stats["relaxed"] is False
+    labels = []
+    for _ in range(600):
+        obs, _, terminated, _, info = env.step(agent.act(obs, info))
+        labels.append(info["label"])
+        assert not terminated
+    assert all("photo" in x for x in labels[-100:])
+    env.close()
