@@ -12,7 +12,16 @@ part as little as α asks for.
 
 The counter ``c`` (Alg. 9): from ``c = 1`` it moves to 2 when leaving a hard-accepting state,
 from ``c = 2`` back to 1 when leaving a soft-accepting state; accepting states are
-``F_hard × Q_soft × {1}`` and initial ones ``Q0_hard × Q0_soft × {1}``.
+``F_hard × Q_soft × {1}`` and initial ones ``Q0_hard × Q0_soft × {1}``. One refinement of
+Alg. 9: leaving a state that is hard- *and* soft-accepting in copy 1 keeps ``c = 1`` (both
+obligations are met at once, so the visit to copy 2 is skipped). The accepted runs are the
+same (a run visits ``F'`` infinitely often iff it visits ``F_hard`` and ``F_soft`` infinitely
+often: between two ``F'`` visits either both parts accept at the first, or a soft-accepting
+state brings the run back from copy 2), and wherever Alg. 9's counter is 1 this one is 1 too
+(they differ only after such a skip, and agree again at the next hard- or soft-accepting
+state), so every accepting lasso of Alg. 9's product is one of this product with the same
+cost: the optimum is never worse, and it is strictly better where both parts accept at the
+same state (Alg. 9 goes around that cycle twice, e.g. twice around a robot's parking loop).
 
 References
 ----------
@@ -95,7 +104,7 @@ def _flat_edges(b: Buchi) -> list[tuple[int, int]]:
 
 
 def relaxed_intersection(hard: Buchi, soft: Buchi) -> RelaxedIntersection:
-    """Build the relaxed intersection (thesis Alg. 9).
+    """Build the relaxed intersection (thesis Alg. 9, with copy 1 kept where both parts accept).
 
     Examples
     --------
@@ -113,8 +122,8 @@ def relaxed_intersection(hard: Buchi, soft: Buchi) -> RelaxedIntersection:
     for a, (qh, qh2) in enumerate(he):
         for b, (qs, qs2) in enumerate(se):
             for c in (1, 2):
-                if c == 1:
-                    c2 = 2 if qh in fh else 1
+                if c == 1:  # Alg. 9, except that both accepting at once stays in copy 1
+                    c2 = 2 if qh in fh and qs not in fs else 1
                 else:
                     c2 = 1 if qs in fs else 2
                 src.append((qh * ns + qs) * 2 + (c - 1))
@@ -216,10 +225,11 @@ def plan_hard_soft(cfts: CompiledFTS, hard_buchi: Buchi | None, soft_buchi: Buch
 
     Notes
     -----
-    The counter of Alg. 9 changes copy only on leaving an accepting state, so an accepting
-    cycle has at least two steps: where the hard and soft parts accept at the same state
-    (e.g. a robot parked at its goal) the suffix goes around the FTS cycle twice and its cost
-    counts both rounds. This follows the thesis; the product optimum is exact for it.
+    With the counter of Alg. 9 as published an accepting cycle needs both copies, so where
+    the hard and soft parts accept at the same state (e.g. a robot parked at its goal) the
+    suffix would go around the FTS cycle twice. :func:`relaxed_intersection` stays in copy 1
+    there (module docstring): same accepted runs, an optimum never above Alg. 9's, and one
+    round instead of two in that case. The product optimum is exact for this intersection.
     """
     alpha = _check_alpha(alpha)
     gamma = _check_gamma(gamma)

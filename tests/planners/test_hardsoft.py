@@ -34,11 +34,20 @@ SOFT_TEXT = {"F c": "F c", "GF a": "G F a", "GF a & G !b": "G F a & G !b", "GF a
              "F(a & F b)": "F (a & F b)"}
 
 
-def safety_graph(fts, hard, soft, alpha):
+def next_copy(c, qh, qs, hard, soft, counter="skip"):
+    """The counter of the relaxed intersection: Alg. 9 (``counter="thesis"``), or with copy 1
+    kept when the hard and soft parts accept at once (``"skip"``, what ``planners.hardsoft`` builds)."""
+    if c == 2:
+        return 1 if qs in soft.accepting else 2
+    if qh not in hard.accepting:
+        return 1
+    return 1 if counter == "skip" and qs in soft.accepting else 2
+
+
+def safety_graph(fts, hard, soft, alpha, counter="skip"):
     """The safety-ensured product of the relaxed intersection (Def. 3.3-3.4, eq. 3.14), built
     edge by edge with networkx; states (node, q_hard, q_soft, c)."""
     g = nx.DiGraph()
-    fh, fs = hard.accepting, soft.accepting
     for u, v, d in fts.edges(data=True):
         lab = fts.nodes[u]["label"]
         for qh, hout in enumerate(hard.edges):
@@ -49,13 +58,13 @@ def safety_graph(fts, hard, soft, alpha):
                     for qs2, _ in sout:
                         w = d["weight"] + alpha * soft.distance(lab, qs, qs2)
                         for c in (1, 2):
-                            c2 = (2 if qh in fh else 1) if c == 1 else (1 if qs in fs else 2)
+                            c2 = next_copy(c, qh, qs, hard, soft, counter)
                             g.add_edge((u, qh, qs, c), (v, qh2, qs2, c2), weight=w)
     return g
 
 
-def reference_safety(fts, init, hard, soft, alpha, gamma, *, brute=False):
-    g = safety_graph(fts, hard, soft, alpha)
+def reference_safety(fts, init, hard, soft, alpha, gamma, *, brute=False, counter="skip"):
+    g = safety_graph(fts, hard, soft, alpha, counter)
     solve = brute_force_lasso if brute else best_lasso
     return solve(g, [(i, h, s, 1) for i in init for h in hard.initial for s in soft.initial],
                  lambda st: st[1] in hard.accepting and st[3] == 1, gamma)
@@ -82,10 +91,9 @@ def test_relaxed_intersection_shape():
         qh, qs, c = x.state(int(x.src[k]))
         qh2, qs2, c2 = x.state(int(x.dst[k]))
         assert h.guard(qh, qh2) and s.guard(qs, qs2)
-        if c == 1:
-            assert c2 == (2 if qh in h.accepting else 1)
-        else:
-            assert c2 == (1 if qs in s.accepting else 2)
+        assert c2 == next_copy(c, qh, qs, h, s)
+        if c == 1 and qh in h.accepting and qs in s.accepting:
+            assert c2 == 1  # both parts accept at once: copy 2 is skipped
     assert all(x.state(q)[2] == 1 and x.state(q)[0] in h.accepting for q in x.accepting)
 
 
@@ -107,11 +115,13 @@ def test_soft_kept_when_a_detour_exists(detour_fts):
     strict = plan_hard_soft(cfts, hard, soft, alpha=1000.0)
     u, v = lasso_word(detour_fts, strict)
     assert strict.dist_phi == 0 and evaluate("G !b & G F a", u, v)
-    # detour 30; the counter of Alg. 9 leaves copy 1 at the first step and returns only after
-    # a soft-accepting state is left: read a (1), leave the soft-accepting state (1), and the
-    # accepting cycle needs both copies, so a's self-loop is taken twice (2)
-    assert strict.cost_tau == pytest.approx(34.0)
-    assert strict.suffix == ["a", "a"]  # a's self-loop, twice
+    # detour 30 (leaving s moves the counter to copy 2), read a on a's self-loop (1), leave the
+    # soft-accepting state back to copy 1 (1); there G !b's state and the soft state accept at
+    # once, so a's self-loop once (1) is the accepting cycle (Alg. 9 as published stays in copy 1
+    # only on leaving a hard-accepting state, so it needs the self-loop twice: 34)
+    assert strict.cost_tau == pytest.approx(33.0)
+    assert strict.suffix == ["a"]
+    assert reference_safety(detour_fts, ["s"], hard, soft, 1000.0, 1.0, counter="thesis") == pytest.approx(34.0)
     lax = plan_hard_soft(cfts, hard, soft, alpha=0.1)  # a little violation is cheaper than the detour
     u, v = lasso_word(detour_fts, lax)
     assert evaluate("G !b", u, v) and lax.dist_phi > 0 and lax.cost_tau < strict.cost_tau
@@ -204,9 +214,9 @@ def test_soft_violated_only_when_needed(hard_text, soft_text, seed):
         assert p.dist_phi > 0
         return
     assert p.dist_phi == 0 and evaluate(soft_text, u, v)
-    # (no cost equality: the 2-copy counter of Alg. 9 may unroll the cycle, e.g. twice around a
-    # self-loop when hard and soft accept at once, so the optimum can differ from the exact
-    # planner's on the conjunction's automaton)
+    # (no cost equality: the 2-copy counter may still unroll a cycle, e.g. when the hard and soft
+    # parts accept at different states, so the optimum can differ from the exact planner's on the
+    # conjunction's automaton)
 
 
 def test_safety_product_forbids_hard_violating_edges(blocked_fts):
@@ -263,8 +273,32 @@ def test_grid_hard_ring_soft_goal():
     label_cells(g, {(i, j): {"hazard"} for i in range(1, 4) for j in range(1, 4) if (i, j) != (2, 2)})
     label_cells(g, {(2, 2): {"goal"}, (0, 5): {"dock"}})
     cfts = compile_fts(g, initial=(5, 5))
-    p = plan_hard_soft(cfts, translate_or_skip("G !hazard"), translate_or_skip("G F goal & G F dock"), alpha=10.0)
+    # gamma = 10: the suffix dominates (eq. 2.10). With gamma = 1 standing still at the start,
+    # a one-step suffix relaxing goal and dock (1 + 2α), beats docking (prefix 7 + α, suffix 2 + α)
+    p = plan_hard_soft(cfts, translate_or_skip("G !hazard"), translate_or_skip("G F goal & G F dock"), alpha=10.0,
+                       gamma=10.0)
     u, v = lasso_word(g, p)
     assert evaluate("G !hazard", u, v) and not evaluate("G F goal", u, v)
     assert evaluate("G F dock", u, v), "the satisfiable half of the soft part is kept"
     assert p.dist_phi > 0
+
+
+@pytest.mark.parametrize("hard_name", sorted(set(HARD) - {"F c"}), ids=lambda t: t.replace(" ", ""))
+@pytest.mark.parametrize("soft_name", sorted(AUTOMATA), ids=lambda t: t.replace(" ", ""))
+@pytest.mark.parametrize("seed", range(3))
+def test_skipping_copy_2_never_costs_more_than_alg_9(hard_name, soft_name, seed):
+    """Keeping copy 1 where both parts accept only adds lassos: the optimum is at most Alg. 9's,
+    and the same runs are accepted (the hard part holds, dist_φ = 0 iff Alg. 9's is 0 at large α)."""
+    rng = random.Random(7000 + 13 * seed + len(hard_name) + 3 * len(soft_name))
+    hard, soft = HARD[hard_name][0](), AUTOMATA[soft_name]()
+    fts = random_fts(rng, rng.randint(3, 5), ("a", "b", "c"))
+    init = [rng.choice(sorted(fts.nodes))]
+    thesis = reference_safety(fts, init, hard, soft, 1000.0, 1.0, counter="thesis")
+    skip = reference_safety(fts, init, hard, soft, 1000.0, 1.0)
+    assert math.isinf(thesis) == math.isinf(skip)
+    if math.isinf(skip):
+        return
+    p = plan_hard_soft(compile_fts(fts, initial=init), hard, soft, alpha=1000.0)
+    assert p.cost == pytest.approx(skip) and p.cost <= thesis + 1e-9
+    u, v = lasso_word(fts, p)
+    assert evaluate(HARD[hard_name][1], u, v)
