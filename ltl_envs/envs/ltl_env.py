@@ -129,7 +129,8 @@ class LtlEnv(gymnasium.Env):
     | `automaton_size`   | `|Q|`            | length of the `automaton` observation (room for other tasks given in `reset(options={"task": ...})`) |
     | `render_size`      | `(480, 480)`     | frame size in pixels                                        |
 
-    ``reset(options={"task": "F r3"})`` changes the task for that episode (translation cached).
+    ``reset(options={"task": "F r3"})`` changes the task for that episode (translation cached); the
+    task may be LTL text, a Formula or a TaskSpec, as for the constructor.
 
     ## Version History
 
@@ -264,8 +265,22 @@ class LtlEnv(gymnasium.Env):
         self._action_failed = False
 
     # ------------------------------------------------------------------ tasks
-    def _task(self, text: str) -> tuple[Buchi, Monitor]:
-        """Translate ``text`` (cached per env) and build its monitor over the scenario's letters."""
+    def _task(self, text: Any) -> tuple[Buchi, Monitor]:
+        """Translate ``text`` (cached per env) and build its monitor over the scenario's letters.
+
+        ``text`` is LTL text, a Formula or a TaskSpec (as the ``task`` argument of the constructor).
+        """
+        from ltl_envs.logic.formula import Formula
+        from ltl_envs.scenarios.schema import TaskSpec
+
+        if isinstance(text, TaskSpec):
+            if not text.combined:
+                raise ValueError(f"the task {text!r} has no formula, hard or soft part")
+            text = text.combined
+        elif isinstance(text, Formula):
+            text = str(text)
+        elif not isinstance(text, str):
+            raise TypeError(f"a task is LTL text, a Formula or a TaskSpec, got {type(text).__name__} {text!r}")
         hit = self._task_cache.get(text)
         if hit is None:
             from ltl_envs.logic import parse, translate

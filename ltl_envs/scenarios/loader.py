@@ -72,7 +72,9 @@ def builtin_names() -> tuple[str, ...]:
     return tuple(sorted(p.stem for p in BUILTIN_DIR.glob("*.toml") if not p.stem.startswith("_")))
 
 
-def _suggest(word: str, options: Iterable[str]) -> str:
+def _suggest(word: Any, options: Iterable[str]) -> str:
+    if not isinstance(word, str):  # e.g. a non-string key of a dict given to scenario_from_dict
+        return ""
     close = difflib.get_close_matches(word, list(options), n=1, cutoff=0.6)
     return f"; did you mean {close[0]!r}?" if close else ""
 
@@ -228,6 +230,9 @@ def _read(path: Path, shown: str, chain: tuple[Path, ...] = ()) -> dict:
             raise ctx.error("extends", f"{parent!r} extends itself (cycle through {ppath.name})")
         if not ppath.exists():
             raise ctx.error("extends", f"no such file {parent!r} (looked in {path.parent})")
+        if not ppath.is_file():
+            raise ctx.error("extends", f"{parent!r} is not a file ({ppath} is a directory); name the "
+                                       f".toml or .json scenario to extend")
         pshown = os.path.join(os.path.dirname(shown), parent) if shown else parent
         data = _merge(_read(ppath, pshown, chain + (path.resolve(),)), data)
     return data

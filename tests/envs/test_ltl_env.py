@@ -154,6 +154,23 @@ def test_task_override_via_reset_options():
     assert env.buchi is env._task("F r2")[0]  # translated once, cached
 
 
+@pytest.mark.parametrize("kind", ["text", "formula", "taskspec"])
+def test_reset_task_takes_what_the_constructor_takes(kind):
+    from ltl_envs.logic import parse
+    from ltl_envs.scenarios.schema import TaskSpec
+
+    task = {"text": "(!r3 U r2) && (F r2)", "formula": parse("(!r3 U r2) && (F r2)"),
+            "taskspec": TaskSpec(hard="!r3 U r2", soft="F r2")}[kind]
+    env = LtlEnv("OfficeDeliver", automaton_size=8)
+    env.reset(seed=0, options={"task": task})
+    assert env.buchi.ap == ("r2", "r3")
+    _teleport(env, "r2")
+    _, r, term, _, info = env.step(_still(env))
+    assert term and info["satisfied"] and r == 1.0
+    with pytest.raises(TypeError, match="a task is LTL text"):
+        env.reset(options={"task": 3})
+
+
 def test_reset_task_too_large_for_observation():
     env = LtlEnv("OfficeDeliver", task="F r2")
     with pytest.raises(ValueError, match="automaton_size"):

@@ -89,6 +89,17 @@ def test_json_and_toml_are_equivalent(tmp_path):
     assert scenario_from_dict(data).propositions == a.propositions
 
 
+@pytest.mark.parametrize("where", ["top", "workspace", "robot"])
+def test_non_string_key_in_a_dict_is_a_scenario_error(where):
+    import tomllib
+
+    data = tomllib.loads(BASE)
+    table = {"top": data, "workspace": data["workspace"], "robot": data["robots"][0]}[where]
+    table[7] = "x"  # only a Python dict can have one (TOML and JSON keys are strings)
+    with pytest.raises(ScenarioError, match="unknown key 7"):
+        scenario_from_dict(data, path="d.toml")
+
+
 def test_start_as_region_name(tmp_path):
     sc = load_scenario(write(tmp_path, BASE.replace("start = [1.0, 1.0]", 'start = "kitchen"')))
     assert sc.robot.start == (6.0, 2.0)
@@ -103,6 +114,15 @@ def test_extends_merges_tables(tmp_path):
     loop = write(tmp_path, 'extends = "loop.toml"\nname = "Loop"\n', "loop.toml")
     with pytest.raises(ScenarioError, match="extends itself"):
         load_scenario(loop)
+
+
+@pytest.mark.parametrize("parent", ["", ".", "sub"], ids=["empty", "dot", "directory"])
+def test_extends_a_directory_names_the_child_and_field(tmp_path, parent):
+    (tmp_path / "sub").mkdir()
+    child = write(tmp_path, f'extends = "{parent}"\nname = "Child"\n', "child.toml")
+    with pytest.raises(ScenarioError, match="is not a file") as info:
+        load_scenario(child)
+    assert info.value.field == "extends" and info.value.path.endswith("child.toml")
 
 
 CASES = [
