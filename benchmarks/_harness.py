@@ -83,7 +83,7 @@ class Table:
     >>> print(t.header_line())
        n  time s
     >>> print(t.format_row([3, 0.25]))
-       3      0.25
+       3    0.25
     """
 
     def __init__(self, columns: Sequence[str], widths: Sequence[int] | None = None) -> None:
