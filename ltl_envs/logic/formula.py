@@ -53,7 +53,7 @@ class Formula:
     """
 
     __slots__ = ("op", "args", "name", "_hash", "_str", "_props", "_size", "_nnf", "_neg",
-                 "_classes", "__weakref__")
+                 "_classes", "_key", "__weakref__")
 
     op: str
     args: tuple["Formula", ...]
@@ -220,7 +220,7 @@ def _make(op: str, args: tuple[Formula, ...] = (), name: str | None = None) -> F
         object.__setattr__(f, "op", op)
         object.__setattr__(f, "args", args)
         object.__setattr__(f, "name", name)
-        for slot in ("_str", "_props", "_size", "_nnf", "_neg", "_classes"):
+        for slot in ("_str", "_props", "_size", "_nnf", "_neg", "_classes", "_key"):
             object.__setattr__(f, slot, None)
         object.__setattr__(f, "_hash", hash(key))
         _TABLE[key] = f
@@ -259,8 +259,24 @@ _RANK = {op: i for i, op in enumerate(("true", "false", "ap", "!", "X", "U", "R"
                                         "&", "|", "->", "<->", "xor"))}
 
 
+_STR_KEY_SIZE = 256  # formulas up to this size are ordered by their text
+
+
 def _sort_key(f: Formula) -> tuple:
-    return (f.size, _RANK[f.op], str(f))
+    """Canonical operand order: by size, then operator, then text; cached on the node.
+
+    Formulas larger than ``_STR_KEY_SIZE`` nodes compare their operands' keys instead of
+    their text (which can be exponentially longer than the shared DAG, e.g. for the NNF of
+    nested ``<->``); keys of equal size always have the same kind, so the order stays total.
+    """
+    k = f._key
+    if k is None:
+        if f.size <= _STR_KEY_SIZE:
+            k = (f.size, _RANK[f.op], str(f))
+        else:
+            k = (f.size, _RANK[f.op], tuple(_sort_key(a) for a in f.args))
+        object.__setattr__(f, "_key", k)
+    return k
 
 
 def _nary(op: str, unit: Formula, zero: Formula, items: Iterable[Formula]) -> Formula:
@@ -351,6 +367,16 @@ def Always(f: Formula) -> Formula:
 
 # ---- negation normal form -----------------------------------------------------------------
 def _nnf(f: Formula, neg: bool) -> Formula:
+    """``nnf(!f)`` if ``neg`` else ``nnf(f)``, memoised on the node (``_neg``/``_nnf``) so that
+    shared subformulas, e.g. the operands of nested ``<->``, are normalised once."""
+    done = f._neg if neg else f._nnf
+    if done is None:
+        done = _nnf_step(f, neg)
+        object.__setattr__(f, "_neg" if neg else "_nnf", done)
+    return done
+
+
+def _nnf_step(f: Formula, neg: bool) -> Formula:
     op = f.op
     if op == "true":
         return FALSE if neg else TRUE

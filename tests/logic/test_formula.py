@@ -6,6 +6,7 @@ import pickle
 
 import pytest
 from hypothesis import given, settings
+from hypothesis import strategies as st
 from tests.logic.strategies import formulas, lassos
 
 from ltl_envs.logic.evaluate import evaluate
@@ -82,3 +83,29 @@ def test_constructors_build_expected_nodes():
 ], ids=lambda x: x)
 def test_syntactic_class(text, cls):
     assert parse(text).syntactic_class == cls
+
+
+def test_nnf_of_nested_equivalences_is_shared():
+    # regression: _nnf was not memoised per node and _sort_key printed whole operands, so the
+    # NNF of k nested <-> / xor / W took time exponential in k (k = 40 did not finish)
+    from ltl_envs.logic.formula import Equiv, WeakUntil, Xor
+
+    f = Ap("a")
+    for i in range(40):
+        f = Equiv(f, Ap(f"p{i}")) if i % 2 else WeakUntil(Xor(f, Ap(f"p{i}")), Ap("b"))
+    g = f.nnf()
+    nodes = list(g.subformulas())
+    assert len(nodes) < 40 * 20  # the DAG stays linear although the tree has > 4^20 nodes
+    assert g.size > 4 ** 20
+    assert {h.op for h in nodes} <= NNF_OPS
+    assert f.negate().negate() is g
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(formulas(max_depth=4), min_size=2, max_size=8))
+def test_operand_order_of_small_formulas_follows_text(fs):
+    # the cached order key keeps the documented order (size, operator, text) for ordinary formulas
+    from ltl_envs.logic.formula import _RANK, _sort_key
+
+    fs = list(set(fs))
+    assert sorted(fs, key=_sort_key) == sorted(fs, key=lambda f: (f.size, _RANK[f.op], str(f)))
