@@ -13,10 +13,12 @@ Reductions, iterated to a fixpoint:
   ``s`` (Somenzi & Bloem's "little brothers" [2]); when only some letters do, they are cut
   from the guard if that does not add cubes (this often makes the automaton deterministic).
 
-The simulation is computed on letters (over the propositions the guards mention, letters
-with identical moves merged) with numpy boolean matrix products; for guards over more than
-12 propositions it is computed symbolically on the guards instead (slower, same relation),
-and automata too large for either are only quotiented by bisimulation.
+The simulation is computed on letters (over the propositions the guards mention, except
+those with the same literal in every cube, such as the ``!obstacle`` of ``G !obstacle``,
+which are fixed; letters with identical moves merged) with numpy boolean matrix products;
+for guards over more than 12 such propositions it is computed symbolically on the guards
+instead (slower, same relation), and automata too large for either are only quotiented by
+bisimulation (guards compared as letter sets when there are at most 2^14 letters).
 
 .. [1] K. Etessami, T. Wilke, R. A. Schuller, "Fair Simulation Relations, Parity Games, and
        State Space Reduction for Büchi Automata", SIAM J. Comput. 34(5), 2005.
@@ -83,28 +85,23 @@ def trim(edges: Edges, accepting: list[bool]) -> tuple[Edges, list[bool], list[i
 
 def _letter_matrix(edges: Edges) -> np.ndarray | None:
     """``S[a, q, s]``: letter class ``a`` enables ``q → s``; None when the guards mention more
-    than 12 propositions or the matrix would be too large. Letters range over the
-    propositions the guards mention, and letters with identical moves are merged."""
+    than 12 free propositions or the matrix would be too large. Letters range over the
+    propositions the guards mention, those with the same literal in every cube fixed to it,
+    and letters with identical moves are merged."""
     n = len(edges)
-    support = 0
-    for out in edges:
-        for cubes in out.values():
-            for p, ng in cubes:
-                support |= p | ng
-    bits = [i for i in range(support.bit_length()) if support >> i & 1]
-    n_letters = 1 << len(bits)
+    letters, compress = _letters(edges)
+    if letters is None:
+        return None
+    n_letters = len(letters)
     if n_letters > _MAX_LETTERS or n_letters * n * n > _MAX_CELLS:
         return None
-    idx = np.arange(n_letters, dtype=np.int64)
-    letters = np.zeros(n_letters, dtype=np.int64)
-    for i, b in enumerate(bits):
-        letters |= ((idx >> i) & 1) << b
     s = np.zeros((n_letters, n, n), dtype=bool)
+    edge_set = _edge_sets(letters, compress)
+    n_bytes = (n_letters + 7) // 8
     for q, out in enumerate(edges):
         for t, cubes in out.items():
-            cb = np.asarray(cubes, dtype=np.int64).reshape(-1, 2)
-            pos, neg = cb[:, :1], cb[:, 1:]
-            s[:, q, t] = (((letters & pos) == pos) & ((letters & neg) == 0)).any(axis=0)
+            m = edge_set(cubes)
+            s[:, q, t] = np.unpackbits(np.frombuffer(m.to_bytes(n_bytes, "big"), dtype=np.uint8))[:n_letters]
     packed = np.packbits(s.reshape(n_letters, n * n), axis=1)
     first: dict[bytes, int] = {}
     for a in range(n_letters):
@@ -183,18 +180,28 @@ def _by_guards(edges: Edges, accepting: list[bool]):
 
 def _by_bisimulation(edges: Edges, accepting: list[bool]):
     """``(G, dominated, partly)`` for the coarsest bisimulation (same acceptance, same guard
-    into each class), the cheap fallback for automata too large for simulation."""
+    into each class), the cheap fallback for automata too large for simulation. Guards are
+    compared as letter sets (bit strings over the letters of :func:`_letters`) when there are
+    at most ``_MAX_SET_LETTERS`` letters, else as simplified DNFs."""
     n = len(edges)
+    sets = _letter_sets(edges)
     block = [int(a) for a in accepting]
     count = len(set(block))
     while True:
         sigs: dict[tuple, int] = {}
         new = []
         for q in range(n):
-            into: dict[int, list] = {}
-            for t, cubes in edges[q].items():
-                into.setdefault(block[t], []).extend(cubes)
-            key = (block[q], frozenset((b, simplify_guard(c)) for b, c in into.items()))
+            if sets is not None:
+                into_set: dict[int, int] = {}
+                for t, m in sets[q].items():
+                    b = block[t]
+                    into_set[b] = into_set.get(b, 0) | m
+                key = (block[q], frozenset(into_set.items()))
+            else:
+                into: dict[int, list] = {}
+                for t, cubes in edges[q].items():
+                    into.setdefault(block[t], []).extend(cubes)
+                key = (block[q], frozenset((b, simplify_guard(c)) for b, c in into.items()))
             new.append(sigs.setdefault(key, len(sigs)))
         if len(sigs) == count:
             break
@@ -202,6 +209,64 @@ def _by_bisimulation(edges: Edges, accepting: list[bool]):
     arr = np.asarray(block)
     none = np.zeros((n, n), dtype=bool)
     return arr[:, None] == arr[None, :], none, none
+
+
+_MAX_SET_LETTERS = 1 << 14
+
+
+def _letters(edges: Edges):
+    """``(letters, compress)``: the letters (int64 over renumbered propositions) that matter
+    for ``edges`` — the propositions the guards mention, those with the same literal in
+    every cube fixed to it (a letter violating it enables no move) — and the map of a cube
+    mask onto that numbering; ``letters`` is None when there would be too many."""
+    support = 0
+    common_pos = common_neg = -1
+    for out in edges:
+        for cubes in out.values():
+            for p, ng in cubes:
+                support |= p | ng
+                common_pos &= p
+                common_neg &= ng
+    if common_pos == -1:  # no cubes at all
+        common_pos = common_neg = 0
+    free = support & ~(common_pos | common_neg)
+    bits = [i for i in range(free.bit_length()) if free >> i & 1]
+
+    def compress(x: int) -> int:
+        return sum(1 << j for j, b in enumerate(bits) if x >> b & 1)
+
+    if 1 << len(bits) > max(_MAX_LETTERS, _MAX_SET_LETTERS):
+        return None, compress
+    return np.arange(1 << len(bits), dtype=np.int64), compress
+
+
+def _letter_sets(edges: Edges) -> list[dict[int, int]] | None:
+    """The letters enabling each edge as a bit string (Python int), or None when too many."""
+    letters, compress = _letters(edges)
+    if letters is None or len(letters) > _MAX_SET_LETTERS:
+        return None
+    edge_set = _edge_sets(letters, compress)
+    return [{t: edge_set(cubes) for t, cubes in out.items()} for out in edges]
+
+
+def _edge_sets(letters: np.ndarray, compress):
+    """A function mapping a list of cubes to the set of ``letters`` enabling it, as a bit
+    string (Python int, letter ``i`` at bit position ``i`` of the packed big-endian bytes);
+    each distinct cube is evaluated once (degeneralised guards repeat cubes a lot)."""
+    of_cube: dict[tuple[int, int], int] = {}
+
+    def edge_set(cubes) -> int:
+        m = 0
+        for cube in cubes:
+            c = of_cube.get(cube)
+            if c is None:
+                p, ng = compress(cube[0]), compress(cube[1])
+                ok = ((letters & p) == p) & ((letters & ng) == 0)
+                c = of_cube[cube] = int.from_bytes(np.packbits(ok).tobytes(), "big")
+            m |= c
+        return m
+
+    return edge_set
 
 
 def _reduce_once(edges: Edges, accepting: list[bool]):

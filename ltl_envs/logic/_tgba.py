@@ -22,8 +22,10 @@ one copy); from level ``k`` the counter restarts at 0 on the next transition.
 
 from __future__ import annotations
 
+import numpy as np
+
 from .buchi import _tarjan
-from ._vwaa import Vwaa, product
+from ._vwaa import _BATCH, Vwaa, product, undominated_batched
 
 __all__ = ["Tgba", "build_tgba", "degeneralize"]
 
@@ -39,8 +41,16 @@ def _bits(mask: int):
 
 
 def _prune_acc(ts: list[tuple[int, int, int, int]]) -> list[tuple[int, int, int, int]]:
-    """Drop transitions ``(p, n, succ, acc)`` dominated by another one (as in [1])."""
+    """Drop transitions ``(p, n, succ, acc)`` dominated by another one (as in [1]).
+
+    ``t`` dominates ``t'`` when its cube has fewer literals, its successors are a subset and
+    its acceptance a superset. The kept transitions are the undominated ones, in the order of
+    the sort below (a dominating transition sorts strictly first). Large lists are screened
+    in numpy batches (the products of a few ``G(a -> F b)`` have thousands of transitions).
+    """
     items = sorted(set(ts), key=lambda t: (t[0] | t[1]).bit_count() + t[2].bit_count() - t[3].bit_count())
+    if len(items) > _BATCH and all(max(t).bit_length() < 63 for t in items):
+        return undominated_batched(items)
     kept: list[tuple[int, int, int, int]] = []
     for t in items:
         p, n, m, a = t
@@ -50,6 +60,36 @@ def _prune_acc(ts: list[tuple[int, int, int, int]]) -> list[tuple[int, int, int,
         else:
             kept.append(t)
     return kept
+
+
+def _undominated_masks(masks: list[int], keep: int) -> list[int]:
+    """The masks of ``masks`` (sorted by size, int64-sized) that no other mask ``k`` dominates
+    (``k ⊆ m`` and ``m \\ k`` disjoint from ``keep``), in order; batched like
+    :func:`._vwaa.undominated_batched`."""
+    arr = np.asarray(masks, dtype=np.int64)
+    kept_idx: list[int] = []
+    kept = arr[:0]
+    for start in range(0, len(masks), _BATCH):
+        batch = arr[start:start + _BATCH]
+        idx = np.arange(start, start + len(batch))
+        if len(kept):
+            dom = _mask_dominates(kept, batch, keep).any(axis=0)
+            batch, idx = batch[~dom], idx[~dom]
+        if len(batch) > 1:
+            d = _mask_dominates(batch, batch, keep)
+            np.fill_diagonal(d, False)
+            alive = ~d.any(axis=0)
+            batch, idx = batch[alive], idx[alive]
+        if len(batch):
+            kept = np.concatenate([kept, batch])
+            kept_idx.extend(idx.tolist())
+    return [masks[i] for i in kept_idx]
+
+
+def _mask_dominates(k: np.ndarray, m: np.ndarray, keep: int) -> np.ndarray:
+    """``D[i, j]``: mask ``k[i]`` dominates (or equals) mask ``m[j]``."""
+    kk, mm = k[:, None], m[None, :]
+    return ((kk & ~mm) | (mm & ~kk & keep)) == 0
 
 
 class Tgba:
@@ -175,6 +215,9 @@ class Tgba:
         out = []
         for (p, n), masks in by_cube.items():
             masks = sorted(set(masks), key=int.bit_count)
+            if len(masks) > _BATCH and masks[-1].bit_length() < 63 and keep.bit_length() < 63:
+                out.extend((p, n, m) for m in _undominated_masks(masks, keep))
+                continue
             kept: list[int] = []
             for m in masks:
                 for k in kept:

@@ -18,6 +18,8 @@ from __future__ import annotations
 
 from typing import Sequence
 
+import numpy as np
+
 from .formula import Formula
 
 __all__ = ["Vwaa", "build_vwaa", "product", "prune"]
@@ -29,9 +31,55 @@ def _weight(t: Trans) -> int:
     return (t[0] | t[1]).bit_count() + t[2].bit_count()
 
 
+_BATCH = 64  # lists longer than this are screened in numpy batches
+
+
+def undominated_batched(items: list[tuple[int, ...]]) -> list[tuple[int, ...]]:
+    """The items of the sorted list ``items`` that no other item dominates, in order.
+
+    Items are ``(pos, neg, succ)`` or ``(pos, neg, succ, acc)`` with masks that fit in int64;
+    ``x`` dominates ``y`` when its first three masks are subsets of ``y``'s and its ``acc``
+    (if any) a superset. Each batch is screened against the items kept so far (vectorised),
+    then its survivors against each other; a dominating item must sort strictly earlier.
+    """
+    arr = np.asarray(items, dtype=np.int64)
+    if int(arr.max(initial=0)) < 1 << 31:  # halves the memory traffic of the screening
+        arr = arr.astype(np.int32)
+    kept_idx: list[int] = []
+    kept = arr[:0]
+    for start in range(0, len(items), _BATCH):
+        batch = arr[start:start + _BATCH]
+        idx = np.arange(start, start + len(batch))
+        if len(kept):
+            dom = _dominates(kept, batch).any(axis=0)
+            batch, idx = batch[~dom], idx[~dom]
+        if len(batch) > 1:
+            d = _dominates(batch, batch)
+            np.fill_diagonal(d, False)
+            alive = ~d.any(axis=0)
+            batch, idx = batch[alive], idx[alive]
+        if len(batch):
+            kept = np.concatenate([kept, batch])
+            kept_idx.extend(idx.tolist())
+    return [items[i] for i in kept_idx]
+
+
+def _dominates(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """``D[i, j]``: item ``x[i]`` dominates (or equals) ``y[j]``."""
+    x, y = x.T, y.T
+    miss = x[0][:, None] & ~y[0][None, :]
+    miss |= x[1][:, None] & ~y[1][None, :]
+    miss |= x[2][:, None] & ~y[2][None, :]
+    if len(x) > 3:
+        miss |= y[3][None, :] & ~x[3][:, None]
+    return miss == 0
+
+
 def prune(ts: Sequence[Trans]) -> list[Trans]:
     """Drop duplicates and transitions dominated by another (weaker cube, fewer successors)."""
     items = sorted(set(ts), key=_weight)
+    if len(items) > _BATCH and all(max(t).bit_length() < 63 for t in items):
+        return undominated_batched(items)
     kept: list[Trans] = []
     for t in items:
         p, n, m = t

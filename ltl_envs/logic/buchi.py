@@ -247,9 +247,12 @@ class Buchi:
 
         Computed as the greatest set U of accepting states in which every letter has a
         transition that stays in U, closed backwards by states in which every letter leads
-        into the set. Sound for every automaton and exact for those the translator
-        produces (their universal states are accepting ``true`` loops and what leads to them
-        under every letter).
+        into the set. Sound for every automaton (a state it lists accepts every word) but
+        not complete: a state can be universal through several nondeterministic branches
+        that no single successor covers. The translator makes it exact for the initial
+        state of automata up to 64 states (a valid formula becomes the one-state ``true``
+        automaton, see :func:`~.translate.translate`); for the other states of a translated
+        automaton it remains an under-approximation.
         """
         core = set(self.accepting)
         changed = True
@@ -300,6 +303,10 @@ class Buchi:
         Planners evaluate a guard against many labels at once with these:
         ``dist = popcount((pos & ~labels) | (neg & labels))``, min over cubes of an edge.
         """
+        if len(self.ap) > 63:
+            raise ValueError(
+                f"cube_arrays packs letters into int64 and supports at most 63 propositions; this "
+                f"automaton has {len(self.ap)}; use the guards in `edges` (Python ints) instead")
         src, dst, pos, neg = [], [], [], []
         for q, out in enumerate(self.edges):
             for t, g in out:

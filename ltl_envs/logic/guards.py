@@ -79,8 +79,28 @@ def simplify_guard(cubes: Iterable[Cube]) -> Guard:
     """Minimise a DNF: merge cubes that differ in one opposed literal, drop subsumed cubes.
 
     The result is canonical for a given set of cubes (sorted), which keeps automata
-    comparable and their printed forms stable.
+    comparable and their printed forms stable. Results are memoised on the set of cubes
+    (the translator and :class:`~.buchi.Buchi` simplify the same guards many times).
     """
+    key = frozenset(cubes)
+    hit = _SIMPLIFIED.get(key)
+    if hit is not None:
+        return hit
+    if len(key) <= 1:
+        out = tuple(key)
+    else:
+        out = _simplify(key)
+    if len(_SIMPLIFIED) >= _SIMPLIFIED_LIMIT:
+        _SIMPLIFIED.clear()
+    _SIMPLIFIED[key] = out
+    return out
+
+
+_SIMPLIFIED: dict[frozenset, Guard] = {}
+_SIMPLIFIED_LIMIT = 1 << 16
+
+
+def _simplify(cubes: frozenset) -> Guard:
     work = set(cubes)
     if (0, 0) in work:
         return TRUE_GUARD
@@ -88,7 +108,7 @@ def simplify_guard(cubes: Iterable[Cube]) -> Guard:
     while changed:
         changed = False
         # drop subsumed cubes
-        items = sorted(work, key=lambda c: bin(c[0]).count("1") + bin(c[1]).count("1"))
+        items = sorted(work, key=lambda c: c[0].bit_count() + c[1].bit_count())
         kept: list[Cube] = []
         for c in items:
             if not any(_subsumes(k, c) for k in kept):
@@ -102,7 +122,7 @@ def simplify_guard(cubes: Iterable[Cube]) -> Guard:
                 pa, na = a
                 pb, nb = b
                 diff = (pa ^ pb) | (na ^ nb)
-                if pa ^ pb == na ^ nb and bin(pa ^ pb).count("1") == 1 and (pa | na) == (pb | nb):
+                if pa ^ pb == na ^ nb and (pa ^ pb).bit_count() == 1 and (pa | na) == (pb | nb):
                     merged = (pa & pb, na & nb)
                     work.discard(a)
                     work.discard(b)
@@ -112,7 +132,7 @@ def simplify_guard(cubes: Iterable[Cube]) -> Guard:
                 # a and b clash on exactly one variable v, and a without v subsumes b:
                 # b can drop its literal on v.
                 clash = (pa & nb) | (na & pb)
-                if bin(clash).count("1") == 1 and diff:
+                if clash.bit_count() == 1 and diff:
                     for x, y in ((a, b), (b, a)):
                         rx = (x[0] & ~clash, x[1] & ~clash)
                         if _subsumes(rx, y):

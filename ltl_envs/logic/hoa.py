@@ -304,7 +304,12 @@ def _read(text: str) -> Buchi:
             ap = []
             for _ in range(count):
                 s = toks.expect("string", "a quoted proposition name")
-                ap.append(_unquote(s[1]))
+                prop = _unquote(s[1])
+                if prop in ap:
+                    raise AutomatonFormatError(
+                        f"HOA line {s[2]}: proposition {prop!r} is listed twice in 'AP:'; "
+                        f"each atomic proposition must be named once")
+                ap.append(prop)
         elif value == "Alias:":
             alias = toks.expect("alias", "an @alias name after 'Alias:'")[1]
             if ap is None:

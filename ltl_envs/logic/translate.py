@@ -21,11 +21,13 @@ References
 
 from __future__ import annotations
 
+import random
+
 from .buchi import Buchi
 from .formula import Formula
-from .guards import TRUE_GUARD, simplify_guard
+from .guards import TRUE_GUARD, is_tautology, simplify_guard
 from .simplify import clear_caches as _clear_simplify_caches, simplify as _simplify_formula
-from ._reduce import reduce_buchi
+from ._reduce import reduce_buchi, trim
 from ._tgba import build_tgba, degeneralize
 from ._vwaa import build_vwaa
 
@@ -52,7 +54,10 @@ def translate(formula: str | Formula, *, simplify: bool = True) -> Buchi:
     Buchi
         ``ap`` are the sorted propositions of the input formula (also those the rewriting
         removes), ``formula`` the ``str`` of the input formula, state names as ltl2ba
-        prints them (``T0_init``, ``accept_S2``, ``T1_S3``, ``accept_all``). Results are
+        prints them (``T0_init``, ``accept_S2``, ``T1_S3``, ``accept_all``). A valid
+        formula the rewriting misses (e.g. ``F (a -> G a)``) is recognised by translating its
+        negation whenever the automaton has at most 64 states, a complete initial state and
+        accepts a few probe words, and becomes the one-state ``true`` automaton. Results are
         cached per input and per rewritten formula; the automaton is immutable, so sharing
         it is safe.
 
@@ -130,7 +135,45 @@ def _translate_nnf(g: Formula, ap: tuple[str, ...]) -> tuple:
         for reverse, enter in others:
             best = min(best, _to_buchi(tgba, reverse, enter)[0], key=lambda b: b[0])
     _, guards, acc, levels = best
+    if len(guards) > 1 and _may_be_universal(guards, acc, ap) and _is_valid(g, ap):
+        guards, acc, levels = [[(0, TRUE_GUARD)]], [True], [0]
     return guards, (0,), tuple(q for q in range(len(acc)) if acc[q]), _names(guards, acc, levels)
+
+
+_VALIDITY_CHECK_STATES = 64  # larger automata are not checked for validity
+_VALIDITY_PROBES = 24  # random lasso words an automaton must accept before the exact check
+
+
+def _may_be_universal(guards, acc, ap: tuple[str, ...]) -> bool:
+    """Cheap necessary condition for the initial state to accept every word: the automaton has
+    at most ``_VALIDITY_CHECK_STATES`` states, its initial state is complete and it accepts
+    ``_VALIDITY_PROBES`` fixed pseudo-random lasso words. Non-valid tasks (a safety constraint,
+    a pending goal) almost always fail one of these at once."""
+    if len(guards) > _VALIDITY_CHECK_STATES:
+        return False
+    if not is_tautology(tuple(c for _, gd in guards[0] for c in gd)):
+        return False
+    a = Buchi(ap, guards, (0,), [q for q in range(len(acc)) if acc[q]])
+    rng = random.Random(len(guards))
+    n = len(ap)
+    for _ in range(_VALIDITY_PROBES):
+        prefix = [rng.getrandbits(n) if n else 0 for _ in range(rng.randint(0, 3))]
+        cycle = [rng.getrandbits(n) if n else 0 for _ in range(rng.randint(1, 3))]
+        if not a.accepts(prefix, cycle):
+            return False
+    return True
+
+
+def _is_valid(g: Formula, ap: tuple[str, ...]) -> bool:
+    """True when NNF ``g`` is a tautology: the generalized Büchi automaton of its negation
+    has no reachable accepting cycle. Used so that a valid formula the rewriting missed
+    (e.g. ``F (a -> G a)``) still translates to the one-state ``true`` automaton, whose
+    state :attr:`.Buchi.universal` then recognises."""
+    neg = _simplify_formula(g.negate())
+    tgba = build_tgba(build_vwaa(neg, ap))
+    raw, acc, _, _ = degeneralize(tgba)
+    _, acc, _ = trim(raw, acc)
+    return not any(acc)
 
 
 def _to_buchi(tgba, reverse: bool, enter: bool):

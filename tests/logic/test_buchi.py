@@ -161,3 +161,11 @@ def test_scc_is_reverse_topological():
 def test_construction_errors(kwargs, message):
     with pytest.raises(ValueError, match=message):
         Buchi(**kwargs)
+
+
+def test_cube_arrays_reject_more_than_63_propositions():
+    # regression: a guard on proposition 64 raised a bare OverflowError from numpy
+    ap = tuple(f"p{i:02d}" for i in range(65))
+    aut = Buchi(ap, [[(0, ((1 << 64, 0),))]], [0], [0])
+    with pytest.raises(ValueError, match="at most 63 propositions"):
+        aut.cube_arrays

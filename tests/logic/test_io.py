@@ -358,6 +358,9 @@ HOA_ERRORS = [
      "acceptance set 3"),
     ("HOA: v1\nStates: 1\nAcceptance: 1 Inf(0)\n--BODY--\nState: 0\n[t] 4\n--END--\n", None,
      "state 4 is used"),
+    # regression: a repeated AP name used to escape as the Buchi constructor's ValueError
+    ("HOA: v1\nStates: 1\nStart: 0\nAP: 2 \"a\" \"a\"\nAcceptance: 1 Inf(0)\n--BODY--\n"
+     "State: 0 {0}\n[0] 0\n--END--\n", 4, "proposition 'a' is listed twice"),
 ]
 
 

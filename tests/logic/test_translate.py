@@ -178,3 +178,108 @@ def test_syntax_error_propagates():
 def test_eventually_constructor_input():
     a = translate(Eventually(Ap("x")))
     assert a.accepts([], [{"x"}]) and not a.accepts([], [set()])
+
+
+@pytest.mark.parametrize("text", ["F (a -> G a)", "F (F b <-> b)", "F (X a -> (G a R F a))",
+                                  "X (F a | (a <-> b)) | ((F a) -> (F b -> a))"],
+                         ids=["F(a -> G a)", "F(F b <-> b)", "F(X a -> (G a R F a))", "x-mixed"])
+def test_valid_formulas_translate_to_true(text):
+    # regression: valid formulas the rewriting did not reduce to true gave automata whose
+    # initial state Buchi.universal missed (it was documented exact for translator outputs)
+    f = parse(text)
+    assert is_empty(translate(f.negate()))
+    a = translate(f)
+    assert a.n_states == 1 and a.initial <= a.universal
+    assert a.names == ("accept_init",)
+
+
+@settings(max_examples=150, deadline=None, derandomize=True)
+@given(formulas(("a", "b"), max_depth=4), st.lists(lassos(("a", "b"), 3, 3), min_size=4, max_size=4))
+def test_universal_is_sound_and_exact_for_valid_formulas(f, words):
+    a = translate(f)
+    for q in a.universal:  # a universal state accepts every lasso
+        from_q = type(a)(a.ap, a.edges, {q}, a.accepting)
+        for prefix, cycle in words:
+            assert from_q.accepts(prefix, cycle), (str(f), q, prefix, cycle)
+    if is_empty(translate(f.negate())):  # valid: the initial state is recognised as universal
+        assert a.initial & a.universal, str(f)
+
+
+def test_propositions_beyond_int64():
+    # regression: the letter matrix of the simulation packed guards into int64, so a formula
+    # over more than 63 propositions whose automaton mentions a late one raised OverflowError
+    xs = " & ".join(f"(x{i:02d} -> x{i:02d})" for i in range(64))
+    f = parse(f"G F zz1 & G F zz2 & G (zz3 -> F zz1) & {xs}")
+    a = translate(f)
+    assert len(a.ap) == 67 and a.ap[-3:] == ("zz1", "zz2", "zz3")
+    rng = random.Random(5)
+    for _ in range(30):
+        prefix = [frozenset(p for p in ("zz1", "zz2", "zz3") if rng.random() < 0.5) for _ in range(2)]
+        cycle = [frozenset(p for p in ("zz1", "zz2", "zz3") if rng.random() < 0.5) for _ in range(3)]
+        assert a.accepts(prefix, cycle) == evaluate(f, prefix, cycle)
+
+
+def test_common_literals_keep_the_letter_simulation():
+    # safety constraints over many propositions (every cube has !r_i) used to push the
+    # simulation onto the symbolic path; the language is unchanged either way
+    text = ("G F p0 & G F p1 & G (q0 -> F p2) & G (q1 -> F p3) & "
+            + " & ".join(f"G !r{i}" for i in range(10)))
+    f = parse(text)
+    a = translate(f)
+    props = sorted(f.props)
+    rng = random.Random(11)
+    for _ in range(40):
+        word = [frozenset(p for p in props if rng.random() < (0.5 if p[0] != "r" else 0.05))
+                for _ in range(rng.randint(1, 6))]
+        k = rng.randint(0, len(word) - 1)
+        assert a.accepts(word[:k], word[k:]) == evaluate(f, word[:k], word[k:])
+
+
+def _prune_acc_reference(ts):
+    """Transitions not dominated by another (fewer literals, fewer successors, more marks)."""
+    ts = set(ts)
+    return {t for t in ts if not any(
+        u != t and not (u[0] & ~t[0] or u[1] & ~t[1] or u[2] & ~t[2] or t[3] & ~u[3]) for u in ts)}
+
+
+@pytest.mark.parametrize("seed,size", [(0, 10), (1, 70), (2, 300), (3, 1000)],
+                         ids=["10", "70", "300", "1000"])
+def test_prune_acc_keeps_exactly_the_undominated_transitions(seed, size):
+    # the batched numpy screening (lists above 64 transitions) must agree with the definition
+    from ltl_envs.logic._tgba import _prune_acc
+
+    rng = random.Random(seed)
+    ts = []
+    for _ in range(size):
+        p = rng.getrandbits(6)
+        ts.append((p, rng.getrandbits(6) & ~p, rng.getrandbits(5), rng.getrandbits(4)))
+    kept = _prune_acc(ts)
+    assert len(kept) == len(set(kept))
+    assert set(kept) == _prune_acc_reference(ts)
+
+
+@pytest.mark.parametrize("seed,size", [(4, 10), (5, 200), (6, 1500)], ids=["10", "200", "1500"])
+def test_vwaa_prune_keeps_exactly_the_undominated_transitions(seed, size):
+    from ltl_envs.logic._vwaa import prune
+
+    rng = random.Random(seed)
+    ts = []
+    for _ in range(size):
+        p = rng.getrandbits(6)
+        ts.append((p, rng.getrandbits(6) & ~p, rng.getrandbits(7)))
+    kept = prune(ts)
+    assert len(kept) == len(set(kept))
+    assert set(kept) == {t for t in set(ts) if not any(
+        u != t and not (u[0] & ~t[0] or u[1] & ~t[1] or u[2] & ~t[2]) for u in set(ts))}
+
+
+@pytest.mark.parametrize("seed,size", [(7, 30), (8, 500)], ids=["30", "500"])
+def test_partial_product_pruning_keeps_exactly_the_undominated_masks(seed, size):
+    from ltl_envs.logic._tgba import _undominated_masks
+
+    rng = random.Random(seed)
+    masks = sorted({rng.getrandbits(10) for _ in range(size)}, key=int.bit_count)
+    keep = rng.getrandbits(10)
+    kept = _undominated_masks(masks, keep)
+    assert set(kept) == {m for m in masks if not any(
+        k != m and not (k & ~m) and not (m & ~k & keep) for k in masks)}
