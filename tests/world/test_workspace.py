@@ -151,15 +151,26 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 
+def _spaced(cuts: list[float]) -> list[float]:
+    """Sorted cut positions from 0 to 10 with neighbours at least 0.05 apart (no sliver cells).
+
+    Dropping a cut merges two cells, so the cells still cover the bounds exactly (a partition).
+    """
+    out = [cuts[0]]
+    for c in cuts[1:-1]:
+        if c - out[-1] > 0.05 and cuts[-1] - c > 0.05:
+            out.append(c)
+    return out + [cuts[-1]]
+
+
 @st.composite
 def _random_partitions(draw):
     nx_, ny_ = draw(st.integers(1, 5)), draw(st.integers(1, 5))
     xs = sorted(set(draw(st.lists(st.floats(0.1, 9.9, allow_nan=False), max_size=nx_ - 1)))) + [10.0]
     ys = sorted(set(draw(st.lists(st.floats(0.1, 9.9, allow_nan=False), max_size=ny_ - 1)))) + [10.0]
-    xs, ys = [0.0] + [x for x in xs if x > 0.05], [0.0] + [y for y in ys if y > 0.05]
+    xs, ys = _spaced([0.0] + xs), _spaced([0.0] + ys)
     regions = [Region(f"g{i}_{j}", Rect(xs[i], ys[j], xs[i + 1], ys[j + 1]))
-               for i in range(len(xs) - 1) for j in range(len(ys) - 1)
-               if xs[i + 1] - xs[i] > 1e-3 and ys[j + 1] - ys[j] > 1e-3]
+               for i in range(len(xs) - 1) for j in range(len(ys) - 1)]
     pts = draw(st.lists(st.tuples(st.floats(-1, 11), st.floats(-1, 11)), min_size=1, max_size=50))
     return Workspace((0, 0, 10, 10), regions, partition=True), xs, ys, pts
 
