@@ -25,7 +25,7 @@ from __future__ import annotations
 import numpy as np
 
 from .buchi import _tarjan
-from ._vwaa import _BATCH, Vwaa, product, undominated_batched
+from ._vwaa import _BATCH, Vwaa, product, screen_batched, undominated_batched
 
 __all__ = ["Tgba", "build_tgba", "degeneralize"]
 
@@ -67,22 +67,7 @@ def _undominated_masks(masks: list[int], keep: int) -> list[int]:
     (``k ⊆ m`` and ``m \\ k`` disjoint from ``keep``), in order; batched like
     :func:`._vwaa.undominated_batched`."""
     arr = np.asarray(masks, dtype=np.int64)
-    kept_idx: list[int] = []
-    kept = arr[:0]
-    for start in range(0, len(masks), _BATCH):
-        batch = arr[start:start + _BATCH]
-        idx = np.arange(start, start + len(batch))
-        if len(kept):
-            dom = _mask_dominates(kept, batch, keep).any(axis=0)
-            batch, idx = batch[~dom], idx[~dom]
-        if len(batch) > 1:
-            d = _mask_dominates(batch, batch, keep)
-            np.fill_diagonal(d, False)
-            alive = ~d.any(axis=0)
-            batch, idx = batch[alive], idx[alive]
-        if len(batch):
-            kept = np.concatenate([kept, batch])
-            kept_idx.extend(idx.tolist())
+    kept_idx = screen_batched(arr, lambda k, m: _mask_dominates(k, m, keep))
     return [masks[i] for i in kept_idx]
 
 

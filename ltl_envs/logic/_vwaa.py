@@ -45,23 +45,33 @@ def undominated_batched(items: list[tuple[int, ...]]) -> list[tuple[int, ...]]:
     arr = np.asarray(items, dtype=np.int64)
     if int(arr.max(initial=0)) < 1 << 31:  # halves the memory traffic of the screening
         arr = arr.astype(np.int32)
+    return [items[i] for i in screen_batched(arr, _dominates)]
+
+
+def screen_batched(arr: np.ndarray, dominates) -> list[int]:
+    """Indices of the rows of ``arr`` that no other row dominates, in order.
+
+    ``dominates(x, y)`` is the matrix ``D[i, j]`` = row ``x[i]`` dominates (or equals) ``y[j]``;
+    rows are sorted so that a dominating row comes strictly earlier. Each batch of ``_BATCH``
+    rows is screened against the rows kept so far (vectorised), then against itself.
+    """
     kept_idx: list[int] = []
     kept = arr[:0]
-    for start in range(0, len(items), _BATCH):
+    for start in range(0, len(arr), _BATCH):
         batch = arr[start:start + _BATCH]
         idx = np.arange(start, start + len(batch))
         if len(kept):
-            dom = _dominates(kept, batch).any(axis=0)
+            dom = dominates(kept, batch).any(axis=0)
             batch, idx = batch[~dom], idx[~dom]
         if len(batch) > 1:
-            d = _dominates(batch, batch)
+            d = dominates(batch, batch)
             np.fill_diagonal(d, False)
             alive = ~d.any(axis=0)
             batch, idx = batch[alive], idx[alive]
         if len(batch):
             kept = np.concatenate([kept, batch])
             kept_idx.extend(idx.tolist())
-    return [items[i] for i in kept_idx]
+    return kept_idx
 
 
 def _dominates(x: np.ndarray, y: np.ndarray) -> np.ndarray:
