@@ -224,7 +224,5 @@ def guard_to_str(guard: Guard, ap: Sequence[str], syntax: str = "spot") -> str:
         text = and_.join(lits)
         if syntax in ("spin", "never"):
             text = f"({text})"
-        elif len(guard) > 1 and len(lits) > 1 and syntax == "spot":
-            text = text
         parts.append(text)
     return or_.join(parts)

@@ -30,6 +30,16 @@ def _episode_steps(width: float, height: float, speed: float = 1.0, dt: float = 
     return max(1000, int(6 * (width + height) / (speed * dt)))
 
 
+def _one_robot_scenario(name: str, description: str, ws: Workspace, robot: RobotSpec, task: str) -> Scenario:
+    """A generated scenario: one robot, ``task`` checked against the workspace's propositions,
+    an episode limit from the workspace size."""
+    spec = TaskSpec(formula=task)
+    check_task(spec, ws.propositions, scenario=name)
+    xmin, ymin, xmax, ymax = ws.bounds
+    return Scenario(name=name, description=description, workspace=ws, robots=(robot,), task=spec,
+                    max_episode_steps=_episode_steps(xmax - xmin, ymax - ymin), dt=0.1)
+
+
 def grid_scenario(
     n: int = 4,
     *,
@@ -64,18 +74,9 @@ def grid_scenario(
     ws = Workspace((0.0, 0.0, n * cell, n * cell), regions, partition=True)
     robot = RobotSpec(name="robot", start=ws.centers[0], radius=0.2 * cell, dynamics=dynamics)
     text = task if task is not None else _default_task(n_labels, f"c{n - 1}_{n - 1}")
-    spec = TaskSpec(formula=text)
-    name = f"Grid{n}x{n}"
-    check_task(spec, ws.propositions, scenario=name)
-    return Scenario(
-        name=name,
-        description=f"{n}x{n} grid of {cell:g} m cells with {n_labels} random labels (seed {seed}).",
-        workspace=ws,
-        robots=(robot,),
-        task=spec,
-        max_episode_steps=_episode_steps(n * cell, n * cell),
-        dt=0.1,
-    )
+    return _one_robot_scenario(
+        f"Grid{n}x{n}", f"{n}x{n} grid of {cell:g} m cells with {n_labels} random labels (seed {seed}).",
+        ws, robot, text)
 
 
 def random_partition(
@@ -121,15 +122,7 @@ def random_partition(
     regions = [Region(f"q{k}", Rect(*r), frozenset(labels.get(k, ()))) for k, r in enumerate(rects)]
     ws = Workspace((0.0, 0.0, w, h), regions, partition=True)
     robot = RobotSpec(name="robot", start=ws.centers[0], radius=0.2 * min_side)
-    spec = TaskSpec(formula=task if task is not None else _default_task(n_labels, f"q{n_regions - 1}"))
-    name = f"RandomPartition{n_regions}"
-    check_task(spec, ws.propositions, scenario=name)
-    return Scenario(
-        name=name,
-        description=f"random partition of {w:g} x {h:g} into {n_regions} rectangles (seed {seed}).",
-        workspace=ws,
-        robots=(robot,),
-        task=spec,
-        max_episode_steps=_episode_steps(w, h),
-        dt=0.1,
-    )
+    text = task if task is not None else _default_task(n_labels, f"q{n_regions - 1}")
+    return _one_robot_scenario(
+        f"RandomPartition{n_regions}",
+        f"random partition of {w:g} x {h:g} into {n_regions} rectangles (seed {seed}).", ws, robot, text)
