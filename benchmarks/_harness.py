@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 from typing import Callable, Iterable, Sequence
 
-__all__ = ["header", "Table", "median_time", "add_common_args", "shared_dir", "commit"]
+__all__ = ["header", "Table", "median_time", "add_common_args", "commit"]
 
 
 def commit() -> str:
@@ -48,11 +48,6 @@ def header(suite: str, seed: int | None = None) -> str:
     if seed is not None:
         parts.append(f"seed {seed}")
     return "   ".join(parts)
-
-
-def shared_dir() -> Path:
-    """The ``shared/`` folder that sits beside the repository (corpus, design)."""
-    return Path(__file__).resolve().parents[1].parent / "shared"
 
 
 def add_common_args(parser: argparse.ArgumentParser, *, seed: int = 2014) -> argparse.ArgumentParser:

@@ -1,6 +1,6 @@
 """LTL -> Büchi translation over the corpus: our sizes and times against ltl2ba's sizes.
 
-For every formula of ``shared/corpus/ltl.tsv``: the states and transitions (one per source,
+For every formula of ``benchmarks/data/ltl_corpus.tsv``: the states and transitions (one per source,
 target and guard cube, as ltl2ba's never claims count them) of ``translate(formula)``, the
 sizes ltl2ba reports there, and the median wall time of ``--repeat`` translations, each on a
 cleared cache, after one warm-up. Then the totals, the formulas where ours has more states,
@@ -17,10 +17,11 @@ import time
 from pathlib import Path
 
 from benchmarks._harness import Table, add_common_args, header
+from benchmarks.data import corpus_path
 
 __all__ = ["main", "read_corpus", "DEFAULT_CORPUS"]
 
-DEFAULT_CORPUS = Path(__file__).resolve().parents[1].parent / "shared" / "corpus" / "ltl.tsv"
+DEFAULT_CORPUS = corpus_path()
 
 
 def read_corpus(path: Path) -> list[dict]:
@@ -56,7 +57,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--corpus", type=Path, default=DEFAULT_CORPUS, help="corpus TSV (default %(default)s)")
     args = parser.parse_args(argv)
     if not args.corpus.is_file():
-        print(f"corpus not found at {args.corpus}; pass --corpus PATH (CI has shared/ beside the clone)")
+        print(f"corpus not found at {args.corpus}; pass --corpus PATH")
         return 2
     from ltl_envs.logic.translate import translate
 

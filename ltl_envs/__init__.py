@@ -11,9 +11,15 @@ __version__ = "0.1.0"
 
 from .errors import (  # noqa: E402
     InfeasibleTaskError,
+    InvalidActionError,
     LtlEnvsError,
     LtlSyntaxError,
+    MissingDependencyError,
+    ParameterError,
+    ResourceLimitError,
     ScenarioError,
+    ScenarioPropositionError,
+    UnknownNameError,
     UnknownPropositionError,
     WorkspaceError,
 )
@@ -29,4 +35,10 @@ __all__ = [
     "ScenarioError",
     "WorkspaceError",
     "InfeasibleTaskError",
+    "ScenarioPropositionError",
+    "UnknownNameError",
+    "ParameterError",
+    "InvalidActionError",
+    "ResourceLimitError",
+    "MissingDependencyError",
 ]

@@ -15,6 +15,12 @@ __all__ = [
     "ScenarioError",
     "WorkspaceError",
     "InfeasibleTaskError",
+    "ScenarioPropositionError",
+    "UnknownNameError",
+    "ParameterError",
+    "InvalidActionError",
+    "ResourceLimitError",
+    "MissingDependencyError",
 ]
 
 
@@ -52,9 +58,48 @@ class ScenarioError(LtlEnvsError, ValueError):
         super().__init__(f"{where}: {message}" if where else message)
 
 
+class ScenarioPropositionError(ScenarioError, UnknownPropositionError):
+    """A scenario's task or action uses a proposition that nothing in the scenario defines."""
+
+
 class WorkspaceError(LtlEnvsError, ValueError):
     """An impossible workspace: overlapping partition, start inside an obstacle, unreachable region."""
 
 
 class InfeasibleTaskError(LtlEnvsError):
     """No plan exists: the hard constraints alone are unsatisfiable, or no relaxation was asked for."""
+
+
+class UnknownNameError(LtlEnvsError, KeyError):
+    """A name that is not there: a region, robot, action, agent or registered id.
+
+    Also a ``KeyError`` (hence ``LookupError``); unlike a bare ``KeyError`` its text is the message
+    itself, not its repr.
+    """
+
+    def __str__(self) -> str:
+        return str(self.args[0]) if self.args else ""
+
+
+class ParameterError(LtlEnvsError, ValueError):
+    """An argument out of its allowed range or of the wrong kind (``dt``, ``gamma``, ``--episodes``)."""
+
+
+class InvalidActionError(LtlEnvsError, ValueError):
+    """An env action outside the action space: wrong shape, non-finite, non-integer discrete part."""
+
+
+class ResourceLimitError(LtlEnvsError, RuntimeError):
+    """A budget was exceeded (states built, seconds, input size); names the limit, the size reached
+    and the keyword that raises it, e.g. ``translate(f, max_states=...)``."""
+
+    def __init__(self, message: str, *, limit: str | None = None, value: float | None = None,
+                 reached: float | None = None) -> None:
+        self.limit = limit
+        self.value = value
+        self.reached = reached
+        super().__init__(message)
+
+
+class MissingDependencyError(LtlEnvsError, ImportError):
+    """An optional dependency is not installed; the message names the extra that installs it."""

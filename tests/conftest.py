@@ -1,11 +1,8 @@
-"""Test-wide settings: headless rendering, non-interactive plots, the shared/ folder."""
+"""Test-wide settings: headless rendering, non-interactive plots."""
 
 from __future__ import annotations
 
 import os
-from pathlib import Path
-
-import pytest
 from hypothesis import settings
 
 # CI runs the property tests with a fixed seed, so a red run is reproducible and a green one is
@@ -18,13 +15,3 @@ os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 os.environ.setdefault("SDL_AUDIODRIVER", "dummy")
 os.environ.setdefault("MPLBACKEND", "Agg")
 os.environ.setdefault("PYGAME_HIDE_SUPPORT_PROMPT", "1")
-
-SHARED = Path(__file__).resolve().parents[1].parent / "shared"
-
-
-@pytest.fixture(scope="session")
-def shared_dir() -> Path:
-    """The shared/ folder beside the repository (the LTL corpus lives there)."""
-    if not SHARED.is_dir():
-        pytest.fail(f"shared/ folder not found at {SHARED}; CI places it beside the clone")
-    return SHARED

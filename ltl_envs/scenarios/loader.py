@@ -22,7 +22,13 @@ import sys
 from pathlib import Path
 from typing import Any, Iterable
 
-from ltl_envs.errors import LtlSyntaxError, ScenarioError, UnknownPropositionError, WorkspaceError
+from ltl_envs.errors import (
+    LtlSyntaxError,
+    ScenarioError,
+    ScenarioPropositionError,
+    UnknownPropositionError,
+    WorkspaceError,
+)
 from ltl_envs.scenarios.schema import ActionSpec, Scenario, TaskSpec
 from ltl_envs.world.geometry import Circle, Obstacle, Polygon, Rect, Region, Wall
 from ltl_envs.world.robot import DYNAMICS, RobotSpec
@@ -61,10 +67,6 @@ _ROBOT = ("name", "start", "heading", "radius", "max_speed", "max_turn_rate", "d
 _TASK = ("formula", "hard", "soft")
 _ACTION = ("name", "cost", "requires", "effects")
 _INTERNAL = ("props", "initial")
-
-
-class ScenarioPropositionError(ScenarioError, UnknownPropositionError):
-    """A scenario's task or action uses a proposition that nothing in the scenario defines."""
 
 
 def builtin_names() -> tuple[str, ...]:

@@ -1,24 +1,21 @@
-"""The translator on the shared LTL corpus: every formula translates, its automaton matches the
+"""The translator on the vendored LTL corpus: every formula translates, its automaton matches the
 reference semantics on random lassos, and it is at most 1.2x the states ltl2ba produces (the
-sizes in shared/corpus/ltl.tsv are the independent reference); in total, no larger."""
+sizes in benchmarks/data/ltl_corpus.tsv are the independent reference); in total, no larger."""
 
 from __future__ import annotations
 
 import random
-from pathlib import Path
-
 import pytest
 
+from benchmarks.data import corpus_path
 from ltl_envs.logic.evaluate import evaluate
 from ltl_envs.logic.parse import parse
 from ltl_envs.logic.translate import translate
 
-CORPUS = Path(__file__).resolve().parents[2].parent / "shared" / "corpus" / "ltl.tsv"
+CORPUS = corpus_path()
 
 
 def _rows() -> list[tuple[str, str, int, int]]:
-    if not CORPUS.is_file():
-        return []
     lines = [ln.split("\t") for ln in CORPUS.read_text().splitlines()[1:] if ln.strip()]
     return [(r[0], r[2], int(r[3]), int(r[4])) for r in lines]
 
@@ -27,7 +24,8 @@ ROWS = _rows()
 
 
 def test_corpus_present():
-    assert CORPUS.is_file(), f"corpus not found at {CORPUS}; CI places shared/ beside the clone"
+    assert CORPUS.is_file(), f"corpus not found at {CORPUS}"
+    assert len(ROWS) == 102
     assert len(ROWS) >= 100
 
 
