@@ -463,7 +463,7 @@ _SPIN = dict(_SPOT, **{"&": " && ", "|": " || ", "F": "<>", "G": "[]", "R": " V 
 def _quote(name: str) -> str:
     import re
 
-    if re.fullmatch(r"[a-z_][A-Za-z0-9_]*", name) and name not in _RESERVED:
+    if re.fullmatch(r"[a-z_][A-Za-z0-9_.]*", name) and name not in _RESERVED:
         return name
     return '"' + name.replace("\\", "\\\\").replace('"', '\\"') + '"'
 

@@ -103,7 +103,8 @@ _KEYWORDS = {
 }
 _IDENT_START = frozenset("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ_")
 _DIGITS = frozenset("0123456789")
-_IDENT_CHARS = _IDENT_START | _DIGITS
+# "." inside a name qualifies a proposition by its robot (``r4.u``: robot r4 is at u; thesis eq. 4.2)
+_IDENT_CHARS = _IDENT_START | _DIGITS | {"."}
 
 # a token: (kind, value, position, source text); kind in atom pre bin ( ) end
 _Token = tuple
