@@ -26,6 +26,7 @@ from .errors import (  # noqa: E402
 
 # registration is plain data (string entry points): cheap, no pymunk/pygame import
 from .envs import registration as _registration  # noqa: E402,F401
+from .multiagent import registration as _team_registration  # noqa: E402,F401
 
 __all__ = [
     "__version__",

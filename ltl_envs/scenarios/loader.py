@@ -313,6 +313,9 @@ def scenario_from_dict(data: dict, *, path: str | None = None) -> Scenario:
     """Validate a parsed scenario (the structure of a TOML/JSON file) and build the Scenario."""
     ctx = _Ctx(path)
     ctx.table(data, "")
+    from ltl_envs.scenarios.team import reject_team_data  # team files belong to ltl_envs.multiagent
+
+    reject_team_data(data, path)
     data = dict(data)
     data.pop("extends", None)
     ctx.keys(data, _TOP, "", required=("name", "workspace", "robots", "task"))

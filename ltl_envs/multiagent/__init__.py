@@ -1,0 +1,60 @@
+"""Multi-robot PettingZoo envs: a team with local LTL tasks (thesis Ch. 4.1).
+
+Index
+-----
+TeamEnv                        the ParallelEnv of a :class:`~ltl_envs.scenarios.team.TeamScenario` (:mod:`.team_env`)
+four_robots_v0                 the thesis's Sec. 4.1 case study (4 robots, 26 regions)
+team_grid_v0                   n_robots on an n x n grid, random tasks with meetings (scaling)
+two_agents_v0                  Example 4.1 (two agents with conflicting tasks)
+NAMES                          the built-ins' module names
+parallel_env(name, **kw)       ``import_module(name).parallel_env(**kw)``
+env(name, **kw)                the AEC env, through PettingZoo's ``parallel_to_aec``
+check_parallel_determinism     same seed, same joint actions => same everything, every step (:mod:`.checks`)
+
+Each built-in module has ``env()``, ``parallel_env()`` and ``raw_env`` (the ParallelEnv class) as
+PettingZoo's own modules; ``pettingzoo.make("parallel", "ltl_envs/FourRobots-v0")`` works after
+``import ltl_envs`` (:mod:`.registration`).
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import Any
+
+from ltl_envs.errors import UnknownNameError
+
+__all__ = ["NAMES", "parallel_env", "env", "TeamEnv", "check_parallel_determinism"]
+
+NAMES: tuple[str, ...] = ("four_robots_v0", "team_grid_v0", "two_agents_v0")
+
+
+def _module(name: str):
+    if name not in NAMES:
+        import difflib
+
+        hint = difflib.get_close_matches(str(name), NAMES, n=1)
+        extra = f"; did you mean {hint[0]!r}?" if hint else ""
+        raise UnknownNameError(f"no multi-robot env named {name!r}{extra} (one of {', '.join(NAMES)})")
+    return importlib.import_module(f"ltl_envs.multiagent.{name}")
+
+
+def parallel_env(name: str, **kwargs: Any):
+    """The built-in ``name``'s parallel env (a PettingZoo ``ParallelEnv``)."""
+    return _module(name).parallel_env(**kwargs)
+
+
+def env(name: str, **kwargs: Any):
+    """The built-in ``name``'s AEC env (``parallel_to_aec`` of its parallel env)."""
+    return _module(name).env(**kwargs)
+
+
+def __getattr__(name: str):
+    if name == "TeamEnv":
+        from ltl_envs.multiagent.team_env import TeamEnv
+
+        return TeamEnv
+    if name == "check_parallel_determinism":
+        from ltl_envs.multiagent.checks import check_parallel_determinism
+
+        return check_parallel_determinism
+    raise AttributeError(f"module 'ltl_envs.multiagent' has no attribute {name!r}")

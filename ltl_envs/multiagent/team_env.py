@@ -1,0 +1,406 @@
+"""The PettingZoo parallel env of a robot team with local LTL tasks (thesis Ch. 4.1).
+
+One pymunk world (:class:`~ltl_envs.world.sim.Simulation`, all robots in one space, fresh on
+every reset) and one :class:`~ltl_envs.envs.monitor.Monitor` per agent over the letters its own
+task reads: its own region's propositions and, for a dependent task, the other robots'
+propositions it mentions (the trace of T_Θ, eq. 4.3, restricted to those names).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import functools
+import math
+from collections import deque
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+from gymnasium.utils import seeding
+from pettingzoo import ParallelEnv
+
+from ltl_envs.envs.monitor import Monitor
+from ltl_envs.errors import InvalidActionError, ParameterError
+from ltl_envs.scenarios.team import TeamScenario
+
+__all__ = ["TeamEnv", "start_poses"]
+
+_TWO_PI = 2.0 * math.pi
+_EMPTY = frozenset()
+
+
+def start_poses(scenario: TeamScenario, rng: np.random.Generator) -> list[tuple[float, float, float]]:
+    """The (x, y, heading) of every robot at reset.
+
+    Today the scenario's fixed ``start`` and ``heading`` (``rng`` unused); the one place to call
+    a seeded start-region sampler when the scenarios gain one.
+    """
+    return [(r.spec.start[0], r.spec.start[1], r.spec.heading) for r in scenario.robots]
+
+
+@functools.lru_cache(maxsize=256)
+def _automaton(text: str, tracking: str):
+    """(Buchi, tracking, exact) of a task text, translated and tested once per process."""
+    from ltl_envs.logic import parse, translate
+
+    formula = parse(text)
+    buchi = translate(formula)
+    probe = Monitor(buchi, formula=formula, tracking=tracking)
+    return buchi, probe.tracking, probe.exact
+
+
+class TeamEnv(ParallelEnv):
+    """
+    ## Description
+
+    Robots of a :class:`~ltl_envs.scenarios.team.TeamScenario` move in one pymunk workspace;
+    agent i (its robot's name) has its own task φ_i over robot-qualified propositions
+    (``r1.c1``, ``r4.u4p``; thesis eq. 4.1–4.2). Its trace is one letter per step: its own
+    label (the propositions its region carries for it) plus the other robots' propositions its
+    task mentions. Robot–robot collisions are on unless the scenario or ``collisions=False``
+    turns them off; a confined robot's move that would leave its regions is undone.
+
+    ## Observation space (per agent, fresh arrays every step)
+
+    | key           | space                          | meaning                                           |
+    |---------------|--------------------------------|---------------------------------------------------|
+    | `state`       | `Box(3,)` float32              | its x, y (m), heading (rad)                       |
+    | `label`       | `MultiBinary(len(AP_i))`       | its own label over :meth:`propositions` (AP_i)    |
+    | `automaton`   | `MultiBinary(|Q_i|)`           | S_t of its task's automaton                       |
+    | `marks`       | `MultiBinary(|Q_i|)`           | O_t of breakpoint tracking (zeros under subset)   |
+    | `others`      | `Box((n-1, 2))` float32        | positions of the other robots relative to it, zero when out of sensing range |
+    | `others_mask` | `MultiBinary(n-1)`             | 1 where that robot is within its ``sensing_radius`` |
+
+    The other robots are in ``possible_agents`` order without the agent itself.
+
+    ## Action space (per agent)
+
+    ``Box(low, high, (2,), float32)`` of its robot: (vx, vy) for a single integrator, (v, ω)
+    for a unicycle; clipped to the bounds.
+
+    ## Rewards, termination, infos
+
+    Per agent, from its own monitor exactly as the single-robot env
+    (:class:`~ltl_envs.envs.ltl_env.LtlEnv`): ``violation_reward`` when its task is violated,
+    ``success_reward`` when satisfied, else ``accept_reward`` on an accepting visit, plus
+    ``step_reward``. An agent whose task is violated or satisfied terminates and leaves
+    ``agents``; its robot stops (zero velocity) and stays an obstacle. At ``max_cycles`` steps
+    every remaining agent is truncated. ``infos[agent]`` has the single-robot env's keys:
+    ``violation``, ``satisfied``, ``accepting``, ``accepting_visits``, ``automaton_states``,
+    ``label`` (its own label, qualified), ``exact``, ``action_failed`` (always False: team
+    scenarios have no action model).
+
+    ## Planner accessors
+
+    :meth:`region_graph` (agent's FTS with qualified labels and the scenario's weights),
+    :attr:`tasks` (agent -> TaskSpec over qualified names), :meth:`initial_regions`.
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "name": "team_v0", "render_fps": 10,
+                "is_parallelizable": True}
+
+    def __init__(
+        self,
+        scenario: TeamScenario | str,
+        *,
+        max_cycles: int | None = None,
+        render_mode: str | None = None,
+        collisions: bool | None = None,
+        violation_reward: float = -1.0,
+        success_reward: float = 1.0,
+        accept_reward: float = 1.0,
+        step_reward: float = 0.0,
+        tracking: str = "auto",
+        dt: float | None = None,
+        substeps: int = 1,
+        render_size: tuple[int, int] = (480, 480),
+    ) -> None:
+        if isinstance(scenario, str):
+            from ltl_envs.scenarios.team import load_team_scenario
+
+            scenario = load_team_scenario(scenario)
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ParameterError(f"render_mode must be one of {self.metadata['render_modes']} or None, "
+                                 f"got {render_mode!r}")
+        sc = scenario
+        self.scenario = sc
+        self.render_mode = render_mode
+        self.max_cycles = int(sc.max_episode_steps if max_cycles is None else max_cycles)
+        if self.max_cycles < 1:
+            raise ParameterError(f"max_cycles must be at least 1, got {max_cycles}")
+        self.collisions = sc.collisions if collisions is None else bool(collisions)
+        self.rewards_of = (float(violation_reward), float(success_reward), float(accept_reward), float(step_reward))
+        self.dt = float(sc.dt if dt is None else dt)
+        if not self.dt > 0:
+            raise ParameterError(f"dt must be positive, got {dt}")
+        self.substeps = int(substeps)
+        self.render_size = (int(render_size[0]), int(render_size[1]))
+        self.metadata = dict(self.metadata, render_fps=max(1, int(round(1.0 / self.dt))))
+
+        self.possible_agents = list(sc.agents)
+        n = self.n_robots = len(self.possible_agents)
+        self._index = {a: i for i, a in enumerate(self.possible_agents)}
+        self.propositions_all: tuple[str, ...] = sc.propositions  # AP_N: bit order of the letters
+        bit = {p: 1 << k for k, p in enumerate(self.propositions_all)}
+        ws = sc.workspace
+        nreg = len(ws.regions)
+
+        self.tasks = {r.name: r.task for r in sc.robots}
+        self._monitors: list[Monitor] = []
+        self._region_bits: list[list[int]] = []    # robot -> region (index -1 = free) -> letter bits
+        self._label_arrays: list[list[np.ndarray]] = []
+        self._label_sets: list[list[frozenset]] = []
+        self._read_masks: list[int] = []
+        self._allowed: list[frozenset[int] | None] = []
+        self._verdict_cache: list[dict] = []
+        obs_spaces, act_spaces = {}, {}
+        xmin, ymin, xmax, ymax = ws.bounds
+        span = max(xmax - xmin, ymax - ymin)
+        for r in sc.robots:
+            own_index = {p: k for k, p in enumerate(r.propositions)}
+            bits, arrays, sets = [], [], []
+            for k in list(range(nreg)) + [-1]:
+                props = frozenset(f"{r.name}.{p}" for p in r.labels[k]) if k >= 0 else _EMPTY
+                bits.append(sum(bit[p] for p in props))
+                arr = np.zeros(len(r.propositions), dtype=np.int8)
+                arr[[own_index[p] for p in props]] = 1
+                arrays.append(arr)
+                sets.append(props)
+            self._region_bits.append(bits)
+            self._label_arrays.append(arrays)
+            self._label_sets.append(sets)
+            text = r.task.combined
+            buchi, trk, exact = _automaton(text, tracking)
+            self._monitors.append(Monitor(buchi, self.propositions_all, tracking=trk, exact=exact))
+            self._read_masks.append(sum(bit[p] for p in buchi.ap))
+            self._allowed.append(frozenset(r.regions) if r.confined else None)
+            self._verdict_cache.append({})
+            q = buchi.n_states
+            obs_spaces[r.name] = spaces.Dict({
+                "state": spaces.Box(np.array([xmin, ymin, -math.pi], np.float32),
+                                    np.array([xmax, ymax, math.pi], np.float32), (3,), np.float32),
+                "label": spaces.MultiBinary(len(r.propositions)),
+                "automaton": spaces.MultiBinary(q),
+                "marks": spaces.MultiBinary(q),
+                "others": spaces.Box(-span, span, (n - 1, 2), np.float32),
+                "others_mask": spaces.MultiBinary(n - 1),
+            })
+            act_spaces[r.name] = spaces.Box(r.spec.action_low, r.spec.action_high, (2,), np.float32)
+        self.observation_spaces = obs_spaces
+        self.action_spaces = act_spaces
+        self._others = np.array([[j for j in range(n) if j != i] for i in range(n)], dtype=np.intp).reshape(n, n - 1)
+        self._rows = np.arange(n)[:, None]
+        self._sense2 = np.array([r.spec.sensing_radius ** 2 for r in sc.robots])
+        self._state_low = np.array([xmin, ymin, -math.pi])
+        self._state_high = np.array([xmax, ymax, math.pi])
+        self._moves = np.zeros((n, 2))
+        self._bounds_any_confined = any(a is not None for a in self._allowed)
+
+        self.agents: list[str] = []
+        self.sim = None
+        self._np_random = None
+        self._window = None
+        self._trail: deque | None = None
+
+    # ------------------------------------------------------------------ PettingZoo API
+    def observation_space(self, agent: str) -> spaces.Space:
+        return self.observation_spaces[agent]
+
+    def action_space(self, agent: str) -> spaces.Space:
+        return self.action_spaces[agent]
+
+    def reset(self, seed: int | None = None, options: dict | None = None):
+        """Rebuild the world (fresh pymunk space) and every agent's monitor with σ_0."""
+        from ltl_envs.world.sim import Simulation
+
+        if seed is not None or self._np_random is None:
+            self._np_random, _ = seeding.np_random(seed)
+        sc = self.scenario
+        poses = start_poses(sc, self._np_random)
+        specs = [dataclasses.replace(r.spec, start=(x, y), heading=h) for r, (x, y, h) in zip(sc.robots, poses)]
+        self.sim = Simulation(sc.workspace, specs, dt=self.dt, substeps=self.substeps, rng=self._np_random)
+        if not self.collisions:
+            import pymunk
+
+            no_robot_contacts = pymunk.ShapeFilter(group=1)  # shapes of one group never collide
+            for shape in self.sim.space.shapes:
+                if shape.body.body_type == pymunk.Body.DYNAMIC:
+                    shape.filter = no_robot_contacts
+        self.agents = list(self.possible_agents)
+        self._live = [True] * self.n_robots
+        self._cycles = 0
+        self._visits = [0] * self.n_robots
+        self._regions = [self.sim.region(i) for i in range(self.n_robots)]
+        letter = self._letter()
+        self._verdicts = [m.reset(letter & rm) for m, rm in zip(self._monitors, self._read_masks)]
+        if self.render_mode is not None:
+            self._trail = deque(maxlen=1000)
+            self._trail.append(self.sim.states()[:, :2].copy())
+        if self.render_mode == "human":
+            self.render()
+        agents = self.agents
+        obs = self._observations(agents)
+        infos = {a: self._info(self._index[a]) for a in agents}
+        return obs, infos
+
+    def step(self, actions: dict[str, Any]):
+        """Move every live robot by its action for ``dt``; each agent's monitor reads its letter."""
+        sim = self.sim
+        if sim is None:
+            raise RuntimeError("call reset() before step()")
+        agents = self.agents
+        if not agents:
+            return {}, {}, {}, {}, {}
+        index, live = self._index, self._live
+        moves = self._moves
+        moves.fill(0.0)
+        for agent, a in actions.items():
+            i = index.get(agent)
+            if i is None or not live[i]:
+                raise InvalidActionError(f"action for {agent!r}, which is not a live agent (agents: {agents})")
+            if a is not None:
+                moves[i] = a
+        confined = self._bounds_any_confined
+        if confined:
+            before = [sim.position(i) for i in range(self.n_robots)]
+        sim.step(moves)
+        regions = self._regions
+        allowed = self._allowed
+        for i in range(self.n_robots):
+            k = sim.region(i)
+            ok = allowed[i]
+            if ok is not None and k not in ok:  # confinement: undo the move out of its regions
+                sim.set_state(i, *before[i])
+                k = sim.region(i)
+            regions[i] = k
+        letter = self._letter()
+        self._cycles += 1
+        truncate = self._cycles >= self.max_cycles
+        vr, sr, ar, st = self.rewards_of
+        rewards, terms, truncs, infos = {}, {}, {}, {}
+        verdicts, monitors, masks, visits = self._verdicts, self._monitors, self._read_masks, self._visits
+        for agent in agents:
+            i = index[agent]
+            v = monitors[i].advance(letter & masks[i])
+            verdicts[i] = v
+            if v.violation:
+                done, rew = True, vr
+            elif v.satisfied:
+                done, rew = True, sr
+            elif v.accepting:
+                done, rew = False, ar
+            else:
+                done, rew = False, 0.0
+            if v.accepting:
+                visits[i] += 1
+            rewards[agent] = rew + st
+            terms[agent] = done
+            truncs[agent] = truncate and not done
+            infos[agent] = self._info(i)
+            if done:
+                live[i] = False
+        obs = self._observations(agents)
+        self.agents = [] if truncate else [a for a in agents if live[index[a]]]
+        if self._trail is not None:
+            self._trail.append(sim.states()[:, :2].copy())
+        if self.render_mode == "human":
+            self.render()
+        return obs, rewards, terms, truncs, infos
+
+    # ------------------------------------------------------------------ internals
+    def _letter(self) -> int:
+        out = 0
+        for bits, k in zip(self._region_bits, self._regions):
+            out |= bits[k]
+        return out
+
+    def _verdict_entry(self, i: int, v):
+        hit = self._verdict_cache[i].get(v.index)
+        if hit is None:
+            q = self._monitors[i].buchi.n_states
+            auto = np.zeros(q, dtype=np.int8)
+            auto[list(v.states)] = 1
+            marks = np.zeros(q, dtype=np.int8)
+            marks[list(self._monitors[i].marks(v))] = 1
+            hit = (auto, marks, tuple(sorted(v.states)))
+            self._verdict_cache[i][v.index] = hit
+        return hit
+
+    def _observations(self, agents: list[str]) -> dict[str, dict[str, np.ndarray]]:
+        st = self.sim.states()
+        st[:, 2] = (st[:, 2] + math.pi) % _TWO_PI - math.pi
+        np.clip(st, self._state_low, self._state_high, out=st)
+        state32 = st.astype(np.float32)
+        pos = st[:, :2]
+        rel = pos[self._others] - pos[:, None, :]                      # (n, n-1, 2), fresh
+        seen = (rel * rel).sum(axis=2) <= self._sense2[:, None]
+        rel *= seen[:, :, None]
+        rel32 = rel.astype(np.float32)
+        mask8 = seen.astype(np.int8)
+        out = {}
+        index, regions, verdicts = self._index, self._regions, self._verdicts
+        for agent in agents:
+            i = index[agent]
+            auto, marks, _ = self._verdict_entry(i, verdicts[i])
+            out[agent] = {"state": state32[i], "label": self._label_arrays[i][regions[i]].copy(),
+                          "automaton": auto.copy(), "marks": marks.copy(),
+                          "others": rel32[i], "others_mask": mask8[i]}
+        return out
+
+    def _info(self, i: int) -> dict[str, Any]:
+        v = self._verdicts[i]
+        return {
+            "violation": v.violation,
+            "satisfied": v.satisfied,
+            "accepting": v.accepting,
+            "accepting_visits": self._visits[i],
+            "automaton_states": self._verdict_entry(i, v)[2],
+            "label": self._label_sets[i][self._regions[i]],
+            "exact": self._monitors[i].exact,
+            "action_failed": False,
+        }
+
+    # ------------------------------------------------------------------ planner accessors
+    def propositions(self, agent: str) -> tuple[str, ...]:
+        """AP_i of ``agent``: the order of its ``label`` observation."""
+        return self.scenario.robot(agent).propositions
+
+    def region_graph(self, agent: str, robot_radius: float | None = None):
+        """``agent``'s FTS with qualified labels (see :meth:`TeamScenario.region_graph`)."""
+        return self.scenario.region_graph(agent, robot_radius)
+
+    def initial_regions(self) -> dict[str, str | None]:
+        """The region each robot is in now (after reset: its start region)."""
+        names = self.scenario.workspace.region_names
+        if self.sim is None:
+            return {a: self.scenario.region_graph(a).graph["initial"] for a in self.possible_agents}
+        return {a: (names[self.sim.region(i)] if self.sim.region(i) >= 0 else None)
+                for i, a in enumerate(self.possible_agents)}
+
+    # ------------------------------------------------------------------ rendering
+    def render(self):
+        """An RGB frame (``"rgb_array"``) or a window update (``"human"``); None without a mode."""
+        if self.render_mode is None:
+            import gymnasium
+
+            gymnasium.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
+            return None
+        from ltl_envs.world.render import HumanWindow, render_rgb
+
+        if self.sim is None:
+            raise RuntimeError("call reset() before render()")
+        trail = np.array(self._trail) if self._trail is not None and len(self._trail) > 1 else None
+        frame = render_rgb(self.scenario.workspace, self.sim.states(), self.scenario.specs,
+                           size=self.render_size, trail=trail)
+        if self.render_mode == "rgb_array":
+            return frame
+        if self._window is None:
+            self._window = HumanWindow(title=f"ltl_envs {self.scenario.name}", fps=self.metadata["render_fps"])
+        self._window.show(frame)
+        return None
+
+    def close(self) -> None:
+        if self._window is not None:
+            self._window.close()
+            self._window = None
+
