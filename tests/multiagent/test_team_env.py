@@ -1,0 +1,142 @@
+"""Behaviour of TeamEnv on hand-made two-robot teams: per-agent rewards, dependencies, termination,
+collisions, confinement, perception."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from ltl_envs.errors import InvalidActionError
+from ltl_envs.multiagent import TeamEnv
+from ltl_envs.scenarios.team import team_from_dict
+
+BOUNDARY = 3.0  # x of the border between region `left` and region `g`
+
+
+def _team(task_a: str, task_b: str, *, start_a=(1.0, 1.0), start_b=(1.0, 3.0), extra_a=None, collisions=True,
+          sensing=1.0):
+    robot_a = {"name": "a", "start": list(start_a), "task": {"formula": task_a}, "sensing_radius": sensing}
+    robot_a.update(extra_a or {})
+    return team_from_dict({
+        "name": "Pair",
+        "team": {"collisions": collisions},
+        "workspace": {"bounds": [0.0, 0.0, 6.0, 4.0], "partition": True,
+                      "regions": [{"name": "left", "rect": [0.0, 0.0, BOUNDARY, 4.0]},
+                                  {"name": "g", "rect": [BOUNDARY, 0.0, 6.0, 4.0]}]},
+        "robots": [robot_a, {"name": "b", "start": list(start_b), "task": {"formula": task_b},
+                             "sensing_radius": sensing}],
+    })
+
+
+EAST, STOP = np.array([1.0, 0.0], np.float32), np.zeros(2, np.float32)
+
+
+def test_one_robots_visit_does_not_reward_the_other():
+    env = TeamEnv(_team("[]<>g", "[]<>g", start_a=(1.05, 1.0)), max_cycles=60)
+    env.reset(seed=0)
+    got_a = got_b = 0.0
+    for _ in range(50):
+        obs, rew, term, trunc, info = env.step({"a": EAST, "b": STOP})
+        in_g = env.sim.position(0)[0] > BOUNDARY  # 0.1 m steps from x = 1.05: never on the border
+        assert rew["a"] == (1.0 if in_g else 0.0)  # GF g: every step in g is an accepting visit
+        assert rew["b"] == 0.0 and not info["b"]["accepting"]
+        got_a += rew["a"]
+        got_b += rew["b"]
+    assert got_a > 0 and got_b == 0
+    assert info["a"]["label"] == frozenset({"a.g"}) and info["b"]["label"] == frozenset({"b.left"})
+
+
+def test_dependent_task_reads_the_other_robots_proposition():
+    env = TeamEnv(_team("[]!b.g", "[]<>left"), max_cycles=80)  # a is violated when b enters g
+    env.reset(seed=0)
+    for t in range(1, 70):
+        obs, rew, term, trunc, info = env.step({"a": STOP, "b": EAST})
+        b_in_g = env.sim.position(1)[0] > BOUNDARY
+        assert term["a"] == b_in_g and info["a"]["violation"] == b_in_g
+        if b_in_g:
+            assert rew["a"] == -1.0
+            break
+    else:
+        pytest.fail("robot b never reached g")
+    assert env.agents == ["b"]
+
+
+def test_satisfied_agent_terminates_leaves_agents_and_stops():
+    env = TeamEnv(_team("<>g", "[]<>g"), max_cycles=200)
+    env.reset(seed=0)
+    while "a" in env.agents:
+        obs, rew, term, trunc, info = env.step({"a": EAST, "b": STOP})
+    assert term["a"] and info["a"]["satisfied"] and rew["a"] == 1.0 and not trunc["a"]
+    assert env.agents == ["b"] and not term["b"]
+    parked = env.sim.position(0)
+    for _ in range(5):
+        obs, rew, term, trunc, info = env.step({"b": EAST})
+        assert set(obs) == {"b"}
+    assert env.sim.position(0) == pytest.approx(parked)
+    with pytest.raises(InvalidActionError):
+        env.step({"a": EAST, "b": STOP})
+
+
+def test_truncation_at_max_cycles_is_for_all():
+    env = TeamEnv(_team("[]<>g", "[]<>g"), max_cycles=7)
+    env.reset(seed=0)
+    for t in range(7):
+        _, _, term, trunc, _ = env.step({"a": STOP, "b": STOP})
+    assert trunc == {"a": True, "b": True} and not any(term.values()) and env.agents == []
+
+
+@pytest.mark.parametrize("collisions", [True, False])
+def test_robot_robot_collisions_configurable(collisions):
+    sc = _team("[]<>g", "[]<>g", start_a=(1.0, 2.0), start_b=(2.0, 2.0), collisions=collisions)
+    env = TeamEnv(sc, max_cycles=100)
+    env.reset(seed=0)
+    closest = math.inf
+    for _ in range(20):
+        env.step({"a": EAST, "b": -EAST})
+        closest = min(closest, math.dist(env.sim.position(0), env.sim.position(1)))
+    radii = sum(r.spec.radius for r in sc.robots)
+    if collisions:
+        assert closest > radii - 0.05
+    else:
+        assert closest < 0.1  # they pass through each other
+
+
+def test_confined_robot_stays_in_its_regions():
+    env = TeamEnv(_team("[]<>left", "[]<>g", extra_a={"workspace": ["left"]}), max_cycles=100)
+    env.reset(seed=0)
+    for _ in range(60):
+        env.step({"a": EAST, "b": STOP})
+        assert env.sim.position(0)[0] < BOUNDARY
+    assert env.sim.position(0)[0] > BOUNDARY - 0.5  # it did drive up to the border
+    assert set(env.region_graph("a").nodes) == {"left"}
+
+
+def test_perception_of_the_others_is_masked_by_sensing_radius():
+    env = TeamEnv(_team("[]<>g", "[]<>g", start_a=(1.0, 1.0), start_b=(3.5, 1.0), sensing=2.0), max_cycles=100)
+    obs, _ = env.reset(seed=0)
+    seen = []
+    for _ in range(40):
+        pa, pb = obs["a"]["state"][:2].astype(float), obs["b"]["state"][:2].astype(float)
+        d = math.dist(pa, pb)
+        inside = d <= 2.0
+        for me, other, p_me, p_other in (("a", "b", pa, pb), ("b", "a", pb, pa)):
+            assert obs[me]["others_mask"].tolist() == [int(inside)]
+            want = (p_other - p_me) if inside else np.zeros(2)
+            assert np.allclose(obs[me]["others"][0], want, atol=1e-5)
+        seen.append(inside)
+        obs, *_ = env.step({"a": EAST, "b": STOP})
+    assert any(seen) is True and all(seen) is False  # the check saw both cases
+
+
+def test_agents_tasks_and_labels_are_qualified():
+    env = TeamEnv(_team("[]<>g && []!(left && b.g)", "<>[]g"))
+    from ltl_envs.logic import parse
+
+    assert parse(env.tasks["a"].formula) == parse("[]<>a.g && []!(a.left && b.g)")
+    assert parse(env.tasks["b"].formula) == parse("<>[]b.g")
+    assert env.propositions("a") == ("a.g", "a.left")
+    g = env.region_graph("b")
+    assert {n: set(d["label"]) for n, d in g.nodes(data=True)} == {"left": {"b.left"}, "g": {"b.g"}}
+    assert g.graph["initial"] == "left"
