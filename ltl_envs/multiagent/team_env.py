@@ -188,11 +188,10 @@ class TeamEnv(ParallelEnv):
             act_spaces[r.name] = spaces.Box(r.spec.action_low, r.spec.action_high, (2,), np.float32)
         self.observation_spaces = obs_spaces
         self.action_spaces = act_spaces
-        self._others = np.array([[j for j in range(n) if j != i] for i in range(n)], dtype=np.intp).reshape(n, n - 1)
-        self._rows = np.arange(n)[:, None]
-        self._sense2 = np.array([r.spec.sensing_radius ** 2 for r in sc.robots])
-        self._state_low = np.array([xmin, ymin, -math.pi])
-        self._state_high = np.array([xmax, ymax, math.pi])
+        self._others = [tuple(j for j in range(n) if j != i) for i in range(n)]
+        self._sense2 = [r.spec.sensing_radius ** 2 for r in sc.robots]
+        self._bounds = (xmin, ymin, xmax, ymax)
+        self._region_at = ws.region_at
         self._moves = np.zeros((n, 2))
         self._bounds_any_confined = any(a is not None for a in self._allowed)
 
@@ -230,7 +229,7 @@ class TeamEnv(ParallelEnv):
         self._live = [True] * self.n_robots
         self._cycles = 0
         self._visits = [0] * self.n_robots
-        self._regions = [self.sim.region(i) for i in range(self.n_robots)]
+        self._read_world()
         letter = self._letter()
         self._verdicts = [m.reset(letter & rm) for m, rm in zip(self._monitors, self._read_masks)]
         if self.render_mode is not None:
@@ -260,19 +259,18 @@ class TeamEnv(ParallelEnv):
                 raise InvalidActionError(f"action for {agent!r}, which is not a live agent (agents: {agents})")
             if a is not None:
                 moves[i] = a
-        confined = self._bounds_any_confined
-        if confined:
-            before = [sim.position(i) for i in range(self.n_robots)]
+        before = self._poses
         sim.step(moves)
-        regions = self._regions
-        allowed = self._allowed
-        for i in range(self.n_robots):
-            k = sim.region(i)
-            ok = allowed[i]
-            if ok is not None and k not in ok:  # confinement: undo the move out of its regions
-                sim.set_state(i, *before[i])
-                k = sim.region(i)
-            regions[i] = k
+        self._read_world()
+        if self._bounds_any_confined:
+            regions, allowed = self._regions, self._allowed
+            for i in range(self.n_robots):
+                ok = allowed[i]
+                if ok is not None and regions[i] not in ok:  # confinement: undo the move out of its regions
+                    x, y, _ = before[i]
+                    sim.set_state(i, x, y)
+                    self._poses[i] = before[i]
+                    regions[i] = self._region_at(x, y)
         letter = self._letter()
         self._cycles += 1
         truncate = self._cycles >= self.max_cycles
@@ -308,6 +306,15 @@ class TeamEnv(ParallelEnv):
         return obs, rewards, terms, truncs, infos
 
     # ------------------------------------------------------------------ internals
+    def _read_world(self) -> None:
+        """Poses (x, y, heading wrapped to [-π, π)) and region indices of every robot, as Python floats."""
+        region_at = self._region_at
+        poses = self.sim.states().tolist()
+        for p in poses:
+            p[2] = (p[2] + math.pi) % _TWO_PI - math.pi
+        self._poses = poses
+        self._regions = [region_at(x, y) for x, y, _ in poses]
+
     def _letter(self) -> int:
         out = 0
         for bits, k in zip(self._region_bits, self._regions):
@@ -327,24 +334,35 @@ class TeamEnv(ParallelEnv):
         return hit
 
     def _observations(self, agents: list[str]) -> dict[str, dict[str, np.ndarray]]:
-        st = self.sim.states()
-        st[:, 2] = (st[:, 2] + math.pi) % _TWO_PI - math.pi
-        np.clip(st, self._state_low, self._state_high, out=st)
-        state32 = st.astype(np.float32)
-        pos = st[:, :2]
-        rel = pos[self._others] - pos[:, None, :]                      # (n, n-1, 2), fresh
-        seen = (rel * rel).sum(axis=2) <= self._sense2[:, None]
-        rel *= seen[:, :, None]
-        rel32 = rel.astype(np.float32)
-        mask8 = seen.astype(np.int8)
+        """Fresh arrays for every agent (pure-Python arithmetic: n is small, numpy calls are not free)."""
+        poses, regions, verdicts = self._poses, self._regions, self._verdicts
+        xmin, ymin, xmax, ymax = self._bounds
+        f32, i8, array = np.float32, np.int8, np.array
         out = {}
-        index, regions, verdicts = self._index, self._regions, self._verdicts
         for agent in agents:
-            i = index[agent]
+            i = self._index[agent]
+            x, y, h = poses[i]
+            rel, seen = [], []
+            r2 = self._sense2[i]
+            for j in self._others[i]:
+                xj, yj, _ = poses[j]
+                dx, dy = xj - x, yj - y
+                if dx * dx + dy * dy <= r2:
+                    rel.append((dx, dy))
+                    seen.append(1)
+                else:
+                    rel.append((0.0, 0.0))
+                    seen.append(0)
             auto, marks, _ = self._verdict_entry(i, verdicts[i])
-            out[agent] = {"state": state32[i], "label": self._label_arrays[i][regions[i]].copy(),
-                          "automaton": auto.copy(), "marks": marks.copy(),
-                          "others": rel32[i], "others_mask": mask8[i]}
+            out[agent] = {
+                "state": array((xmin if x < xmin else (xmax if x > xmax else x),
+                                ymin if y < ymin else (ymax if y > ymax else y), h), f32),
+                "label": self._label_arrays[i][regions[i]].copy(),
+                "automaton": auto.copy(),
+                "marks": marks.copy(),
+                "others": array(rel, f32).reshape(-1, 2),
+                "others_mask": array(seen, i8),
+            }
         return out
 
     def _info(self, i: int) -> dict[str, Any]:
