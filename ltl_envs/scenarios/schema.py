@@ -76,6 +76,13 @@ Infeasible tasks: a task may only use propositions that a region, ``workspace.ex
 ``internal.props`` or an action defines, so that typos are caught (``did you mean 'kitchen'?``).
 To state a task that cannot be satisfied because nothing carries a proposition, declare the
 proposition in ``workspace.extra_props`` (see the built-in ``OfficeInfeasible``).
+
+Teams: a file whose robots each carry a ``task`` (and optionally ``workspace``, ``blind_to``,
+and a top-level ``[team]`` table) is a team scenario for :mod:`ltl_envs.multiagent`, read by
+:func:`ltl_envs.scenarios.team.load_team_scenario`; see :mod:`ltl_envs.scenarios.team` for the
+fields. Its naming rule: robot i's own propositions are ``i.p`` (eq. 4.1); in robot i's task a
+bare ``p`` means ``i.p`` and ``j.p`` names robot j's proposition (eq. 4.2); a bare name only
+other robots have is an ambiguity error. :func:`load_scenario` rejects team files.
 """
 
 from __future__ import annotations
