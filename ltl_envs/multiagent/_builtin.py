@@ -29,6 +29,7 @@ def make_builtin(name: str, scenario: Callable[..., Any], max_cycles: int, scena
             super().__init__(scenario(**skw), **kwargs)
 
     raw_env.__name__ = raw_env.__qualname__ = "raw_env"
+    raw_env.__module__ = f"ltl_envs.multiagent.{name}"  # where the class is importable (pickle)
 
     def parallel_env(**kwargs: Any) -> TeamEnv:
         """The parallel env (PettingZoo ``ParallelEnv``)."""

@@ -51,6 +51,13 @@ def test_bare_name_is_own_and_qualified_name_is_the_others():
     assert sc.robot("a").reads == {"a.hall", "b.hall"}
 
 
+def test_hard_and_soft_parts_are_resolved_separately():
+    sc = team_from_dict(_with(["robots", 0, "task"], {"hard": "[]!obs", "soft": "[]<>(home && b.hall)"}))
+    task = sc.robot("a").task
+    assert (task.hard, task.soft) == ("G !a.obs", "G F (a.home & b.hall)")
+    assert task.combined == "(G !a.obs) && (G F (a.home & b.hall))"
+
+
 @pytest.mark.parametrize("formula, message", [
     ("[]<>hal", "did you mean 'hall'"),
     ("[]<>c.home", "no robot 'c'"),
