@@ -93,7 +93,8 @@ class TeamEnv(ParallelEnv):
     ## Planner accessors
 
     :meth:`region_graph` (agent's FTS with qualified labels and the scenario's weights),
-    :attr:`tasks` (agent -> TaskSpec over qualified names), :meth:`initial_regions`.
+    :meth:`region_graphs` (all of them), :attr:`tasks` (agent -> TaskSpec over qualified names),
+    :meth:`initial_regions` (agent -> the region it is in now).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "name": "team_v0", "render_fps": 10,
@@ -386,6 +387,10 @@ class TeamEnv(ParallelEnv):
     def region_graph(self, agent: str, robot_radius: float | None = None):
         """``agent``'s FTS with qualified labels (see :meth:`TeamScenario.region_graph`)."""
         return self.scenario.region_graph(agent, robot_radius)
+
+    def region_graphs(self, robot_radius: float | None = None) -> dict:
+        """``{agent: region_graph(agent)}``: the FTSs of ``planners.team.plan_team``."""
+        return {a: self.region_graph(a, robot_radius) for a in self.possible_agents}
 
     def initial_regions(self) -> dict[str, str | None]:
         """The region each robot is in now (after reset: its start region)."""

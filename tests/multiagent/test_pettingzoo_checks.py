@@ -87,3 +87,18 @@ def _shares(x, y) -> bool:
     import numpy as np
 
     return np.shares_memory(x, y)
+
+
+def test_planner_view_agrees_with_the_env(module):
+    """Each agent's FTS labels its current region exactly as the env's info does, along a rollout."""
+    e = module.parallel_env(max_cycles=200)
+    _, infos = e.reset(seed=1)
+    ftss = e.region_graphs()
+    assert set(ftss) == set(e.possible_agents) == set(e.tasks)
+    for t in range(60):
+        here = e.initial_regions()
+        for a in e.agents:
+            assert infos[a]["label"] == ftss[a].nodes[here[a]]["label"], (t, a)
+        if not e.agents:
+            break
+        _, _, _, _, infos = e.step({a: e.action_space(a).sample() for a in e.agents})
