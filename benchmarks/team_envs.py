@@ -12,7 +12,6 @@ training loop would). The median of K runs after one warm-up. Asserts nothing.
 from __future__ import annotations
 
 import argparse
-import time
 
 import numpy as np
 
