@@ -155,3 +155,16 @@ def test_team_grid_is_seeded_and_meets_by_fraction():
     for i, r in enumerate(every.robots):
         others = {p.split(".")[0] for p in r.reads} - {r.name}
         assert others == {f"r{j}" for j in range(i + 1, 4)}
+
+
+def test_unknown_builtin_names_and_bad_generator_arguments():
+    from ltl_envs.errors import ParameterError, UnknownNameError
+    from ltl_envs import multiagent
+
+    with pytest.raises(UnknownNameError, match="did you mean 'four_robots_v0'"):
+        multiagent.parallel_env("four_robot_v0")
+    with pytest.raises(ScenarioError, match="did you mean 'FourRobots'"):
+        load_team_scenario("FourRobot")
+    for kwargs in ({"n": 1}, {"n": 2, "n_robots": 5}, {"meet_fraction": 1.5}):
+        with pytest.raises(ParameterError):
+            team_grid_scenario(**kwargs)
