@@ -1,21 +1,24 @@
 """Joint steps/s of the PettingZoo team envs (``parallel_env()``, monitors on, no render) vs MPE2's simple_spread.
 
-``python -m benchmarks team_envs [--steps N] [--repeat K] [--seed S] [--csv PATH]`` times
+``python -m benchmarks team_envs [--steps N] [--repeat K] [--clock wall|cpu] [--seed S] [--csv PATH]`` times
 ``env.step(actions)`` with seeded uniform random joint actions (drawn before timing, one fresh
 dict per step) on ``team_grid_v0`` with 3 robots (the target row: >= 20,000 joint steps/s and
 >= 5x MPE2), the other built-ins, and MPE2's ``simple_spread_v4`` (N = 3, continuous actions,
 ``max_cycles`` = N) when ``mpe2`` is installed (``pip install "ltl-envs[mpe]"``; the row says
 "not installed" otherwise). An env whose agents are all done is reset (inside the timing, as a
-training loop would). The median of K runs after one warm-up. Asserts nothing.
+training loop would). The median of K runs after one warm-up; ``--clock cpu`` uses the process's
+CPU time (``time.process_time``), steadier than wall time on a shared machine. Asserts nothing.
 """
 
 from __future__ import annotations
 
 import argparse
+import statistics
+import time
 
 import numpy as np
 
-from benchmarks._harness import Table, add_common_args, header, median_time
+from benchmarks._harness import Table, add_common_args, header
 
 __all__ = ["main", "joint_steps_per_second"]
 
@@ -29,8 +32,8 @@ def _actions(env, steps: int, seed: int) -> list[dict]:
     return [{a: per_agent[a][t] for a in env.possible_agents} for t in range(steps)]
 
 
-def joint_steps_per_second(env, steps: int, seed: int, repeat: int) -> float:
-    """Median joint steps/s of ``env.step`` over ``steps`` random joint actions."""
+def joint_steps_per_second(env, steps: int, seed: int, repeat: int, clock=time.perf_counter) -> float:
+    """Median joint steps/s of ``env.step`` over ``steps`` random joint actions (one warm-up run)."""
     plan = _actions(env, steps, seed)
 
     def run() -> None:
@@ -43,7 +46,13 @@ def joint_steps_per_second(env, steps: int, seed: int, repeat: int) -> float:
                 agents = env.agents
             step({a: joint[a] for a in agents})
 
-    return steps / median_time(run, repeat=repeat)
+    run()
+    times = []
+    for _ in range(max(1, repeat)):
+        t0 = clock()
+        run()
+        times.append(clock() - t0)
+    return steps / statistics.median(times)
 
 
 def _cases(steps: int):
@@ -60,8 +69,11 @@ def main(argv: list[str] | None = None) -> int:
     parser = add_common_args(argparse.ArgumentParser(prog="python -m benchmarks team_envs",
                                                      description=__doc__.splitlines()[0]))
     parser.add_argument("--steps", type=int, default=20000, help="joint steps per run (default %(default)s)")
+    parser.add_argument("--clock", choices=("wall", "cpu"), default="wall",
+                        help="wall time (perf_counter) or process CPU time (default %(default)s)")
     args = parser.parse_args(argv)
-    print(header("team_envs", args.seed))
+    clock = time.perf_counter if args.clock == "wall" else time.process_time
+    print(header("team_envs", args.seed) + f"   clock {args.clock}")
     table = Table(["env", "agents", "joint steps/s", "us/step", "x MPE2"], widths=[28, 8, 15, 10, 9])
     table.print_header()
     mpe = None
@@ -71,12 +83,12 @@ def main(argv: list[str] | None = None) -> int:
         table.add(["mpe2 simple_spread_v4", 3, "not installed", None, None])
     else:
         env = simple_spread_v4.parallel_env(N=3, continuous_actions=True, max_cycles=args.steps + 1)
-        mpe = joint_steps_per_second(env, args.steps, args.seed, args.repeat)
+        mpe = joint_steps_per_second(env, args.steps, args.seed, args.repeat, clock)
         env.close()
         table.add(["mpe2 simple_spread_v4", 3, mpe, 1e6 / mpe, 1.0])
     for name, make in _cases(args.steps):
         env = make()
-        rate = joint_steps_per_second(env, args.steps, args.seed, args.repeat)
+        rate = joint_steps_per_second(env, args.steps, args.seed, args.repeat, clock)
         table.add([name, len(env.possible_agents), rate, 1e6 / rate, rate / mpe if mpe else None])
         env.close()
     table.write_csv(args.csv)
