@@ -140,3 +140,46 @@ def test_agents_tasks_and_labels_are_qualified():
     g = env.region_graph("b")
     assert {n: set(d["label"]) for n, d in g.nodes(data=True)} == {"left": {"b.left"}, "g": {"b.g"}}
     assert g.graph["initial"] == "left"
+
+
+@pytest.mark.parametrize("name", ["four_robots_v0", "two_agents_v0", "team_grid_v0"])
+def test_each_agent_reads_the_letters_its_task_mentions(name):
+    """Replay: rebuild each agent's letter from the robots' positions (workspace geometry and the
+    scenario's labels, not the env's bitmasks) and run it through a fresh monitor of its task."""
+    from ltl_envs import multiagent
+    from ltl_envs.envs.monitor import Monitor
+    from ltl_envs.logic import parse, translate
+
+    env = multiagent.parallel_env(name, max_cycles=400)
+    sc = env.scenario
+    ws = sc.workspace
+    refs = {}
+    for r in sc.robots:
+        formula = parse(r.task.combined)
+        refs[r.name] = Monitor(translate(formula), sorted(formula.props), formula=formula)
+
+    def letter_for(agent):
+        reads = sc.robot(agent).reads
+        out = set()
+        for k, r in enumerate(sc.robots):
+            x, y = env.sim.position(k)
+            region = ws.region_at(x, y)
+            here = {f"{r.name}.{p}" for p in (r.labels[region] if region >= 0 else ())}
+            out |= here & reads
+        return out
+
+    _, infos = env.reset(seed=5)
+    verdicts = {a: refs[a].reset(letter_for(a)) for a in env.agents}
+    rng = np.random.default_rng(5)
+    steps = 0
+    while env.agents and steps < 400:
+        actions = {a: rng.uniform(env.action_space(a).low, env.action_space(a).high).astype(np.float32)
+                   for a in env.agents}
+        _, rewards, terms, _, infos = env.step(actions)
+        for a in rewards:
+            v = refs[a].advance(letter_for(a))
+            assert infos[a]["violation"] == v.violation and infos[a]["satisfied"] == v.satisfied, (steps, a)
+            assert infos[a]["accepting"] == v.accepting, (steps, a)
+            assert set(infos[a]["automaton_states"]) == set(v.states), (steps, a)  # same translation
+            assert terms[a] == (v.violation or v.satisfied)
+        steps += 1
