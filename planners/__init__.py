@@ -26,7 +26,8 @@ from __future__ import annotations
 import importlib
 
 from .fts import CompiledFTS, compile_fts, fts_from_json, grid_fts, label_cells, label_masks
-from .plan import Plan, plan
+from ._plan import Plan
+from .plan import plan
 from .product import Product, build_product, guard_distances, product_from_distances
 from .search import LassoResult, optimal_lasso
 

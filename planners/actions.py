@@ -38,7 +38,7 @@ from typing import Any, Hashable, Iterable, Mapping, NamedTuple, Sequence
 
 import networkx as nx
 
-from ltl_envs.errors import UnknownPropositionError
+from ltl_envs.errors import UnknownNameError, UnknownPropositionError
 
 __all__ = ["Action", "ActionModel", "Step", "compose", "actions_of"]
 
@@ -226,7 +226,7 @@ class ActionModel:
         for a in self.actions:
             if a.name == name:
                 return a
-        raise KeyError(f"no action {name!r}; actions are {self.names}")
+        raise UnknownNameError(f"no action {name!r}; actions are {self.names}{_did_you_mean(str(name), self.names)}")
 
 
 def _did_you_mean(word: str, choices: Iterable[str]) -> str:

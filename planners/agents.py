@@ -30,7 +30,11 @@ from typing import Any, Hashable
 
 import numpy as np
 
-from ltl_envs.errors import InfeasibleTaskError
+from ltl_envs.errors import InfeasibleTaskError, UnknownNameError
+
+from ._plan import _check_alpha, _check_gamma, _check_method
+from .plan import plan as _plan
+from .scenario_fts import initial_node, scenario_fts, start_region
 
 __all__ = ["PlannerAgent", "RandomAgent"]
 
@@ -40,16 +44,6 @@ _SAMPLES_PER_M = 20
 _STUCK_STEPS = 150
 #: times a refused action (``info["action_failed"]``) is retried before the plan moves on
 _ACTION_RETRIES = 3
-
-
-def _plan_function():
-    """:func:`planners.plan` (re-exported by the package, defined in :mod:`planners.plan`)."""
-    import planners
-
-    fn = getattr(planners, "plan", None)
-    if not callable(fn):  # the attribute is the submodule when the package does not re-export
-        from planners.plan import plan as fn
-    return fn
 
 
 def _task_spec(env):
@@ -124,9 +118,9 @@ class PlannerAgent:
 
     def __init__(self, env, *, gamma: float = 1.0, alpha: float = 100.0, method: str = "full") -> None:
         self.env = env
-        self.gamma = float(gamma)
-        self.alpha = float(alpha)
-        self.method = method
+        self.gamma = _check_gamma(gamma)
+        self.alpha = _check_alpha(alpha)
+        self.method = _check_method(method)
         self.plan = None
         self.stats: dict[str, Any] = {"replans": 0}
         self._fts = None
@@ -160,58 +154,22 @@ class PlannerAgent:
 
     # ------------------------------------------------------------------ abstraction
     def _build_fts(self):
-        """Region graph for the robot's radius (Def. 2.3), composed with the action model."""
+        """Region graph for the robot's radius (Def. 2.3), composed with the action model
+        (:func:`planners.scenario_fts.scenario_fts`)."""
         scen = self._u.scenario
         radius = float(self.robot.radius)
         key = (id(scen), radius)
         if self._fts_key == key:
             return self._fts
-        fts = self.workspace.region_graph(radius)
-        actions = tuple(getattr(scen, "actions", ()) or ())
-        self._composed = bool(actions)
-        self._action_index = {}
-        if actions:
-            from planners.actions import ActionModel, compose
-
-            model = ActionModel.from_specs(
-                actions, getattr(scen, "internal_props", ()), getattr(scen, "initial_internal", ())
-            )
-            fts = compose(fts, model)
-            self._action_index = {a.name: k + 1 for k, a in enumerate(actions)}
+        fts = scenario_fts(scen, radius)
+        self._composed = bool(fts.graph["composed"])
+        actions = tuple(getattr(scen, "actions", ()) or ()) if self._composed else ()
+        self._action_index = {a.name: k + 1 for k, a in enumerate(actions)}
         self._fts, self._fts_key = fts, key
         self.stats["fts_nodes"] = fts.number_of_nodes()
         self.stats["fts_edges"] = fts.number_of_edges()
         self.stats["composed"] = self._composed
         return fts
-
-    def _region_index_at(self, xy) -> int:
-        """Region containing ``xy``; in free space, the region nearest to it (distance to its shape)."""
-        ws = self.workspace
-        k = ws.region_at(float(xy[0]), float(xy[1]))
-        if k >= 0:
-            return k
-        p = np.asarray(xy, dtype=float).reshape(1, 2)
-        best, best_d = 0, math.inf
-        for i, reg in enumerate(ws.regions):
-            d = float(reg.shape.distance_many(p)[0])
-            c = ws.centers[i]
-            d = d + 1e-6 * math.hypot(c[0] - p[0, 0], c[1] - p[0, 1])
-            if d < best_d:
-                best, best_d = i, d
-        return best
-
-    def _initial_node(self, fts, region: str):
-        if not self._composed:
-            return region
-        scen = self._u.scenario
-        internal = frozenset(getattr(scen, "initial_internal", ()) or ())
-        for cand in ((region, internal, None),):
-            if cand in fts:
-                return cand
-        for n in fts.nodes:  # the composed graph may spell the initial internal state differently
-            if n[0] == region and frozenset(n[1]) == internal and n[2] is None:
-                return n
-        raise KeyError(f"composed FTS has no initial node for region {region!r} and internal {set(internal)}")
 
     # ------------------------------------------------------------------ planning
     def _solve(self, fts, initial, spec):
@@ -221,17 +179,12 @@ class PlannerAgent:
         infeasible does the safety-ensured product (Def. 3.4) relax the soft part, never the
         hard one (Thm. 3.3). A plain task falls back to the relaxed product (Def. 3.1).
         """
-        plan = _plan_function()
-        hard = getattr(spec, "hard", None)
-        soft = getattr(spec, "soft", None)
         kw: dict[str, Any] = dict(gamma=self.gamma, initial=initial, method=self.method)
-        task = spec.combined if getattr(spec, "combined", None) else self._u.buchi
+        task = spec if getattr(spec, "combined", None) else self._u.buchi
         try:
-            return plan(fts, task, **kw), False
+            return _plan(fts, task, **kw), False
         except InfeasibleTaskError:
-            if hard is not None or soft is not None:
-                return plan(fts, None, hard=hard, soft=soft, alpha=self.alpha, **kw), True
-            return plan(fts, task, alpha=self.alpha, **kw), True
+            return _plan(fts, task, alpha=self.alpha, **kw), True
 
     def reset(self, obs: dict, info: dict | None = None) -> None:
         """Plan for the env's current task from the region the robot stands in (or the nearest).
@@ -241,9 +194,9 @@ class PlannerAgent:
         fts = self._build_fts()
         state = np.asarray(obs["state"] if isinstance(obs, dict) else self._u.sim.state(0), dtype=float)
         state = state.reshape(-1)[:3]
-        k0 = self._region_index_at(state[:2])
+        k0 = start_region(self.workspace, state[:2])
         region = self.workspace.region_names[k0]
-        initial = self._initial_node(fts, region)
+        initial = initial_node(fts, self._u.scenario, region)
         spec = _task_spec(self.env)
         key = (spec, self._fts_key, initial, self.gamma, self.alpha, self.method)
         if key != self._plan_key:
@@ -398,6 +351,9 @@ class PlannerAgent:
                     self._k += 1
                     self._route = None
                     self._pending_action = a
+                    if a not in self._action_index:
+                        raise UnknownNameError(f"the plan performs action {a!r}, which the env does not "
+                                               f"have (actions: {sorted(self._action_index)})")
                     return self._format(np.zeros(2), self._action_index[a])
                 # a stay (motion self-loop): one step holding in the region
                 self._k += 1

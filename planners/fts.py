@@ -18,7 +18,7 @@ from typing import Any, Hashable, Iterable, Mapping, Sequence
 import networkx as nx
 import numpy as np
 
-from ltl_envs.errors import ScenarioError
+from ltl_envs.errors import ParameterError, ScenarioError
 
 __all__ = ["CompiledFTS", "compile_fts", "label_masks", "grid_fts", "label_cells", "fts_from_json"]
 
@@ -156,14 +156,14 @@ def compile_fts(fts: nx.DiGraph, initial: Any = None) -> CompiledFTS:
     for k, (u, v, data) in enumerate(fts.edges(data=True)):
         x = data.get("weight")
         if x is None:
-            raise ValueError(f"FTS edge {u!r} -> {v!r} has no 'weight'; every edge needs a cost "
+            raise ParameterError(f"FTS edge {u!r} -> {v!r} has no 'weight'; every edge needs a cost "
                              f"W >= 0 (e.g. G.add_edge(u, v, weight=1.0))")
         try:
             x = float(x)
         except (TypeError, ValueError):
-            raise ValueError(f"FTS edge {u!r} -> {v!r} has weight {data.get('weight')!r}; expected a number") from None
+            raise ParameterError(f"FTS edge {u!r} -> {v!r} has weight {data.get('weight')!r}; expected a number") from None
         if not (x >= 0 and math.isfinite(x)):
-            raise ValueError(f"FTS edge {u!r} -> {v!r} has weight {x}; weights must be finite and >= 0")
+            raise ParameterError(f"FTS edge {u!r} -> {v!r} has weight {x}; weights must be finite and >= 0")
         src[k] = index[u]
         dst[k] = index[v]
         w[k] = x

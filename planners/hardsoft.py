@@ -38,13 +38,13 @@ from functools import cached_property
 
 import numpy as np
 
-from ltl_envs.errors import InfeasibleTaskError
+from ltl_envs.errors import InfeasibleTaskError, ParameterError
 from ltl_envs.logic.buchi import Buchi
 
+from ._plan import Plan, _assemble, _check_alpha, _check_gamma, _check_method, _masks
 from .fts import CompiledFTS
-from .plan import Plan
 from .product import Product, build_product, guard_distances, product_from_distances
-from .relaxed import _assemble, _check_alpha, _check_gamma, _masks, plan_relaxed, relax_buchi
+from .relaxed import plan_relaxed, relax_buchi
 from .search import LassoResult, optimal_lasso
 
 __all__ = ["RelaxedIntersection", "relaxed_intersection", "safety_product", "plan_hard_soft"]
@@ -159,6 +159,7 @@ def safety_product(cfts: CompiledFTS, inter: RelaxedIntersection, *, alpha: floa
     planners.product.Product
     """
     alpha = _check_alpha(alpha)
+    method = _check_method(method)
     hm, sm = _masks(cfts, inter.hard.ap), _masks(cfts, inter.soft.ap)
     # one column per distinct (hard letter, soft letter): the kernel's lazy (table, node_class) form
     uniq, node_class = np.unique(np.stack([hm, sm], axis=1), axis=0, return_inverse=True)
@@ -181,10 +182,10 @@ def _search_hard(cfts: CompiledFTS, product: Product, hard: Buchi, gamma: float)
             f"workspace or move constraints to the soft part") from exc
 
 
-def _plan_hard_only(cfts: CompiledFTS, hard: Buchi, *, gamma: float, alpha: float) -> Plan:
+def _plan_hard_only(cfts: CompiledFTS, hard: Buchi, *, gamma: float, alpha: float, method: str) -> Plan:
     """Exact plan for the hard part alone (no soft part): dist_phi = 0, relaxed_buchi None."""
     hm = _masks(cfts, hard.ap)
-    product = build_product(cfts, hard)  # exact product (Def. 2.9)
+    product = build_product(cfts, hard, method=method)  # exact product (Def. 2.9)
     lasso = _search_hard(cfts, product, hard, gamma)
 
     def edge_dist(i: int, q: int, q2: int):
@@ -196,7 +197,7 @@ def _plan_hard_only(cfts: CompiledFTS, hard: Buchi, *, gamma: float, alpha: floa
 
 
 def plan_hard_soft(cfts: CompiledFTS, hard_buchi: Buchi | None, soft_buchi: Buchi | None, *, alpha: float,
-                   gamma: float = 1.0) -> Plan:
+                   gamma: float = 1.0, method: str = "full") -> Plan:
     """The optimal plan that satisfies the hard part and violates the soft part least (Thm. 3.3).
 
     Parameters
@@ -209,6 +210,8 @@ def plan_hard_soft(cfts: CompiledFTS, hard_buchi: Buchi | None, soft_buchi: Buch
         Weight of the soft violation distance (eq. 3.14).
     gamma : float
         Weight of the suffix (eq. 2.10).
+    method : {"full", "on-the-fly"}
+        Build every product state (Alg. 1) or only the reachable ones (Alg. 4); same optimum.
 
     Returns
     -------
@@ -233,24 +236,25 @@ def plan_hard_soft(cfts: CompiledFTS, hard_buchi: Buchi | None, soft_buchi: Buch
     """
     alpha = _check_alpha(alpha)
     gamma = _check_gamma(gamma)
+    method = _check_method(method)
     if hard_buchi is None and soft_buchi is None:
-        raise ValueError("plan_hard_soft needs a hard or a soft automaton, got neither")
+        raise ParameterError("plan_hard_soft needs a hard or a soft automaton, got neither")
     if hard_buchi is None:  # nothing is hard: the relaxed product of the soft part (Def. 3.1)
-        return plan_relaxed(cfts, soft_buchi, alpha=alpha, gamma=gamma)
+        return plan_relaxed(cfts, soft_buchi, alpha=alpha, gamma=gamma, method=method)
     hard = hard_buchi
     if hard.is_empty:
         raise InfeasibleTaskError(
             f"the hard specification {hard.formula or hard!r} cannot be met: it is unsatisfiable "
             f"(its Büchi automaton accepts no word)")
     if soft_buchi is None:  # nothing is soft: the exact product of the hard part
-        return _plan_hard_only(cfts, hard, gamma=gamma, alpha=alpha)
+        return _plan_hard_only(cfts, hard, gamma=gamma, alpha=alpha, method=method)
     soft = soft_buchi
     if soft.is_empty:
         raise InfeasibleTaskError(
             f"the soft specification {soft.formula or soft!r} accepts no word (it is unsatisfiable), "
             f"so no relaxation can satisfy it; drop it or fix the formula")
     inter = relaxed_intersection(hard, soft)
-    product = safety_product(cfts, inter, alpha=alpha)
+    product = safety_product(cfts, inter, alpha=alpha, method=method)
     lasso = _search_hard(cfts, product, hard, gamma)
     hm, sm = _masks(cfts, hard.ap), _masks(cfts, soft.ap)
 

@@ -20,22 +20,19 @@ References
 
 from __future__ import annotations
 
-import math
 import time
-from dataclasses import dataclass
-from typing import Any, Callable, Iterable, Sequence
+from typing import Any, Iterable
 
 import networkx as nx
-import numpy as np
 
 from ltl_envs.errors import InfeasibleTaskError
 from ltl_envs.logic.buchi import Buchi, Label
 from ltl_envs.logic.guards import simplify_guard
 
-from .fts import CompiledFTS, label_masks
-from .plan import Plan, _compile, _to_buchi
+from ._plan import Plan, TaskLike, _assemble, _check_alpha, _check_gamma, _check_method, _compile, _masks, _to_buchi
+from .fts import CompiledFTS
 from .product import Product, build_product
-from .search import LassoResult, optimal_lasso
+from .search import optimal_lasso
 
 __all__ = ["relaxed_product", "relax_buchi", "plan_relaxed", "pareto"]
 
@@ -60,7 +57,7 @@ def relaxed_product(cfts: CompiledFTS, buchi: Buchi, *, alpha: float, method: st
         ``Dist(L(π_i), χ(q_m,q_n))`` per product edge. Built by the kernel's
         ``planners.product.build_product(cfts, buchi, alpha=alpha)``.
     """
-    return build_product(cfts, buchi, alpha=_check_alpha(alpha), method=method)
+    return build_product(cfts, buchi, alpha=_check_alpha(alpha), method=_check_method(method))
 
 
 # ---- the relaxed automaton A' (Alg. 8) ------------------------------------------------------------
@@ -101,99 +98,9 @@ def relax_buchi(buchi: Buchi, transitions: Iterable[tuple[int, int, Label]]) -> 
     return Buchi(buchi.ap, edges, buchi.initial, buchi.accepting, names=buchi.names, formula=formula)
 
 
-# ---- decomposing a lasso of a product ----------------------------------------------------------------
-def _check_alpha(alpha: float) -> float:
-    a = float(alpha)
-    if not math.isfinite(a) or a < 0:
-        raise ValueError(f"alpha must be finite and non-negative, got {alpha!r}")
-    return a
-
-
-def _check_gamma(gamma: float) -> float:
-    g = float(gamma)
-    if not math.isfinite(g) or g <= 0:
-        raise ValueError(f"gamma must be positive, got {gamma!r}")
-    return g
-
-
-def _motion_weight(cfts: CompiledFTS, i: int, j: int) -> float:
-    lo, hi = int(cfts.indptr[i]), int(cfts.indptr[i + 1])
-    hits = np.nonzero(np.asarray(cfts.indices[lo:hi]) == j)[0]
-    if hits.size == 0:
-        raise RuntimeError(f"the plan uses FTS edge {cfts.nodes[i]!r} -> {cfts.nodes[j]!r}, "
-                           f"which the compiled FTS does not have")
-    return float(np.min(np.asarray(cfts.weights[lo:hi])[hits]))
-
-
-@dataclass
-class _Part:
-    """Sums along a product-state path: motion cost, distance, and the (i, q, q2) steps taken."""
-
-    motion: float
-    dist: float
-    steps: list
-
-
-def _walk(cfts: CompiledFTS, path: Sequence[int], n_q: int, edge_dist: Callable[[int, int, int], Any]) -> _Part:
-    motion = dist = 0.0
-    steps = []
-    for s, t in zip(path, path[1:]):
-        i, q = divmod(int(s), n_q)
-        j, q2 = divmod(int(t), n_q)
-        motion += _motion_weight(cfts, i, j)
-        d = edge_dist(i, q, q2)
-        if d is None or not math.isfinite(d):
-            raise RuntimeError(f"the plan uses automaton edge {q} -> {q2} from FTS state "
-                               f"{cfts.nodes[i]!r}, which the product does not allow")
-        dist += d
-        steps.append((i, q, q2))
-    return _Part(motion, dist, steps)
-
-
-def _assemble(cfts: CompiledFTS, product: Product, lasso: LassoResult, n_q: int, *, gamma: float,
-              alpha: float, edge_dist: Callable[[int, int, int], Any], run_state: Callable[[int], Any],
-              relaxed_of: Callable[[list], Buchi | None], stats: dict) -> Plan:
-    """A ``Plan`` (conventions of ``planners.plan``) from a lasso of a relaxed or safety product.
-
-    ``prefix`` runs from the initial node to the accepting one (inclusive), ``suffix`` holds
-    the nodes after it up to and including it again; runs are ``(node, automaton state)``.
-    The motion cost and the distance of every step are recomputed from the FTS and the
-    automata (``edge_dist``), so cost_τ and dist_φ do not depend on the product's weights.
-    """
-    pre, cyc = list(lasso.prefix), list(lasso.suffix)
-    p = _walk(cfts, pre, n_q, edge_dist)
-    s = _walk(cfts, cyc, n_q, edge_dist)
-    cost_tau = p.motion + gamma * s.motion
-    dist_phi = p.dist + gamma * s.dist
-    cost = cost_tau + alpha * dist_phi
-    if not math.isclose(cost, float(lasso.cost), rel_tol=1e-9, abs_tol=1e-9):
-        raise RuntimeError(f"internal inconsistency: the lasso's product cost {lasso.cost} differs from "
-                           f"cost_tau + alpha * dist_phi = {cost} recomputed from the FTS and automaton")
-    node = cfts.nodes
-    run = lambda xs: [(node[int(x) // n_q], run_state(int(x) % n_q)) for x in xs]  # noqa: E731
-    st = dict(stats)
-    st.update({"method": product.stats.get("method"), "product_states": product.stats.get("states"),
-               "product_edges": product.stats.get("edges"), "build_s": product.stats.get("seconds")})
-    st.update({k: v for k, v in (getattr(lasso, "stats", None) or {}).items() if k != "seconds"})
-    return Plan(
-        prefix=[node[int(x) // n_q] for x in pre],
-        suffix=[node[int(x) // n_q] for x in cyc[1:]],
-        prefix_run=run(pre),
-        suffix_run=run(cyc[1:]),
-        prefix_cost=p.motion + alpha * p.dist,
-        suffix_cost=s.motion + alpha * s.dist,
-        cost=cost,
-        gamma=gamma,
-        stats=st,
-        cost_tau=cost_tau,
-        dist_phi=dist_phi,
-        relaxed_buchi=relaxed_of(p.steps + s.steps),
-        alpha=alpha,
-    )
-
-
 # ---- the planner ----------------------------------------------------------------------------------
-def plan_relaxed(cfts: CompiledFTS, buchi: Buchi, *, alpha: float, gamma: float = 1.0) -> Plan:
+def plan_relaxed(cfts: CompiledFTS, buchi: Buchi, *, alpha: float, gamma: float = 1.0,
+                 method: str = "full") -> Plan:
     """The optimal plan in the relaxed product: least motion cost plus α times the violation.
 
     Parameters
@@ -205,6 +112,8 @@ def plan_relaxed(cfts: CompiledFTS, buchi: Buchi, *, alpha: float, gamma: float 
         Weight of the violation distance (eq. 3.4); large α means "violate as little as possible".
     gamma : float
         Weight of the suffix (eq. 2.10).
+    method : {"full", "on-the-fly"}
+        Build every relaxed product state (Alg. 1) or only the reachable ones (Alg. 4).
 
     Returns
     -------
@@ -245,13 +154,14 @@ def plan_relaxed(cfts: CompiledFTS, buchi: Buchi, *, alpha: float, gamma: float 
     """
     alpha = _check_alpha(alpha)
     gamma = _check_gamma(gamma)
+    method = _check_method(method)
     if buchi.is_empty:
         raise InfeasibleTaskError(
             f"task {buchi.formula or buchi!r} is unsatisfiable: its Büchi automaton accepts no word, "
             f"so no relaxation of the letters the robot reads can satisfy it; check the formula "
             f"(e.g. with ltl_envs.logic.translate) before planning")
     t0 = time.perf_counter()
-    product = relaxed_product(cfts, buchi, alpha=alpha)
+    product = relaxed_product(cfts, buchi, alpha=alpha, method=method)
     t1 = time.perf_counter()
     try:
         lasso = optimal_lasso(product, gamma=gamma)
@@ -278,12 +188,8 @@ def plan_relaxed(cfts: CompiledFTS, buchi: Buchi, *, alpha: float, gamma: float 
                             "total_s": time.perf_counter() - t0})
 
 
-def _masks(cfts: CompiledFTS, ap: Sequence[str]) -> np.ndarray:
-    return np.asarray(label_masks(cfts, ap), dtype=np.int64)
-
-
-def pareto(fts: nx.DiGraph | CompiledFTS, task: Any, alphas: Iterable[float], *, gamma: float = 1.0,
-           initial: Any = None) -> list[Plan]:
+def pareto(fts: nx.DiGraph | CompiledFTS, task: TaskLike, alphas: Iterable[float], *, gamma: float = 1.0,
+           initial: Any = None, method: str = "full") -> list[Plan]:
     """The distinct balanced plans over a sweep of α (thesis Example 3.2).
 
     Parameters
@@ -295,6 +201,8 @@ def pareto(fts: nx.DiGraph | CompiledFTS, task: Any, alphas: Iterable[float], *,
     gamma : float
     initial : optional
         Initial FTS nodes (passed to ``compile_fts``).
+    method : {"full", "on-the-fly"}
+        Product construction (Alg. 1 or Alg. 4), as in :func:`plan_relaxed`.
 
     Returns
     -------
@@ -316,7 +224,7 @@ def pareto(fts: nx.DiGraph | CompiledFTS, task: Any, alphas: Iterable[float], *,
     buchi = _to_buchi(task)
     out, seen = [], set()
     for a in sorted(_check_alpha(x) for x in alphas):
-        p = plan_relaxed(cfts, buchi, alpha=a, gamma=gamma)
+        p = plan_relaxed(cfts, buchi, alpha=a, gamma=gamma, method=method)
         key = (tuple(p.prefix), tuple(p.suffix))
         if key not in seen:
             seen.add(key)

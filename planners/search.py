@@ -27,6 +27,7 @@ from scipy.sparse.csgraph import connected_components, dijkstra
 
 from ltl_envs.errors import InfeasibleTaskError
 
+from ._plan import _check_gamma
 from .product import Product
 
 __all__ = ["LassoResult", "optimal_lasso"]
@@ -60,16 +61,6 @@ class LassoResult:
     gamma: float
     accepting_state: int
     stats: dict = field(default_factory=dict)
-
-
-def _check_gamma(gamma: float) -> float:
-    try:
-        g = float(gamma)
-    except (TypeError, ValueError):
-        raise ValueError(f"gamma must be a positive number, got {gamma!r}") from None
-    if not (g > 0 and math.isfinite(g)):
-        raise ValueError(f"gamma must be positive, got {g}")
-    return g
 
 
 def _path(pred: np.ndarray, target: int) -> list[int]:

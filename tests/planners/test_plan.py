@@ -6,11 +6,12 @@ References: the evaluator for traces, ``brute_force.run_optimum`` for costs, net
 from __future__ import annotations
 
 import json
+import math
 
 import networkx as nx
 import pytest
 
-from ltl_envs.errors import InfeasibleTaskError
+from ltl_envs.errors import InfeasibleTaskError, ParameterError
 from ltl_envs.logic.evaluate import evaluate
 from ltl_envs.logic.parse import parse
 from ltl_envs.logic.translate import translate
@@ -86,11 +87,11 @@ def test_compiled_fts_and_initial_override(office):
 
 
 @pytest.mark.parametrize("kw,exc,match", [
-    ({"gamma": -1.0}, ValueError, r"gamma must be positive, got -1.0"),
-    ({"gamma": 0}, ValueError, r"gamma must be positive"),
-    ({"method": "on_the_fly"}, ValueError, r"did you mean 'on-the-fly'"),
-    ({"task": None}, ValueError, r"no task"),
-    ({"hard": "G !a"}, ValueError, r"either task or hard"),
+    ({"gamma": -1.0}, ParameterError, r"gamma must be finite and > 0 .*, got -1.0"),
+    ({"gamma": 0}, ParameterError, r"gamma must be finite and > 0"),
+    ({"method": "on_the_fly"}, ParameterError, r"did you mean 'on-the-fly'"),
+    ({"task": None}, ParameterError, r"no task"),
+    ({"hard": "G !a"}, ParameterError, r"either task or hard"),
     ({"task": 42}, TypeError, r"LTL text, a Formula or a Buchi"),
 ], ids=["negative-gamma", "zero-gamma", "method-typo", "no-task", "task-and-hard", "bad-task"])
 def test_plan_validates(office, kw, exc, match):
@@ -106,12 +107,80 @@ def test_infeasible_names_the_initial_state(office):
 
 
 def test_relaxed_and_hard_soft_dispatch(office):
+    # hand-worked: b is reached only through a. Going base -> a -> b and staying at b reads a once
+    # (dist 1, motion 1 + 2 + 0.25 = 3.25, total 103.25); staying at base and flipping b on each
+    # round of its self-loop costs dist 1 per round (gamma = 1) and motion 0.5: total 100.5, optimal
     relaxed = plan(office, "G !a & GF b", alpha=100.0)
-    assert relaxed.alpha == 100.0 and relaxed.dist_phi is not None
+    assert relaxed.alpha == 100.0
+    assert (relaxed.dist_phi, relaxed.cost_tau, relaxed.cost) == pytest.approx((1.0, 0.5, 100.5))
+    assert relaxed.prefix == ["base"] and relaxed.suffix == ["base"]
     exact = plan(office, "GF a & GF b")
+    assert exact.cost == pytest.approx(run_optimum(office, translate("GF a & GF b"), ["base"], 1.0))
     assert plan(office, "GF a & GF b", alpha=1000.0).cost == pytest.approx(exact.cost)  # Thm. 3.1
+    # hard GF a forces a visit to a every round, each a violation of soft G !a: the cheapest round is
+    # base -> a -> base (motion 2, one violation), from base with an empty prefix
     hs = plan(office, hard="G F a", soft="G !a", alpha=10.0)
-    assert hs.cost >= 0
+    assert (hs.cost_tau, hs.dist_phi, hs.cost) == pytest.approx((2.0, 1.0, 12.0))
+
+
+@pytest.mark.parametrize("method", ["full", "on-the-fly"])
+def test_method_is_honoured_everywhere(office, method):
+    for p in (plan(office, "GF a & GF b", method=method), plan(office, "G !a & GF b", alpha=100.0, method=method),
+              plan(office, hard="G F a", soft="G !a", alpha=10.0, method=method)):
+        assert p.stats["method"] == method
+
+
+@pytest.mark.parametrize("kw", [{"alpha": 1.0}, {"hard": "GF a", "soft": "G !a", "task": None}])
+def test_method_typo_rejected_in_relaxed_and_hard_soft(office, kw):
+    args = {"task": "GF a", **kw}
+    with pytest.raises(ParameterError, match="did you mean 'on-the-fly'"):
+        plan(office, method="on_the_fly", **args)
+
+
+def _scaled_copy(g: nx.DiGraph, k: int) -> nx.DiGraph:
+    h = g.copy()
+    for _, _, d in h.edges(data=True):
+        d["weight"] = math.ldexp(float(d["weight"]), k)  # exact: only the exponent changes
+    return h
+
+
+@pytest.mark.parametrize("task,kw", [("GF a & GF b", {}), ("F b", {}), ("G !a & GF b", {"alpha": 100.0})])
+def test_huge_weights_plan_as_their_small_copy(office, task, kw):
+    """Weights near float's maximum (the sums overflow) give the plan of the same FTS at normal scale,
+    whose cost the brute force confirms; costs come back in the caller's units."""
+    small = plan(office, task, **kw)
+    if not kw:
+        assert small.cost == pytest.approx(run_optimum(office, translate(task), ["base"], 1.0))
+    k = 1010  # max weight 2 * 2**1010 ~ 2e304; a lasso sums a handful of them
+    big_kw = {"alpha": math.ldexp(kw["alpha"], k)} if kw else {}
+    big = plan(_scaled_copy(office, k), task, **big_kw)
+    assert (big.prefix, big.suffix) == (small.prefix, small.suffix)
+    assert big.cost == math.ldexp(small.cost, k)
+    assert big.prefix_cost == math.ldexp(small.prefix_cost, k)
+    if kw:
+        assert big.dist_phi == small.dist_phi and big.alpha == big_kw["alpha"]
+
+
+def test_weights_1e308_are_planned_not_called_infeasible():
+    g = nx.DiGraph()
+    g.add_weighted_edges_from([("s", "g", 1e308), ("g", "g", 0.0), ("s", "s", 1.0)])
+    g.nodes["g"]["label"] = {"goal"}
+    p = plan(g, "F goal", initial="s")
+    assert (p.prefix, p.suffix, p.cost) == (["s", "g", "g"], ["g"], 1e308)  # F reads goal on leaving g
+
+
+def test_overflowing_costs_are_rejected_up_front():
+    g = nx.DiGraph()
+    g.add_weighted_edges_from([("s", "g", 1.7e308), ("g", "s", 1.7e308)])
+    g.nodes["g"]["label"] = {"goal"}
+    with pytest.raises(ParameterError, match="costs more than float64"):
+        plan(g, "GF goal", initial="s")  # the cycle alone is 3.4e308
+    g.add_edge("s", "s", weight=1e-300)
+    with pytest.raises(ParameterError, match=r"span more than float64's range: the heaviest edge 's' -> 'g'"):
+        plan(g, "GF goal", initial="s")
+    with pytest.raises(ParameterError, match="weights must be finite"):
+        g.add_edge("g", "g", weight=math.inf)
+        plan(g, "GF goal", initial="s")
 
 
 def test_public_index():
@@ -154,7 +223,7 @@ def test_cli_grid_initial_and_actions(tmp_path, capsys):
 @pytest.mark.parametrize("args,match", [
     (["missing.json", "GF a"], "cannot read FTS file"),
     (["{dir}/office.json", "GF ("], "LtlSyntaxError"),
-    (["{dir}/office.json", "GF a", "--gamma", "-1"], "gamma must be positive"),
+    (["{dir}/office.json", "GF a", "--gamma", "-1"], "gamma must be finite and > 0"),
     (["{dir}/office.json", "G !a & F a"], "InfeasibleTaskError"),
     (["{dir}/office.json", "GF a", "--method", "fast"], "invalid choice"),
 ], ids=["no-file", "syntax", "gamma", "infeasible", "bad-method"])

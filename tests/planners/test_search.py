@@ -175,7 +175,7 @@ def test_infeasible_says_why(why, edges):
 @pytest.mark.parametrize("gamma", [0.0, -1.0, math.inf, math.nan], ids=["zero", "negative", "inf", "nan"])
 def test_gamma_must_be_positive(gamma):
     g = _two_node(1, 1)
-    with pytest.raises(ValueError, match="gamma must be positive"):
+    with pytest.raises(ValueError, match="gamma must be finite and > 0"):
         optimal_lasso(build_product(g, GF_GOAL, initial="s"), gamma=gamma)
 
 

@@ -1,0 +1,316 @@
+"""What every planner shares: the :class:`Plan`, input validation, and lasso → Plan assembly.
+
+The exact planner (:mod:`planners.plan`, Alg. 1/4), the relaxed planner (:mod:`planners.relaxed`,
+Sec. 3.2) and the hard/soft planner (:mod:`planners.hardsoft`, Sec. 3.3) all import from here, and
+nothing here imports them, so the modules form no cycle. One ``_check_gamma``, one ``_check_alpha``,
+one ``_check_method`` and one ``_assemble``.
+
+Conventions (eq. 2.10): the robot executes ``prefix`` and then repeats ``suffix`` forever; ``prefix``
+runs from the initial node to the node of the accepting product state, ``suffix`` holds the nodes
+after it, up to and including it again. The automaton reads each node's label when leaving it.
+"""
+
+from __future__ import annotations
+
+import difflib
+import math
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING, Any, Callable, Hashable, Iterable, Sequence, Union
+
+import networkx as nx
+import numpy as np
+
+from ltl_envs.errors import ParameterError
+from ltl_envs.logic.buchi import Buchi
+from ltl_envs.logic.formula import Formula
+
+from .fts import CompiledFTS, compile_fts, label_masks
+
+if TYPE_CHECKING:  # pragma: no cover
+    from .product import Product
+    from .search import LassoResult
+
+#: what the planners accept as a task: LTL text, a parsed Formula or a ready Büchi automaton
+TaskLike = Union[str, Formula, Buchi]
+
+METHODS = ("full", "on-the-fly")
+
+
+@dataclass
+class Plan:
+    """An optimal lasso plan (thesis eq. 2.10).
+
+    Attributes
+    ----------
+    prefix : list
+        FTS nodes from the initial node up to and including the node of the accepting
+        product state.
+    suffix : list
+        FTS nodes after it, up to and including it again (the robot repeats this forever;
+        ``[v]`` for a self-loop at ``v``).
+    prefix_run, suffix_run : list of (node, q)
+        The product states of the same positions.
+    prefix_cost, suffix_cost : float
+        Summed edge weights of each part (for relaxed plans: motion + α·Dist).
+    cost : float
+        ``prefix_cost + gamma * suffix_cost``.
+    gamma : float
+    stats : dict
+        Product sizes (``product_states``, ``product_edges``), times (``translate_s``,
+        ``build_s``, ``search_s``), search counters, ``unused_props``.
+    cost_tau, dist_phi, relaxed_buchi, alpha :
+        Relaxed and hard/soft plans only (eq. 3.8-3.9, Alg. 8); None otherwise.
+    """
+
+    prefix: list
+    suffix: list
+    prefix_run: list
+    suffix_run: list
+    prefix_cost: float
+    suffix_cost: float
+    cost: float
+    gamma: float
+    stats: dict = field(default_factory=dict)
+    cost_tau: float | None = None
+    dist_phi: float | None = None
+    relaxed_buchi: Buchi | None = None
+    alpha: float | None = None
+
+    def trace(self, repeats: int = 1) -> list:
+        """``prefix`` followed by ``repeats`` copies of ``suffix``."""
+        return list(self.prefix) + list(self.suffix) * repeats
+
+    def __str__(self) -> str:
+        return (f"prefix {self.prefix} (cost {self.prefix_cost:g})\n"
+                f"suffix {self.suffix} (cost {self.suffix_cost:g}, repeated)\n"
+                f"cost {self.cost:g} = {self.prefix_cost:g} + {self.gamma:g} * {self.suffix_cost:g}")
+
+
+# ---- validation -----------------------------------------------------------------------------------
+def _number(name: str, value: Any) -> float:
+    if isinstance(value, bool):
+        raise ParameterError(f"{name} must be a number, got {value!r}")
+    try:
+        return float(value)
+    except (TypeError, ValueError):
+        raise ParameterError(f"{name} must be a number, got {value!r}") from None
+
+
+def _check_gamma(gamma: Any) -> float:
+    """γ of eq. 2.10: a finite number > 0."""
+    g = _number("gamma", gamma)
+    if not (g > 0 and math.isfinite(g)):
+        raise ParameterError(f"gamma must be finite and > 0 (the suffix weight of eq. 2.10), got {gamma!r}")
+    return g
+
+
+def _check_alpha(alpha: Any) -> float:
+    """α of eq. 3.4 / 3.14: a finite number >= 0."""
+    a = _number("alpha", alpha)
+    if not (a >= 0 and math.isfinite(a)):
+        raise ParameterError(f"alpha must be finite and >= 0 (the violation weight of eq. 3.4), got {alpha!r}")
+    return a
+
+
+def _check_method(method: Any) -> str:
+    """``"full"`` (Alg. 1) or ``"on-the-fly"`` (Alg. 4)."""
+    if method in METHODS:
+        return method
+    hint = difflib.get_close_matches(str(method), METHODS, n=1)
+    raise ParameterError(f"method must be 'full' or 'on-the-fly', got {method!r}"
+                         + (f"; did you mean {hint[0]!r}?" if hint else ""))
+
+
+def _to_buchi(task: TaskLike) -> Buchi:
+    if isinstance(task, Buchi):
+        return task
+    if isinstance(task, (str, Formula)):
+        from ltl_envs.logic.translate import translate
+
+        return translate(task)
+    raise TypeError(f"a task is LTL text, a Formula or a Buchi, got {type(task).__name__}")
+
+
+def _as_list(cfts: CompiledFTS, initial: Any) -> list:
+    try:
+        if initial in cfts.index:
+            return [initial]
+    except TypeError:
+        pass
+    items = list(initial)
+    for x in items:
+        if x not in cfts.index:
+            raise ValueError(f"initial node {x!r} is not a node of the FTS")
+    return items
+
+
+def _compile(fts: nx.DiGraph | CompiledFTS, initial: Hashable | Iterable[Hashable] | None) -> CompiledFTS:
+    """The CSR form of ``fts`` with ``initial`` as its initial nodes (default: the FTS's own)."""
+    if isinstance(fts, CompiledFTS):
+        if initial is None:
+            return fts
+        return replace(fts, initial=np.asarray(sorted({fts.index[x] for x in _as_list(fts, initial)}),
+                                               dtype=np.int64))
+    if isinstance(fts, nx.DiGraph):
+        return compile_fts(fts, initial=initial)
+    raise TypeError(f"an FTS is a networkx.DiGraph or a CompiledFTS, got {type(fts).__name__}")
+
+
+def _masks(cfts: CompiledFTS, ap: Sequence[str]) -> np.ndarray:
+    return np.asarray(label_masks(cfts, ap), dtype=np.int64)
+
+
+# ---- overflow-safe costs --------------------------------------------------------------------------
+def _cost_scale(cfts: CompiledFTS, n_q: int, *, gamma: float, alpha: float | None, n_props: int) -> int:
+    """An exponent ``e`` such that, with ``s = 2**-e``, every lasso cost of the product over ``s·W`` (and ``s·α``) is finite.
+
+    A Dijkstra path of a product visits each of its ``n_fts·n_q`` states at most once, and one
+    product edge costs at most ``max W + α·|AP|`` (Dist counts flipped propositions, eq. 3.3), so
+    ``(1 + γ)·n_fts·n_q·(max W + α·|AP|)`` bounds every prefix + γ·suffix the search adds up.
+    ``e = 0`` whenever that bound is finite (the usual case: costs are computed as given). Scaling
+    by a power of two is exact in floating point, so the plan found over ``s·W`` is the plan over
+    ``W``; costs are divided by ``s`` afterwards (:func:`_unscale`).
+
+    Raises
+    ------
+    ParameterError
+        If no such scale exists: the weights span more than float64 can hold (the smallest
+        positive weight would vanish), or γ alone makes the sums overflow; the message names the
+        heaviest edge.
+    """
+    w = np.asarray(cfts.weights, dtype=float)
+    if w.size == 0:
+        return 0
+    w_max = float(w.max())
+    a_max = 0.0 if alpha is None else float(alpha) * max(n_props, 1)
+    states = float(cfts.n_nodes) * float(max(n_q, 1))
+    bound = (1.0 + gamma) * states * (w_max + a_max)
+    if math.isfinite(bound):
+        return 0
+    k = int(np.argmax(w))
+    src = int(np.searchsorted(cfts.indptr, k, side="right") - 1)
+    where = f"edge {cfts.nodes[src]!r} -> {cfts.nodes[int(cfts.indices[k])]!r} (weight {w_max:g})"
+    # the smallest exponent that brings the bound below 2**1000 (headroom for the sums)
+    log2_bound = math.log2(1.0 + gamma) + math.log2(states) + math.log2(max(w_max, a_max)) + 1.0
+    e = max(1, math.ceil(log2_bound) - 1000)
+    if not math.isfinite((1.0 + gamma) * states * (math.ldexp(w_max, -e) + math.ldexp(a_max, -e))):
+        raise ParameterError(
+            f"plan costs overflow float64: gamma={gamma:g} times {states:g} product states times the "
+            f"heaviest {where} exceeds {np.finfo(float).max:.3g}; use smaller gamma or rescale the weights")
+    positive = w[w > 0]
+    if positive.size and math.ldexp(float(positive.min()), -e) < np.finfo(float).tiny:
+        raise ParameterError(
+            f"FTS weights span more than float64's range: the heaviest {where} and the lightest "
+            f"positive weight {float(positive.min()):g} cannot both be represented in one cost sum; "
+            f"rescale the weights (e.g. divide them all by {w_max:g})")
+    if alpha is not None and alpha > 0 and math.ldexp(alpha, -e) < np.finfo(float).tiny:
+        raise ParameterError(f"alpha={alpha:g} is negligible next to the heaviest {where}: their costs "
+                             f"cannot be summed in float64; rescale the weights or raise alpha")
+    return e
+
+
+def _scaled(cfts: CompiledFTS, e: int) -> CompiledFTS:
+    """``cfts`` with weights ``W·2**-e`` (exact: only the exponents change)."""
+    return cfts if e == 0 else replace(cfts, weights=np.ldexp(np.asarray(cfts.weights, dtype=float), -e))
+
+
+def _scale(x: float | None, e: int) -> float | None:
+    """``x·2**-e`` (α in the scaled space of :func:`_cost_scale`)."""
+    return None if x is None else math.ldexp(float(x), -e)
+
+
+def _unscale(p: Plan, e: int, alpha: float | None) -> Plan:
+    """The plan of the scaled problem with costs in the caller's units (``e`` from :func:`_cost_scale`)."""
+    if e == 0:
+        return p
+    try:
+        for name in ("prefix_cost", "suffix_cost", "cost", "cost_tau"):
+            v = getattr(p, name)
+            if v is not None:
+                setattr(p, name, math.ldexp(float(v), e))
+    except OverflowError:
+        raise ParameterError(f"the optimal plan (prefix {p.prefix}, suffix {p.suffix}) costs more than "
+                             f"float64 can hold ({np.finfo(float).max:.3g}); rescale the FTS weights") from None
+    p.alpha = alpha if p.alpha is not None else None
+    p.stats["cost_scale_exponent"] = e
+    return p
+
+
+# ---- lasso -> Plan --------------------------------------------------------------------------------
+def _motion_weight(cfts: CompiledFTS, i: int, j: int) -> float:
+    lo, hi = int(cfts.indptr[i]), int(cfts.indptr[i + 1])
+    hits = np.nonzero(np.asarray(cfts.indices[lo:hi]) == j)[0]
+    if hits.size == 0:
+        raise RuntimeError(f"the plan uses FTS edge {cfts.nodes[i]!r} -> {cfts.nodes[j]!r}, "
+                           f"which the compiled FTS does not have")
+    return float(np.min(np.asarray(cfts.weights[lo:hi])[hits]))
+
+
+@dataclass
+class _Part:
+    """Sums along a product-state path: motion cost, distance, and the (i, q, q2) steps taken."""
+
+    motion: float
+    dist: float
+    steps: list
+
+
+def _walk(cfts: CompiledFTS, path: Sequence[int], n_q: int,
+          edge_dist: Callable[[int, int, int], Any] | None) -> _Part:
+    motion = dist = 0.0
+    steps = []
+    for s, t in zip(path, path[1:]):
+        i, q = divmod(int(s), n_q)
+        j, q2 = divmod(int(t), n_q)
+        motion += _motion_weight(cfts, i, j)
+        if edge_dist is not None:
+            d = edge_dist(i, q, q2)
+            if d is None or not math.isfinite(d):
+                raise RuntimeError(f"the plan uses automaton edge {q} -> {q2} from FTS state "
+                                   f"{cfts.nodes[i]!r}, which the product does not allow")
+            dist += d
+        steps.append((i, q, q2))
+    return _Part(motion, dist, steps)
+
+
+def _assemble(cfts: CompiledFTS, product: "Product", lasso: "LassoResult", n_q: int, *, gamma: float,
+              stats: dict, alpha: float | None = None,
+              edge_dist: Callable[[int, int, int], Any] | None = None,
+              run_state: Callable[[int], Any] = int,
+              relaxed_of: Callable[[list], Buchi | None] | None = None) -> Plan:
+    """A :class:`Plan` from an optimal lasso of an exact, relaxed or safety-ensured product.
+
+    ``prefix`` runs from the initial node to the accepting one (inclusive), ``suffix`` holds the
+    nodes after it up to and including it again; runs are ``(node, run_state(q))``. For an exact
+    plan (``alpha is None``) the costs are the lasso's. Otherwise the motion cost and the distance
+    of every step are recomputed from the FTS and the automata (``edge_dist``), so cost_τ
+    (eq. 3.8) and dist_φ (eq. 3.9) do not depend on the product's weights, and checked against
+    the lasso's cost.
+    """
+    pre, cyc = list(lasso.prefix), list(lasso.suffix)
+    node = cfts.nodes
+    run = lambda xs: [(node[int(x) // n_q], run_state(int(x) % n_q)) for x in xs]  # noqa: E731
+    st = dict(stats)
+    st.setdefault("method", product.stats.get("method"))
+    st.setdefault("product_states", product.stats.get("states"))
+    st.setdefault("product_edges", product.stats.get("edges"))
+    st.setdefault("build_s", product.stats.get("seconds"))
+    st.update({k: v for k, v in (getattr(lasso, "stats", None) or {}).items() if k != "seconds"})
+    out = Plan(prefix=[node[int(x) // n_q] for x in pre], suffix=[node[int(x) // n_q] for x in cyc[1:]],
+               prefix_run=run(pre), suffix_run=run(cyc[1:]), prefix_cost=float(lasso.prefix_cost),
+               suffix_cost=float(lasso.suffix_cost), cost=float(lasso.cost), gamma=gamma, stats=st)
+    if alpha is None:
+        return out
+    p = _walk(cfts, pre, n_q, edge_dist)
+    s = _walk(cfts, cyc, n_q, edge_dist)
+    cost_tau = p.motion + gamma * s.motion
+    dist_phi = p.dist + gamma * s.dist
+    cost = cost_tau + alpha * dist_phi
+    if not math.isclose(cost, float(lasso.cost), rel_tol=1e-9, abs_tol=1e-9):
+        raise RuntimeError(f"internal inconsistency: the lasso's product cost {lasso.cost} differs from "
+                           f"cost_tau + alpha * dist_phi = {cost} recomputed from the FTS and automaton")
+    out.prefix_cost = p.motion + alpha * p.dist
+    out.suffix_cost = s.motion + alpha * s.dist
+    out.cost, out.cost_tau, out.dist_phi, out.alpha = cost, cost_tau, dist_phi, alpha
+    out.relaxed_buchi = relaxed_of(p.steps + s.steps) if relaxed_of is not None else None
+    return out

@@ -1,0 +1,84 @@
+"""The FTS the planner works on for a scenario: its region graph, composed with its actions (Def. 2.3, Sec. 3.4).
+
+One place builds it, for :class:`planners.agents.PlannerAgent` and for ``ltl-envs plan --scenario``
+/ ``ltl-envs export-fts`` alike, so the command line prints the plan the agent executes:
+
+- :func:`scenario_fts`: the region graph of the workspace for the robot's radius
+  (``Workspace.region_graph``, Def. 2.3), composed with the scenario's action model
+  (:func:`planners.actions.compose`, Sec. 3.4) when the scenario has actions;
+- :func:`start_region`: the region the robot stands in (in free space, the nearest region);
+- :func:`initial_node`: the FTS node of that region (with the initial internal state and no
+  action when the FTS is composed).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Hashable
+
+import networkx as nx
+import numpy as np
+
+from ltl_envs.errors import UnknownNameError
+
+__all__ = ["scenario_fts", "start_region", "initial_node"]
+
+
+def scenario_fts(scenario: Any, robot_radius: float) -> nx.DiGraph:
+    """Region graph of ``scenario.workspace`` for ``robot_radius``, composed with ``scenario.actions``.
+
+    Returns
+    -------
+    networkx.DiGraph
+        Nodes are region names, or ``(region, internal, action)`` when the scenario has actions
+        (``graph["composed"]`` says which).
+    """
+    fts = scenario.workspace.region_graph(float(robot_radius))
+    actions = tuple(getattr(scenario, "actions", ()) or ())
+    if actions:
+        from .actions import ActionModel, compose
+
+        model = ActionModel.from_specs(actions, getattr(scenario, "internal_props", ()),
+                                       getattr(scenario, "initial_internal", ()))
+        fts = compose(fts, model)
+    fts.graph["composed"] = bool(actions)
+    return fts
+
+
+def start_region(workspace: Any, xy: Any) -> int:
+    """Index of the region containing ``xy``; in free space, the region nearest to it (distance to its shape)."""
+    k = workspace.region_at(float(xy[0]), float(xy[1]))
+    if k >= 0:
+        return k
+    p = np.asarray(xy, dtype=float).reshape(1, 2)
+    best, best_d = 0, math.inf
+    for i, reg in enumerate(workspace.regions):
+        d = float(reg.shape.distance_many(p)[0])
+        c = workspace.centers[i]
+        d = d + 1e-6 * math.hypot(c[0] - p[0, 0], c[1] - p[0, 1])  # ties: the nearer center
+        if d < best_d:
+            best, best_d = i, d
+    return best
+
+
+def initial_node(fts: nx.DiGraph, scenario: Any, region: str) -> Hashable:
+    """The FTS node the plan starts from when the robot stands in ``region``.
+
+    Raises
+    ------
+    UnknownNameError
+        The (composed) FTS has no node for ``region`` (with the scenario's initial internal state).
+    """
+    if not fts.graph.get("composed", False):
+        if region not in fts:
+            raise UnknownNameError(f"region {region!r} is not a node of the region graph "
+                                   f"(nodes: {sorted(map(str, fts.nodes))})")
+        return region
+    internal = frozenset(getattr(scenario, "initial_internal", ()) or ())
+    if (region, internal, None) in fts:
+        return (region, internal, None)
+    for n in fts.nodes:  # the composed graph may spell the initial internal state differently
+        if n[0] == region and frozenset(n[1]) == internal and n[2] is None:
+            return n
+    raise UnknownNameError(f"the composed FTS has no initial node for region {region!r} with internal "
+                           f"state {sorted(internal)}; check the scenario's initial_internal")
