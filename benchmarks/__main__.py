@@ -1,7 +1,11 @@
 """``python -m benchmarks [SUITE] [ARGS]``: list the suites, or run one.
 
 Each suite is a module ``benchmarks/<suite>.py`` with ``main(argv=None) -> int`` whose
-docstring's first line describes it.
+docstring's first line describes it. Errors follow ``ltl-envs``'s exit status
+(:func:`ltl_envs.cli.run_command`): 0 ok, 1 a user error in one line on stderr, 2 usage.
+
+:func:`bench_command` is ``ltl-envs bench`` (entry point ``bench`` of the group
+``ltl_envs.commands``): the ``baselines`` suite.
 """
 
 from __future__ import annotations
@@ -40,7 +44,16 @@ def main(argv: list[str] | None = None) -> int:
         extra = f"; did you mean {hint[0]!r}?" if hint else ""
         print(f"unknown suite {name!r}{extra} (available: {', '.join(sorted(available))})", file=sys.stderr)
         return 2
-    return int(importlib.import_module(f"benchmarks.{name}").main(rest) or 0)
+    from ltl_envs.cli import run_command
+
+    return run_command(f"python -m benchmarks {name}", importlib.import_module(f"benchmarks.{name}").main, rest)
+
+
+def bench_command(argv: list[str]) -> int:
+    """run the baseline benchmarks: planner vs random policy on every built-in env (the main job)"""
+    from benchmarks.baselines import main as baselines_main
+
+    return baselines_main(list(argv), prog="ltl-envs bench")
 
 
 if __name__ == "__main__":

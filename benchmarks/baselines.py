@@ -1,41 +1,57 @@
-"""Planner baseline vs random policy on every built-in env: satisfaction, violations, acceptance.
+"""Planner baseline vs random policy on every built-in env: success, accepting visits, violations.
 
-The main job of the README's quick start (``./dev bench``). For each registered ``ltl_envs/`` id
-it runs :class:`planners.agents.PlannerAgent` (the thesis's model-checking planner executed by the
-hybrid controller, Alg. 5–6; relaxed plan of Ch. 3 when the task is infeasible) and
-:class:`planners.agents.RandomAgent` for a few seeded episodes each, prints one row per (env,
-agent) and writes one PNG per planner trajectory (``--out``, default ``results/``).
+The main job of the README's quick start (``./dev bench``, also ``ltl-envs bench``). For each
+registered ``ltl_envs/`` id it runs :class:`planners.agents.PlannerAgent` (the thesis's
+model-checking planner executed by the hybrid controller, Alg. 5–6; relaxed plan of Ch. 3 when
+the task is infeasible) and :class:`planners.agents.RandomAgent` for a few seeded episodes each,
+prints one row per (env, agent) and writes one PNG per planner trajectory (``--out``, default
+``results/``).
 
-Columns: ``sat rate`` / ``viol rate`` — fraction of episodes that ended satisfied (good prefix)
-or violated (bad prefix); ``acc/1k steps`` — accepting visits per 1,000 steps (the recurrence
-signal); ``1st acc steps`` — mean steps to the first accepting visit or satisfaction over the
-episodes that had one (``-`` if none); ``ep steps`` — mean episode length; ``plan cost`` — the
-plan's prefix + γ·suffix cost (eq. 2.10); ``dist_phi`` — the relaxed plan's violation distance
-(eq. 3.9), ``-`` when the task is feasible; ``wall s`` — wall time of the row's episodes,
-planning included.
+The columns that fit the task's class (``task``, the syntactic class of the env's formula):
 
-Episode k uses seed ``--seed + k``. The built-in scenarios start the robot at a fixed pose and
-their dynamics are deterministic, so the planner's episodes coincide; the random policy's differ
-(one RNG per row, seeded with ``--seed``). ``--repeat`` is not used by this suite.
+- ``success`` — co-safe (and obligation) tasks, which a finite prefix decides: fraction of
+  episodes that ended satisfied. ``-`` for other tasks, which no finite episode satisfies.
+- ``1st acc steps`` / ``steps/acc`` — recurrence, persistence and reactivity tasks (``GF``,
+  ``FG``), satisfied by visiting accepting states forever: mean steps to the first accepting
+  visit, and mean steps between consecutive accepting visits (over the episodes with at least
+  one, resp. two visits; ``-`` if none). The planner does its job when both are finite and
+  ``viol rate`` is 0. ``-`` for co-safe tasks.
+- ``viol rate`` — every task: fraction of episodes that ended with a violation (bad prefix).
+- ``ep steps`` — mean episode length; ``plan cost`` — the plan's prefix + γ·suffix cost
+  (eq. 2.10); ``dist_phi`` — the relaxed plan's violation distance (eq. 3.9), ``-`` when the
+  task is feasible; ``wall s`` — wall time of the row's episodes, planning included.
+
+Episode k uses seed ``--seed + k`` (the reset seed places the robot where the scenario's start is a
+region; the random policy has one RNG per row, seeded with ``--seed``). ``--repeat`` is not used by
+this suite. Every argument (episode counts, ids, output folder and CSV file, matplotlib for the
+figures) is checked before the first episode runs.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import sys
+import tempfile
 import time
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from benchmarks._harness import Table, add_common_args, header
+from ltl_envs.errors import MissingDependencyError, ParameterError, UnknownNameError
 
-__all__ = ["main", "run_episode", "env_ids"]
+__all__ = ["main", "run_episode", "env_ids", "task_class", "validate_args"]
 
-COLUMNS = ["env id", "agent", "episodes", "sat rate", "viol rate", "acc/1k steps", "1st acc steps",
+COLUMNS = ["env id", "agent", "task", "episodes", "success", "1st acc steps", "steps/acc", "viol rate",
            "ep steps", "plan cost", "dist_phi", "wall s"]
-WIDTHS = [36, 9, 10, 10, 11, 14, 15, 10, 11, 10, 9]
+WIDTHS = [30, 9, 13, 10, 9, 15, 11, 11, 10, 11, 10, 9]
+
+#: task classes decided by a finite prefix (a success rate fits) vs by infinite behaviour
+_FINITE = ("co-safety", "obligation")
+_INFINITE = ("recurrence", "persistence", "reactivity")
 
 
 def env_ids() -> list[str]:
@@ -47,26 +63,54 @@ def env_ids() -> list[str]:
     return sorted(k for k in gymnasium.registry if k.startswith("ltl_envs/"))
 
 
+def task_class(formula: str | None) -> str:
+    """The syntactic class of a task (Manna-Pnueli, ``Formula.syntactic_class``); ``none`` without one.
+
+    >>> task_class("F a & F b"), task_class("GF a & GF b"), task_class("FG a"), task_class("G !a")
+    ('co-safety', 'recurrence', 'persistence', 'safety')
+    """
+    if not formula:
+        return "none"
+    from ltl_envs.logic import parse
+
+    return parse(formula).syntactic_class
+
+
+def _env_formula(env) -> str | None:
+    return getattr(getattr(env.unwrapped, "buchi", None), "formula", None) or \
+        env.unwrapped.scenario.task.combined
+
+
 def run_episode(env, agent, seed: int, *, max_steps: int | None = None) -> dict:
-    """One episode of ``agent`` in ``env``: outcome, accepting visits, first acceptance, xy trace."""
+    """One episode of ``agent`` in ``env``: outcome, accepting visit steps, actions, xy trace."""
     obs, info = env.reset(seed=seed)
     agent.reset(obs, info)
     xy = [np.asarray(obs["state"], dtype=float).reshape(-1)[:2].copy()]
+    names = [a.name for a in (getattr(env.unwrapped.scenario, "actions", ()) or ())]
     steps, visits, first = 0, 0, None
+    accept_steps: list[int] = []
+    actions: list[tuple[float, float, str]] = []
     satisfied = violation = False
     while True:
-        obs, _reward, terminated, truncated, info = env.step(agent.act(obs, info))
+        action = agent.act(obs, info)
+        obs, _reward, terminated, truncated, info = env.step(action)
         steps += 1
-        xy.append(np.asarray(obs["state"], dtype=float).reshape(-1)[:2].copy())
+        pos = np.asarray(obs["state"], dtype=float).reshape(-1)[:2].copy()
+        xy.append(pos)
+        k = int(action.get("action", 0)) if isinstance(action, dict) else 0
+        if k > 0 and not info.get("action_failed", False) and k <= len(names):
+            actions.append((float(pos[0]), float(pos[1]), names[k - 1]))
         visits = int(info.get("accepting_visits", visits))
+        if info.get("accepting", False):
+            accept_steps.append(steps)
         satisfied = satisfied or bool(info.get("satisfied", False))
         violation = violation or bool(info.get("violation", False))
         if first is None and (info.get("accepting", False) or satisfied):
             first = steps
         if terminated or truncated or (max_steps is not None and steps >= max_steps):
             break
-    return {"steps": steps, "visits": visits, "first": first, "satisfied": satisfied,
-            "violation": violation, "xy": np.array(xy)}
+    return {"steps": steps, "visits": visits, "first": first, "accept_steps": accept_steps,
+            "satisfied": satisfied, "violation": violation, "xy": np.array(xy), "actions": actions}
 
 
 def _short(env_id: str) -> str:
@@ -74,66 +118,137 @@ def _short(env_id: str) -> str:
 
 
 def _plot(env, agent, ep: dict, path: Path, title: str) -> Path:
-    import matplotlib
-
-    matplotlib.use("Agg")
     from ltl_envs.world.plot import plot_trajectory
 
-    plot_trajectory(env.unwrapped.scenario.workspace, ep["xy"], path, title=title,
-                    plan_regions=getattr(agent, "plan_regions", None))
+    plan = getattr(agent, "plan", None)
+    dist_phi = float(plan.dist_phi) if plan is not None and getattr(agent, "relaxed", False) else None
+    plot_trajectory(env.unwrapped.scenario.workspace, ep["xy"], path, title=title, task=_env_formula(env),
+                    plan_regions=getattr(agent, "plan_regions", None), actions=ep["actions"],
+                    dist_phi=dist_phi)
     return path
 
 
-def _row(env_id: str, name: str, eps: list[dict], agent, wall: float) -> list:
+def _mean(xs: list[float]) -> float | None:
+    return float(np.mean(xs)) if xs else None
+
+
+def _row(env_id: str, name: str, cls: str, eps: list[dict], agent, wall: float) -> list:
     n = len(eps)
     total = sum(e["steps"] for e in eps)
-    firsts = [e["first"] for e in eps if e["first"] is not None]
     plan = getattr(agent, "plan", None)
     cost = float(plan.cost) if plan is not None else None
-    dist_phi = None
-    if plan is not None and getattr(agent, "relaxed", False):
-        dist_phi = float(getattr(plan, "dist_phi", float("nan")))
-    return [env_id, name, n, sum(e["satisfied"] for e in eps) / n, sum(e["violation"] for e in eps) / n,
-            1000.0 * sum(e["visits"] for e in eps) / max(total, 1),
-            float(np.mean(firsts)) if firsts else None, total / n, cost, dist_phi, wall]
+    dist_phi = float(plan.dist_phi) if plan is not None and getattr(agent, "relaxed", False) else None
+    success = first = between = None
+    if cls in _FINITE:
+        success = sum(e["satisfied"] for e in eps) / n
+    elif cls in _INFINITE:
+        first = _mean([e["first"] for e in eps if e["first"] is not None])
+        between = _mean([float(np.mean(np.diff(e["accept_steps"]))) for e in eps if len(e["accept_steps"]) >= 2])
+    return [env_id.split("/", 1)[-1], name, cls, n, success, first, between,
+            sum(e["violation"] for e in eps) / n, total / n, cost, dist_phi, wall]
 
 
-def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m benchmarks baselines", description=__doc__.splitlines()[0])
+def _parser(prog: str) -> argparse.ArgumentParser:
+    from ltl_envs.cli import EXIT_STATUS
+    from ltl_envs.world.robot import DYNAMICS
+
+    parser = argparse.ArgumentParser(prog=prog, description=__doc__.splitlines()[0],
+                                     epilog=EXIT_STATUS)
     add_common_args(parser, seed=2014)
-    parser.add_argument("--episodes", type=int, default=3, help="episodes per agent and env (default 3)")
+    parser.add_argument("--episodes", type=int, default=3, help="episodes per agent and env, >= 1 (default 3)")
     parser.add_argument("--ids", nargs="+", default=None, metavar="ID",
                         help="env ids to run (full 'ltl_envs/Name-v0' or just 'Name'); default: all")
-    parser.add_argument("--max-steps", type=int, default=None, help="cap on episode length (default: the env's)")
+    parser.add_argument("--max-steps", type=int, default=None,
+                        help="cap on episode length, >= 1 (default: the env's)")
     parser.add_argument("--no-plots", action="store_true", help="do not write trajectory PNGs")
-    parser.add_argument("--dynamics", default=None, help="robot dynamics override, e.g. 'unicycle'")
-    args = parser.parse_args(argv)
+    parser.add_argument("--dynamics", default=None, choices=DYNAMICS, help="robot dynamics override")
+    return parser
+
+
+def _writable_dir(path: Path, option: str) -> None:
+    try:
+        path.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path, prefix=".write-test-"):
+            pass
+    except OSError as exc:
+        raise ParameterError(f"{option} {str(path)!r} is not a writable folder ({exc.strerror or exc}); "
+                             f"choose another with {option} DIR") from None
+
+
+def _writable_file(path: Path, option: str) -> None:
+    if path.is_dir():
+        raise ParameterError(f"{option} {str(path)!r} is a folder; give a file name such as {path / 'baselines.csv'}")
+    existed = path.exists()
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with open(path, "a"):
+            pass
+    except OSError as exc:
+        raise ParameterError(f"{option} {str(path)!r} cannot be written ({exc.strerror or exc})") from None
+    if not existed:
+        path.unlink()
+
+
+def _resolve_ids(names: list[str] | None) -> list[str]:
+    ids = env_ids()
+    if not names:
+        return ids
+    chosen = []
+    for name in names:
+        full = name if name.startswith("ltl_envs/") else f"ltl_envs/{name}"
+        if full not in ids and "-v" not in full:
+            full = f"{full}-v0"
+        if full not in ids:
+            import difflib
+
+            hint = difflib.get_close_matches(full, ids, n=1)
+            extra = f"; did you mean {hint[0]!r}?" if hint else ""
+            raise UnknownNameError(f"--ids: unknown env id {name!r}{extra} (registered: {', '.join(ids)})")
+        chosen.append(full)
+    return chosen
+
+
+def validate_args(args: argparse.Namespace) -> list[str]:
+    """Check every argument before any episode runs; returns the env ids to run.
+
+    Raises
+    ------
+    ParameterError
+        ``--episodes`` or ``--max-steps`` below 1, ``--out`` or ``--csv`` not writable.
+    UnknownNameError
+        An ``--ids`` entry that is not a registered id.
+    MissingDependencyError
+        matplotlib is missing and figures were asked for.
+    """
+    if args.episodes < 1:
+        raise ParameterError(f"--episodes must be >= 1, got {args.episodes}")
+    if args.max_steps is not None and args.max_steps < 1:
+        raise ParameterError(f"--max-steps must be >= 1, got {args.max_steps}")
+    ids = _resolve_ids(args.ids)
+    if not ids:
+        raise UnknownNameError("no ltl_envs/ ids are registered")
+    if not args.no_plots:
+        try:
+            import matplotlib  # noqa: F401
+        except ImportError:
+            raise MissingDependencyError(
+                'the trajectory figures need matplotlib: pip install "ltl-envs[plots]" '
+                '(or pass --no-plots)') from None
+        _writable_dir(args.out, "--out")
+    if args.csv is not None:
+        _writable_file(args.csv, "--csv")
+    return ids
+
+
+def main(argv: list[str] | None = None, *, prog: str = "python -m benchmarks baselines") -> int:
+    args = _parser(prog).parse_args(argv)
+    ids = validate_args(args)
     os.environ.setdefault("MPLBACKEND", "Agg")
     os.environ.setdefault("SDL_VIDEODRIVER", "dummy")
 
     import gymnasium
 
     from planners.agents import PlannerAgent, RandomAgent
-
-    ids = env_ids()
-    if args.ids:
-        chosen = []
-        for name in args.ids:
-            full = name if name.startswith("ltl_envs/") else f"ltl_envs/{name}"
-            if full not in ids and "-v" not in full:
-                full = f"{full}-v0"
-            if full not in ids:
-                import difflib
-
-                hint = difflib.get_close_matches(full, ids, n=1)
-                extra = f"; did you mean {hint[0]!r}?" if hint else ""
-                print(f"unknown env id {name!r}{extra} (registered: {', '.join(ids)})", file=sys.stderr)
-                return 2
-            chosen.append(full)
-        ids = chosen
-    if not ids:
-        print("no ltl_envs/ ids are registered", file=sys.stderr)
-        return 1
 
     print(header("baselines", args.seed))
     table = Table(COLUMNS, WIDTHS)
@@ -145,6 +260,7 @@ def main(argv: list[str] | None = None) -> int:
     for env_id in ids:
         for name in ("planner", "random"):
             env = gymnasium.make(env_id, **kwargs)
+            cls = task_class(_env_formula(env))
             try:
                 t0 = time.perf_counter()
                 agent = PlannerAgent(env) if name == "planner" else RandomAgent(env, seed=args.seed)
@@ -153,18 +269,18 @@ def main(argv: list[str] | None = None) -> int:
                 wall = time.perf_counter() - t0
             except Exception as exc:  # report and go on: one broken env must not hide the others
                 failures.append(f"{env_id} {name}: {type(exc).__name__}: {exc}")
-                print(f"{env_id:>36}{name:>9}   failed: {type(exc).__name__}: {exc}", flush=True)
+                print(f"{env_id:>30}{name:>9}   failed: {type(exc).__name__}: {exc}", flush=True)
                 env.close()
                 continue
-            table.add(_row(env_id, name, eps, agent, wall))
+            table.add(_row(env_id, name, cls, eps, agent, wall))
             if name == "planner" and not args.no_plots:
                 for k, ep in enumerate(eps):
                     path = args.out / f"{_short(env_id)}_planner_seed{args.seed + k}.png"
-                    path.parent.mkdir(parents=True, exist_ok=True)
-                    outcome = "satisfied" if ep["satisfied"] else "violated" if ep["violation"] else \
-                        f"{ep['visits']} accepting visits"
+                    outcome = ("satisfied" if ep["satisfied"] else "violated" if ep["violation"] else
+                               f"{ep['visits']} accepting visits")
                     try:
-                        title = f"{env_id.split('/')[-1]} planner, seed {args.seed + k}: {outcome}, {ep['steps']} steps"
+                        title = (f"{env_id.split('/')[-1]}, planner, seed {args.seed + k}: {outcome} "
+                                 f"in {ep['steps']} steps")
                         written.append(_plot(env, agent, ep, path, title))
                     except Exception as exc:
                         failures.append(f"{env_id} plot: {type(exc).__name__}: {exc}")
@@ -186,4 +302,6 @@ def main(argv: list[str] | None = None) -> int:
 
 
 if __name__ == "__main__":
-    sys.exit(main())
+    from ltl_envs.cli import run_command
+
+    sys.exit(run_command("python -m benchmarks baselines", main, sys.argv[1:]))

@@ -1,4 +1,4 @@
-"""The ``ltl-envs`` command line.
+"""The ``ltl-envs`` command line: ``translate`` here, every other subcommand found through entry points.
 
 Subcommands
 -----------
@@ -7,76 +7,108 @@ Subcommands
     stdout: a Spin never claim as ltl2ba prints it (default), HOA v1, or Graphviz dot.
     ``--stats`` prints one line ``states N transitions T seconds S`` on **stderr**, so
     stdout stays a valid automaton file (``transitions`` counts guard cubes, as ltl2ba does).
-``ltl-envs plan ARGS...``
-    The model-checking planner (``planners.cli.plan_main``).
-``ltl-envs bench ARGS...``
-    The baseline benchmark suite (``python -m benchmarks baselines ARGS...``).
+``ltl-envs plan``, ``ltl-envs export-fts``
+    The model-checking planner (registered by ``planners.cli``).
+``ltl-envs bench``
+    The baseline benchmark suite (registered by ``benchmarks.__main__``).
 
-Exit status: 0 on success, 2 for a usage or LTL syntax error (the message, with a caret
-under the offending column, goes to stderr; no traceback), 1 for other ltl-envs errors.
+Why entry points
+----------------
+Dependencies point one way: ``planners`` and ``benchmarks`` import ``ltl_envs``, and ``ltl_envs``
+never imports them, not even lazily. So this module does not know the planner's or the
+benchmarks' commands: they register themselves in the entry-point group ``ltl_envs.commands``
+(``pyproject.toml``, ``[project.entry-points."ltl_envs.commands"]``), each a function
+``main(argv) -> int`` whose docstring's first line is its summary, and :func:`commands` finds
+them with :func:`importlib.metadata.entry_points`. ``translate`` needs only ``ltl_envs`` and is
+native. A third-party package can add its own commands the same way.
+
+Exit status (the same for every subcommand, run through :func:`run_command`): 0 on success;
+1 for a user error — every ``LtlEnvsError`` (bad formula, scenario, parameter, infeasible task,
+missing optional dependency) and every ``OSError`` on a file the command was told to read or
+write — reported as one line ``ltl-envs COMMAND: message`` on stderr, never a traceback;
+2 for a usage error (unknown command or option, missing argument), with argparse's usage line.
 """
 
 from __future__ import annotations
 
 import argparse
+import difflib
 import sys
 import time
-from typing import Sequence
+from typing import Callable, Sequence
 
 from .errors import LtlEnvsError, LtlSyntaxError
 
-__all__ = ["main", "build_parser"]
+__all__ = ["main", "commands", "run_command", "command_parser", "EXIT_STATUS", "ENTRY_POINT_GROUP"]
+
+#: the entry-point group other packages register ``ltl-envs`` subcommands in
+ENTRY_POINT_GROUP = "ltl_envs.commands"
+
+#: the exit-status paragraph of every ``--help``
+EXIT_STATUS = ("exit status: 0 ok; 1 user error (bad formula, scenario, parameter or file; infeasible "
+               "task; missing extra), reported in one line on stderr; 2 usage error")
 
 _FORMATS = ("never", "hoa", "dot")
 
-
-def build_parser() -> argparse.ArgumentParser:
-    """The argument parser of ``ltl-envs``."""
-    parser = argparse.ArgumentParser(
-        prog="ltl-envs",
-        description="LTL motion and task planning (M. Guo, KTH 2014): translation, planning, benchmarks.")
-    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
-    sub.required = True
-
-    tr = sub.add_parser("translate", help="translate an LTL formula to a Büchi automaton",
-                        description="Translate an LTL formula (Spot or ltl2ba syntax, e.g. "
-                                    "'[]<>a && !b U c') to a state-based Büchi automaton.")
-    tr.add_argument("formula", metavar="FORMULA", help="the LTL formula (quote it for the shell)")
-    tr.add_argument("--format", "-f", choices=_FORMATS, default="never",
-                    help="output format: Spin never claim (default), HOA v1, or Graphviz dot")
-    tr.add_argument("--stats", action="store_true",
-                    help="print 'states N transitions T seconds S' on stderr")
-    tr.add_argument("--no-simplify", dest="simplify", action="store_false",
-                    help="skip the LTL rewriting before translation (automaton reductions still apply)")
-    tr.set_defaults(handler=_translate)
-
-    pl = sub.add_parser("plan", help="plan with the model-checking baseline (planners.cli)",
-                        add_help=False)
-    pl.add_argument("args", nargs=argparse.REMAINDER)
-    pl.set_defaults(handler=_plan)
-
-    be = sub.add_parser("bench", help="run the baseline benchmarks (python -m benchmarks baselines)",
-                        add_help=False)
-    be.add_argument("args", nargs=argparse.REMAINDER)
-    be.set_defaults(handler=_bench)
-    return parser
+Command = Callable[[Sequence[str]], int]
 
 
-def _translate(ns: argparse.Namespace) -> int:
+def command_parser(prog: str, description: str) -> argparse.ArgumentParser:
+    """An argument parser for a subcommand, whose ``--help`` ends with :data:`EXIT_STATUS`."""
+    return argparse.ArgumentParser(prog=prog, description=description, epilog=EXIT_STATUS)
+
+
+def one_line(err: BaseException) -> str:
+    """The error as one line: its type and message (an LTL syntax error with its column)."""
+    if isinstance(err, LtlSyntaxError):
+        return f"syntax error: {err.reason} at column {err.position + 1} of {err.text!r}"
+    if isinstance(err, OSError) and err.filename is not None:
+        return f"{type(err).__name__}: cannot access {err.filename!r}: {err.strerror or err}"
+    text = " ".join(str(err).split())
+    return f"{type(err).__name__}: {text}" if text else type(err).__name__
+
+
+def run_command(prog: str, fn: Command, argv: Sequence[str]) -> int:
+    """Run ``fn(argv)`` with the exit-status convention of the module docstring.
+
+    Examples
+    --------
+    >>> def boom(argv):
+    ...     from ltl_envs.errors import ParameterError
+    ...     raise ParameterError("--episodes must be >= 1, got 0")
+    >>> run_command("ltl-envs demo", boom, [])   # one line on stderr, no traceback
+    1
+    """
+    try:
+        return int(fn(list(argv)) or 0)
+    except SystemExit as exit_:  # argparse: --help (0) or a usage error (2)
+        code = exit_.code
+        return 0 if code in (None, 0) else 2 if isinstance(code, int) else 1
+    except (LtlEnvsError, OSError) as err:
+        print(f"{prog}: {one_line(err)}", file=sys.stderr)
+        return 1
+
+
+def _translate(argv: Sequence[str]) -> int:
+    """translate an LTL formula to a Büchi automaton (never claim, HOA or dot)"""
+    p = command_parser("ltl-envs translate",
+                       "Translate an LTL formula (Spot or ltl2ba syntax, e.g. '[]<>a && !b U c') to a "
+                       "state-based Büchi automaton.")
+    p.add_argument("formula", metavar="FORMULA", help="the LTL formula (quote it for the shell)")
+    p.add_argument("--format", "-f", choices=_FORMATS, default="never",
+                   help="output format: Spin never claim (default), HOA v1, or Graphviz dot")
+    p.add_argument("--stats", action="store_true", help="print 'states N transitions T seconds S' on stderr")
+    p.add_argument("--no-simplify", dest="simplify", action="store_false",
+                   help="skip the LTL rewriting before translation (automaton reductions still apply)")
+    ns = p.parse_args(list(argv))
     from .logic.parse import parse
-
-    formula = parse(ns.formula)  # LtlSyntaxError is reported by main()
     from .logic.translate import translate
 
+    formula = parse(ns.formula)
     start = time.perf_counter()
     buchi = translate(formula, simplify=ns.simplify)
     seconds = time.perf_counter() - start
-    if ns.format == "never":
-        text = buchi.to_never_claim()
-    elif ns.format == "hoa":
-        text = buchi.to_hoa()
-    else:
-        text = buchi.to_dot()
+    text = {"never": buchi.to_never_claim, "hoa": buchi.to_hoa, "dot": buchi.to_dot}[ns.format]()
     sys.stdout.write(text)
     if ns.stats:
         print(f"states {buchi.n_states} transitions {buchi.n_transitions} seconds {seconds:.6f}",
@@ -84,26 +116,47 @@ def _translate(ns: argparse.Namespace) -> int:
     return 0
 
 
-def _plan(ns: argparse.Namespace) -> int:
+def commands() -> dict[str, Callable[[], Command]]:
+    """Command name -> loader of its function: ``translate`` and the ``ltl_envs.commands`` entry points."""
+    from importlib.metadata import entry_points
+
+    out: dict[str, Callable[[], Command]] = {"translate": lambda: _translate}
+    for ep in entry_points(group=ENTRY_POINT_GROUP):
+        out.setdefault(ep.name, ep.load)
+    return out
+
+
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
     try:
-        from planners.cli import plan_main
-    except ImportError as err:
-        return _missing("plan", "planners.cli", err)
-    return int(plan_main(list(ns.args)) or 0)
+        return version("ltl-envs")
+    except PackageNotFoundError:  # run from a checkout that is not installed
+        from . import __version__
+
+        return __version__
 
 
-def _bench(ns: argparse.Namespace) -> int:
-    try:
-        from benchmarks.__main__ import main as bench_main
-    except ImportError as err:
-        return _missing("bench", "benchmarks", err)
-    return int(bench_main(["baselines", *ns.args]) or 0)
+def _summary(fn: Command) -> str:
+    doc = (fn.__doc__ or "").strip()
+    return doc.splitlines()[0] if doc else ""
 
 
-def _missing(command: str, module: str, err: ImportError) -> int:
-    print(f"ltl-envs {command}: cannot import {module} ({err}); run from a checkout or install "
-          f"ltl-envs with its planners and benchmarks packages", file=sys.stderr)
-    return 1
+_USAGE = "usage: ltl-envs [-h] [--version] COMMAND [ARGS...]   (ltl-envs COMMAND --help for its options)"
+
+
+def _help(cmds: dict[str, Callable[[], Command]]) -> str:
+    lines = [_USAGE, "", "LTL motion and task planning (M. Guo, KTH 2014): translation, planning, benchmarks.",
+             "", "commands:"]
+    for name in sorted(cmds):
+        try:
+            summary = _summary(cmds[name]())
+        except ImportError as exc:  # a registered package that cannot be imported
+            summary = f"(unavailable: {exc})"
+        lines.append(f"  {name:<12} {summary}")
+    lines += ["", "options:", "  -h, --help   show this help and exit", "  --version    print the version and exit",
+              "", EXIT_STATUS]
+    return "\n".join(lines)
 
 
 def main(argv: Sequence[str] | None = None) -> int:
@@ -111,26 +164,36 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     Examples
     --------
-    >>> main(["translate", "G (a U )"])  # the message and a caret go to stderr
+    >>> main(["translate", "G (a U )"])  # one line with the column goes to stderr
+    1
+    >>> main(["transalte", "G a"])       # a usage error: did you mean 'translate'?
     2
     """
     args = list(sys.argv[1:] if argv is None else argv)
-    passthrough = {"plan": _plan, "bench": _bench}
-    if args and args[0] in passthrough:  # hand every further argument (even --help) over
-        ns = argparse.Namespace(command=args[0], args=args[1:], handler=passthrough[args[0]])
-    else:
-        try:
-            ns = build_parser().parse_args(args)
-        except SystemExit as exit_:  # argparse exits on --help and on usage errors
-            return int(exit_.code or 0)
-    try:
-        return ns.handler(ns)
-    except LtlSyntaxError as err:
-        print(f"ltl-envs {ns.command}: syntax error: {err}", file=sys.stderr)
+    cmds = commands()
+    if not args:
+        print(_USAGE, file=sys.stderr)
         return 2
-    except LtlEnvsError as err:
-        print(f"ltl-envs {ns.command}: {type(err).__name__}: {err}", file=sys.stderr)
+    if args[0] in ("-h", "--help"):
+        print(_help(cmds))
+        return 0
+    if args[0] == "--version":
+        print(f"ltl-envs {_version()}")
+        return 0
+    name = args[0]
+    if name not in cmds:
+        hint = difflib.get_close_matches(name, cmds, n=1)
+        more = f"; did you mean {hint[0]!r}?" if hint else ""
+        print(f"{_USAGE}\nltl-envs: unknown command {name!r}{more} (commands: {', '.join(sorted(cmds))}; "
+              f"plan, export-fts and bench are registered by the installed planners and benchmarks "
+              f"packages: pip install -e .)", file=sys.stderr)
+        return 2
+    try:
+        fn = cmds[name]()
+    except ImportError as exc:
+        print(f"ltl-envs {name}: cannot load the command: {exc}", file=sys.stderr)
         return 1
+    return run_command(f"ltl-envs {name}", fn, args[1:])
 
 
 if __name__ == "__main__":  # pragma: no cover

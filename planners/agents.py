@@ -30,11 +30,10 @@ from typing import Any, Hashable
 
 import numpy as np
 
-from ltl_envs.errors import InfeasibleTaskError, UnknownNameError
+from ltl_envs.errors import UnknownNameError
 
 from ._plan import _check_alpha, _check_gamma, _check_method
-from .plan import plan as _plan
-from .scenario_fts import initial_node, scenario_fts, start_region
+from .scenario_fts import initial_node, plan_or_relax, scenario_fts, start_region
 
 __all__ = ["PlannerAgent", "RandomAgent"]
 
@@ -173,18 +172,9 @@ class PlannerAgent:
 
     # ------------------------------------------------------------------ planning
     def _solve(self, fts, initial, spec):
-        """(plan, relaxed): the exact optimum if one exists, else the least-violating plan.
-
-        A hard/soft task is first planned exactly as ``(hard) && (soft)``; only when that is
-        infeasible does the safety-ensured product (Def. 3.4) relax the soft part, never the
-        hard one (Thm. 3.3). A plain task falls back to the relaxed product (Def. 3.1).
-        """
-        kw: dict[str, Any] = dict(gamma=self.gamma, initial=initial, method=self.method)
+        """(plan, relaxed) of :func:`planners.scenario_fts.plan_or_relax` for the env's task."""
         task = spec if getattr(spec, "combined", None) else self._u.buchi
-        try:
-            return _plan(fts, task, **kw), False
-        except InfeasibleTaskError:
-            return _plan(fts, task, alpha=self.alpha, **kw), True
+        return plan_or_relax(fts, initial, task, gamma=self.gamma, alpha=self.alpha, method=self.method)
 
     def reset(self, obs: dict, info: dict | None = None) -> None:
         """Plan for the env's current task from the region the robot stands in (or the nearest).

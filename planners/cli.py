@@ -1,52 +1,104 @@
-"""``ltl-envs plan``: plan from an FTS file and an LTL formula on the command line (thesis Alg. 1).
+"""``ltl-envs plan`` and ``ltl-envs export-fts``: the planner on the command line (thesis Alg. 1).
 
-``ltl-envs plan FTS.json FORMULA [--gamma G] [--alpha A] [--hard H --soft S]
-[--method full|on-the-fly] [--initial NODE]`` reads networkx node-link JSON
-(:func:`planners.fts.fts_from_json`), plans, and prints the prefix, the suffix (repeated
-forever), the actions (for composed FTS whose nodes are ``(region, action)`` or
-``(region, internal, action)`` tuples), the costs and the statistics. Errors go to stderr
-with exit status 2.
+Registered as subcommands of ``ltl-envs`` through the entry-point group ``ltl_envs.commands``
+(see :mod:`ltl_envs.cli`, which does not import this package).
+
+``ltl-envs plan --scenario NAME_OR_PATH [--task F] [--seed K]``
+    Builds the scenario's FTS exactly as :class:`planners.agents.PlannerAgent` does (region graph
+    for the robot's radius, composed with the action model; :mod:`planners.scenario_fts`), starts
+    from the region the robot stands in after ``reset(seed=K)``, and prints the plan the agent
+    executes: the exact optimum, or — when the task is infeasible and no ``--alpha`` is given —
+    the least-violating plan with the agent's α = 100.
+``ltl-envs plan --fts FTS.json [--task F]`` (also ``ltl-envs plan FTS.json F``)
+    Reads networkx node-link JSON (:func:`planners.fts.fts_from_json`) and plans.
+``ltl-envs export-fts NAME_OR_PATH -o fts.json``
+    Writes the scenario's FTS as the node-link JSON that ``--fts`` reads (labels as sorted lists,
+    ``graph.initial`` the start node), so ``plan --fts`` of the export prints the same plan.
+
+Options of ``plan``: ``--gamma``, ``--alpha`` (relaxed product, Sec. 3.2), ``--hard``/``--soft``
+(Sec. 3.3), ``--method full|on-the-fly``, ``--initial NODE`` (JSON). The output lists the prefix,
+the suffix (repeated forever), the actions of a composed FTS, the costs and the statistics.
+Exit status as for every ``ltl-envs`` command: 0 ok, 1 user error (one line), 2 usage.
 """
 
 from __future__ import annotations
 
-import argparse
 import json
 import sys
-from typing import Any, Sequence
+from pathlib import Path
+from typing import Any, Hashable, Sequence
 
-from ltl_envs.errors import LtlEnvsError
+import networkx as nx
 
-__all__ = ["plan_main"]
+from ltl_envs.cli import command_parser, run_command
+from ltl_envs.errors import ParameterError
 
+__all__ = ["plan_command", "export_fts_command", "plan_main", "fts_to_json", "node_text"]
 
-def _parser() -> argparse.ArgumentParser:
-    p = argparse.ArgumentParser(prog="ltl-envs plan", description="Optimal prefix-suffix plan of an FTS for an LTL task.")
-    p.add_argument("fts", help="FTS as networkx node-link JSON (nodes with 'label' lists, links with 'weight')")
-    p.add_argument("formula", nargs="?", default=None, help="LTL task (Spot or ltl2ba syntax)")
-    p.add_argument("--gamma", type=float, default=1.0, help="suffix weight of eq. 2.10 (default %(default)s)")
-    p.add_argument("--alpha", type=float, default=None, help="plan in the relaxed product with this α (Sec. 3.2)")
-    p.add_argument("--hard", default=None, help="hard task (never relaxed, Sec. 3.3)")
-    p.add_argument("--soft", default=None, help="soft task (relaxed with --alpha, Sec. 3.3)")
-    p.add_argument("--method", default="full", choices=["full", "on-the-fly"], help="product construction")
-    p.add_argument("--initial", default=None,
-                   help="initial node as JSON (e.g. '[0, 0]' or '\"base\"'); default: the file's graph.initial")
-    return p
+#: the agent's default violation weight (planners.agents.PlannerAgent)
+_AGENT_ALPHA = 100.0
 
 
-def _node_text(x: Any) -> str:
-    return repr(x) if not isinstance(x, str) else x
+# ---- node-link JSON ---------------------------------------------------------------------------------
+def _jsonable(x: Any) -> Any:
+    """A node id as JSON data: tuples become lists, sets sorted lists."""
+    if isinstance(x, (set, frozenset)):
+        return sorted(_jsonable(y) for y in x)
+    if isinstance(x, (tuple, list)):
+        return [_jsonable(y) for y in x]
+    return x
 
 
+def node_text(x: Any) -> str:
+    """A node as printed by ``plan``: names as they are, tuples as JSON (a frozenset as a sorted list),
+    so a scenario's FTS and its exported JSON print alike."""
+    return x if isinstance(x, str) else json.dumps(_jsonable(x))
+
+
+def fts_to_json(fts: nx.DiGraph, path: str | Path, *, initial: Hashable | None = None) -> Path:
+    """Write ``fts`` as networkx node-link JSON that :func:`planners.fts.fts_from_json` reads.
+
+    Node ``label`` is written as a sorted list, node ids that are tuples as lists, edges with their
+    ``weight`` (and ``kind``/``action`` for a composed FTS); ``graph.initial`` is ``initial`` (or the
+    FTS's own). Other attributes (centers, the action model object) are not part of an FTS and are
+    dropped.
+
+    Raises
+    ------
+    OSError
+        The file cannot be written.
+    """
+    g = nx.DiGraph()
+    init = initial if initial is not None else fts.graph.get("initial")
+    if init is not None:
+        g.graph["initial"] = _jsonable(init)
+    for n, d in fts.nodes(data=True):
+        g.add_node(n, label=sorted(d.get("label") or ()))
+    for u, v, d in fts.edges(data=True):
+        extra = {k: d[k] for k in ("kind", "action") if k in d}
+        g.add_edge(u, v, weight=float(d["weight"]), **extra)
+    data = nx.node_link_data(g, edges="links")
+    for nd in data["nodes"]:
+        nd["id"] = _jsonable(nd["id"])
+    for e in data["links"]:
+        e["source"], e["target"] = _jsonable(e["source"]), _jsonable(e["target"])
+    path = Path(path)
+    path.write_text(json.dumps(data, indent=1) + "\n")
+    return path
+
+
+# ---- printing -----------------------------------------------------------------------------------------
 def _action(x: Any) -> str | None:
     if isinstance(x, tuple) and len(x) in (2, 3) and (x[-1] is None or isinstance(x[-1], str)):
         return x[-1]
     return None
 
 
-def _print_plan(p: Any) -> None:
-    print("prefix: " + " -> ".join(_node_text(x) for x in p.prefix))
-    print("suffix: " + " -> ".join(_node_text(x) for x in p.suffix) + "   (repeated)")
+def _print_plan(p: Any, note: str | None = None) -> None:
+    if note:
+        print(note)
+    print("prefix: " + " -> ".join(node_text(x) for x in p.prefix))
+    print("suffix: " + " -> ".join(node_text(x) for x in p.suffix) + "   (repeated)")
     nodes = list(p.prefix) + list(p.suffix)
     if nodes and all(isinstance(x, tuple) and len(x) in (2, 3) for x in nodes):
         acts = [(k, _action(x)) for k, x in enumerate(nodes)]
@@ -56,45 +108,151 @@ def _print_plan(p: Any) -> None:
             for k, a in acts:
                 if a:
                     part = "prefix" if k < n_pre else "suffix"
-                    print(f"  {part:<6} at {_node_text(nodes[k][0])}: {a}")
+                    print(f"  {part:<6} at {node_text(nodes[k][0])}: {a}")
     print(f"prefix cost: {p.prefix_cost:.6g}")
     print(f"suffix cost: {p.suffix_cost:.6g}")
     print(f"cost: {p.cost:.6g} = prefix + {p.gamma:g} * suffix")
     if p.alpha is not None:
         print(f"cost_tau: {p.cost_tau:.6g}   dist_phi: {p.dist_phi:.6g}   alpha: {p.alpha:g}")
     print("stats: " + ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
-                                for k, v in p.stats.items()))
+                                for k, v in p.stats.items() if not k.endswith("_s")))
+
+
+# ---- scenarios ------------------------------------------------------------------------------------------
+def scenario_problem(name_or_path: str, *, task: str | None = None, seed: int = 0):
+    """``(fts, initial node, task)`` of a scenario as :class:`~planners.agents.PlannerAgent` sees it
+    after ``env.reset(seed=seed)``: the FTS of :func:`planners.scenario_fts.scenario_fts` for the
+    simulated robot's radius, the node of the region the robot stands in, and the env's task."""
+    from ltl_envs.envs.ltl_env import LtlEnv
+
+    from .agents import _task_spec
+    from .scenario_fts import initial_node, scenario_fts, start_region
+
+    env = LtlEnv(scenario=name_or_path, task=task)
+    try:
+        obs, _ = env.reset(seed=seed)
+        scen = env.scenario
+        fts = scenario_fts(scen, float(env.sim.robots[0].radius))
+        region = scen.workspace.region_names[start_region(scen.workspace, obs["state"][:2])]
+        spec = _task_spec(env)
+        return fts, initial_node(fts, scen, region), spec if spec.combined else env.buchi
+    finally:
+        env.close()
+
+
+# ---- plan ---------------------------------------------------------------------------------------------
+def _plan_parser():
+    p = command_parser("ltl-envs plan", "Optimal prefix-suffix plan (thesis Alg. 1, eq. 2.10) of a scenario's "
+                       "FTS or of an FTS file for an LTL task.")
+    src = p.add_mutually_exclusive_group()
+    src.add_argument("--scenario", metavar="NAME_OR_PATH",
+                     help="plan on a scenario (built-in name, generator name or .toml/.json file) as "
+                          "PlannerAgent does, from the region of its start after reset(seed=--seed)")
+    src.add_argument("--fts", metavar="FTS.json",
+                     help="plan on an FTS in networkx node-link JSON (nodes with 'label' lists, links "
+                          "with 'weight'); write one with 'ltl-envs export-fts'")
+    p.add_argument("positional", nargs="*", metavar="[FTS.json] [FORMULA]",
+                   help="without --scenario/--fts: the FTS file, then the formula; with them: the formula")
+    p.add_argument("--task", default=None, help="LTL task (Spot or ltl2ba syntax); default: the scenario's")
+    p.add_argument("--seed", type=int, default=0, help="reset seed that places the robot (--scenario; default 0)")
+    p.add_argument("--gamma", type=float, default=1.0, help="suffix weight of eq. 2.10 (default %(default)s)")
+    p.add_argument("--alpha", type=float, default=None,
+                   help="plan in the relaxed product with this α (Sec. 3.2); with --scenario an infeasible "
+                        f"task falls back to α = {_AGENT_ALPHA:g}, as PlannerAgent does")
+    p.add_argument("--hard", default=None, help="hard task (never relaxed, Sec. 3.3)")
+    p.add_argument("--soft", default=None, help="soft task (relaxed with --alpha, Sec. 3.3)")
+    p.add_argument("--method", default="full", choices=["full", "on-the-fly"], help="product construction")
+    p.add_argument("--initial", default=None,
+                   help="initial node as JSON (e.g. '[0, 0]' or '\"base\"'); default: the file's graph.initial "
+                        "or the scenario's start region")
+    return p
+
+
+def _parse_initial(text: str, fts: nx.DiGraph) -> Any:
+    try:
+        initial = json.loads(text)
+    except json.JSONDecodeError:
+        return text  # a bare node name
+    if isinstance(initial, list):
+        from .fts import _hashable
+
+        node = _hashable(initial)
+        return node if node in fts else [_hashable(x) for x in initial]
+    return initial
+
+
+def plan_command(argv: Sequence[str]) -> int:
+    """plan on a scenario (--scenario) or an FTS file (--fts) and print the prefix, suffix and costs"""
+    parser = _plan_parser()
+    ns = parser.parse_args(list(argv))
+    pos = list(ns.positional)
+    fts_path = ns.fts
+    if ns.scenario is None and fts_path is None:
+        if not pos:
+            parser.error("give --scenario NAME_OR_PATH or --fts FTS.json")
+        fts_path = pos.pop(0)
+    if len(pos) > 1:
+        parser.error(f"unexpected arguments {pos[1:]}")
+    formula = pos[0] if pos else None
+    if formula is not None and ns.task is not None:
+        parser.error("give the task either as FORMULA or as --task, not both")
+    task = formula if formula is not None else ns.task
+    if (ns.hard or ns.soft) and task:
+        raise ParameterError("give either a task (FORMULA / --task) or --hard/--soft, not both")
+    from ._plan import _check_alpha, _check_gamma
+
+    gamma = _check_gamma(ns.gamma)  # validated before any scenario is built
+    alpha = None if ns.alpha is None else _check_alpha(ns.alpha)
+    note = None
+    if ns.scenario is not None:
+        fts, initial, scen_task = scenario_problem(ns.scenario, task=task, seed=ns.seed)
+        if ns.initial is not None:
+            initial = _parse_initial(ns.initial, fts)
+        if ns.hard or ns.soft or alpha is not None:
+            from .plan import plan
+
+            p = plan(fts, None if (ns.hard or ns.soft) else scen_task, gamma=gamma, initial=initial,
+                     method=ns.method, alpha=alpha, hard=ns.hard, soft=ns.soft)
+        else:
+            from .scenario_fts import plan_or_relax
+
+            p, relaxed = plan_or_relax(fts, initial, scen_task, gamma=gamma, alpha=_AGENT_ALPHA, method=ns.method)
+            if relaxed:
+                note = (f"the task is infeasible on this workspace: the least-violating plan "
+                        f"(relaxed product, alpha = {_AGENT_ALPHA:g}, as PlannerAgent)")
+    else:
+        from .fts import fts_from_json
+        from .plan import plan
+
+        fts = fts_from_json(fts_path)
+        initial = None if ns.initial is None else _parse_initial(ns.initial, fts)
+        if not (ns.hard or ns.soft or task):
+            raise ParameterError("no task: give FORMULA, --task or --hard/--soft")
+        p = plan(fts, task, gamma=gamma, initial=initial, method=ns.method, alpha=alpha,
+                 hard=ns.hard, soft=ns.soft)
+    _print_plan(p, note)
+    return 0
 
 
 def plan_main(argv: Sequence[str] | None = None) -> int:
-    """Run ``ltl-envs plan``; returns the exit status (0 ok, 2 error)."""
-    parser = _parser()
-    try:
-        ns = parser.parse_args(list(sys.argv[1:] if argv is None else argv))
-    except SystemExit as exc:  # argparse already printed the usage error
-        return int(exc.code or 0) if exc.code in (0, None) else 2
-    from .fts import fts_from_json
-    from .plan import plan
+    """``ltl-envs plan`` with the exit-status convention of :func:`ltl_envs.cli.run_command`."""
+    return run_command("ltl-envs plan", plan_command, list(sys.argv[1:] if argv is None else argv))
 
-    try:
-        fts = fts_from_json(ns.fts)
-        initial = None
-        if ns.initial is not None:
-            try:
-                initial = json.loads(ns.initial)
-            except json.JSONDecodeError:
-                initial = ns.initial  # a bare node name
-            if isinstance(initial, list):
-                initial = tuple(initial) if tuple(initial) in fts else [tuple(x) if isinstance(x, list) else x
-                                                                        for x in initial]
-        if (ns.hard or ns.soft) and ns.formula:
-            raise ValueError("give either FORMULA or --hard/--soft, not both")
-        if not (ns.hard or ns.soft or ns.formula):
-            raise ValueError("no task: give FORMULA or --hard/--soft")
-        p = plan(fts, ns.formula, gamma=ns.gamma, initial=initial, method=ns.method, alpha=ns.alpha,
-                 hard=ns.hard, soft=ns.soft)
-    except (LtlEnvsError, ValueError, TypeError) as exc:
-        print(f"ltl-envs plan: {type(exc).__name__}: {exc}", file=sys.stderr)
-        return 2
-    _print_plan(p)
+
+# ---- export-fts -----------------------------------------------------------------------------------------
+def export_fts_command(argv: Sequence[str]) -> int:
+    """write a scenario's FTS (region graph with actions) as node-link JSON for 'plan --fts'"""
+    p = command_parser("ltl-envs export-fts", "Write the FTS the planner uses for a scenario (region graph "
+                       "for the robot's radius, composed with the action model) as networkx node-link JSON, "
+                       "with graph.initial the start region after reset(seed=--seed).")
+    p.add_argument("scenario", metavar="NAME_OR_PATH", help="built-in name, generator name or scenario file")
+    p.add_argument("-o", "--output", required=True, metavar="FTS.json", help="file to write")
+    p.add_argument("--seed", type=int, default=0, help="reset seed that places the robot (default 0)")
+    ns = p.parse_args(list(argv))
+    out = Path(ns.output)
+    if out.is_dir():
+        raise ParameterError(f"-o {ns.output!r} is a directory; give a file name such as {ns.output}/fts.json")
+    fts, initial, _ = scenario_problem(ns.scenario, seed=ns.seed)
+    fts_to_json(fts, out, initial=initial)
+    print(f"wrote {out} ({fts.number_of_nodes()} nodes, {fts.number_of_edges()} edges, initial {node_text(initial)})")
     return 0

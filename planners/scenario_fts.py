@@ -8,7 +8,9 @@ One place builds it, for :class:`planners.agents.PlannerAgent` and for ``ltl-env
   (:func:`planners.actions.compose`, Sec. 3.4) when the scenario has actions;
 - :func:`start_region`: the region the robot stands in (in free space, the nearest region);
 - :func:`initial_node`: the FTS node of that region (with the initial internal state and no
-  action when the FTS is composed).
+  action when the FTS is composed);
+- :func:`plan_or_relax`: the exact optimum, or the least-violating plan when the task is
+  infeasible (Ch. 3): what the agent executes and the command line prints.
 """
 
 from __future__ import annotations
@@ -19,9 +21,9 @@ from typing import Any, Hashable
 import networkx as nx
 import numpy as np
 
-from ltl_envs.errors import UnknownNameError
+from ltl_envs.errors import InfeasibleTaskError, UnknownNameError
 
-__all__ = ["scenario_fts", "start_region", "initial_node"]
+__all__ = ["scenario_fts", "start_region", "initial_node", "plan_or_relax"]
 
 
 def scenario_fts(scenario: Any, robot_radius: float) -> nx.DiGraph:
@@ -82,3 +84,21 @@ def initial_node(fts: nx.DiGraph, scenario: Any, region: str) -> Hashable:
             return n
     raise UnknownNameError(f"the composed FTS has no initial node for region {region!r} with internal "
                            f"state {sorted(internal)}; check the scenario's initial_internal")
+
+
+def plan_or_relax(fts: nx.DiGraph, initial: Hashable, task: Any, *, gamma: float = 1.0, alpha: float = 100.0,
+                  method: str = "full") -> tuple[Any, bool]:
+    """``(plan, relaxed)``: the exact optimum if one exists, else the least-violating plan.
+
+    ``task`` is what :func:`planners.plan` accepts (text, Formula, Buchi or TaskSpec). A hard/soft
+    TaskSpec is first planned exactly as ``(hard) && (soft)``; only when that is infeasible does the
+    safety-ensured product (Def. 3.4) relax the soft part with ``alpha``, never the hard one
+    (Thm. 3.3). A plain task falls back to the relaxed product (Def. 3.1).
+    """
+    from .plan import plan
+
+    kw: dict[str, Any] = dict(gamma=gamma, initial=initial, method=method)
+    try:
+        return plan(fts, task, **kw), False
+    except InfeasibleTaskError:
+        return plan(fts, task, alpha=alpha, **kw), True
