@@ -114,8 +114,10 @@ def _print_plan(p: Any, note: str | None = None) -> None:
     print(f"cost: {p.cost:.6g} = prefix + {p.gamma:g} * suffix")
     if p.alpha is not None:
         print(f"cost_tau: {p.cost_tau:.6g}   dist_phi: {p.dist_phi:.6g}   alpha: {p.alpha:g}")
-    print("stats: " + ", ".join(f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"
-                                for k, v in p.stats.items() if not k.endswith("_s")))
+    timed = lambda k: k.endswith("_s") or k.endswith("seconds")  # noqa: E731
+    fmt = lambda k, v: f"{k}={v:.4g}" if isinstance(v, float) else f"{k}={v}"  # noqa: E731
+    print("stats: " + ", ".join(fmt(k, v) for k, v in p.stats.items() if not timed(k)))
+    print("times: " + ", ".join(fmt(k, v) for k, v in p.stats.items() if timed(k)))
 
 
 # ---- scenarios ------------------------------------------------------------------------------------------

@@ -212,7 +212,7 @@ def test_cli_prints_the_plan(office, tmp_path, capsys):
 def test_cli_grid_initial_and_actions(tmp_path, capsys):
     g = label_cells(grid_fts(3, seed=0), {(2, 2): {"goal"}})
     assert plan_main([_write(g, tmp_path / "g.json"), "GF goal", "--initial", "[0, 0]"]) == 0
-    assert "prefix: (0, 0) -> " in capsys.readouterr().out
+    assert "prefix: [0, 0] -> " in capsys.readouterr().out  # tuple nodes print as JSON
     h = nx.DiGraph()
     h.add_weighted_edges_from([(("r1", None), ("r1", "pick"), 1.0), (("r1", "pick"), ("r1", None), 1.0)])
     h.nodes[("r1", "pick")]["label"] = {"pick"}
@@ -220,18 +220,22 @@ def test_cli_grid_initial_and_actions(tmp_path, capsys):
     assert "at r1: pick" in capsys.readouterr().out
 
 
-@pytest.mark.parametrize("args,match", [
-    (["missing.json", "GF a"], "cannot read FTS file"),
-    (["{dir}/office.json", "GF ("], "LtlSyntaxError"),
-    (["{dir}/office.json", "GF a", "--gamma", "-1"], "gamma must be finite and > 0"),
-    (["{dir}/office.json", "G !a & F a"], "InfeasibleTaskError"),
-    (["{dir}/office.json", "GF a", "--method", "fast"], "invalid choice"),
-], ids=["no-file", "syntax", "gamma", "infeasible", "bad-method"])
-def test_cli_errors_exit_2(office, tmp_path, capsys, args, match):
+@pytest.mark.parametrize("args,code,match", [
+    (["missing.json", "GF a"], 1, "cannot read FTS file"),
+    (["{dir}/office.json", "GF ("], 1, "syntax error"),
+    (["{dir}/office.json", "GF a", "--gamma", "-1"], 1, "gamma must be finite and > 0"),
+    (["{dir}/office.json", "G !a & F a"], 1, "InfeasibleTaskError"),
+    (["{dir}/office.json", "GF a", "--method", "fast"], 2, "invalid choice"),
+    (["{dir}/office.json"], 1, "no task"),
+], ids=["no-file", "syntax", "gamma", "infeasible", "bad-method", "no-task"])
+def test_cli_errors(office, tmp_path, capsys, args, code, match):
+    """User errors exit 1 with one line on stderr; usage errors exit 2 (ltl_envs.cli's convention)."""
     _write(office, tmp_path / "office.json")
-    assert plan_main([a.format(dir=tmp_path) for a in args]) == 2
+    assert plan_main([a.format(dir=tmp_path) for a in args]) == code
     err = capsys.readouterr().err
     assert match in err
+    if code == 1:
+        assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
 
 
 def test_table_2_1_task_on_a_small_grid():
