@@ -14,7 +14,7 @@ from collections import namedtuple
 import networkx as nx
 import pytest
 
-from ltl_envs.errors import UnknownPropositionError
+from ltl_envs.errors import UnknownNameError, UnknownPropositionError
 from ltl_envs.logic.evaluate import evaluate
 
 from planners.actions import Action, ActionModel, Step, actions_of, compose
@@ -173,7 +173,8 @@ def test_from_specs_accepts_scenario_records():
     assert m.names == ("pick_a", "drop_a")
     assert m["drop_a"].requires == ("rb", "has_a")
     assert m.initial_internal == frozenset({"has_a"})
-    schema = pytest.importorskip("ltl_envs.scenarios.schema")
+    from ltl_envs.scenarios import schema
+
     spec = schema.ActionSpec("pick_a", 1.0, ("ra", "!has_a"), {"has_a": True})
     assert ActionModel.from_specs([spec], ("has_a",))["pick_a"] == Action("pick_a", 1.0, ("ra", "!has_a"),
                                                                           {"has_a": True})
@@ -198,7 +199,17 @@ def test_compose_unknown_precondition_prop(line):
     lax = compose(line, m, strict=False)  # 'rA' labels no region: the action is never enabled
     assert not any(d["kind"] == "action" for _, _, d in lax.edges(data=True))
     n = ActionModel((Action("pick_a", 1, ("!rA",), {}),), ())
-    assert sum(d["kind"] == "action" for _, _, d in compose(line, n, strict=False).edges(data=True)) > 0
+    c = compose(line, n, strict=False)  # '!rA' holds everywhere: one action edge out of every node
+    assert sum(d["kind"] == "action" for _, _, d in c.edges(data=True)) == c.number_of_nodes() \
+        == 2 * line.number_of_nodes()  # (r, {}, None) and (r, {}, "pick_a") per region
+
+
+def test_unknown_action_name_is_an_unknown_name_error():
+    m = pick_drop_model()
+    with pytest.raises(UnknownNameError, match="no action 'pick_c'.*did you mean 'pick_a'"):
+        m["pick_c"]
+    with pytest.raises(KeyError):  # still a KeyError for generic handlers
+        m["pick_c"]
 
 
 def test_compose_without_initial_builds_from_every_region(line):
@@ -224,7 +235,8 @@ def test_pickdrop_scenario_plan():
     """The built-in PickDrop scenario (Sec. 3.4): both products delivered, photos forever."""
     from planners.plan import plan
 
-    loader = pytest.importorskip("ltl_envs.scenarios.loader")
+    from ltl_envs.scenarios import loader
+
     s = loader.load_scenario("PickDrop")
     g = s.workspace.region_graph(s.robot.radius)
     model = ActionModel.from_specs(s.actions, s.internal_props, s.initial_internal)

@@ -118,9 +118,11 @@ def test_planner_agent_relaxed_plan_on_infeasible(dynamics):
         agent = PlannerAgent(env, alpha=10.0)
         info, labels, steps = run(env, agent, seed=0, max_steps=600)
         assert agent.relaxed
-        assert agent.plan.dist_phi > 0
+        # OfficeInfeasible has no basket; with alpha = 10 fetching the red ball (one flip, dist 1,
+        # about 20 m of motion) costs more than idling in r1 and flipping rball and basket (dist 2)
+        assert agent.plan.dist_phi == pytest.approx(2.0)
         assert not info.get("violation", False)
-        assert steps > 0
+        assert steps == 600  # a persistence task neither terminates nor is violated here
     finally:
         env.close()
 
@@ -274,8 +276,15 @@ def test_planner_agent_hard_soft_never_breaks_hard(env_id, hard, soft, feasible)
         assert agent.relaxed is not feasible  # exact when possible, hard/soft product otherwise
         if feasible:
             assert info["accepting_visits"] >= 1
-        else:
-            assert agent.plan.dist_phi > 0
+        else:  # the optimum of the networkx reference of the safety-ensured product (test_hardsoft)
+            from ltl_envs.logic.translate import translate
+
+            from .test_hardsoft import reference_safety
+
+            ref = reference_safety(agent._fts, [agent.stats["initial"]], translate(hard), translate(soft),
+                                   agent.alpha, agent.gamma)
+            assert agent.plan.cost == pytest.approx(ref)
+            assert agent.plan.dist_phi >= 1  # infeasible: at least one flipped proposition
     finally:
         env.close()
 

@@ -16,12 +16,13 @@ import pytest
 
 from ltl_envs.errors import InfeasibleTaskError
 from ltl_envs.logic.evaluate import evaluate
+from ltl_envs.logic.translate import translate
 
 from planners.fts import compile_fts
 from planners.hardsoft import plan_hard_soft, relaxed_intersection, safety_product
 
 from .test_relaxed import (AUTOMATA, best_lasso, brute_force_lasso, buchi, lasso_runs, lasso_word, make_fts,
-                           random_fts, translate_or_skip)
+                           random_fts)
 
 HARD = {
     "G !b": (lambda: buchi(("b",), 1, [(0, 0, "!b")], [0], [0], "G !b"), "G !b"),
@@ -104,7 +105,11 @@ def test_hard_never_violated_soft_relaxed_when_blocked(blocked_fts):
     u, v = lasso_word(blocked_fts, p)
     assert evaluate("G !b", u, v)
     assert not evaluate("G F a", u, v)
-    assert p.dist_phi > 0
+    # hand-worked: b walls s off, so the robot stays at s and a is flipped in once per round
+    # (dist_phi = 1); a round of the 2-copy counter (Alg. 9) takes two self-loops (motion 1 each):
+    # one reading the flipped a (copy 1 -> 2), one leaving the soft-accepting state (copy 2 -> 1)
+    assert (p.dist_phi, p.cost_tau, p.cost) == pytest.approx((1.0, 2.0, 102.0))
+    assert p.cost == pytest.approx(reference_safety(blocked_fts, ["s"], hard, soft, 100.0, 1.0))
     assert p.relaxed_buchi.accepts(u, v) and not soft.accepts(u, v)
     assert all("b" not in x for x in u + v)
 
@@ -124,7 +129,10 @@ def test_soft_kept_when_a_detour_exists(detour_fts):
     assert reference_safety(detour_fts, ["s"], hard, soft, 1000.0, 1.0, counter="thesis") == pytest.approx(34.0)
     lax = plan_hard_soft(cfts, hard, soft, alpha=0.1)  # a little violation is cheaper than the detour
     u, v = lasso_word(detour_fts, lax)
-    assert evaluate("G !b", u, v) and lax.dist_phi > 0 and lax.cost_tau < strict.cost_tau
+    # staying at s with a flipped in once per round (two self-loops of the counter, as above):
+    # motion 2 + 0.1 * 1 beats the detour's 33
+    assert evaluate("G !b", u, v) and (lax.dist_phi, lax.cost_tau) == pytest.approx((1.0, 2.0))
+    assert lax.cost == pytest.approx(reference_safety(detour_fts, ["s"], hard, soft, 0.1, 1.0))
 
 
 def test_hard_g_not_a_soft_f_a_is_the_hard_soft_form_of_an_unsatisfiable_task(blocked_fts):
@@ -132,7 +140,11 @@ def test_hard_g_not_a_soft_f_a_is_the_hard_soft_form_of_an_unsatisfiable_task(bl
     p = plan_hard_soft(compile_fts(blocked_fts, initial=["s"]), HARD["G !a"][0](), AUTOMATA["GF a"](),
                        alpha=10.0)
     u, v = lasso_word(blocked_fts, p)
-    assert evaluate("G !a", u, v) and p.dist_phi > 0
+    # self-loops away from a with a flipped in once per round (two per round of the counter):
+    # dist_phi = 1, motion 2
+    assert evaluate("G !a", u, v) and (p.dist_phi, p.cost_tau) == pytest.approx((1.0, 2.0))
+    assert p.cost == pytest.approx(reference_safety(blocked_fts, ["s"], HARD["G !a"][0](), AUTOMATA["GF a"](),
+                                                    10.0, 1.0))
 
 
 def test_hard_unsatisfiable_on_fts_raises(blocked_fts):
@@ -195,7 +207,7 @@ def test_soft_violated_only_when_needed(hard_text, soft_text, seed):
     """With the translator: α large ⇒ dist_φ = 0 exactly when ``hard & soft`` is feasible."""
     from planners.plan import plan as plan_exact
 
-    hard, soft = translate_or_skip(hard_text), translate_or_skip(soft_text)
+    hard, soft = translate(hard_text), translate(soft_text)
     rng = random.Random(seed + len(hard_text))
     fts = random_fts(rng, 5, ("a", "b", "c"))
     init = [sorted(fts.nodes)[0]]
@@ -210,8 +222,9 @@ def test_soft_violated_only_when_needed(hard_text, soft_text, seed):
     assert evaluate(hard_text, u, v)
     try:
         exact = plan_exact(fts, f"({hard_text}) & ({soft_text})", initial=init)
-    except InfeasibleTaskError:
-        assert p.dist_phi > 0
+    except InfeasibleTaskError:  # the conjunction is infeasible: the soft part is violated, least
+        assert p.dist_phi > 0      # (the exact distance is the reference product's optimum)
+        assert p.cost == pytest.approx(reference_safety(fts, init, hard, soft, 1000.0, 1.0))
         return
     assert p.dist_phi == 0 and evaluate(soft_text, u, v)
     # (no cost equality: the 2-copy counter may still unroll a cycle, e.g. when the hard and soft
@@ -275,12 +288,16 @@ def test_grid_hard_ring_soft_goal():
     cfts = compile_fts(g, initial=(5, 5))
     # gamma = 10: the suffix dominates (eq. 2.10). With gamma = 1 standing still at the start,
     # a one-step suffix relaxing goal and dock (1 + 2α), beats docking (prefix 7 + α, suffix 2 + α)
-    p = plan_hard_soft(cfts, translate_or_skip("G !hazard"), translate_or_skip("G F goal & G F dock"), alpha=10.0,
+    p = plan_hard_soft(cfts, translate("G !hazard"), translate("G F goal & G F dock"), alpha=10.0,
                        gamma=10.0)
     u, v = lasso_word(g, p)
     assert evaluate("G !hazard", u, v) and not evaluate("G F goal", u, v)
     assert evaluate("G F dock", u, v), "the satisfiable half of the soft part is kept"
-    assert p.dist_phi > 0
+    # goal is flipped in once in the prefix (to reach the accepting state) and once per suffix
+    # round, weighted gamma = 10: 1 + 10; docking needs no flip. The cost is the reference's.
+    assert p.dist_phi == pytest.approx(11.0)
+    assert p.cost == pytest.approx(reference_safety(g, [(5, 5)], translate("G !hazard"),
+                                                    translate("G F goal & G F dock"), 10.0, 10.0))
 
 
 @pytest.mark.parametrize("hard_name", sorted(set(HARD) - {"F c"}), ids=lambda t: t.replace(" ", ""))

@@ -16,6 +16,7 @@ import pytest
 from ltl_envs.errors import InfeasibleTaskError
 from ltl_envs.logic.buchi import Buchi
 from ltl_envs.logic.guards import TRUE_GUARD, simplify_guard
+from ltl_envs.logic.translate import translate
 
 from planners.fts import compile_fts
 from planners.relaxed import pareto, plan_relaxed, relax_buchi, relaxed_product
@@ -61,9 +62,6 @@ AUTOMATA = {
 }
 
 
-def translate_or_skip(text):
-    translate = pytest.importorskip("ltl_envs.logic.translate").translate
-    return translate(text)
 
 
 # ---- FTS helpers --------------------------------------------------------------------------------------
@@ -251,7 +249,11 @@ def test_gfa_gnotb_suffix_must_cross_b_when_a_is_behind_b():
     b = AUTOMATA["GF a & G !b"]()
     p = plan_relaxed(compile_fts(fts, initial=["s"]), b, alpha=10.0, gamma=1.0)
     u, v = lasso_word(fts, p)
-    assert p.dist_phi > 0
+    # hand-worked: a's only neighbour is b, so every cycle reads b (one flip per round); the cycle
+    # a -> b -> a also pays for b on the way there, the cycle s -> b -> s for a flipped in at s:
+    # either way dist_phi = 2 (gamma = 1), and the brute force gives the cost
+    assert p.dist_phi == pytest.approx(2.0)
+    assert p.cost == pytest.approx(reference_relaxed(fts, ["s"], b, 10.0, 1.0))
     assert any("b" in x for x in v)
     assert p.relaxed_buchi.accepts(u, v) and not b.accepts(u, v)
 
@@ -352,7 +354,7 @@ def test_pareto_monotone_random(seed):
 
 def test_unsatisfiable_task_raises_clear_error(blocked_fts):
     """``G !a & F a`` accepts no word: no relaxation of the letters can help (deviation: raises)."""
-    b = translate_or_skip("G !a & F a")
+    b = translate("G !a & F a")
     with pytest.raises(InfeasibleTaskError, match="unsatisfiable"):
         plan_relaxed(compile_fts(blocked_fts, initial=["s"]), b, alpha=10.0)
 
@@ -368,7 +370,7 @@ def test_bad_parameters(blocked_fts, alpha, gamma, msg):
                                   "G (a -> X b) & G F a"], ids=str)
 def test_translated_tasks_on_grid(text):
     """With the real translator: the relaxed plan always exists and its trace satisfies A′."""
-    b = translate_or_skip(text)
+    b = translate(text)
     rng = random.Random(hash(text) % 1000)
     fts = random_fts(rng, 7, ("a", "b"))
     cfts = compile_fts(fts, initial=[sorted(fts.nodes)[0]])
@@ -388,7 +390,7 @@ FORMULAS = ["F c", "G F a & G !b", "G F a & G F b & G !c", "F (a & F (b & F c))"
 @pytest.mark.parametrize("seed", range(2))
 def test_relaxed_never_raises_for_satisfiable_tasks(text, seed):
     """Any satisfiable task has a relaxed plan on any FTS whose states all have a successor."""
-    b = translate_or_skip(text)
+    b = translate(text)
     assert not b.is_empty
     rng = random.Random(seed * 101 + len(text))
     fts = random_fts(rng, 6, ("a", "b", "c"))
@@ -403,9 +405,10 @@ def test_plan_entry_point_dispatches_to_relaxed(detour_fts):
     from planners.plan import plan
 
     p = plan(detour_fts, "G F a & G !b", initial="s", alpha=5.0)
-    q = plan_relaxed(compile_fts(detour_fts, initial="s"), translate_or_skip("G F a & G !b"), alpha=5.0)
+    q = plan_relaxed(compile_fts(detour_fts, initial="s"), translate("G F a & G !b"), alpha=5.0)
     assert (p.prefix, p.suffix, p.cost, p.dist_phi) == (q.prefix, q.suffix, q.cost, q.dist_phi)
-    assert p.alpha == 5.0 and p.stats["planner"] == "relaxed" and p.stats["product_states"] > 0
+    assert p.alpha == 5.0 and p.stats["planner"] == "relaxed"
+    assert p.stats["product_states"] == detour_fts.number_of_nodes() * translate("G F a & G !b").n_states
 
 
 @pytest.mark.parametrize("seed", range(3))
@@ -429,7 +432,7 @@ def test_grid_infeasible_task():
     ring = {(i, j): {"hazard"} for i in range(1, 4) for j in range(1, 4) if (i, j) != (2, 2)}
     label_cells(g, ring)
     label_cells(g, {(2, 2): {"goal"}})
-    b = translate_or_skip("G F goal & G !hazard")
+    b = translate("G F goal & G !hazard")
     cfts = compile_fts(g, initial=(5, 5))
     # dist_φ counts the lasso once (eq. 3.9): pretending to see the goal once per cycle costs
     # γ·α, crossing the ring once in the prefix costs α; with γ = 5 the robot crosses
