@@ -317,7 +317,8 @@ def test_feasible_task_large_alpha_is_exact_optimum(task, seed):
         exact = exact_plan(fts, b, gamma=1.0, initial=init)
     except InfeasibleTaskError:
         p = plan_relaxed(compile_fts(fts, initial=init), b, alpha=1000.0, gamma=1.0)
-        assert p.dist_phi > 0  # infeasible on this FTS: the relaxation must violate
+        assert p.dist_phi >= 1  # infeasible on this FTS: the relaxation flips at least one proposition
+        assert p.cost == pytest.approx(reference_relaxed(fts, init, b, 1000.0, 1.0))
         return
     p = plan_relaxed(compile_fts(fts, initial=init), b, alpha=1000.0, gamma=1.0)
     assert p.dist_phi == 0
