@@ -386,11 +386,11 @@ def test_dot():
 
 # ---- command line ------------------------------------------------------------------------------
 def test_cli_syntax_error(capsys):
-    assert main(["translate", "G (a U )"]) == 2
+    assert main(["translate", "G (a U )"]) == 1  # a user error: one line, exit 1 (ltl_envs.cli)
     out, err = capsys.readouterr()
     assert out == ""
-    assert "expected a formula after 'U'" in err and "at column 8" in err
-    assert "           ^" in err  # caret under column 8
+    assert "expected a formula after 'U'" in err and "at column 8 of 'G (a U )'" in err
+    assert len(err.strip().splitlines()) == 1
     assert "Traceback" not in err
 
 
