@@ -84,6 +84,12 @@ def run_command(prog: str, fn: Command, argv: Sequence[str]) -> int:
     except SystemExit as exit_:  # argparse: --help (0) or a usage error (2)
         code = exit_.code
         return 0 if code in (None, 0) else 2 if isinstance(code, int) else 1
+    except BrokenPipeError:  # stdout closed early (e.g. piped into head): stop quietly
+        import os
+
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        return 1
     except (LtlEnvsError, OSError) as err:
         print(f"{prog}: {one_line(err)}", file=sys.stderr)
         return 1

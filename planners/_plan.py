@@ -140,7 +140,7 @@ def _as_list(cfts: CompiledFTS, initial: Any) -> list:
     items = list(initial)
     for x in items:
         if x not in cfts.index:
-            raise ValueError(f"initial node {x!r} is not a node of the FTS")
+            raise ParameterError(f"initial node {x!r} is not a node of the FTS")
     return items
 
 

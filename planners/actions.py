@@ -38,7 +38,7 @@ from typing import Any, Hashable, Iterable, Mapping, NamedTuple, Sequence
 
 import networkx as nx
 
-from ltl_envs.errors import UnknownNameError, UnknownPropositionError
+from ltl_envs.errors import ParameterError, UnknownNameError, UnknownPropositionError
 
 __all__ = ["Action", "ActionModel", "Step", "compose", "actions_of"]
 
@@ -70,7 +70,7 @@ def _parse_requires(requires: str | Iterable[str] | None, where: str) -> tuple[s
             s = "!" + s[1:].strip()
         name = s[1:] if s.startswith("!") else s
         if not _PROP.match(name):
-            raise ValueError(f"{where}: malformed precondition literal {lit!r}; expected a "
+            raise ParameterError(f"{where}: malformed precondition literal {lit!r}; expected a "
                              f"proposition or its negation, e.g. 'a' or '!has_a'")
         out.append(s)
     return tuple(out)
@@ -110,16 +110,16 @@ class Action:
     def __post_init__(self) -> None:
         where = f"action {self.name!r}"
         if not isinstance(self.name, str) or not _PROP.match(self.name):
-            raise ValueError(f"an action name must be a proposition name like 'pick_a', got {self.name!r}")
+            raise ParameterError(f"an action name must be a proposition name like 'pick_a', got {self.name!r}")
         cost = float(self.cost)
         if not math.isfinite(cost) or cost < 0:
-            raise ValueError(f"{where}: cost must be finite and non-negative, got {self.cost!r}")
+            raise ParameterError(f"{where}: cost must be finite and non-negative, got {self.cost!r}")
         object.__setattr__(self, "cost", cost)
         object.__setattr__(self, "requires", _parse_requires(self.requires, where))
         effects = dict(self.effects or {})
         for k, v in effects.items():
             if not isinstance(k, str) or not _PROP.match(k):
-                raise ValueError(f"{where}: effect keys are internal proposition names, got {k!r}")
+                raise ParameterError(f"{where}: effect keys are internal proposition names, got {k!r}")
             if not isinstance(v, bool):
                 raise TypeError(f"{where}: effect {k!r} must be True or False, got {v!r}")
         object.__setattr__(self, "effects", effects)
@@ -183,10 +183,10 @@ class ActionModel:
         names = [a.name for a in actions]
         dup = sorted({n for n in names if names.count(n) > 1})
         if dup:
-            raise ValueError(f"action names must be unique; repeated: {dup}")
+            raise ParameterError(f"action names must be unique; repeated: {dup}")
         clash = sorted(set(names) & set(internal))
         if clash:
-            raise ValueError(f"{clash} are both action names and internal propositions")
+            raise ParameterError(f"{clash} are both action names and internal propositions")
         known = set(internal)
         for a in actions:
             for k in a.effects:
@@ -212,7 +212,7 @@ class ActionModel:
             get = spec.get if isinstance(spec, Mapping) else (lambda k, d=None, s=spec: getattr(s, k, d))
             name = get("name")
             if name is None:
-                raise ValueError(f"action spec {spec!r} has no name")
+                raise ParameterError(f"action spec {spec!r} has no name")
             actions.append(Action(name, get("cost", 0.0), get("requires", ()) or (),
                                   dict(get("effects", {}) or {})))
         return cls(tuple(actions), tuple(internal_props), frozenset(initial_internal))
@@ -257,7 +257,7 @@ def _initial_regions(fts: nx.DiGraph) -> list[Hashable]:
     regions = list(init)
     for r in regions:
         if r not in fts:
-            raise ValueError(f"motion FTS initial region {r!r} is not a node of the FTS")
+            raise ParameterError(f"motion FTS initial region {r!r} is not a node of the FTS")
     return regions
 
 
@@ -413,10 +413,10 @@ def actions_of(plan: Any) -> list[Step]:
     prefix, suffix = list(plan.prefix), list(plan.suffix)
     for x in prefix + suffix:
         if not (isinstance(x, tuple) and len(x) == 3):
-            raise ValueError(f"actions_of needs a plan over a composed FTS (states (region, "
+            raise ParameterError(f"actions_of needs a plan over a composed FTS (states (region, "
                              f"internal, action)); found state {x!r}")
     if not prefix or not suffix:
-        raise ValueError("a plan has a non-empty prefix and suffix")
+        raise ParameterError("a plan has a non-empty prefix and suffix")
     steps = [_step(u, v, "prefix") for u, v in zip(prefix, prefix[1:])]
     steps += [_step(u, v, "suffix") for u, v in zip([prefix[-1]] + suffix[:-1], suffix)]
     return steps

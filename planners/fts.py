@@ -74,11 +74,11 @@ def _as_label(value: Any, node: Hashable) -> frozenset[str]:
     try:
         out = frozenset(value)
     except TypeError:
-        raise ValueError(f"FTS node {node!r} has label {value!r}; expected an iterable of proposition "
+        raise ParameterError(f"FTS node {node!r} has label {value!r}; expected an iterable of proposition "
                          f"names such as {{'base'}}") from None
     bad = [p for p in out if not isinstance(p, str)]
     if bad:
-        raise ValueError(f"FTS node {node!r} has non-string propositions {bad!r} in its label; "
+        raise ParameterError(f"FTS node {node!r} has non-string propositions {bad!r} in its label; "
                          f"propositions are names such as 'base'")
     return out
 
@@ -87,14 +87,14 @@ def _initial_nodes(fts: nx.DiGraph, initial: Any) -> list:
     if initial is None:
         initial = fts.graph.get("initial")
         if initial is None:
-            raise ValueError("the FTS has no initial node: pass initial=... or set fts.graph['initial']")
+            raise ParameterError("the FTS has no initial node: pass initial=... or set fts.graph['initial']")
     try:
         single = initial in fts
     except TypeError:  # unhashable, e.g. a list of nodes
         single = False
     items = [initial] if single else list(initial) if isinstance(initial, Iterable) and not isinstance(initial, str) else [initial]
     if not items:
-        raise ValueError("the FTS has no initial node: the initial set is empty")
+        raise ParameterError("the FTS has no initial node: the initial set is empty")
     for x in items:
         try:
             ok = x in fts
@@ -107,7 +107,7 @@ def _initial_nodes(fts: nx.DiGraph, initial: Any) -> list:
                         continue
                 except TypeError:
                     pass
-            raise ValueError(f"initial node {x!r} is not a node of the FTS "
+            raise ParameterError(f"initial node {x!r} is not a node of the FTS "
                              f"(nodes look like {next(iter(fts.nodes), None)!r})")
     return [tuple(x) if isinstance(x, list) else x for x in items]
 
@@ -188,7 +188,7 @@ def label_masks(cfts: CompiledFTS, ap: Sequence[str]) -> np.ndarray:
     """
     bit = {p: 1 << i for i, p in enumerate(ap)}
     if len(bit) > 62:
-        raise ValueError(f"{len(bit)} propositions do not fit a 64-bit label mask")
+        raise ParameterError(f"{len(bit)} propositions do not fit a 64-bit label mask")
     cache: dict[frozenset, int] = {}
     out = np.empty(len(cfts.labels), dtype=np.int64)
     for k, lab in enumerate(cfts.labels):
@@ -233,9 +233,9 @@ def grid_fts(n: int, m: int | None = None, *, seed: int = 0, weights: str = "uni
     """
     m = n if m is None else m
     if n < 1 or m < 1:
-        raise ValueError(f"a grid needs at least one row and column, got {n} x {m}")
+        raise ParameterError(f"a grid needs at least one row and column, got {n} x {m}")
     if weights not in ("uniform", "unit"):
-        raise ValueError(f"weights must be 'uniform' or 'unit', got {weights!r}")
+        raise ParameterError(f"weights must be 'uniform' or 'unit', got {weights!r}")
     rng = np.random.default_rng(seed)
     g = nx.DiGraph()
     g.add_nodes_from(((i, j), {"label": frozenset()}) for i in range(n) for j in range(m))
@@ -258,7 +258,7 @@ def label_cells(fts: nx.DiGraph, labels: Mapping[Hashable, Iterable[str]]) -> nx
     """Add propositions to nodes in place: ``label_cells(g, {(0, 0): {"base"}})``; returns ``fts``."""
     for node, props in labels.items():
         if node not in fts:
-            raise ValueError(f"cannot label {node!r}: it is not a node of the FTS")
+            raise ParameterError(f"cannot label {node!r}: it is not a node of the FTS")
         fts.nodes[node]["label"] = _as_label(fts.nodes[node].get("label"), node) | _as_label(props, node)
     return fts
 

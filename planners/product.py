@@ -25,6 +25,7 @@ from typing import Any, Sequence
 import networkx as nx
 import numpy as np
 
+from ltl_envs.errors import ParameterError
 from ltl_envs.logic.buchi import Buchi
 
 from .fts import CompiledFTS, compile_fts, label_masks
@@ -169,14 +170,14 @@ def _class_form(dist: Any, n_e: int, n_fts: int) -> tuple[np.ndarray, np.ndarray
         table = np.asarray(dist[0], dtype=np.float64)
         node_class = np.asarray(dist[1], dtype=np.int64).reshape(-1)
         if table.ndim != 2 or table.shape[0] != n_e or node_class.shape[0] != n_fts:
-            raise ValueError(f"dist as (table, node_class) needs shapes ({n_e}, k) and ({n_fts},), got "
+            raise ParameterError(f"dist as (table, node_class) needs shapes ({n_e}, k) and ({n_fts},), got "
                              f"{table.shape} and {node_class.shape}")
         return table, node_class
     if callable(dist):
         dist = dist()
     d = np.asarray(dist, dtype=np.float64)
     if d.shape != (n_e, n_fts):
-        raise ValueError(f"dist must have shape (n_edges, n_fts) = ({n_e}, {n_fts}), got {d.shape}")
+        raise ParameterError(f"dist must have shape (n_edges, n_fts) = ({n_e}, {n_fts}), got {d.shape}")
     if n_e == 0 or n_fts == 0:
         return d.reshape(n_e, min(n_fts, 1)), np.zeros(n_fts, dtype=np.int64)
     uniq, inv = np.unique(d.T, axis=0, return_inverse=True)
@@ -345,23 +346,23 @@ def product_from_distances(cfts: CompiledFTS, n_q: int, q_initial: Sequence[int]
     """
     t0 = time.perf_counter()
     if method not in ("full", "on-the-fly"):
-        raise ValueError(f"method must be 'full' or 'on-the-fly', got {method!r}")
+        raise ParameterError(f"method must be 'full' or 'on-the-fly', got {method!r}")
     n_fts = cfts.n_nodes
     n_q = int(n_q)
     q_src = np.asarray(q_src, dtype=np.int64).reshape(-1)
     q_dst = np.asarray(q_dst, dtype=np.int64).reshape(-1)
     if q_src.shape != q_dst.shape:
-        raise ValueError(f"q_src and q_dst differ in length: {q_src.shape[0]} vs {q_dst.shape[0]}")
+        raise ParameterError(f"q_src and q_dst differ in length: {q_src.shape[0]} vs {q_dst.shape[0]}")
     for name, arr in (("q_src", q_src), ("q_dst", q_dst), ("q_initial", np.asarray(list(q_initial), dtype=np.int64)),
                       ("q_accepting", np.asarray(list(q_accepting), dtype=np.int64))):
         if arr.size and (arr.min() < 0 or arr.max() >= n_q):
-            raise ValueError(f"{name} holds states outside 0..{n_q - 1}: {sorted(set(arr.tolist()))[:5]}")
+            raise ParameterError(f"{name} holds states outside 0..{n_q - 1}: {sorted(set(arr.tolist()))[:5]}")
     table, node_class = _class_form(dist, q_src.shape[0], n_fts)
     if np.any(table < 0) or np.any(np.isnan(table)):
-        raise ValueError("dist must be >= 0 (inf = edge unusable); got negative or NaN entries")
+        raise ParameterError("dist must be >= 0 (inf = edge unusable); got negative or NaN entries")
     alpha = float(alpha)
     if not alpha >= 0:
-        raise ValueError(f"alpha must be >= 0, got {alpha}")
+        raise ParameterError(f"alpha must be >= 0, got {alpha}")
     # merge repeated automaton edges: one product edge per (FTS edge, q, q')
     key = q_src * n_q + q_dst
     ukey, inv = np.unique(key, return_inverse=True)

@@ -25,7 +25,7 @@ from typing import Any, Iterable
 
 import networkx as nx
 
-from ltl_envs.errors import InfeasibleTaskError
+from ltl_envs.errors import InfeasibleTaskError, ParameterError
 from ltl_envs.logic.buchi import Buchi, Label
 from ltl_envs.logic.guards import simplify_guard
 
@@ -89,7 +89,7 @@ def relax_buchi(buchi: Buchi, transitions: Iterable[tuple[int, int, Label]]) -> 
     extra: dict[tuple[int, int], set[tuple[int, int]]] = {}
     for q, q2, letter in transitions:
         if buchi.distance(letter, q, q2) is None:
-            raise ValueError(f"relax_buchi: {q} -> {q2} is not an edge of the automaton")
+            raise ParameterError(f"relax_buchi: {q} -> {q2} is not an edge of the automaton")
         m = buchi.label(letter) & full
         extra.setdefault((q, q2), set()).add((m, full & ~m))
     edges = [[(t, simplify_guard(tuple(g) + tuple(extra.get((q, t), ())))) for t, g in out]

@@ -85,10 +85,12 @@ def test_unknown_command_suggests():
     (["plan", "--scenario", "OfficeDeliver", "--gamma", "0"], ["ParameterError", "gamma"]),
     (["plan", "--fts", "/nonexistent/fts.json", "--task", "F a"], ["cannot read FTS file"]),
     (["export-fts", "OfficeDeliver", "-o", "/nonexistent/dir/fts.json"], ["ltl-envs export-fts:", "/nonexistent/dir"]),
+    (["plan", "--scenario", "OfficeDeliver", "--initial", '"nowhere"'], ["ParameterError", "'nowhere'"]),
     (["bench", "--episodes", "0"], ["ParameterError", "--episodes must be >= 1, got 0"]),
     (["bench", "--max-steps", "0"], ["--max-steps must be >= 1"]),
     (["bench", "--ids", "OficeDeliver"], ["UnknownNameError", "did you mean 'ltl_envs/OfficeDeliver-v0'"]),
-], ids=["syntax", "no-scenario", "unknown-prop", "gamma", "no-fts-file", "unwritable-export", "episodes-0",
+], ids=["syntax", "no-scenario", "unknown-prop", "gamma", "no-fts-file", "unwritable-export", "bad-initial",
+        "episodes-0",
         "max-steps-0", "unknown-id"])
 def test_user_errors_exit_1_with_one_line(args, fragments):
     _one_line_error(_run(*args), *fragments)
