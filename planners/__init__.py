@@ -12,6 +12,8 @@ optimal_lasso(product) -> LassoResult      exact optimum of eq. 2.10 (:mod:`.sea
 relaxed_product, relax_buchi, plan_relaxed, pareto    infeasible tasks, Sec. 3.2 (:mod:`.relaxed`)
 relaxed_intersection, safety_product, plan_hard_soft  hard and soft tasks, Sec. 3.3 (:mod:`.hardsoft`)
 ActionModel, Action, compose, actions_of   action models, Sec. 3.4 (:mod:`.actions`)
+plan_or_relax                              exact plan, else least-violating (:mod:`.scenario_fts`, which
+                                           also builds a scenario's FTS as PlannerAgent does)
 PlannerAgent, RandomAgent                  agents that drive the envs (:mod:`.agents`)
 
 Product representation
@@ -42,6 +44,7 @@ __all__ = [
     "relaxed_product", "relax_buchi", "plan_relaxed", "pareto",
     "RelaxedIntersection", "relaxed_intersection", "safety_product", "plan_hard_soft",
     "Action", "ActionModel", "Step", "compose", "actions_of",
+    "plan_or_relax",
     "PlannerAgent", "RandomAgent",
 ]
 
@@ -51,6 +54,7 @@ _LAZY = {
     "plan_hard_soft": ".hardsoft",
     "Action": ".actions", "ActionModel": ".actions", "Step": ".actions", "compose": ".actions",
     "actions_of": ".actions",
+    "plan_or_relax": ".scenario_fts",
     "PlannerAgent": ".agents", "RandomAgent": ".agents",
 }
 

@@ -119,9 +119,11 @@ def test_bench_without_matplotlib_names_the_extra():
 
 def test_bench_runs_and_reports_by_task_class(tmp_path):
     csv = tmp_path / "b.csv"
-    proc = _run("bench", "--ids", "Surveillance", "--episodes", "1", "--max-steps", "1200", "--no-plots",
-                "--csv", str(csv), timeout=300)
+    proc = _run("bench", "--ids", "Surveillance", "--episodes", "1", "--max-steps", "1200",
+                "--out", str(tmp_path / "figs"), "--csv", str(csv), timeout=300)
     assert proc.returncode == 0, proc.stderr
+    png = tmp_path / "figs" / "Surveillance_v0_planner_seed2014.png"
+    assert f"  {png}" in proc.stdout and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
     import csv as csvmod
 
     rows = list(csvmod.DictReader(csv.open()))
