@@ -308,7 +308,7 @@ class LtlEnv(gymnasium.Env):
                              f"automaton_size={buchi.n_states} or more")
         self.buchi, self.monitor = buchi, monitor
         self.sim = Simulation(self.scenario.workspace, self.scenario.robots, dt=self.dt,
-                              substeps=self.substeps, rng=self.np_random)
+                              substeps=self.substeps)
         self._internal = self._initial_internal
         self._region = self._region_letter()
         self._letter = self._region | self._internal

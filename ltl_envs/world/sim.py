@@ -15,6 +15,19 @@ component into the contact normal and adding a small push-out for any penetratio
 it. This keeps commands lag-free (the action of step t moves the robot in step t), stops robots at
 walls, and costs well under a microsecond when there is no contact. The unicycle (eq. 2.11) is
 driven the same way with velocity v·(cos θ, sin θ) and angular velocity ω.
+
+Why robots cannot tunnel
+------------------------
+A contact is found in the substep that makes it, so a robot overlaps what it hits by at most one
+substep of motion before the projection stops it. Its centre crosses a wall's centre line only
+after moving ``radius + thickness / 2`` into it, enters an obstacle only after ``radius``, and
+passes another robot only after the sum of both radii. The simulation therefore takes at least
+``ceil(max_step / (SAFE_FRACTION · min radius))`` substeps per step, where ``max_step`` is the
+farthest any robot can move in one step (``√2 · max_speed · dt`` for a single integrator,
+``max_speed · dt`` for a unicycle); no body ever moves more than ``SAFE_FRACTION`` of the smallest
+radius per substep, so no centre leaves the free space for any allowed ``dt``
+(``tests/world/test_sim.py::test_no_tunnelling_at_max_speed`` drives every built-in into every
+wall with random ``dt`` up to :data:`MAX_DT`). At the built-ins' ``dt = 0.1`` this is one substep.
 """
 
 from __future__ import annotations
@@ -24,11 +37,13 @@ from typing import Sequence
 
 import numpy as np
 
+from ltl_envs.errors import InvalidActionError, ParameterError
 from ltl_envs.world.geometry import Circle, Polygon, Rect, is_convex
 from ltl_envs.world.robot import RobotSpec
 from ltl_envs.world.workspace import Workspace
 
-__all__ = ["Simulation", "SOLVER_ITERATIONS", "COLLISION_SLOP"]
+__all__ = ["Simulation", "SOLVER_ITERATIONS", "COLLISION_SLOP", "SAFE_FRACTION", "MAX_DT", "MAX_SUBSTEPS",
+           "required_substeps"]
 
 #: constraint solver iterations of every space (pymunk default is 10)
 SOLVER_ITERATIONS = 10
@@ -36,6 +51,12 @@ SOLVER_ITERATIONS = 10
 COLLISION_SLOP = 1e-3
 #: fraction of a penetration removed per step by the push-out velocity
 _PUSH_OUT = 0.5
+#: largest motion per substep, as a fraction of the smallest robot radius (see "Why robots cannot tunnel")
+SAFE_FRACTION = 0.75
+#: largest step duration ``dt`` (s) a simulation accepts
+MAX_DT = 10.0
+#: largest number of physics substeps per step (given or chosen automatically)
+MAX_SUBSTEPS = 10_000
 _ROBOT_COLLISION_TYPE = 1
 
 try:  # pymunk's cffi binding; the public Arbiter API is the (slower) fallback
@@ -44,6 +65,35 @@ try:  # pymunk's cffi binding; the public Arbiter API is the (slower) fallback
     _lib.cpArbiterGetNormal, _lib.cpArbiterGetDepth, _lib.cpArbiterGetCount  # noqa: B018
 except (ImportError, AttributeError):  # pragma: no cover
     _lib = None
+
+
+def required_substeps(robots: Sequence[RobotSpec], dt: float) -> int:
+    """The fewest substeps per step of ``dt`` seconds in which no robot moves more than
+    ``SAFE_FRACTION`` of the smallest robot radius per substep (see the module docstring)."""
+    if not robots:
+        return 1
+    reach = max(spec.max_speed * (1.0 if spec.dynamics == "unicycle" else math.sqrt(2.0)) for spec in robots)
+    limit = SAFE_FRACTION * min(spec.radius for spec in robots)
+    return max(1, math.ceil(reach * dt / limit * (1.0 - 1e-12)))
+
+
+def _check_dt(dt) -> float:
+    if isinstance(dt, bool) or not isinstance(dt, (int, float, np.integer, np.floating)):
+        raise ParameterError(f"dt must be a number of seconds in (0, {MAX_DT:g}], got {type(dt).__name__} {dt!r}")
+    value = float(dt)
+    if not (math.isfinite(value) and 0.0 < value <= MAX_DT):
+        hint = "; substeps are chosen automatically, so a step of at most that long is always safe" if value > MAX_DT else ""
+        raise ParameterError(f"dt must be a finite number of seconds in (0, {MAX_DT:g}], got {dt!r}{hint}")
+    return value
+
+
+def _check_substeps(substeps) -> int:
+    if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)):
+        raise ParameterError(f"substeps must be an integer in [1, {MAX_SUBSTEPS}], got "
+                             f"{type(substeps).__name__} {substeps!r}")
+    if not 1 <= int(substeps) <= MAX_SUBSTEPS:
+        raise ParameterError(f"substeps must be an integer in [1, {MAX_SUBSTEPS}], got {substeps!r}")
+    return int(substeps)
 
 
 class Simulation:
@@ -55,17 +105,23 @@ class Simulation:
     robots : sequence of RobotSpec
         Robot i starts at ``robots[i].start`` with heading ``robots[i].heading``.
     dt : float
-        Duration of one :meth:`step` (s).
+        Duration of one :meth:`step` (s), finite, in (0, :data:`MAX_DT`].
     substeps : int
-        Physics steps per :meth:`step`; commands are re-projected against contacts each substep.
-    rng : numpy Generator or seed, optional
-        Kept as ``self.rng`` for stochastic extensions; the dynamics are deterministic.
+        The least number of physics steps per :meth:`step`, in [1, :data:`MAX_SUBSTEPS`]; raised to
+        :func:`required_substeps` when that is larger (``self.substeps`` is the number used).
+        Commands are re-projected against contacts each substep.
+
+    Raises
+    ------
+    ParameterError
+        ``dt`` or ``substeps`` out of range, or the robots' speeds and radii need more than
+        :data:`MAX_SUBSTEPS` substeps at this ``dt``.
 
     Notes
     -----
-    A contact is detected in the step that makes it, so a robot can overlap a wall by at most
-    one step of motion (``max_speed * dt / substeps``) before the push-out removes the overlap;
-    its center never crosses a wall thicker than that.
+    A contact is detected in the substep that makes it, so a robot can overlap a wall by at most
+    one substep of motion (at most ``SAFE_FRACTION`` of its radius) before the push-out removes
+    the overlap; its centre never crosses a wall, enters an obstacle or leaves the bounds.
 
     Examples
     --------
@@ -89,21 +145,22 @@ class Simulation:
         *,
         dt: float = 0.1,
         substeps: int = 1,
-        rng: np.random.Generator | int | None = None,
     ) -> None:
         import pymunk
 
-        if not dt > 0:
-            raise ValueError(f"dt must be positive, got {dt}")
-        if int(substeps) < 1:
-            raise ValueError(f"substeps must be at least 1, got {substeps}")
+        self.dt = _check_dt(dt)
+        given = _check_substeps(substeps)
         self.workspace = workspace
         self.robots: tuple[RobotSpec, ...] = tuple(robots)
         if not self.robots:
-            raise ValueError("a simulation needs at least one robot")
-        self.dt = float(dt)
-        self.substeps = int(substeps)
-        self.rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
+            raise ParameterError("a simulation needs at least one robot")
+        needed = required_substeps(self.robots, self.dt)
+        if needed > MAX_SUBSTEPS:
+            raise ParameterError(
+                f"dt={self.dt:g} s needs {needed} substeps (more than {MAX_SUBSTEPS}) so that no robot moves "
+                f"more than {SAFE_FRACTION:g} of the smallest radius ({min(r.radius for r in self.robots):g} m) "
+                f"per substep; use a smaller dt, slower or larger robots")
+        self.substeps = max(given, needed)
         self.n_robots = len(self.robots)
         self.time = 0.0
         self.steps = 0
@@ -181,12 +238,18 @@ class Simulation:
         if actions.__class__ is np.ndarray and actions.shape == self._action_shape:
             rows = actions.tolist()  # fast path: already the right array (any float dtype)
         else:
-            rows = np.asarray(actions, dtype=float).reshape(self.n_robots, 2).tolist()
+            try:
+                rows = np.asarray(actions, dtype=float).reshape(self.n_robots, 2).tolist()
+            except (TypeError, ValueError):
+                raise InvalidActionError(
+                    f"expected {self.n_robots} action(s) of 2 numbers, shape {self._action_shape}, got "
+                    f"{np.shape(actions) if not isinstance(actions, (str, bytes, dict)) else type(actions).__name__}"
+                    f" {actions!r:.80}") from None
         bodies, unicycle, limits = self._bodies, self._unicycle, self._limits
         for k in range(self.n_robots):
             u0, u1 = rows[k]
             if u0 != u0 or u1 != u1:
-                raise ValueError(f"action of robot {k} contains NaN: {rows[k]}")
+                raise InvalidActionError(f"action of robot {k} contains NaN: {rows[k]}")
             h0, h1 = limits[k]
             rows[k] = (h0 if u0 > h0 else (-h0 if u0 < -h0 else u0), h1 if u1 > h1 else (-h1 if u1 < -h1 else u1))
         space_step, h, project = self.space.step, self._h, self._project

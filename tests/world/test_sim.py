@@ -147,3 +147,113 @@ def test_non_convex_obstacle_blocks():
     traj = _drive(sim, (1.0, 0.0), 60)
     assert traj[:, 0].max() <= 2.5 - 0.2 + STEP
     assert traj[-1, 0] == pytest.approx(2.5 - 0.2 - 0.01, abs=0.01)
+
+
+# ---------------------------------------------------------------- no tunnelling (issue 8.3)
+def _crossings(path: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Brute force: which path pieces (path[k], path[k+1]) touch which segments a[w]-b[w] (closed
+    segments, by orientation signs; collinear overlaps count). Shape (len(path) - 1, len(a))."""
+    p, q = path[:-1, None, :], path[1:, None, :]
+
+    def orient(o, u, v):
+        return (u[..., 0] - o[..., 0]) * (v[..., 1] - o[..., 1]) - (u[..., 1] - o[..., 1]) * (v[..., 0] - o[..., 0])
+
+    def within(u, v, c):  # c in the bounding box of u-v
+        return ((np.minimum(u[..., 0], v[..., 0]) <= c[..., 0]) & (c[..., 0] <= np.maximum(u[..., 0], v[..., 0]))
+                & (np.minimum(u[..., 1], v[..., 1]) <= c[..., 1]) & (c[..., 1] <= np.maximum(u[..., 1], v[..., 1])))
+
+    a, b = np.broadcast_to(a[None], (len(p), *a.shape)), np.broadcast_to(b[None], (len(p), *b.shape))
+    p, q = np.broadcast_to(p, a.shape), np.broadcast_to(q, a.shape)
+    d1, d2, d3, d4 = orient(a, b, p), orient(a, b, q), orient(p, q, a), orient(p, q, b)
+    proper = (d1 * d2 < 0) & (d3 * d4 < 0)
+    touch = ((d1 == 0) & within(a, b, p)) | ((d2 == 0) & within(a, b, q)) | \
+            ((d3 == 0) & within(p, q, a)) | ((d4 == 0) & within(p, q, b))
+    return proper | touch
+
+
+def _distances(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Brute force: distance of each point to each segment a[w]-b[w], shape (len(points), len(a))."""
+    d = (b - a)[None]
+    rel = points[:, None, :] - a[None]
+    t = np.clip((rel * d).sum(-1) / (d * d).sum(-1), 0.0, 1.0)
+    return np.hypot(*(rel - t[..., None] * d).transpose(2, 0, 1))
+
+
+class _RecordingSpace:
+    """Stands in for ``sim.space`` and records robot 0's centre after every physics substep."""
+
+    def __init__(self, space, body) -> None:
+        self._space, self._body, self.centres = space, body, []
+
+    def step(self, h: float) -> None:
+        self._space.step(h)
+        x, y = self._body.position
+        self.centres.append((x, y))
+
+
+def _scenarios():
+    from ltl_envs.scenarios import builtin_names, grid_scenario, load_scenario
+
+    return [load_scenario(n) for n in builtin_names()] + [grid_scenario(4, seed=3)]
+
+
+def test_no_tunnelling_at_max_speed():
+    """Every built-in (and Grid), both dynamics, driven at full speed into every wall and obstacle with
+    random dt up to MAX_DT: the centre stays inside the bounds, outside every obstacle, never crosses a
+    wall's centre line between consecutive positions (after every physics substep: one step of a long
+    dt may legitimately slide along walls and through a door), and overlaps a wall by at most one
+    substep of motion."""
+    from ltl_envs.world.sim import MAX_DT, SAFE_FRACTION
+
+    scenarios = _scenarios()
+    rng = np.random.default_rng(8)
+    total = 0
+    per_run = 10_000 // (len(scenarios) * len(DYNAMICS) * 2) + 1
+    for sc in scenarios:
+        ws = sc.workspace
+        wa = np.array([w.a for w in ws.all_walls], float)
+        wb = np.array([w.b for w in ws.all_walls], float)
+        surface = np.array([w.thickness / 2 for w in ws.all_walls])
+        targets = [tuple(m) for m in (wa + wb) / 2]
+        targets += [o.shape.centroid for o in ws.obstacles]
+        for dyn in DYNAMICS:
+            for _ in range(2):
+                dt = float(np.exp(rng.uniform(math.log(0.05), math.log(MAX_DT))))
+                if rng.random() < 0.25:
+                    dt = MAX_DT
+                spec = replace(sc.robots[0], dynamics=dyn)
+                sim = Simulation(ws, [spec], dt=dt)
+                rec = sim.space = _RecordingSpace(sim.space, sim._bodies[0])
+                r = spec.radius
+                prev = sim.state(0)
+                order = rng.permutation(len(targets))
+                steps_each = -(-per_run // len(targets))
+                for t in order:
+                    tx, ty = targets[t]
+                    for _ in range(steps_each):
+                        x, y, th = prev
+                        ang = math.atan2(ty - y, tx - x) + rng.normal(0.0, 0.3)
+                        if dyn == "single_integrator":  # full speed: the larger component at its bound
+                            c, s = math.cos(ang), math.sin(ang)
+                            scale = spec.max_speed / max(abs(c), abs(s))
+                            action = (c * scale, s * scale)
+                        else:
+                            err = (ang - th + math.pi) % (2 * math.pi) - math.pi
+                            action = (spec.max_speed, max(-spec.max_turn_rate, min(spec.max_turn_rate, err / dt)))
+                        rec.centres = [(prev[0], prev[1])]
+                        sim.step(np.array([action]))
+                        cur = sim.state(0)
+                        total += 1
+                        assert np.isfinite(cur).all()
+                        assert len(rec.centres) == sim.substeps + 1
+                        assert rec.centres[-1] == (cur[0], cur[1])
+                        path = np.array(rec.centres)
+                        where = (sc.name, dyn, dt, cur)
+                        assert all(ws.inside(x, y) for x, y in path[1:]), where
+                        for o in ws.obstacles:
+                            assert not o.shape.contains_many(path[1:]).any(), (*where, o.name)
+                        assert not _crossings(path, wa, wb).any(), where
+                        # overlap with a wall's surface: at most one substep of motion
+                        assert (_distances(path[1:], wa, wb) >= surface + r * (1 - SAFE_FRACTION) - 1e-6).all(), where
+                        prev = cur
+    assert total >= 10_000
