@@ -12,7 +12,8 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from ltl_envs.envs.monitor import Monitor, Verdict
+from ltl_envs.envs.monitor import TRACKINGS, Monitor, Verdict
+from ltl_envs.errors import InvalidActionError, ParameterError
 from ltl_envs.logic.buchi import Buchi
 
 __all__ = ["LtlEnv", "load_env_scenario", "GENERATORS"]
@@ -22,6 +23,31 @@ __all__ = ["LtlEnv", "load_env_scenario", "GENERATORS"]
 GENERATORS = {"Grid": "ltl_envs.scenarios.generators:grid_scenario"}
 
 _TWO_PI = 2.0 * math.pi
+#: keys ``reset(options=...)`` understands
+RESET_OPTIONS = ("task",)
+#: largest render frame side (pixels)
+_MAX_RENDER_SIDE = 8192
+_INTEGER_KINDS = "iub"  # numpy dtype kinds of integers (and booleans)
+
+
+def _finite_number(value: Any, name: str) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ParameterError(f"{name} must be a finite number, got {type(value).__name__} {value!r}")
+    out = float(value)
+    if not math.isfinite(out):
+        raise ParameterError(f"{name} must be a finite number, got {value!r}")
+    return out
+
+
+def _discrete(value: Any, n: int, what: str) -> int:
+    """``value`` as an integer in [0, n), or InvalidActionError (no truncation of 1.7 to 1)."""
+    if value.__class__ is int or isinstance(value, (int, np.integer)) or (
+            isinstance(value, np.ndarray) and value.shape == () and value.dtype.kind in _INTEGER_KINDS):
+        k = int(value)
+        if 0 <= k < n:
+            return k
+        raise InvalidActionError(f"{what} must be an integer in 0..{n - 1}, got {k}")
+    raise InvalidActionError(f"{what} must be an integer in 0..{n - 1}, got {type(value).__name__} {value!r:.60}")
 
 
 def load_env_scenario(scenario: Any, scenario_kwargs: Mapping[str, Any] | None = None):
@@ -71,7 +97,7 @@ class LtlEnv(gymnasium.Env):
 
     | key         | space                             | meaning                                         |
     |-------------|-----------------------------------|-------------------------------------------------|
-    | `state`     | `Box(3,)` float32                 | x (m), y (m) within the workspace bounds, heading (rad) in [-π, π] |
+    | `state`     | `Box(3,)` float32                 | x (m), y (m) within the workspace bounds (the true position: robots cannot leave, see :mod:`ltl_envs.world.sim`), heading (rad) in [-π, π] |
     | `label`     | `MultiBinary(len(propositions))`  | the current letter over `scenario.propositions` (sorted) |
     | `automaton` | `MultiBinary(automaton_size)`     | S_t as an indicator over automaton states        |
     | `marks`     | `MultiBinary(automaton_size)`     | O_t of breakpoint tracking (zeros under subset tracking): with S_t and the label it makes the reward Markov |
@@ -123,14 +149,16 @@ class LtlEnv(gymnasium.Env):
     | `success_reward`   | `1.0`            | reward on satisfaction                                      |
     | `accept_reward`    | `1.0`            | reward on an accepting visit                                |
     | `step_reward`      | `0.0`            | reward added every step                                     |
-    | `dt`               | scenario's `dt`  | seconds per step                                            |
-    | `substeps`         | `1`              | physics steps per step                                      |
+    | `dt`               | scenario's `dt`  | seconds per step, in [1e-4, 10]                             |
+    | `substeps`         | `1`              | least physics steps per step; raised automatically so robots cannot tunnel (:func:`~ltl_envs.world.sim.required_substeps`) |
     | `tracking`         | `"auto"`         | accepting visits by `"subset"` or `"breakpoint"` tracking; `"auto"` picks an exact one |
     | `automaton_size`   | `|Q|`            | length of the `automaton` observation (room for other tasks given in `reset(options={"task": ...})`) |
     | `render_size`      | `(480, 480)`     | frame size in pixels                                        |
 
     ``reset(options={"task": "F r3"})`` changes the task for that episode (translation cached); the
-    task may be LTL text, a Formula or a TaskSpec, as for the constructor.
+    task may be LTL text, a Formula or a TaskSpec, as for the constructor. ``options`` must be a
+    mapping with keys among :data:`RESET_OPTIONS` (ParameterError otherwise). Out-of-range
+    arguments raise :class:`~ltl_envs.errors.ParameterError` in the constructor.
 
     ## Version History
 
@@ -168,29 +196,48 @@ class LtlEnv(gymnasium.Env):
         automaton_size: int | None = None,
         render_size: tuple[int, int] = (480, 480),
     ) -> None:
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, "
-                             f"got {render_mode!r}")
-        sc = load_env_scenario(scenario, scenario_kwargs)
-        if dynamics is not None:
-            from ltl_envs.world.robot import DYNAMICS
+        from ltl_envs.world.robot import DYNAMICS
+        from ltl_envs.world.sim import MAX_SUBSTEPS, _check_dt, _check_substeps, required_substeps
 
-            if dynamics not in DYNAMICS:
-                raise ValueError(f"dynamics must be one of {DYNAMICS}, got {dynamics!r}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ParameterError(f"render_mode must be one of {self.metadata['render_modes']} or None, "
+                                 f"got {render_mode!r}")
+        if dynamics is not None and dynamics not in DYNAMICS:
+            raise ParameterError(f"dynamics must be one of {DYNAMICS} or None, got {dynamics!r}")
+        if not (isinstance(tracking, str) and tracking in ("auto",) + TRACKINGS):
+            raise ParameterError(f"tracking must be 'auto' or one of {TRACKINGS}, got {tracking!r}")
+        rewards = {name: _finite_number(value, name) for name, value in (
+            ("violation_reward", violation_reward), ("success_reward", success_reward),
+            ("accept_reward", accept_reward), ("step_reward", step_reward))}
+        try:
+            width, height = render_size
+        except (TypeError, ValueError):
+            raise ParameterError(f"render_size must be (width, height) in pixels, got {render_size!r}") from None
+        for side in (width, height):
+            if isinstance(side, bool) or not isinstance(side, (int, np.integer)) or not 1 <= side <= _MAX_RENDER_SIDE:
+                raise ParameterError(f"render_size must be two integers in 1..{_MAX_RENDER_SIDE} (pixels), "
+                                     f"got {render_size!r}")
+        if automaton_size is not None and (isinstance(automaton_size, bool)
+                                           or not isinstance(automaton_size, (int, np.integer))):
+            raise ParameterError(f"automaton_size must be an integer or None, got {automaton_size!r}")
+        self.substeps = _check_substeps(substeps)
+        sc = load_env_scenario(scenario, scenario_kwargs)
+        self.dt = _check_dt(sc.dt if dt is None else dt)  # s per step
+        if dynamics is not None:
             sc = dataclasses.replace(sc, robots=tuple(dataclasses.replace(r, dynamics=dynamics) for r in sc.robots))
+        needed = required_substeps(sc.robots, self.dt)
+        if needed > MAX_SUBSTEPS:
+            raise ParameterError(f"dt={self.dt:g} s needs {needed} physics substeps (more than {MAX_SUBSTEPS}) "
+                                 f"for the robots of {sc.name!r} not to tunnel; use a smaller dt")
         if task is not None:
             sc = sc.with_task(task)  # UnknownPropositionError (with did-you-mean) for unknown props
         self.scenario = sc
         self.render_mode = render_mode
-        self.violation_reward = float(violation_reward)
-        self.success_reward = float(success_reward)
-        self.accept_reward = float(accept_reward)
-        self.step_reward = float(step_reward)
-        self.dt = float(sc.dt if dt is None else dt)  # s per step
-        if not self.dt > 0:
-            raise ValueError(f"dt must be positive, got {self.dt}")
-        self.substeps = int(substeps)
-        self.render_size = (int(render_size[0]), int(render_size[1]))
+        self.violation_reward = rewards["violation_reward"]
+        self.success_reward = rewards["success_reward"]
+        self.accept_reward = rewards["accept_reward"]
+        self.step_reward = rewards["step_reward"]
+        self.render_size = (int(width), int(height))
         self.metadata = dict(self.metadata, render_fps=max(1, int(round(1.0 / self.dt))))
 
         self.propositions: tuple[str, ...] = sc.propositions
@@ -212,11 +259,11 @@ class LtlEnv(gymnasium.Env):
         self._task_cache: dict[str, tuple[Buchi, Monitor]] = {}
         self._default_task = sc.task.combined
         if not self._default_task:
-            raise ValueError(f"scenario {sc.name!r} has no task; pass task='...'")
+            raise ParameterError(f"scenario {sc.name!r} has no task; pass task='...'")
         self.buchi, self.monitor = self._task(self._default_task)
         self.automaton_size = int(automaton_size if automaton_size is not None else self.buchi.n_states)
         if self.automaton_size < self.buchi.n_states:
-            raise ValueError(f"automaton_size={self.automaton_size} is smaller than the task automaton's "
+            raise ParameterError(f"automaton_size={self.automaton_size} is smaller than the task automaton's "
                              f"{self.buchi.n_states} states")
 
         # ---- spaces
@@ -232,8 +279,6 @@ class LtlEnv(gymnasium.Env):
                                      (self.n_robots, 3), np.float32)
             move = spaces.Box(np.stack([r.action_low for r in sc.robots]),
                               np.stack([r.action_high for r in sc.robots]), (self.n_robots, 2), np.float32)
-        self._state_low, self._state_high = low.astype(np.float64), high.astype(np.float64)
-        self._bounds_low, self._bounds_high = (xmin, ymin, -math.pi), (xmax, ymax, math.pi)
         self.observation_space = spaces.Dict({
             "state": state_space,
             "label": spaces.MultiBinary(len(self.propositions)),
@@ -253,6 +298,10 @@ class LtlEnv(gymnasium.Env):
         self._label_sets: dict[int, frozenset] = {}
         self._verdict_cache: dict[tuple[int, int], tuple[np.ndarray, np.ndarray, tuple]] = {}
         self._zero_move = np.zeros(2) if self.n_robots == 1 else np.zeros((self.n_robots, 2))
+        self._move_shape = move.shape
+        self._n_choice = 1 + len(self._actions)
+        self._choice_text = (f"integer in 0..{len(self._actions)}" if self.n_robots == 1
+                             else f"{self.n_robots} integers in 0..{len(self._actions)}")
 
         self.sim = None  # built on reset: no pymunk objects before that
         self._window = None
@@ -275,12 +324,12 @@ class LtlEnv(gymnasium.Env):
 
         if isinstance(text, TaskSpec):
             if not text.combined:
-                raise ValueError(f"the task {text!r} has no formula, hard or soft part")
+                raise ParameterError(f"the task {text!r} has no formula, hard or soft part")
             text = text.combined
         elif isinstance(text, Formula):
             text = str(text)
         elif not isinstance(text, str):
-            raise TypeError(f"a task is LTL text, a Formula or a TaskSpec, got {type(text).__name__} {text!r}")
+            raise ParameterError(f"a task is LTL text, a Formula or a TaskSpec, got {type(text).__name__} {text!r}")
         hit = self._task_cache.get(text)
         if hit is None:
             from ltl_envs.logic import parse, translate
@@ -300,10 +349,18 @@ class LtlEnv(gymnasium.Env):
         super().reset(seed=seed)
         from ltl_envs.world.sim import Simulation
 
-        task = (options or {}).get("task")
+        if options is None:
+            options = {}
+        elif not isinstance(options, Mapping):
+            raise ParameterError(f"reset(options=...) must be a dict such as {{'task': 'F r2'}} or None, "
+                                 f"got {type(options).__name__} {options!r:.60}")
+        unknown = sorted(str(k) for k in options if k not in RESET_OPTIONS)
+        if unknown:
+            raise ParameterError(f"reset(options=...) has unknown key(s) {unknown}; known: {list(RESET_OPTIONS)}")
+        task = options.get("task")
         buchi, monitor = self._task(task if task is not None else self._default_task)
         if buchi.n_states > self.automaton_size:
-            raise ValueError(f"task {task!r} has {buchi.n_states} automaton states but the `automaton` "
+            raise ParameterError(f"task {task!r} has {buchi.n_states} automaton states but the `automaton` "
                              f"observation has room for {self.automaton_size}; create the env with "
                              f"automaton_size={buchi.n_states} or more")
         self.buchi, self.monitor = buchi, monitor
@@ -331,25 +388,37 @@ class LtlEnv(gymnasium.Env):
         performed = 0
         failed = False
         if self._actions:
+            if action.__class__ is not dict and not isinstance(action, Mapping):
+                raise InvalidActionError(f"expected a dict {{'move': array of shape {self._move_shape}, 'action': "
+                                         f"{self._choice_text}}}, got {type(action).__name__} {action!r:.80}")
+            if len(action) != 2 or "move" not in action or "action" not in action:
+                raise InvalidActionError(f"expected a dict with exactly the keys 'move' and 'action', got keys "
+                                         f"{sorted(map(str, action))}")
             move = action["move"]
+            if not (move.__class__ is np.ndarray and move.shape == self._move_shape and move.dtype.kind == "f"):
+                move = self._coerce_move(move)
             choice = action["action"]
             if self.n_robots == 1:
-                k = int(choice)
+                k = _discrete(choice, self._n_choice, "the discrete action")
                 if k:
                     performed, failed = self._perform(k)
                     if performed:
                         move = self._zero_move
             else:
-                move = np.array(move, dtype=float).reshape(self.n_robots, 2)
-                for i, k in enumerate(np.asarray(choice).reshape(-1).tolist()):
+                choices = self._coerce_choices(choice)
+                if any(choices):
+                    move = np.array(move, dtype=float)
+                for i, k in enumerate(choices):
                     if k:
-                        done, bad = self._perform(int(k), i)
+                        done, bad = self._perform(k, i)
                         performed |= done
                         failed |= bad
                         if done:
                             move[i] = 0.0
         else:
             move = action
+            if not (move.__class__ is np.ndarray and move.shape == self._move_shape and move.dtype.kind == "f"):
+                move = self._coerce_move(move)
         # ---- dynamics (the Simulation clips to each robot's bounds)
         sim.step(move)
         # ---- the trace letter and the automaton
@@ -378,10 +447,40 @@ class LtlEnv(gymnasium.Env):
             self.render()
         return self._get_obs(), reward, terminated, False, self._get_info()
 
+    def _coerce_move(self, move: Any) -> np.ndarray:
+        """The slow path of an action's motion part: a float array of the move shape, or InvalidActionError."""
+        shape = self._move_shape
+        if isinstance(move, (str, bytes, Mapping)) or move is None:
+            raise InvalidActionError(f"expected the motion as a float array of shape {shape}, got "
+                                     f"{type(move).__name__} {move!r:.60}")
+        try:
+            arr = np.asarray(move)
+            if arr.dtype.kind not in "fiub" and arr.dtype != object:
+                raise TypeError(arr.dtype)
+            arr = arr.astype(np.float64)
+        except (TypeError, ValueError, OverflowError):
+            raise InvalidActionError(f"expected the motion as real numbers of shape {shape}, got "
+                                     f"{type(move).__name__} {move!r:.60}") from None
+        if arr.shape != shape:
+            raise InvalidActionError(f"expected the motion of shape {shape}, got shape {arr.shape}")
+        if not np.isfinite(arr).all():
+            raise InvalidActionError(f"the motion must be finite, got {arr.tolist()}")
+        return arr
+
+    def _coerce_choices(self, choice: Any) -> list[int]:
+        """The per-robot discrete choices (MultiDiscrete) as a list of ints, or InvalidActionError."""
+        n = self.n_robots
+        arr = np.asarray(choice) if not isinstance(choice, (str, bytes, Mapping)) else None
+        if arr is None or arr.shape != (n,) or arr.dtype.kind not in _INTEGER_KINDS:
+            shown = f"{arr.dtype} array of shape {arr.shape}" if arr is not None else type(choice).__name__
+            raise InvalidActionError(f"expected {n} integer choices (one per robot, each in 0..{self._n_choice - 1}), "
+                                     f"got {shown} {choice!r:.60}")
+        return [_discrete(k, self._n_choice, f"the discrete action of robot {i}") for i, k in enumerate(arr.tolist())]
+
     def _perform(self, k: int, robot: int = 0) -> tuple[int, bool]:
         """Try action k (1-based) where ``robot`` stands; returns (action bit or 0, failed)."""
         if not 1 <= k <= len(self._actions):
-            raise ValueError(f"action index must be in 0..{len(self._actions)}, got {k}")
+            raise InvalidActionError(f"action index must be in 0..{len(self._actions)}, got {k}")
         pos, neg, set_, clear, abit = self._action_masks[k - 1]
         cur = self._region_masks[self.sim.region(robot)] | self._internal  # where it stands now
         if cur & pos != pos or cur & neg:
@@ -407,17 +506,13 @@ class LtlEnv(gymnasium.Env):
             self._label_arrays[letter] = arr
         v = self._verdict
         auto, marks = self._verdict_entry(v)[:2]
+        # the true state: robots cannot leave the bounds (ltl_envs.world.sim), so nothing is clipped
         if self.n_robots == 1:  # plain floats: cheaper than numpy ufuncs on 3 numbers
             x, y, h = self.sim.state(0).tolist()
-            x0, y0, _ = self._bounds_low
-            x1, y1, _ = self._bounds_high
-            x = x0 if x < x0 else (x1 if x > x1 else x)
-            y = y0 if y < y0 else (y1 if y > y1 else y)
             state = np.array((x, y, (h + math.pi) % _TWO_PI - math.pi), dtype=np.float32)
         else:
             st = self.sim.states()
             st[:, 2] = (st[:, 2] + math.pi) % _TWO_PI - math.pi
-            np.clip(st, self._state_low, self._state_high, out=st)
             state = st.astype(np.float32)
         return {"state": state, "label": arr.copy(), "automaton": auto.copy(), "marks": marks.copy()}
 

@@ -14,6 +14,9 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
+from ltl_envs.envs.ltl_env import _discrete
+from ltl_envs.errors import InvalidActionError
+
 __all__ = ["FlatActionWrapper", "DiscreteActionWrapper"]
 
 
@@ -66,7 +69,16 @@ class FlatActionWrapper(gymnasium.ActionWrapper, gymnasium.utils.RecordConstruct
         self.action_space = spaces.Box(-1.0, 1.0, (size,), np.float32)
 
     def action(self, action):
-        a = np.asarray(action, dtype=np.float64).reshape(-1)
+        size = self.action_space.shape[0]
+        try:
+            a = np.asarray(action, dtype=np.float64)
+        except (TypeError, ValueError):
+            raise InvalidActionError(f"expected {size} real numbers in [-1, 1], got {type(action).__name__} "
+                                     f"{action!r:.60}") from None
+        if a.shape != (size,):
+            raise InvalidActionError(f"expected an action of shape ({size},), got shape {a.shape}")
+        if not np.isfinite(a).all():
+            raise InvalidActionError(f"the action must be finite, got {a.tolist()}")
         m = np.clip(a[: self._n_move], -1.0, 1.0)
         move = (self._low + (m + 1.0) * self._span).astype(np.float32).reshape(self._move_shape)
         if self._nvec is None:
@@ -131,9 +143,7 @@ class DiscreteActionWrapper(gymnasium.ActionWrapper, gymnasium.utils.RecordConst
         return np.array([v, w], dtype=np.float32)
 
     def action(self, action):
-        k = int(action)
-        if not 0 <= k < self.action_space.n:
-            raise ValueError(f"action must be in 0..{self.action_space.n - 1}, got {action!r}")
+        k = _discrete(action, int(self.action_space.n), "the action")
         if k <= self.n_directions:
             move = self._move(k)
             choice = 0

@@ -42,7 +42,7 @@ from ltl_envs.world.geometry import Circle, Polygon, Rect, is_convex
 from ltl_envs.world.robot import RobotSpec
 from ltl_envs.world.workspace import Workspace
 
-__all__ = ["Simulation", "SOLVER_ITERATIONS", "COLLISION_SLOP", "SAFE_FRACTION", "MAX_DT", "MAX_SUBSTEPS",
+__all__ = ["Simulation", "SOLVER_ITERATIONS", "COLLISION_SLOP", "SAFE_FRACTION", "MAX_DT", "MIN_DT", "MAX_SUBSTEPS",
            "required_substeps"]
 
 #: constraint solver iterations of every space (pymunk default is 10)
@@ -55,6 +55,8 @@ _PUSH_OUT = 0.5
 SAFE_FRACTION = 0.75
 #: largest step duration ``dt`` (s) a simulation accepts
 MAX_DT = 10.0
+#: smallest step duration ``dt`` (s) a simulation accepts
+MIN_DT = 1e-4
 #: largest number of physics substeps per step (given or chosen automatically)
 MAX_SUBSTEPS = 10_000
 _ROBOT_COLLISION_TYPE = 1
@@ -79,11 +81,11 @@ def required_substeps(robots: Sequence[RobotSpec], dt: float) -> int:
 
 def _check_dt(dt) -> float:
     if isinstance(dt, bool) or not isinstance(dt, (int, float, np.integer, np.floating)):
-        raise ParameterError(f"dt must be a number of seconds in (0, {MAX_DT:g}], got {type(dt).__name__} {dt!r}")
+        raise ParameterError(f"dt must be a number of seconds in [{MIN_DT:g}, {MAX_DT:g}], got {type(dt).__name__} {dt!r}")
     value = float(dt)
-    if not (math.isfinite(value) and 0.0 < value <= MAX_DT):
+    if not (math.isfinite(value) and MIN_DT <= value <= MAX_DT):
         hint = "; substeps are chosen automatically, so a step of at most that long is always safe" if value > MAX_DT else ""
-        raise ParameterError(f"dt must be a finite number of seconds in (0, {MAX_DT:g}], got {dt!r}{hint}")
+        raise ParameterError(f"dt must be a finite number of seconds in [{MIN_DT:g}, {MAX_DT:g}], got {dt!r}{hint}")
     return value
 
 
@@ -105,7 +107,7 @@ class Simulation:
     robots : sequence of RobotSpec
         Robot i starts at ``robots[i].start`` with heading ``robots[i].heading``.
     dt : float
-        Duration of one :meth:`step` (s), finite, in (0, :data:`MAX_DT`].
+        Duration of one :meth:`step` (s), in [:data:`MIN_DT`, :data:`MAX_DT`].
     substeps : int
         The least number of physics steps per :meth:`step`, in [1, :data:`MAX_SUBSTEPS`]; raised to
         :func:`required_substeps` when that is larger (``self.substeps`` is the number used).
@@ -234,9 +236,12 @@ class Simulation:
             v[1] -= dot * ny
 
     def step(self, actions: np.ndarray) -> None:
-        """Apply ``actions`` (shape (n_robots, 2), clipped to each robot's bounds) for ``dt``."""
+        """Apply ``actions`` (shape (n_robots, 2), or (2,) for one robot; clipped to each robot's bounds)
+        for ``dt``. Raises InvalidActionError for another shape or a non-finite value."""
         if actions.__class__ is np.ndarray and actions.shape == self._action_shape:
             rows = actions.tolist()  # fast path: already the right array (any float dtype)
+        elif actions.__class__ is np.ndarray and actions.shape == (2,) and self.n_robots == 1:
+            rows = [actions.tolist()]
         else:
             try:
                 rows = np.asarray(actions, dtype=float).reshape(self.n_robots, 2).tolist()
@@ -248,8 +253,8 @@ class Simulation:
         bodies, unicycle, limits = self._bodies, self._unicycle, self._limits
         for k in range(self.n_robots):
             u0, u1 = rows[k]
-            if u0 != u0 or u1 != u1:
-                raise InvalidActionError(f"action of robot {k} contains NaN: {rows[k]}")
+            if u0 - u0 or u1 - u1:  # nan (truthy) for NaN and ±inf, 0.0 otherwise
+                raise InvalidActionError(f"action of robot {k} must be finite, got {rows[k]}")
             h0, h1 = limits[k]
             rows[k] = (h0 if u0 > h0 else (-h0 if u0 < -h0 else u0), h1 if u1 > h1 else (-h1 if u1 < -h1 else u1))
         space_step, h, project = self.space.step, self._h, self._project

@@ -11,7 +11,7 @@ import pytest
 
 import ltl_envs  # noqa: F401  (registers the ids)
 from ltl_envs.envs.ltl_env import LtlEnv
-from ltl_envs.errors import UnknownPropositionError
+from ltl_envs.errors import InvalidActionError, LtlEnvsError, ParameterError, UnknownPropositionError
 from ltl_envs.scenarios import load_scenario
 
 
@@ -167,13 +167,13 @@ def test_reset_task_takes_what_the_constructor_takes(kind):
     _teleport(env, "r2")
     _, r, term, _, info = env.step(_still(env))
     assert term and info["satisfied"] and r == 1.0
-    with pytest.raises(TypeError, match="a task is LTL text"):
+    with pytest.raises(ParameterError, match="a task is LTL text"):
         env.reset(options={"task": 3})
 
 
 def test_reset_task_too_large_for_observation():
     env = LtlEnv("OfficeDeliver", task="F r2")
-    with pytest.raises(ValueError, match="automaton_size"):
+    with pytest.raises(ParameterError, match="automaton_size"):
         env.reset(options={"task": "F (r2 & F (r3 & F (r4 & F r5)))"})
 
 
@@ -244,7 +244,7 @@ def test_dynamics_override():
     for _ in range(30):
         obs, *_ = env.step(np.array([0.5, 2.0], dtype=np.float32))
         assert obs in env.observation_space  # heading stays wrapped into [-pi, pi]
-    with pytest.raises(ValueError, match="dynamics"):
+    with pytest.raises(ParameterError, match="dynamics"):
         LtlEnv("OfficeDeliver", dynamics="hovercraft")
 
 
@@ -260,7 +260,7 @@ def test_grid_scenario_kwargs():
 def test_scenario_object_and_bad_arguments():
     env = LtlEnv(load_scenario("Surveillance"))
     assert env.scenario.name == "Surveillance"
-    with pytest.raises(ValueError, match="render_mode"):
+    with pytest.raises(ParameterError, match="render_mode"):
         LtlEnv("OfficeDeliver", render_mode="ascii")
     with pytest.raises(TypeError):
         LtlEnv(42)

@@ -26,21 +26,41 @@ def test_generated_grid_is_sound(dyn):
 
 
 @pytest.mark.parametrize("dyn", ["single_integrator", "unicycle"])
-def test_narrow_door_edge_absent_or_reported(dyn):
+def test_narrow_door_has_no_edge(dyn):
     ws = two_rooms((0.85, 1.15))  # 0.3 m door, robot diameter 0.4 m
     robot = RobotSpec(radius=0.2, dynamics=dyn)
     g = ws.region_graph(robot.radius)
-    failed = verify_abstraction(ws, robot)
-    assert not g.has_edge("a", "b") or ("a", "b") in failed
+    assert not g.has_edge("a", "b") and not g.has_edge("b", "a")
+    assert verify_abstraction(ws, robot) == []
+    # the same door is an edge for a robot that fits through it, and that edge is realisable
+    small = RobotSpec(radius=0.1, dynamics=dyn)
+    assert ws.region_graph(small.radius).has_edge("a", "b")
+    assert verify_abstraction(ws, small) == []
 
 
-def test_passing_through_third_region_is_reported():
-    # the 'a'-'b' door is wide enough, but the robot must start in 'a' and cross the thin 'x' strip
+@pytest.mark.parametrize("dyn", ["single_integrator", "unicycle"])
+def test_passing_through_third_region_is_reported(dyn):
+    """Region c juts into a between a's centre and the a|b border, so the controller's path from a
+    to b crosses c: verify_abstraction must report a→b and b→a, and nothing else."""
+    from ltl_envs.world import Polygon, Rect, Region, Workspace
+
+    a = Polygon(((0, 0), (1.2, 0), (1.2, 1.5), (1.8, 1.5), (1.8, 0), (2, 0), (2, 2), (0, 2)))
+    regions = [Region("a", a), Region("b", Rect(2, 0, 4, 2)), Region("c", Rect(1.2, 0, 1.8, 1.5))]
+    ws = Workspace((0, 0, 4, 2), regions, partition=True)
+    robot = RobotSpec(radius=0.1, dynamics=dyn)
+    g = ws.region_graph(robot.radius)
+    assert {(u, v) for u, v in g.edges() if u != v} == {("a", "b"), ("b", "a"), ("a", "c"), ("c", "a")}
+    assert sorted(verify_abstraction(ws, robot)) == [("a", "b"), ("b", "a")]
+    # without c (a plain two-room partition) every edge is realisable
+    plain = Workspace((0, 0, 4, 2), [Region("a", Rect(0, 0, 2, 2)), Region("b", Rect(2, 0, 4, 2))], partition=True)
+    assert verify_abstraction(plain, robot) == []
+
+
+def test_non_partition_segment_through_third_region_is_no_edge():
     from ltl_envs.world import Rect, Region, Workspace
 
     regions = [Region("a", Rect(0, 0, 2, 2)), Region("b", Rect(2, 0, 4, 2))]
-    ws = Workspace((0, 0, 4, 2), regions, partition=True)
     strip = Workspace((0, 0, 4, 2), regions + [Region("x", Rect(1.4, 0.2, 1.6, 1.8))])
-    # in the non-partition workspace the centers' segment touches 'x', so there is no edge at all
-    assert not strip.region_graph(0.2).has_edge("a", "b")
-    assert verify_abstraction(ws, RobotSpec()) == []
+    # the centres' segment a-b touches 'x' and x-b touches 'a' (x lies inside a): only a-x is an edge
+    g = strip.region_graph(0.2)
+    assert {(u, v) for u, v in g.edges() if u != v} == {("a", "x"), ("x", "a")}

@@ -19,7 +19,7 @@ def test_import_does_not_load_gui_libraries():
 
 @pytest.mark.parametrize("size", [(480, 480), (320, 200)], ids=["square", "wide"])
 def test_render_rgb_shape_and_content(office, size):
-    pytest.importorskip("pygame")
+    # pygame and matplotlib are in the dev extra: imported plainly (render_rgb / plot_trajectory import them)
     robots = [RobotSpec(start=(2.0, 5.75)), RobotSpec(name="b", start=(6.0, 3.5), dynamics="unicycle")]
     states = np.array([[2.0, 5.75, 0.0], [6.0, 3.5, 1.0]])
     trail = np.array([[2.0, 5.75], [2.0, 4.0], [4.0, 3.5]])
@@ -39,7 +39,6 @@ def test_human_window_close_is_idempotent():
 
 
 def test_plot_trajectory_writes_png(pickdrop, tmp_path):
-    pytest.importorskip("matplotlib")
     out = tmp_path / "traj.png"
     xy = np.array([[-1.88, -2.59], [0.0, -3.0], [1.88, -2.59]])
     plot_trajectory(pickdrop.workspace, xy, str(out), title="PickDrop", plan_regions=["r3", "r4"])

@@ -8,6 +8,7 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
+from ltl_envs.errors import InvalidActionError, ParameterError
 from ltl_envs.world import RobotSpec, Simulation
 
 DYNAMICS = ["single_integrator", "unicycle"]
@@ -32,10 +33,15 @@ def test_robot_stops_at_interior_wall(office, dyn):
     action = (1.0, 0.0)
     traj = _drive(sim, action, 100)
     limit = 4.0 - 0.025 - spec.radius
-    assert traj[:, 0].max() <= limit + STEP
-    assert traj[-20:, 0].max() <= limit + 0.002  # the overlap is pushed out
+    assert (traj[:, 0] <= limit + STEP).all()
+    assert (traj[-20:, 0] <= limit + 0.002).all()  # the overlap is pushed out
     assert traj[-1, 0] == pytest.approx(limit, abs=0.02)  # and it did reach the wall
-    assert sim.label(0) == {"r1"}
+    # every step: 0.1 m east in free space, then held at the wall; y and the label unchanged
+    free = 3.0 + 0.1 * np.arange(1, 101) <= limit
+    np.testing.assert_allclose(traj[free, 0], 3.0 + 0.1 * np.arange(1, 101)[free], atol=1e-9)
+    assert (traj[~free, 0] >= limit - 0.002).all()
+    np.testing.assert_allclose(traj[:, 1], 5.75, atol=1e-6)
+    assert all(office.label_at(x, y) == {"r1"} for x, y, _ in traj)
 
 
 @pytest.mark.parametrize("dyn", DYNAMICS)
@@ -43,8 +49,8 @@ def test_robot_stops_at_boundary_and_slides(office, dyn):
     spec = RobotSpec(start=(1.0, 6.0), heading=math.pi / 2, dynamics=dyn)
     sim = Simulation(office, [spec])
     traj = _drive(sim, (1.0, 0.0) if dyn == "unicycle" else (0.3, 1.0), 100)
-    assert traj[:, 1].max() <= 7.0 - 0.025 - spec.radius + STEP
-    assert traj[-20:, 1].max() <= 7.0 - 0.025 - spec.radius + 0.002
+    assert (traj[:, 1] <= 7.0 - 0.025 - spec.radius + STEP).all()
+    assert (traj[-20:, 1] <= 7.0 - 0.025 - spec.radius + 0.002).all()
     assert all(office.region_at(x, y) == office.region_index("r1") for x, y, _ in traj)
 
 
@@ -53,15 +59,18 @@ def test_robot_stops_at_obstacle(pickdrop):
     sim = Simulation(pickdrop.workspace, [spec])
     traj = _drive(sim, (1.0, 0.0), 80)
     d = np.hypot(traj[:, 0], traj[:, 1])
-    assert d.min() >= 1.0 + spec.radius - STEP
-    assert d[-20:].min() >= 1.0 + spec.radius - 0.002
+    assert (d >= 1.0 + spec.radius - STEP).all()
+    assert (d[-20:] >= 1.0 + spec.radius - 0.002).all()
     assert d[-1] == pytest.approx(1.0 + spec.radius, abs=0.02)
 
 
 def test_robot_stays_inside_disk_boundary(pickdrop):
     spec = replace(pickdrop.robot, start=(3.5, 0.0))
     traj = _drive(Simulation(pickdrop.workspace, [spec]), (1.0, 0.0), 60)
-    assert np.hypot(traj[-20:, 0], traj[-20:, 1]).max() <= 5.0 - 0.025 - spec.radius + 0.002
+    d = np.hypot(traj[:, 0], traj[:, 1])
+    assert (d <= 5.0 - 0.025 - spec.radius + STEP).all()  # every step
+    assert (d[-20:] <= 5.0 - 0.025 - spec.radius + 0.002).all()
+    assert d[-1] == pytest.approx(5.0 - 0.025 - spec.radius, abs=0.02)
 
 
 def test_robots_collide_with_each_other(office):
@@ -74,7 +83,8 @@ def test_robots_collide_with_each_other(office):
         s = sim.states()
         gaps.append(math.dist(s[0, :2], s[1, :2]))
     assert min(gaps) >= a.radius + b.radius - 2 * STEP
-    assert gaps[-1] >= a.radius + b.radius - 0.002
+    assert all(g >= a.radius + b.radius - 0.002 for g in gaps[-20:])
+    assert gaps[-1] == pytest.approx(a.radius + b.radius, abs=0.02)
 
 
 @pytest.mark.parametrize("dyn", DYNAMICS)
@@ -98,9 +108,11 @@ def test_unicycle_turns_then_drives(office):
     traj = _drive(sim, (0.0, 1.0), 10)  # turn on the spot for 1 s at 1 rad/s
     np.testing.assert_allclose(traj[:, :2], [[6.0, 3.5]] * 10, atol=1e-9)
     assert traj[-1, 2] == pytest.approx(1.0)
-    traj = _drive(sim, (0.5, 0.0), 10)  # 0.5 m along heading 1 rad
-    assert traj[-1, :2] == pytest.approx((6.0 + 0.5 * math.cos(1.0), 3.5 + 0.5 * math.sin(1.0)), abs=1e-6)
-    assert traj[-1, 2] == pytest.approx(1.0)
+    np.testing.assert_allclose(traj[:, 2], 0.1 * np.arange(1, 11), atol=1e-9)  # 0.1 rad every step
+    traj = _drive(sim, (0.5, 0.0), 10)  # 0.5 m along heading 1 rad, 0.05 m every step
+    k = np.arange(1, 11)[:, None]
+    np.testing.assert_allclose(traj[:, :2], [6.0, 3.5] + 0.05 * k * [math.cos(1.0), math.sin(1.0)], atol=1e-6)
+    np.testing.assert_allclose(traj[:, 2], 1.0, atol=1e-9)
 
 
 @pytest.mark.parametrize("dyn", DYNAMICS)
@@ -132,10 +144,51 @@ def test_states_are_fresh_and_labels(office):
     s[:] = 0.0
     assert sim.states()[0, 0] == 6.0
     assert sim.label(0) == {"r5", "rball"}
-    with pytest.raises(ValueError, match="NaN"):
-        sim.step(np.array([[np.nan, 0.0]]))
-    with pytest.raises(ValueError):
+    for bad in (np.nan, np.inf, -np.inf):
+        with pytest.raises(InvalidActionError, match="finite"):
+            sim.step(np.array([[bad, 0.0]]))
+    with pytest.raises(InvalidActionError, match=r"shape \(1, 2\)"):
         sim.step(np.zeros((2, 2)))
+    with pytest.raises(InvalidActionError):
+        sim.step("fast")
+    assert sim.states()[0, :2].tolist() == [6.0, 1.0]  # refused actions do not move the robot
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    ({"dt": float("inf")}, "dt"), ({"dt": float("nan")}, "dt"), ({"dt": 0.0}, "dt"), ({"dt": -0.1}, "dt"),
+    ({"dt": 11.0}, "dt"), ({"dt": "0.1"}, "dt"), ({"substeps": 0}, "substeps"), ({"substeps": 1.5}, "substeps"),
+    ({"substeps": 10**6}, "substeps"), ({"substeps": True}, "substeps"),
+])
+def test_bad_simulation_parameters(office, kwargs, field):
+    with pytest.raises(ParameterError, match=field):
+        Simulation(office, [RobotSpec(start=(6.0, 1.0))], **kwargs)
+
+
+@pytest.mark.parametrize("field, value", [
+    ("max_speed", 1e300), ("max_speed", float("inf")), ("max_speed", 0.0), ("max_speed", -1.0),
+    ("max_turn_rate", float("nan")), ("max_turn_rate", 1e9), ("radius", 0.0), ("radius", float("inf")),
+    ("radius", 1e300), ("sensing_radius", -1.0), ("comm_range", float("inf")), ("heading", float("nan")),
+    ("start", (float("nan"), 0.0)), ("start", (1e300, 0.0)), ("start", "r1"), ("max_speed", "fast"),
+])
+def test_bad_robot_fields_name_the_field(field, value):
+    with pytest.raises(ParameterError, match=field):
+        RobotSpec(**{field: value})
+
+
+def test_substeps_follow_speed_radius_and_dt(office):
+    """The number of substeps keeps every substep's motion within SAFE_FRACTION of the radius."""
+    from ltl_envs.world.sim import SAFE_FRACTION
+
+    for dt, speed, radius, dyn in [(0.1, 1.0, 0.2, "single_integrator"), (2.0, 1.0, 0.2, "single_integrator"),
+                                   (0.3, 3.0, 0.1, "unicycle"), (10.0, 100.0, 0.2, "unicycle")]:
+        spec = RobotSpec(start=(6.0, 1.0), max_speed=speed, radius=radius, dynamics=dyn)
+        sim = Simulation(office, [spec], dt=dt, substeps=1)
+        reach = speed * dt * (1.0 if dyn == "unicycle" else math.sqrt(2.0))
+        assert reach / sim.substeps <= SAFE_FRACTION * radius + 1e-12
+        assert sim.substeps == 1 or reach / (sim.substeps - 1) > SAFE_FRACTION * radius
+    assert Simulation(office, [RobotSpec(start=(6.0, 1.0))], dt=0.1, substeps=7).substeps == 7
+    with pytest.raises(ParameterError, match="substeps"):  # 1e4 m per step with a 1 mm robot
+        Simulation(office, [RobotSpec(start=(6.0, 1.0), radius=1e-3, max_speed=100.0)], dt=10.0)
 
 
 def test_non_convex_obstacle_blocks():
@@ -145,7 +198,8 @@ def test_non_convex_obstacle_blocks():
     ws = Workspace((0, 0, 5, 4), [Region("w", Rect(0, 0, 5, 4))], obstacles=[Obstacle("ell", ell)], partition=True)
     sim = Simulation(ws, [RobotSpec(start=(1.0, 2.0))])
     traj = _drive(sim, (1.0, 0.0), 60)
-    assert traj[:, 0].max() <= 2.5 - 0.2 + STEP
+    assert (traj[:, 0] <= 2.5 - 0.2 + STEP).all()
+    assert (traj[-20:, 0] <= 2.5 - 0.2 - 0.01 + 0.002).all()
     assert traj[-1, 0] == pytest.approx(2.5 - 0.2 - 0.01, abs=0.01)
 
 
