@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import subprocess
 import sys
 
@@ -317,3 +318,145 @@ def test_make_survives_a_shadowed_logic_package():
             "import gymnasium, ltl_envs; gymnasium.make('ltl_envs/Grid-v0').reset(seed=0)")
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=120)
     assert out.returncode == 0, out.stderr[-2000:]
+
+
+# ---------------------------------------------------------------- hostile input (issue 8.3, 8.5, 8.7, 8.9)
+@pytest.mark.parametrize("bad", [np.zeros(3), np.zeros((1, 2)), np.zeros((2, 1)), np.array([np.inf, 0.0]),
+                                 np.array([0.0, np.nan]), "fast", None, {"move": np.zeros(2)},
+                                 np.array([1 + 1j, 0]), [[0.0, 0.0]], 7.0])
+def test_bad_box_actions_raise_invalid_action(bad):
+    env = LtlEnv("OfficeDeliver")
+    env.reset(seed=0)
+    before = env.sim.states()
+    with pytest.raises(InvalidActionError):
+        env.step(bad)
+    np.testing.assert_array_equal(env.sim.states(), before)  # nothing moved
+    obs, *_ = env.step([0.5, 0.25])  # a list of numbers is a valid action (slow path)
+    assert obs in env.observation_space
+
+
+@pytest.mark.parametrize("bad, match", [
+    ({"move": np.zeros(2), "action": 1.7}, "integer"), ({"move": np.zeros(2), "action": 1.0}, "integer"),
+    ({"move": np.zeros(2), "action": -1}, r"0\.\.5"), ({"move": np.zeros(2), "action": 6}, r"0\.\.5"),
+    ({"move": np.zeros(2)}, "keys"), ({"action": 0}, "keys"), ({"move": np.zeros(2), "action": 0, "x": 1}, "keys"),
+    (np.zeros(2), "dict"), ({"move": np.zeros(3), "action": 0}, r"\(2,\)"), ({"move": np.zeros(2), "action": "1"}, "integer"),
+])
+def test_bad_dict_actions_raise_invalid_action(bad, match):
+    env = LtlEnv("PickDrop")
+    env.reset(seed=0)
+    with pytest.raises(InvalidActionError, match=match):
+        env.step(bad)
+    _, _, _, _, info = env.step({"move": np.zeros(2, np.float32), "action": np.int64(1)})
+    assert not info["violation"]
+
+
+@pytest.mark.parametrize("options", ["str", 3, ["task"], {"taks": "F r2"}])
+def test_bad_reset_options(options):
+    env = LtlEnv("OfficeDeliver")
+    with pytest.raises(ParameterError, match="options"):
+        env.reset(options=options)
+
+
+@pytest.mark.parametrize("kwargs, field", [
+    ({"dt": float("inf")}, "dt"), ({"dt": 0.0}, "dt"), ({"dt": 1e300}, "dt"), ({"substeps": 0}, "substeps"),
+    ({"substeps": 2.5}, "substeps"), ({"step_reward": float("nan")}, "step_reward"),
+    ({"accept_reward": float("inf")}, "accept_reward"), ({"violation_reward": "-1"}, "violation_reward"),
+    ({"success_reward": None}, "success_reward"), ({"render_size": (0, 100)}, "render_size"),
+    ({"render_size": (10**6, 100)}, "render_size"), ({"render_size": 480}, "render_size"),
+    ({"tracking": "ldbaa"}, "tracking"), ({"automaton_size": 2.5}, "automaton_size"),
+])
+def test_bad_constructor_arguments(kwargs, field):
+    with pytest.raises(ParameterError, match=field):
+        LtlEnv("OfficeDeliver", **kwargs)
+
+
+def test_long_steps_cannot_leave_and_obs_is_true_state():
+    """dt = 2 s drove the robot to y = 15.75 (ymax = 7) behind a clipped observation, dt = 0.3 s
+    through a doorless wall; now it stays inside, the observation is the simulator's true state, and
+    at dt = 0.3 s (at most 0.43 m per step) every region change is an edge of the region graph."""
+    for dt in (0.3, 2.0, 10.0):
+        env = LtlEnv("OfficeDeliver", dt=dt)
+        env.reset(seed=0)
+        ws = env.scenario.workspace
+        graph = ws.region_graph(env.scenario.robot.radius)
+        rng = np.random.default_rng(3)
+        prev = ws.region_at(*env.sim.position(0))
+        for t in range(300):
+            action = rng.choice([-1.0, 1.0], size=2) if t % 20 else np.zeros(2)
+            obs, _, terminated, _, _ = env.step(action.astype(np.float32))
+            true = env.sim.state(0)
+            assert obs in env.observation_space
+            np.testing.assert_array_equal(obs["state"][:2], true[:2].astype(np.float32))
+            assert ws.inside(*true[:2])
+            cur = ws.region_at(*true[:2])
+            if dt == 0.3 and cur != prev:
+                assert graph.has_edge(ws.region_names[prev], ws.region_names[cur]), (t, prev, cur)
+            prev = cur
+            if terminated:
+                env.reset(seed=t)
+                prev = ws.region_at(*env.sim.position(0))
+        env.close()
+
+
+_FUZZ_IDS = ["OfficeDeliver", "PickDrop", "Surveillance", "Grid"]
+_FUZZ_ENVS: dict[str, LtlEnv] = {}
+
+
+def _fuzz_env(name: str) -> LtlEnv:
+    env = _FUZZ_ENVS.get(name)
+    if env is None:
+        env = _FUZZ_ENVS[name] = LtlEnv(name)
+    return env
+
+
+def _values():
+    from hypothesis import strategies as st
+
+    scalars = st.one_of(st.floats(allow_nan=True, allow_infinity=True), st.integers(-10**30, 10**30),
+                        st.booleans(), st.none(), st.text(max_size=3), st.complex_numbers(max_magnitude=5))
+    dtypes = st.sampled_from(["float32", "float64", "float16", "int8", "int64", "uint8", "bool", "complex64", "object"])
+
+    def arrays():
+        from hypothesis.extra import numpy as hnp
+
+        return dtypes.flatmap(lambda d: hnp.arrays(d, hnp.array_shapes(min_dims=0, max_dims=3, max_side=3),
+                                                   elements=None if d != "object" else scalars))
+
+    leaves = st.one_of(scalars, arrays(), st.lists(scalars, max_size=4))
+    return st.recursive(leaves, lambda inner: st.one_of(
+        st.lists(inner, max_size=3),
+        st.dictionaries(st.sampled_from(["move", "action", "x"]), inner, max_size=3)), max_leaves=6)
+
+
+def test_fuzz_actions_only_family_errors():
+    """Arbitrary action values, shapes and dtypes on several built-ins: a step either works (the
+    observation is in the space) or raises an LtlEnvsError subclass, never anything else."""
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    @settings(max_examples=300, deadline=None)
+    @given(name=st.sampled_from(_FUZZ_IDS), action=_values(), valid_move=st.booleans())
+    def check(name, action, valid_move):
+        env = _fuzz_env(name)
+        if env.sim is None:
+            env.reset(seed=0)
+        if valid_move and isinstance(env.action_space, gymnasium.spaces.Dict) and isinstance(action, dict):
+            action = dict(action, move=np.zeros(2, np.float32))  # reach the discrete-choice checks too
+        try:
+            obs, reward, terminated, truncated, info = env.step(action)
+        except LtlEnvsError:
+            return
+        assert obs in env.observation_space
+        assert math.isfinite(reward)
+        if terminated:
+            env.reset(seed=0)
+
+    check()
+    # valid samples of the action space always step
+    for name in _FUZZ_IDS:
+        env = _fuzz_env(name)
+        env.reset(seed=1)
+        env.action_space.seed(1)
+        for _ in range(50):
+            obs, *_ = env.step(env.action_space.sample())
+            assert obs in env.observation_space

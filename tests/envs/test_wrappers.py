@@ -80,3 +80,20 @@ def test_discrete_unicycle_turns_then_drives():
         y0 = base.sim.state(0)[1]
         env.step(2)
     assert base.sim.state(0)[1] > y0 - 1e-9
+
+
+def test_wrappers_reject_bad_actions():
+    from ltl_envs.errors import InvalidActionError
+
+    flat = FlatActionWrapper(gymnasium.make("ltl_envs/PickDrop-v0"))
+    flat.reset(seed=0)
+    for bad in (np.zeros(7), np.zeros((1, 8)), np.full(8, np.nan), "x"):
+        with pytest.raises(InvalidActionError):
+            flat.step(bad)
+    disc = DiscreteActionWrapper(gymnasium.make("ltl_envs/PickDrop-v0"), n_directions=4)
+    disc.reset(seed=0)
+    for bad in (1.7, -1, disc.action_space.n, "1", None):
+        with pytest.raises(InvalidActionError):
+            disc.step(bad)
+    obs, *_ = disc.step(np.int64(1))
+    assert obs in disc.observation_space
