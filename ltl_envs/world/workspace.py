@@ -481,17 +481,71 @@ class Workspace:
         self._openings[r] = result
         return result
 
-    def _segment_clear(self, a, b, robot_radius: float, skip: tuple[int, int]) -> bool:
-        for w in self.all_walls:
-            if w.segment_distance(a, b) < robot_radius:
-                return False
-        for o in self.obstacles:
-            if o.shape.segment_distance(a, b) < robot_radius:
-                return False
+    def _free_space_pairs(self, robot_radius: float) -> list[tuple[int, int]]:
+        """Pairs i < j whose centres' segment keeps ``robot_radius`` from every wall and obstacle and
+        touches no third region (the non-partition adjacency of the module docstring).
+
+        Not all pairs checked exactly: from each centre c_i, every convex region k ≠ i *occludes* the
+        directions of its angular interval beyond its farthest point d_max(k) — a segment from c_i in
+        such a direction that is longer than d_max(k) enters k, so it is no edge. One vectorised pass
+        per centre (angles binned, :data:`_ANGLE_BINS`) gives the nearest full occlusion of every
+        direction; only the unoccluded candidates are checked exactly, against the walls, obstacles
+        and regions that a uniform grid finds in the cells their segment crosses.
+        """
+        n = len(self.regions)
+        if n < 2:
+            return []
+        r = float(robot_radius)
+        grid = _Grid(self.bounds, n)
+        # boxes: walls, then obstacles, then regions; items[m] is the index within its kind
+        items: list[int] = []
+        for k, w in enumerate(self.all_walls):
+            pad = r + w.thickness / 2 + 1e-9
+            grid.add_box(len(items), (min(w.a[0], w.b[0]) - pad, min(w.a[1], w.b[1]) - pad,
+                                      max(w.a[0], w.b[0]) + pad, max(w.a[1], w.b[1]) + pad))
+            items.append(k)
+        n_walls = len(items)
+        for k, o in enumerate(self.obstacles):
+            x0, y0, x1, y1 = o.shape.bounds
+            grid.add_box(len(items), (x0 - r - 1e-9, y0 - r - 1e-9, x1 + r + 1e-9, y1 + r + 1e-9))
+            items.append(k)
+        n_solid = len(items)
         for k, reg in enumerate(self.regions):
-            if k not in skip and reg.shape.segment_distance(a, b) <= 0.0:
-                return False
-        return True
+            x0, y0, x1, y1 = reg.shape.bounds
+            grid.add_box(len(items), (x0 - 1e-9, y0 - 1e-9, x1 + 1e-9, y1 + 1e-9))
+            items.append(k)
+        walls, obstacles, regions, centers = self.all_walls, self.obstacles, self.regions, self.centers
+
+        def clear(i: int, j: int) -> bool:
+            a, b = centers[i], centers[j]
+            for m in grid.along(a, b):
+                idx = items[m]
+                if m < n_walls:
+                    if walls[idx].segment_distance(a, b) < r:
+                        return False
+                elif m < n_solid:
+                    if obstacles[idx].shape.segment_distance(a, b) < r:
+                        return False
+                elif idx != i and idx != j and regions[idx].shape.segment_distance(a, b) <= 0.0:
+                    return False
+            return True
+
+        occ = _Occluders(regions)
+        c = np.asarray(centers, dtype=float)
+        pairs: list[tuple[int, int]] = []
+        for i in range(n):
+            later = np.arange(i + 1, n)
+            if not len(later):
+                break
+            nearest = occ.nearest_occlusion(c[i], skip=i)
+            rel = c[later] - c[i]
+            dist = np.hypot(rel[:, 0], rel[:, 1])
+            bins = np.minimum(((np.arctan2(rel[:, 1], rel[:, 0]) + math.pi) / _BIN_WIDTH).astype(np.int64),
+                              _ANGLE_BINS - 1)
+            for j in later[nearest[bins] >= dist * (1.0 - 1e-12)].tolist():
+                if clear(i, j):
+                    pairs.append((i, j))
+        return pairs
 
     def region_graph(self, robot_radius: float = 0.0, self_loop_weight: float = 0.0):
         """The region graph (FTS) of the workspace for a robot of radius ``robot_radius`` (Def. 2.3).
@@ -512,12 +566,7 @@ class Workspace:
         if self.partition:
             pairs = [(i, j) for (i, j) in self.openings(robot_radius) if i < j]
         else:
-            pairs = [
-                (i, j)
-                for i in range(len(names))
-                for j in range(i + 1, len(names))
-                if self._segment_clear(self.centers[i], self.centers[j], robot_radius, (i, j))
-            ]
+            pairs = self._free_space_pairs(robot_radius)
         for i, j in sorted(pairs):
             w = math.dist(self.centers[i], self.centers[j])
             g.add_edge(names[i], names[j], weight=w)
@@ -552,3 +601,136 @@ def _strictly_inside(shape: Shape, x0: float, y0: float, x1: float, y1: float) -
         )
     return False
 
+
+
+# ---------------------------------------------------------------- spatial index of the region graph
+#: angular resolution of the occlusion test of :meth:`Workspace._free_space_pairs`
+_ANGLE_BINS = 1024
+_BIN_WIDTH = 2.0 * math.pi / _ANGLE_BINS
+#: angular margin (rad) kept inside an occluder's interval against rounding
+_ANGLE_MARGIN = 1e-6
+#: polygons with more vertices do not occlude (keeps the vectorised pass small)
+_MAX_OCCLUDER_VERTICES = 64
+
+
+class _Occluders:
+    """The convex regions as occluders: circles by centre and radius, convex polygons (at most
+    :data:`_MAX_OCCLUDER_VERTICES` vertices) by their vertices; other regions never occlude."""
+
+    def __init__(self, regions: Sequence[Region]) -> None:
+        circles, polys = [], []
+        for k, reg in enumerate(regions):
+            sh = reg.shape
+            if isinstance(sh, Circle):
+                circles.append((k, sh.center[0], sh.center[1], sh.radius))
+            elif isinstance(sh, Rect) or (isinstance(sh, Polygon) and is_convex(sh.points)
+                                          and len(sh.points) <= _MAX_OCCLUDER_VERTICES):
+                polys.append((k, tuple(sh.vertices()), sh.centroid))
+        self.shapes = [reg.shape for reg in regions]
+        self.circle_index = np.array([t[0] for t in circles], dtype=np.int64)
+        self.circles = np.array([t[1:] for t in circles], dtype=float).reshape(-1, 3)
+        self.poly_index = np.array([t[0] for t in polys], dtype=np.int64)
+        m = max((len(t[1]) for t in polys), default=1)
+        # pad each polygon by repeating its first vertex (does not change its angular interval)
+        self.vertices = np.array([list(t[1]) + [t[1][0]] * (m - len(t[1])) for t in polys], dtype=float).reshape(-1, m, 2)
+        self.poly_centroids = np.array([t[2] for t in polys], dtype=float).reshape(-1, 2)
+
+    def nearest_occlusion(self, p: np.ndarray, skip: int) -> np.ndarray:
+        """Per angle bin around ``p``, the least d_max(k) over occluders k ≠ ``skip`` whose angular
+        interval (seen from ``p``) contains the whole bin; ``inf`` where none does."""
+        out = np.full(_ANGLE_BINS, np.inf)
+        index, lo, hi, far, full = [], [], [], [], []
+        if len(self.circles):
+            dx, dy, rad = self.circles[:, 0] - p[0], self.circles[:, 1] - p[1], self.circles[:, 2]
+            d = np.hypot(dx, dy)
+            outside = d > rad * (1.0 + 1e-9)  # near the rim (neither): no reliable interval, no occlusion
+            mid = np.arctan2(dy, dx)
+            half = np.arcsin(np.minimum(1.0, rad / np.where(d > 0, d, 1.0)))
+            index.append(self.circle_index[outside])
+            lo.append((mid - half)[outside])
+            hi.append((mid + half)[outside])
+            far.append((d + rad)[outside])
+            full.extend(int(k) for k in self.circle_index[~outside] if self.shapes[k].contains(p[0], p[1]))
+        if len(self.vertices):
+            rel = self.vertices - p
+            ang = np.arctan2(rel[..., 1], rel[..., 0])
+            cen = self.poly_centroids - p
+            mid = np.arctan2(cen[:, 1], cen[:, 0])
+            dev = (ang - mid[:, None] + math.pi) % (2 * math.pi) - math.pi
+            dlo, dhi = dev.min(axis=1), dev.max(axis=1)
+            reliable = dhi - dlo < math.pi - 1e-6  # p is well outside: the interval is what the shape spans
+            index.append(self.poly_index[reliable])
+            lo.append((mid + dlo)[reliable])
+            hi.append((mid + dhi)[reliable])
+            far.append(np.hypot(rel[..., 0], rel[..., 1]).max(axis=1)[reliable])
+            full.extend(int(k) for k in self.poly_index[~reliable] if self.shapes[k].contains(p[0], p[1]))
+        for k in full:  # p inside region k: every segment from p touches k
+            if k != skip:
+                out = np.minimum(out, _farthest_point(self.shapes[k], p))
+        if index:
+            idx, lo_, hi_, far_ = (np.concatenate(v) for v in (index, lo, hi, far))
+            keep = idx != skip
+            first = np.ceil((lo_[keep] + _ANGLE_MARGIN + math.pi) / _BIN_WIDTH).astype(np.int64)
+            last = np.floor((hi_[keep] - _ANGLE_MARGIN + math.pi) / _BIN_WIDTH).astype(np.int64) - 1
+            count = np.maximum(last - first + 1, 0)
+            total = int(count.sum())
+            if total:
+                start = np.repeat(first, count)
+                offset = np.arange(total) - np.repeat(np.cumsum(count) - count, count)
+                np.minimum.at(out, (start + offset) % _ANGLE_BINS, np.repeat(far_[keep], count))
+        return out
+
+
+def _farthest_point(shape: Shape, p) -> float:
+    if isinstance(shape, Circle):
+        return math.hypot(shape.center[0] - p[0], shape.center[1] - p[1]) + shape.radius
+    return max(math.hypot(x - p[0], y - p[1]) for x, y in shape.vertices())
+
+
+class _Grid:
+    """A uniform grid over the bounds (about one cell per region) bucketing bounding boxes."""
+
+    def __init__(self, bounds, n: int) -> None:
+        xmin, ymin, xmax, ymax = bounds
+        w, h = xmax - xmin, ymax - ymin
+        side = math.sqrt(w * h / max(1, n))
+        self.nx, self.ny = max(1, min(1024, math.ceil(w / side))), max(1, min(1024, math.ceil(h / side)))
+        self.x0, self.y0 = xmin, ymin
+        self.cw, self.ch = w / self.nx, h / self.ny
+        self.boxes: dict[tuple[int, int], list[int]] = defaultdict(list)
+
+    def cell_of(self, p) -> tuple[int, int]:
+        ix = int((p[0] - self.x0) / self.cw)
+        iy = int((p[1] - self.y0) / self.ch)
+        return min(max(ix, 0), self.nx - 1), min(max(iy, 0), self.ny - 1)
+
+    def add_box(self, k: int, box) -> None:
+        ix0, iy0 = self.cell_of((box[0], box[1]))
+        ix1, iy1 = self.cell_of((box[2], box[3]))
+        for ix in range(ix0, ix1 + 1):
+            for iy in range(iy0, iy1 + 1):
+                self.boxes[(ix, iy)].append(k)
+
+    def along(self, a, b) -> list[int]:
+        """The boxes bucketed in the cells the segment a–b crosses (column by column, padded)."""
+        pad = 1e-9
+        (ax, ay), (bx, by) = (a, b) if a[0] <= b[0] else (b, a)
+        ix0, _ = self.cell_of((ax - pad, ay))
+        ix1, _ = self.cell_of((bx + pad, by))
+        slope = (by - ay) / (bx - ax) if bx > ax else None
+        found: dict[int, None] = {}
+        boxes = self.boxes
+        for ix in range(ix0, ix1 + 1):
+            if slope is None:
+                ylo, yhi = min(ay, by), max(ay, by)
+            else:
+                xa = max(ax, self.x0 + ix * self.cw)
+                xb = min(bx, self.x0 + (ix + 1) * self.cw)
+                ya, yb = ay + (xa - ax) * slope, ay + (xb - ax) * slope
+                ylo, yhi = min(ya, yb), max(ya, yb)
+            _, iy0 = self.cell_of((ax, ylo - pad))
+            _, iy1 = self.cell_of((ax, yhi + pad))
+            for iy in range(iy0, iy1 + 1):
+                for m in boxes.get((ix, iy), ()):
+                    found[m] = None
+        return list(found)

@@ -184,3 +184,73 @@ def test_label_at_on_random_grids(case):
     assert [ws.label_at(float(x), float(y)) for x, y in pts] == _brute_labels(ws, pts)
     g = ws.region_graph(0.0)
     assert all(g.has_edge(v, u) for u, v in g.edges())
+
+
+# ---------------------------------------------------------------- free-space region graph vs all pairs
+def _all_pairs_reference(ws: Workspace, radius: float) -> set[tuple[str, str]]:
+    """The definition, pair by pair: the centres' segment keeps ``radius`` from every wall and obstacle
+    and touches no third region (brute force, kept here as the reference, not in the library)."""
+    names, centres = ws.region_names, ws.centers
+    out = set()
+    for i in range(len(names)):
+        for j in range(i + 1, len(names)):
+            a, b = centres[i], centres[j]
+            if (all(w.segment_distance(a, b) >= radius for w in ws.all_walls)
+                    and all(o.shape.segment_distance(a, b) >= radius for o in ws.obstacles)
+                    and all(reg.shape.segment_distance(a, b) > 0.0
+                            for k, reg in enumerate(ws.regions) if k not in (i, j))):
+                out |= {(names[i], names[j]), (names[j], names[i])}
+    return out
+
+
+def _random_free_space(seed: int, n: int) -> Workspace:
+    rng = np.random.default_rng(seed)
+    w, h = rng.uniform(2.0, 8.0, size=2)
+    regions = []
+    for k in range(n):
+        cx, cy = rng.uniform(0.4, w - 0.4), rng.uniform(0.4, h - 0.4)
+        kind = rng.integers(4)
+        s = rng.uniform(0.05, 0.4)
+        if kind == 0:
+            shape = Circle((cx, cy), s)
+        elif kind == 1:
+            shape = Rect(cx - s, cy - s * 0.6, cx + s, cy + s * 0.6)
+        elif kind == 2:  # convex polygon (regular, rotated)
+            m, t0 = int(rng.integers(3, 8)), rng.uniform(0, 2 * math.pi)
+            shape = Polygon(tuple((cx + s * math.cos(t0 + 2 * math.pi * q / m), cy + s * math.sin(t0 + 2 * math.pi * q / m))
+                                  for q in range(m)))
+        else:  # non-convex: an L
+            shape = Polygon(((cx - s, cy - s), (cx + s, cy - s), (cx + s, cy), (cx, cy), (cx, cy + s), (cx - s, cy + s)))
+        regions.append(Region(f"g{k}", shape))
+    walls = []
+    for _ in range(rng.integers(0, 4)):
+        a = (rng.uniform(0, w), rng.uniform(0, h))
+        b = (min(w, max(0.0, a[0] + rng.uniform(-2, 2))), min(h, max(0.0, a[1] + rng.uniform(-2, 2))))
+        walls.append(Wall(a, b, rng.uniform(0.0, 0.1)))
+    obstacles = []
+    for q in range(rng.integers(0, 3)):
+        cx, cy, s = rng.uniform(0.5, w - 0.5), rng.uniform(0.5, h - 0.5), rng.uniform(0.05, 0.3)
+        obstacles.append(Obstacle(f"o{q}", Circle((cx, cy), s) if q % 2 else Rect(cx - s, cy - s, cx + s, cy + s)))
+    return Workspace((0, 0, w, h), regions, walls, obstacles)
+
+
+@settings(max_examples=60, deadline=None)
+@given(seed=st.integers(0, 2**32 - 1), n=st.integers(2, 40), radius=st.sampled_from([0.0, 0.03, 0.2]))
+def test_free_space_graph_equals_all_pairs(seed, n, radius):
+    ws = _random_free_space(seed, n)
+    g = ws.region_graph(radius)
+    assert {(u, v) for u, v in g.edges() if u != v} == _all_pairs_reference(ws, radius)
+    assert all(g.has_edge(v, v) for v in ws.region_names)
+
+
+def test_free_space_graph_on_a_dense_lattice_equals_all_pairs():
+    """Many regions occluding each other (the case the occlusion screen prunes), including regions
+    that contain another region's centre."""
+    rng = np.random.default_rng(5)
+    regions = [Region(f"d{k}", Circle((k % 12 + 0.5 + rng.uniform(-0.15, 0.15), k // 12 + 0.5 + rng.uniform(-0.15, 0.15)),
+                                      rng.uniform(0.1, 0.35))) for k in range(144)]
+    regions.append(Region("big", Rect(2.2, 2.2, 4.8, 4.8)))
+    ws = Workspace((0, 0, 12, 12), regions, [Wall((6, 0), (6, 5))], [Obstacle("o", Circle((9, 9), 0.5))])
+    for radius in (0.0, 0.1):
+        g = ws.region_graph(radius)
+        assert {(u, v) for u, v in g.edges() if u != v} == _all_pairs_reference(ws, radius)
