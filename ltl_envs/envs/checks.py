@@ -11,6 +11,8 @@ from typing import Any, Callable
 import gymnasium
 import numpy as np
 
+from ltl_envs.errors import ParameterError
+
 __all__ = ["check_determinism"]
 
 
@@ -21,12 +23,12 @@ def _make_pair(env_or_id) -> tuple[gymnasium.Env, gymnasium.Env, bool]:
     if isinstance(env_or_id, gymnasium.Env):
         spec = getattr(env_or_id, "spec", None) or getattr(env_or_id.unwrapped, "spec", None)
         if spec is None:
-            raise TypeError("check_determinism needs a second, identical env: pass a registered id, a "
+            raise ParameterError("check_determinism needs a second, identical env: pass a registered id, a "
                             "factory (callable returning an env), or an env made with gymnasium.make")
         return env_or_id, gymnasium.make(spec), False
     if callable(env_or_id):
         return env_or_id(), env_or_id(), True
-    raise TypeError(f"expected an env id, a gymnasium.Env or a factory, got {type(env_or_id).__name__}")
+    raise ParameterError(f"expected an env id, a gymnasium.Env or a factory, got {type(env_or_id).__name__}")
 
 
 def _diff(a: Any, b: Any, path: str) -> str | None:
@@ -84,7 +86,12 @@ def check_determinism(env_or_id: str | gymnasium.Env | Callable[[], gymnasium.En
     AssertionError
         Naming the first differing step and key, e.g.
         ``step 412: obs['state']: array([...]) vs array([...])``.
+    ParameterError
+        ``steps`` or ``seed`` not a non-negative integer, or no way to make a twin env.
     """
+    for name, value in (("steps", steps), ("seed", seed)):
+        if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 0:
+            raise ParameterError(f"check_determinism: {name} must be a non-negative integer, got {value!r}")
     a, b, close_a = _make_pair(env_or_id)
     try:
         space = a.action_space
@@ -95,7 +102,7 @@ def check_determinism(env_or_id: str | gymnasium.Env | Callable[[], gymnasium.En
         if d:
             raise AssertionError(f"reset(seed={seed}): {d}")
         episode = 0
-        for t in range(1, int(steps) + 1):
+        for t in range(1, steps + 1):
             action = space.sample()
             out_a = a.step(action)
             out_b = b.step(action)

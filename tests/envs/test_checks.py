@@ -8,6 +8,7 @@ import pytest
 
 import ltl_envs  # noqa: F401
 from ltl_envs.envs.checks import check_determinism
+from ltl_envs.errors import ParameterError
 
 
 class _Counter(gymnasium.Env):
@@ -57,5 +58,8 @@ def test_accepts_ids_and_made_envs():
     env = gymnasium.make("ltl_envs/Surveillance-v0")
     check_determinism(env, steps=50)
     env.close()
-    with pytest.raises(TypeError, match="factory"):
+    with pytest.raises(ParameterError, match="factory"):
         check_determinism(_Counter(), steps=5)
+    for bad in ({"steps": -1}, {"steps": 2.5}, {"seed": "0"}):
+        with pytest.raises(ParameterError, match=next(iter(bad))):
+            check_determinism("ltl_envs/PickDrop-v0", **bad)
