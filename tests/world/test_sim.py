@@ -311,3 +311,32 @@ def test_no_tunnelling_at_max_speed():
                         assert (_distances(path[1:], wa, wb) >= surface + r * (1 - SAFE_FRACTION) - 1e-6).all(), where
                         prev = cur
     assert total >= 10_000
+
+
+@pytest.mark.parametrize("dt", [0.3, 2.0, 10.0])
+def test_robots_do_not_pass_through_each_other(office, dt):
+    """Head-on at full speed with long steps: after every substep the centres keep apart by at least
+    the radii sum less both robots' substep motion, and they never swap sides."""
+    from ltl_envs.world.sim import SAFE_FRACTION
+
+    a = RobotSpec(name="a", start=(5.0, 3.5))
+    b = RobotSpec(name="b", start=(7.0, 3.5))
+    sim = Simulation(office, [a, b], dt=dt)
+    gaps, order = [], []
+
+    class Record:
+        def __init__(self, space):
+            self.space = space
+
+        def step(self, h):
+            self.space.step(h)
+            (xa, ya), (xb, yb) = sim._bodies[0].position, sim._bodies[1].position
+            gaps.append(math.hypot(xb - xa, yb - ya))
+            order.append(xb - xa)
+
+    sim.space = Record(sim.space)
+    for _ in range(20):
+        sim.step(np.array([[1.0, 0.0], [-1.0, 0.0]]))
+    assert len(gaps) == 20 * sim.substeps
+    assert min(gaps) >= a.radius + b.radius - 2 * SAFE_FRACTION * a.radius - 1e-9
+    assert min(order) > 0
