@@ -84,7 +84,8 @@ def _check_dt(dt) -> float:
         raise ParameterError(f"dt must be a number of seconds in [{MIN_DT:g}, {MAX_DT:g}], got {type(dt).__name__} {dt!r}")
     value = float(dt)
     if not (math.isfinite(value) and MIN_DT <= value <= MAX_DT):
-        hint = "; substeps are chosen automatically, so a step of at most that long is always safe" if value > MAX_DT else ""
+        hint = (f"; any dt up to {MAX_DT:g} s is safe (substeps are chosen automatically)"
+                if math.isfinite(value) and value > MAX_DT else "")
         raise ParameterError(f"dt must be a finite number of seconds in [{MIN_DT:g}, {MAX_DT:g}], got {dt!r}{hint}")
     return value
 
