@@ -218,7 +218,7 @@ class TeamEnv(ParallelEnv):
         sc = self.scenario
         poses = start_poses(sc, self._np_random)
         specs = [dataclasses.replace(r.spec, start=(x, y), heading=h) for r, (x, y, h) in zip(sc.robots, poses)]
-        self.sim = Simulation(sc.workspace, specs, dt=self.dt, substeps=self.substeps, rng=self._np_random)
+        self.sim = Simulation(sc.workspace, specs, dt=self.dt, substeps=self.substeps)
         if not self.collisions:
             import pymunk
 
