@@ -20,6 +20,8 @@ satisfying FTS lasso is a lower bound on eq. 2.10, and feasibility coincides).
 
 from __future__ import annotations
 
+import heapq
+import itertools
 import math
 from typing import Any, Iterator
 
@@ -28,7 +30,7 @@ import networkx as nx
 from ltl_envs.logic.buchi import Buchi
 from ltl_envs.logic.evaluate import evaluate
 
-__all__ = ["walks", "lassos", "semantic_optimum", "run_optimum"]
+__all__ = ["walks", "lassos", "semantic_optimum", "run_optimum", "team_run_optimum", "team_generalized_optimum"]
 
 
 def walks(fts: nx.DiGraph, start: Any, max_len: int) -> Iterator[tuple[list, float]]:
@@ -109,4 +111,156 @@ def run_optimum(fts: nx.DiGraph, buchi: Buchi, initial: list, gamma: float) -> f
             cc = min((c for (u, S2), c in loops.items() if u == v and q in S2), default=math.inf)
             if math.isfinite(cc) and (best is None or pc + gamma * cc < best):
                 best = pc + gamma * cc
+    return best
+
+
+# ---- teams (thesis Ch. 4.1) ---------------------------------------------------------------------------
+# A team is ``ftss[i]`` (one networkx FTS per member, in cluster order), ``automata[i]`` (the Büchi
+# automaton of member i's task) and ``initial[i]``. The references below enumerate the joint moves
+# of eq. 4.3 and the automaton moves of Def. 4.4 explicitly (dicts and tuples, itertools and heapq)
+# from ``Buchi.edges`` and ``Buchi.distance``; they share no code with planners.
+
+
+def _joint_label(ftss: list, nodes: tuple) -> set:
+    out: set = set()
+    for g, v in zip(ftss, nodes):
+        out |= _label(g, v)
+    return out
+
+
+def _team_moves(ftss: list, automata: list, beta: list, alpha: float, exact: bool, state: tuple):
+    """Successors ``(state2, weight)`` of a state ``(nodes, qs)`` (no counter): W_Θ + α Σ β_i Dist_i."""
+    nodes, qs = state
+    letter = _joint_label(ftss, nodes)
+    auto_moves = []
+    for b, q in zip(automata, qs):
+        opts = []
+        for t, _ in b.edges[q]:
+            d = b.distance(letter, q, t)
+            if d is not None and (d == 0 or not exact):
+                opts.append((t, d))
+        auto_moves.append(opts)
+    motion = [[(v, float(w)) for _, v, w in g.out_edges(u, data="weight")] for g, u in zip(ftss, nodes)]
+    for mv in itertools.product(*motion):
+        w = sum(x[1] for x in mv)
+        for am in itertools.product(*auto_moves):
+            d = sum(bi * x[1] for bi, x in zip(beta, am))
+            yield (tuple(x[0] for x in mv), tuple(x[0] for x in am)), w + alpha * d
+
+
+def _next_counter(automata: list, qs: tuple, k: int) -> int:
+    """Def. 4.4's counter (0-based), passing every member accepting at ``qs`` and stopping at the wrap."""
+    for _ in range(len(automata)):
+        if qs[k] not in automata[k].accepting:
+            return k
+        k += 1
+        if k == len(automata):
+            return 0
+    return k
+
+
+def _min_costs(pairs) -> dict:
+    out: dict = {}
+    for t, w in pairs:
+        if w < out.get(t, math.inf):
+            out[t] = w
+    return out
+
+
+def _memo(succ):
+    cache: dict = {}
+
+    def f(s):
+        out = cache.get(s)
+        if out is None:
+            out = cache[s] = list(succ(s))
+        return out
+
+    return f
+
+
+def _dijkstra(succ, sources: dict, limit: float = math.inf) -> dict:
+    """Least costs from ``sources`` (costs above ``limit`` are not expanded)."""
+    dist = dict(sources)
+    heap = [(c, n, s) for n, (s, c) in enumerate(sources.items())]
+    heapq.heapify(heap)
+    tie = len(heap)
+    while heap:
+        c, _, s = heapq.heappop(heap)
+        if c > dist.get(s, math.inf) or c > limit:
+            continue
+        for t, w in succ(s):
+            c2 = c + w
+            if c2 < dist.get(t, math.inf):
+                dist[t] = c2
+                tie += 1
+                heapq.heappush(heap, (c2, tie, t))
+    return dist
+
+
+def team_run_optimum(ftss: list, automata: list, initial: list, *, alpha: float, beta: list, gamma: float,
+                     exact: bool = False) -> float | None:
+    """Optimum of eq. 2.10 over the lassos of the team's relaxed product (Def. 4.5), without product code.
+
+    States are ``(joint nodes, automaton states, counter)``; a lasso is a path from
+    ``(π0, q0, 0)`` to an accepting state (counter 0, member 0 accepting) and a cycle back to it.
+    ``exact=True`` keeps only moves whose guards hold (Dist 0): feasibility of the whole team.
+    """
+    @_memo
+    def succ(s):
+        nodes, qs, k = s
+        k2 = _next_counter(automata, qs, k)
+        for (n2, q2), w in _team_moves(ftss, automata, beta, alpha, exact, (nodes, qs)):
+            yield (n2, q2, k2), w
+
+    starts = {(tuple(initial), q0, 0): 0.0 for q0 in itertools.product(*[sorted(b.initial) for b in automata])}
+    reach = _dijkstra(succ, starts)
+    best = None
+    for s, pc in sorted(reach.items(), key=lambda x: x[1]):
+        if best is not None and pc >= best:
+            break
+        if s[2] != 0 or s[1][0] not in automata[0].accepting:
+            continue
+        limit = math.inf if best is None else (best - pc) / gamma
+        loop = _dijkstra(succ, _min_costs(succ(s)), limit)
+        cc = loop.get(s, math.inf)
+        if math.isfinite(cc) and (best is None or pc + gamma * cc < best):
+            best = pc + gamma * cc
+    return best
+
+
+def team_generalized_optimum(ftss: list, automata: list, initial: list, *, alpha: float, beta: list,
+                             gamma: float) -> float | None:
+    """Cheapest lasso of (joint nodes, automaton states) whose cycle visits every member's F_i.
+
+    A lower bound on :func:`team_run_optimum`, strictly lower where the product's cycle has to
+    go round more than once to return to the same automaton states and counter.
+    """
+    m = len(automata)
+    full = (1 << m) - 1
+
+    def marks(qs):
+        return sum(1 << i for i, (b, q) in enumerate(zip(automata, qs)) if q in b.accepting)
+
+    @_memo
+    def succ(s):
+        yield from _team_moves(ftss, automata, beta, alpha, False, s)
+
+    starts = {(tuple(initial), q0): 0.0 for q0 in itertools.product(*[sorted(b.initial) for b in automata])}
+    reach = _dijkstra(succ, starts)
+    best = None
+    for s, pc in sorted(reach.items(), key=lambda x: x[1]):
+        if best is not None and pc >= best:
+            break
+
+        def succ_m(x):
+            st, mk = x
+            for t, w in succ(st):
+                yield (t, mk | marks(t[1])), w
+
+        limit = math.inf if best is None else (best - pc) / gamma
+        loop = _dijkstra(succ_m, _min_costs(((t, marks(s[1]) | marks(t[1])), w) for t, w in succ(s)), limit)
+        cc = loop.get((s, full), math.inf)
+        if math.isfinite(cc) and (best is None or pc + gamma * cc < best):
+            best = pc + gamma * cc
     return best
