@@ -13,6 +13,7 @@ relaxed_product, relax_buchi, plan_relaxed, pareto    infeasible tasks, Sec. 3.2
 relaxed_intersection, safety_product, plan_hard_soft  hard and soft tasks, Sec. 3.3 (:mod:`.hardsoft`)
 ActionModel, Action, compose, actions_of   action models, Sec. 3.4 (:mod:`.actions`)
 PlannerAgent, RandomAgent                  agents that drive the envs (:mod:`.agents`)
+plan_team, TeamPlan, dependency_graph, dependency_clusters   teams, Ch. 4.1 (:mod:`.team`; ``team.pareto``)
 
 Product representation
 ----------------------
@@ -42,6 +43,7 @@ __all__ = [
     "RelaxedIntersection", "relaxed_intersection", "safety_product", "plan_hard_soft",
     "Action", "ActionModel", "Step", "compose", "actions_of",
     "PlannerAgent", "RandomAgent",
+    "plan_team", "TeamPlan", "dependency_graph", "dependency_clusters",
 ]
 
 _LAZY = {
@@ -51,6 +53,7 @@ _LAZY = {
     "Action": ".actions", "ActionModel": ".actions", "Step": ".actions", "compose": ".actions",
     "actions_of": ".actions",
     "PlannerAgent": ".agents", "RandomAgent": ".agents",
+    "plan_team": ".team", "TeamPlan": ".team", "dependency_graph": ".team", "dependency_clusters": ".team",
 }
 
 

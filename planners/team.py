@@ -154,8 +154,8 @@ def dependency_clusters(graph: nx.DiGraph) -> list[frozenset]:
     Sorted by their smallest agent name.
 
     >>> g = nx.DiGraph([("a", "b")]); g.add_node("c")
-    >>> dependency_clusters(g)
-    [frozenset({'a', 'b'}), frozenset({'c'})]
+    >>> [sorted(c) for c in dependency_clusters(g)]
+    [['a', 'b'], ['c']]
     """
     comps = [frozenset(c) for c in nx.weakly_connected_components(graph)]
     return sorted(comps, key=lambda c: min(c))
@@ -442,10 +442,15 @@ def plan_team(ftss: Mapping[Any, nx.DiGraph], tasks: Mapping[Any, Any], *, alpha
     ...         g.add_edge(u, v, weight=1); g.add_edge(v, u, weight=1)
     ...     return g
     >>> t1 = line(["x", "y"], [{"a1"}, {"a2"}]); t2 = line(["u", "v"], [set(), {"b1"}])
-    >>> tp = plan_team({1: t1, 2: t2}, {1: "[]<>a1 && []<>a2 && [](!(a1 && b1))", 2: "<>[]b1"},
-    ...                alpha=10, initial={1: "x", 2: "u"})
-    >>> tp.clusters, tp.agents[1].dist_phi, tp.agents[2].dist_phi
-    ([frozenset({1, 2})], 2.0, 0.0)
+    >>> tasks = {1: "[]<>a1 && []<>a2 && [](!(a1 && b1))", 2: "<>[]b1"}
+    >>> tp = plan_team({1: t1, 2: t2}, tasks, alpha=10, initial={1: "x", 2: "u"})
+    >>> tp.clusters, tp.agents[1].dist_phi, tp.agents[2].dist_phi    # the tasks conflict: 2 yields
+    ([frozenset({1, 2})], 0.0, 1.0)
+    >>> tp = plan_team({1: t1, 2: t2}, tasks, alpha=10, beta={1: 0.1}, initial={1: "x", 2: "u"})
+    >>> tp.agents[1].dist_phi, tp.agents[2].dist_phi                  # agent 1 has low priority
+    (2.0, 0.0)
+    >>> tp.agents[2].prefix, tp.agents[2].suffix
+    (['u', 'v', 'v', 'v'], ['v'])
     """
     t0 = time.perf_counter()
     inp = _validate(ftss, tasks, alpha, beta, gamma, initial, method)
