@@ -162,7 +162,7 @@ class TeamIntersection:
 def _counter_next(members: Sequence[MemberAutomaton], q: np.ndarray, k: np.ndarray) -> np.ndarray:
     """k' after leaving ``(q, k)`` (0-based): pass every member accepting at ``q``, stop at the wrap."""
     m = len(members)
-    acc = np.stack([np.isin(q[:, i], np.fromiter(a.accepting, dtype=np.int64, count=len(a.accepting)))
+    acc = np.stack([np.isin(q[:, i], np.asarray(sorted(a.accepting), dtype=np.int64))
                     for i, a in enumerate(members)], axis=1)
     out = k.copy()
     active = np.ones(k.shape[0], dtype=bool)
@@ -203,11 +203,9 @@ def team_intersection(members: Sequence[MemberAutomaton], *, max_edges: int = 5_
     dst = (qdst[rep] @ strides) * m + k2
     init = [(int(np.dot(q, strides))) * m for q in _cartesian([a.initial for a in members])]
     n_q = int(np.prod(sizes)) * m
-    acc_q0 = np.zeros(int(np.prod(sizes)), dtype=bool)
-    ids = np.arange(acc_q0.shape[0], dtype=np.int64)
-    q0 = ids // strides[0] % sizes[0]
-    acc_q0 = np.isin(q0, np.fromiter(members[0].accepting, dtype=np.int64, count=len(members[0].accepting)))
-    accepting = (ids[acc_q0] * m).tolist()
+    ids = np.arange(int(np.prod(sizes)), dtype=np.int64)  # accepting: q_1 ∈ F_1 and k = 1
+    first_acc = np.isin(ids // strides[0] % sizes[0], np.asarray(sorted(members[0].accepting), dtype=np.int64))
+    accepting = (ids[first_acc] * m).tolist()
     return TeamIntersection(list(members), n_q, sorted(set(init)), accepting, src, dst, combo[rep], strides)
 
 

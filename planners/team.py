@@ -299,7 +299,7 @@ def _buchi(x: Any) -> Buchi | None:
 
 
 # ---- planning ------------------------------------------------------------------------------------
-def _plan_alone(agent: Any, cfts: CompiledFTS, task: _Task, alpha: float, gamma: float):
+def _plan_alone(cfts: CompiledFTS, task: _Task, alpha: float, gamma: float, method: str):
     """An independent agent (Sec. 3.2-3.3): exact if feasible, else least-violating; hard/soft as given."""
     from .hardsoft import plan_hard_soft
     from .plan import plan
@@ -309,7 +309,7 @@ def _plan_alone(agent: Any, cfts: CompiledFTS, task: _Task, alpha: float, gamma:
         return plan_hard_soft(cfts, _buchi(task.hard), _buchi(task.soft), alpha=alpha, gamma=gamma)
     b = _buchi(task.formula)
     try:
-        p = plan(cfts, b, gamma=gamma)
+        p = plan(cfts, b, gamma=gamma, method=method)
     except InfeasibleTaskError:
         return plan_relaxed(cfts, b, alpha=alpha, gamma=gamma)
     p.cost_tau, p.dist_phi, p.alpha = p.cost, 0.0, alpha
@@ -408,6 +408,8 @@ def plan_team(ftss: Mapping[Any, nx.DiGraph], tasks: Mapping[Any, Any], *, alpha
         Weight of the violation distance (eq. 4.5), ``>= 0``.
     beta : dict agent -> float, optional
         Priorities β_i ``>= 0`` (default 1): ``β_i = 0`` lets agent i's task yield to the others'.
+        They weigh the members' violations against each other inside a cluster; an independent
+        agent is planned with ``alpha`` alone.
     gamma : float
         Weight of the suffix (eq. 2.10), ``> 0``.
     initial : dict agent -> node, optional
@@ -462,7 +464,7 @@ def plan_team(ftss: Mapping[Any, nx.DiGraph], tasks: Mapping[Any, Any], *, alpha
         t1 = time.perf_counter()
         if len(members) == 1:
             a = members[0]
-            p = _plan_alone(a, inp.cfts[a], inp.tasks[a], inp.alpha, inp.gamma)
+            p = _plan_alone(inp.cfts[a], inp.tasks[a], inp.alpha, inp.gamma, inp.method)
             agents[a] = AgentPlan(list(p.prefix), list(p.suffix), float(p.cost), float(p.cost_tau),
                                   float(p.dist_phi), k, p.relaxed_buchi, p)
             joint.append(([{a: n} for n in p.prefix], [{a: n} for n in p.suffix]))
