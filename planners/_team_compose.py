@@ -20,7 +20,6 @@ builds A_r,Θ over it unchanged.
 from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
-from typing import Any
 
 import numpy as np
 

@@ -22,7 +22,7 @@ kept per class of joint states with equal letters (the kernel's lazy ``(table, n
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Any, Callable, Sequence
+from typing import Callable, Sequence
 
 import numpy as np
 
