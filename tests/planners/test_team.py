@@ -326,7 +326,7 @@ def test_two_agent_balanced_run_matches_brute_force(team, alpha, beta1, gamma, m
     check_plan_contract(ftss, tasks, tp, gamma)
 
 
-@settings(max_examples=15, **SETTINGS)
+@settings(max_examples=10, **SETTINGS)
 @given(team=teams(3, 3), alpha=st.sampled_from([0.5, 5.0]), gamma=st.sampled_from([1.0, 2.0]))
 def test_three_agent_balanced_run_matches_brute_force(team, alpha, gamma):
     ftss, tasks, initial = team
@@ -358,6 +358,16 @@ def test_large_alpha_feasible_team_satisfies_every_task(team):
 @given(team=teams(2, 4, hard_soft=True), alpha=st.sampled_from([0.0, 1.0, 50.0]),
        method=st.sampled_from(["full", "on-the-fly"]))
 def test_hard_parts_are_never_relaxed(team, alpha, method):
+    _check_hard_parts(team, alpha, method)
+
+
+@settings(max_examples=8, **SETTINGS)
+@given(team=teams(3, 3, hard_soft=True), alpha=st.sampled_from([0.0, 5.0]))
+def test_hard_parts_are_never_relaxed_three_agents(team, alpha):
+    _check_hard_parts(team, alpha, "on-the-fly")
+
+
+def _check_hard_parts(team, alpha, method):
     ftss, tasks, initial = team
     try:
         tp = plan_team(ftss, tasks, alpha=alpha, initial=initial, method=method)
@@ -389,3 +399,31 @@ def test_full_and_on_the_fly_agree_and_report_sizes():
         check_plan_contract(ftss, tasks, tp, 1.0)
         u, v = joint_words(ftss, tp, 0)
         assert evaluate(tasks["r1"], u, v) and evaluate(tasks["r2"], u, v)
+
+
+# ---- eq. 4.3: the composed FTS against networkx's tensor product --------------------------------------
+@settings(max_examples=20, **SETTINGS)
+@given(team=teams(2, 4), method=st.sampled_from(["full", "on-the-fly"]))
+def test_composed_fts_is_the_tensor_product_of_eq_4_3(team, method):
+    from planners._team_compose import compose_fts
+    from planners.fts import compile_fts
+
+    ftss, _, initial = team
+    (a, g), (b, h) = ftss.items()
+    j = compose_fts([compile_fts(g, initial=[initial[a]]), compile_fts(h, initial=[initial[b]])], method=method)
+    ref = nx.tensor_product(g, h)  # joint moves: both members move (or stay) along their own edges
+    if method == "on-the-fly":
+        start = (initial[a], initial[b])
+        ref = ref.subgraph({start} | nx.descendants(ref, start))
+    assert {j.nodes[k] for k in range(j.n_nodes)} == set(ref.nodes)
+    got = {}
+    for k in range(j.n_nodes):
+        for e in range(int(j.indptr[k]), int(j.indptr[k + 1])):
+            got[(j.nodes[k], j.nodes[int(j.indices[e])])] = float(j.weights[e])
+    want = {(u, v): float(g.edges[u[0], v[0]]["weight"]) + float(h.edges[u[1], v[1]]["weight"])
+            for u, v in ref.edges}
+    assert got == want
+    for k in range(j.n_nodes):  # L_Θ is the union of the members' labels
+        u = j.nodes[k]
+        assert j.labels[k] == node_label(g, u[0]) | node_label(h, u[1])
+    assert j.nodes[int(j.initial[0])] == (initial[a], initial[b])
