@@ -13,7 +13,8 @@ the median ``plan_team`` time over ``--repeat`` runs, its ``tracemalloc`` peak, 
 comparison the centralised product of *all* agents (one cluster): |T_N|, |Ã_N| and its
 product size ``|T_N|·|Ã_N|`` (computed, not built), and its plan time when that product has at
 most ``--central-budget`` states and ``--central-edges`` edges (|T_N| edges x |Ã_N| edges) (built with the same code, ``planners.team``'s Alg. 15 run on
-the whole team as one cluster; ``-`` otherwise).
+the whole team as one cluster; ``-`` otherwise), and the costs of both (the sum over clusters of the balanced runs'
+costs, and the centralised run's).
 
 ``python -m benchmarks team [--robots 2 3 4 8 16] [--grid 3] [--pairs 1] [--method full|on-the-fly]``
 """
@@ -69,8 +70,8 @@ def _sizes(ftss, tasks):
 
 
 def _big(n: int):
-    """Exact below 10^8, else ``1.2e+18`` (the centralised sizes explode)."""
-    return n if n < 10**8 else f"{float(n):.1e}"
+    """Exact below 10^7, else ``1.2e+18`` (the centralised sizes explode)."""
+    return n if n < 10**7 else f"{float(n):.1e}"
 
 
 def _measure(fn, repeat):
@@ -107,8 +108,8 @@ def main(argv: list[str] | None = None) -> int:
     print(header("team", seed=args.seed) + f"   grid {args.grid}x{args.grid}   method {args.method}   "
           f"{'chain' if args.chain else f'pairs {args.pairs}'}")
     table = Table(["robots", "clusters", "max |T_Θ|", "max |Ã_Θ|", "product st", "product ed", "plan s",
-                   "peak MB", "|T_N|", "|Ã_N|", "central st", "central s", "cost"],
-                  widths=[7, 12, 11, 11, 12, 12, 9, 9, 10, 10, 12, 11, 9])
+                   "peak MB", "|T_N|", "|Ã_N|", "central st", "central s", "cost",
+                   "central cost"], widths=[7, 12, 11, 11, 12, 12, 9, 9, 10, 10, 12, 11, 9, 14])
     table.print_header()
     for r in args.robots:
         ftss, tasks, initial = team(r, args.grid, args.pairs, args.chain, args.seed)
@@ -119,13 +120,14 @@ def main(argv: list[str] | None = None) -> int:
         shape = "+".join(f"{sizes.count(s)}x{s}" for s in sorted(set(sizes), reverse=True))
         n_t, e_t, n_q, e_q = _sizes(ftss, tasks)
         central_st = n_t * n_q
-        central_s = None
+        central_s = central_cost = None
         if central_st <= args.central_budget and e_t * e_q <= args.central_edges:
-            _, central_s, _ = _measure(lambda: _central(ftss, tasks, initial, args.method), 1)
+            out, central_s, _ = _measure(lambda: _central(ftss, tasks, initial, args.method), 1)
+            central_cost = out[2]["cost"]
         table.add([r, shape, max(c["joint_states"] for c in cs),
                    max((c.get("intersection_states") or 0) for c in cs),
                    sum(c["product_states"] or 0 for c in cs), sum(c["product_edges"] or 0 for c in cs),
-                   secs, peak, _big(n_t), _big(n_q), _big(central_st), central_s, tp.cost])
+                   secs, peak, _big(n_t), _big(n_q), _big(central_st), central_s, tp.cost, central_cost])
     table.write_csv(args.csv)
     return 0
 
