@@ -10,11 +10,11 @@ others singletons. ``--chain`` instead links every robot to the next (one cluste
 Per case: the clusters' sizes, the largest composed FTS |T_Θ| (eq. 4.3) and relaxed
 intersection |Ã_Θ| (Def. 4.4), the product states and edges built (summed over clusters),
 the median ``plan_team`` time over ``--repeat`` runs, its ``tracemalloc`` peak, and for
-comparison the centralised product of *all* agents (one cluster): |T_N|, |Ã_N| and its
-product size ``|T_N|·|Ã_N|`` (computed, not built), and its plan time when that product has at
-most ``--central-budget`` states and ``--central-edges`` edges (|T_N| edges x |Ã_N| edges) (built with the same code, ``planners.team``'s Alg. 15 run on
-the whole team as one cluster; ``-`` otherwise), and the costs of both (the sum over clusters of the balanced runs'
-costs, and the centralised run's).
+comparison the centralised product of *all* agents as one cluster: |T_N|, |Ã_N| and
+``|T_N|·|Ã_N|`` (computed, not built). The centralised plan is built and timed (once, by
+``planners.team``'s Alg. 15 on the whole team) only when it has at most ``--central-budget``
+states and ``--central-edges`` edges (|T_N| edges x |Ã_N| edges); ``-`` otherwise. ``cost`` is
+the sum of the clusters' balanced-run costs, ``central cost`` the centralised run's.
 
 ``python -m benchmarks team [--robots 2 3 4 8 16] [--grid 3] [--pairs 1] [--method full|on-the-fly]``
 """
