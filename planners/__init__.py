@@ -15,6 +15,7 @@ ActionModel, Action, compose, actions_of   action models, Sec. 3.4 (:mod:`.actio
 plan_or_relax                              exact plan, else least-violating (:mod:`.scenario_fts`, which
                                            also builds a scenario's FTS as PlannerAgent does)
 PlannerAgent, RandomAgent                  agents that drive the envs (:mod:`.agents`)
+plan_team, TeamPlan, dependency_graph, dependency_clusters   teams, Ch. 4.1 (:mod:`.team`; ``team.pareto``)
 
 Product representation
 ----------------------
@@ -46,6 +47,7 @@ __all__ = [
     "Action", "ActionModel", "Step", "compose", "actions_of",
     "plan_or_relax",
     "PlannerAgent", "RandomAgent",
+    "plan_team", "TeamPlan", "dependency_graph", "dependency_clusters",
 ]
 
 _LAZY = {
@@ -56,6 +58,7 @@ _LAZY = {
     "actions_of": ".actions",
     "plan_or_relax": ".scenario_fts",
     "PlannerAgent": ".agents", "RandomAgent": ".agents",
+    "plan_team": ".team", "TeamPlan": ".team", "dependency_graph": ".team", "dependency_clusters": ".team",
 }
 
 
