@@ -1,8 +1,15 @@
 """ltl-envs: LTL motion and task planning (M. Guo, KTH 2014) as RL environments.
 
-Subpackages: :mod:`ltl_envs.logic` (LTL -> Büchi), :mod:`ltl_envs.world` (pymunk
-workspaces), :mod:`ltl_envs.scenarios` (scenario files), :mod:`ltl_envs.envs`
-(Gymnasium / PettingZoo envs). Importing the package registers the ``ltl_envs/`` env ids.
+Index
+-----
+ltl_envs.logic                     LTL -> Büchi automata, in-process
+ltl_envs.world                     pymunk workspaces, robots, start sampling
+ltl_envs.scenarios                 scenario files (format: ltl_envs.scenarios.schema) and generators
+ltl_envs.envs                      single-robot Gymnasium envs (ids ``ltl_envs/<Name>-v0``)
+ltl_envs.multiagent                multi-robot PettingZoo envs
+register_scenario(name, source)    your own scenario as the id ``ltl_envs/<name>-v0``
+
+Importing the package registers the ``ltl_envs/`` env ids (no pymunk or pygame import).
 """
 
 from __future__ import annotations
@@ -26,9 +33,11 @@ from .errors import (  # noqa: E402
 
 # registration is plain data (string entry points): cheap, no pymunk/pygame import
 from .envs import registration as _registration  # noqa: E402,F401
+from .envs.registration import register_scenario  # noqa: E402
 
 __all__ = [
     "__version__",
+    "register_scenario",
     "LtlEnvsError",
     "LtlSyntaxError",
     "UnknownPropositionError",

@@ -17,31 +17,64 @@ from ltl_envs.logic.buchi import Buchi
 
 __all__ = ["LtlEnv", "load_env_scenario", "GENERATORS"]
 
-#: scenario names built by a generator function rather than read from a file (``scenario_kwargs``
-#: are passed to it)
-GENERATORS = {"Grid": "ltl_envs.scenarios.generators:grid_scenario"}
+#: procedural generators by name (``scenario="grid"``, ``scenario_kwargs`` are passed to them);
+#: ``"Grid"`` is the name v0 used. See :data:`ltl_envs.scenarios.generators.GENERATORS`.
+GENERATORS = {
+    "grid": "ltl_envs.scenarios.generators:grid_scenario",
+    "random_partition": "ltl_envs.scenarios.generators:random_partition",
+    "Grid": "ltl_envs.scenarios.generators:grid_scenario",
+}
 
 _TWO_PI = 2.0 * math.pi
 
 
+def _call_factory(factory, kwargs: dict, what: str):
+    """``factory(**kwargs)``, with unknown keywords reported as a ParameterError naming the allowed ones."""
+    import inspect
+
+    from ltl_envs.errors import ParameterError
+
+    try:
+        params = inspect.signature(factory).parameters
+    except (TypeError, ValueError):  # builtins without a signature: let the call decide
+        params = None
+    if params is not None and not any(p.kind is p.VAR_KEYWORD for p in params.values()):
+        allowed = [n for n, p in params.items() if p.kind in (p.KEYWORD_ONLY, p.POSITIONAL_OR_KEYWORD)]
+        unknown = sorted(set(kwargs) - set(allowed))
+        if unknown:
+            raise ParameterError(f"scenario_kwargs {unknown} are not arguments of {what} "
+                                 f"(it takes: {', '.join(allowed) or 'none'})")
+    sc = factory(**kwargs)
+    from ltl_envs.scenarios.schema import Scenario
+
+    if not isinstance(sc, Scenario):
+        raise ParameterError(f"{what} returned {type(sc).__name__}, not a Scenario")
+    return sc
+
+
 def load_env_scenario(scenario: Any, scenario_kwargs: Mapping[str, Any] | None = None):
-    """A Scenario from a built-in name, a generator name (``"Grid"``), a file path or a Scenario."""
-    from ltl_envs.scenarios import load_scenario
+    """A Scenario from a built-in name, a generator name (``"grid"``, ``"random_partition"``), a file
+    path, a Scenario, or a factory (a callable returning a Scenario, given ``scenario_kwargs``)."""
+    from ltl_envs.scenarios import Scenario, load_scenario
 
     kwargs = dict(scenario_kwargs or {})
     if isinstance(scenario, str) and scenario in GENERATORS:
         module, func = GENERATORS[scenario].split(":")
         import importlib
 
-        return getattr(importlib.import_module(module), func)(**kwargs)
+        return _call_factory(getattr(importlib.import_module(module), func), kwargs, f"generator {scenario!r}")
+    if callable(scenario) and not isinstance(scenario, Scenario):
+        return _call_factory(scenario, kwargs, f"scenario factory {getattr(scenario, '__name__', scenario)!r}")
     if kwargs:
         raise TypeError(f"scenario_kwargs {sorted(kwargs)} are only accepted by generated scenarios "
-                        f"({', '.join(GENERATORS)}), not by {scenario!r}")
+                             f"({', '.join(g for g in GENERATORS if g != 'Grid')} or a factory), not by "
+                             f"{scenario!r}")
     if isinstance(scenario, (str, os.PathLike)):
         return load_scenario(scenario)
-    if hasattr(scenario, "workspace") and hasattr(scenario, "robots"):
+    if isinstance(scenario, Scenario):
         return scenario
-    raise TypeError(f"scenario must be a name, a path or a Scenario, got {type(scenario).__name__}")
+    raise TypeError(f"scenario must be a built-in name, a generator name, a path, a Scenario or a "
+                         f"factory, got {type(scenario).__name__}")
 
 
 class LtlEnv(gymnasium.Env):
@@ -100,7 +133,9 @@ class LtlEnv(gymnasium.Env):
 
     ## Starting State
 
-    Every robot at its scenario ``start`` and ``heading``, internal state ``initial_internal``,
+    Every robot at its scenario ``start`` and ``heading``; a start that names regions is sampled
+    from the reset's seed, uniformly in the free part of the regions (heading uniform unless the
+    scenario gives one; :mod:`ltl_envs.world.start`). Internal state ``initial_internal``,
     S_0 = Post(Q_0, σ_0) ∩ Live for the letter σ_0 at the start. A task already violated or
     satisfied by σ_0 shows in the reset info and terminates at the first step.
 
@@ -114,8 +149,8 @@ class LtlEnv(gymnasium.Env):
 
     | argument           | default          | meaning                                                     |
     |--------------------|------------------|-------------------------------------------------------------|
-    | `scenario`         | `"OfficeDeliver"`| built-in name, generator name (`"Grid"`), file path or Scenario |
-    | `scenario_kwargs`  | `None`           | keyword arguments of a generator (`{"n": 8, "seed": 1}`)    |
+    | `scenario`         | `"OfficeDeliver"`| built-in name, generator name (`"grid"`, `"random_partition"`), file path, Scenario or factory |
+    | `scenario_kwargs`  | `None`           | keyword arguments of a generator or factory (`{"n": 8, "seed": 1}`) |
     | `task`             | `None`           | an LTL formula replacing the scenario's task                |
     | `dynamics`         | `None`           | `"unicycle"` or `"single_integrator"` for every robot       |
     | `render_mode`      | `None`           | `"rgb_array"` or `"human"`                                  |
@@ -307,7 +342,12 @@ class LtlEnv(gymnasium.Env):
                              f"observation has room for {self.automaton_size}; create the env with "
                              f"automaton_size={buchi.n_states} or more")
         self.buchi, self.monitor = buchi, monitor
-        self.sim = Simulation(self.scenario.workspace, self.scenario.robots, dt=self.dt,
+        robots = self.scenario.robots
+        if self.scenario.random_start:  # starts that name regions: a pose sampled from the seed
+            from ltl_envs.world.start import sample_starts
+
+            robots = sample_starts(self.scenario.workspace, robots, self.scenario.starts, self.np_random)
+        self.sim = Simulation(self.scenario.workspace, robots, dt=self.dt,
                               substeps=self.substeps, rng=self.np_random)
         self._internal = self._initial_internal
         self._region = self._region_letter()

@@ -8,13 +8,15 @@ from __future__ import annotations
 
 import numpy as np
 
+from ltl_envs.errors import ParameterError
+
 from ltl_envs.scenarios.loader import check_task
-from ltl_envs.scenarios.schema import Scenario, TaskSpec
+from ltl_envs.scenarios.schema import Scenario, StartSpec, TaskSpec
 from ltl_envs.world.geometry import Rect, Region
 from ltl_envs.world.robot import RobotSpec
 from ltl_envs.world.workspace import Workspace
 
-__all__ = ["grid_scenario", "random_partition"]
+__all__ = ["grid_scenario", "random_partition", "GENERATORS"]
 
 
 def _default_task(n_labels: int, goal: str) -> str:
@@ -31,13 +33,15 @@ def _episode_steps(width: float, height: float, speed: float = 1.0, dt: float = 
 
 
 def _one_robot_scenario(name: str, description: str, ws: Workspace, robot: RobotSpec, task: str) -> Scenario:
-    """A generated scenario: one robot, ``task`` checked against the workspace's propositions,
-    an episode limit from the workspace size."""
+    """A generated scenario: one robot starting anywhere in the first region (pose and heading
+    sampled on reset), ``task`` checked against the workspace's propositions, an episode limit
+    from the workspace size."""
     spec = TaskSpec(formula=task)
     check_task(spec, ws.propositions, scenario=name)
     xmin, ymin, xmax, ymax = ws.bounds
     return Scenario(name=name, description=description, workspace=ws, robots=(robot,), task=spec,
-                    max_episode_steps=_episode_steps(xmax - xmin, ymax - ymin), dt=0.1)
+                    max_episode_steps=_episode_steps(xmax - xmin, ymax - ymin), dt=0.1,
+                    starts=(StartSpec(regions=(ws.region_names[0],)),))
 
 
 def grid_scenario(
@@ -56,11 +60,11 @@ def grid_scenario(
     labels) is satisfiable because the grid is connected. The robot radius is ``0.2 · cell``.
     """
     if n < 1:
-        raise ValueError(f"n must be at least 1, got {n}")
+        raise ParameterError(f"n must be at least 1, got {n}")
     if not cell > 0:
-        raise ValueError(f"cell must be positive, got {cell}")
+        raise ParameterError(f"cell must be positive, got {cell}")
     if not 0 <= n_labels <= max(0, n * n - 1):
-        raise ValueError(f"n_labels must be between 0 and {n * n - 1} for a {n}x{n} grid, got {n_labels}")
+        raise ParameterError(f"n_labels must be between 0 and {n * n - 1} for a {n}x{n} grid, got {n_labels}")
     rng = np.random.default_rng(seed)
     labels: dict[int, set[str]] = {}
     cells = rng.choice(np.arange(1, n * n), size=n_labels, replace=False) if n_labels else []
@@ -96,9 +100,9 @@ def random_partition(
     graph is connected.
     """
     if n_regions < 1:
-        raise ValueError(f"n_regions must be at least 1, got {n_regions}")
+        raise ParameterError(f"n_regions must be at least 1, got {n_regions}")
     if not 0 <= n_labels <= max(0, n_regions - 1):
-        raise ValueError(f"n_labels must be between 0 and {n_regions - 1}, got {n_labels}")
+        raise ParameterError(f"n_labels must be between 0 and {n_regions - 1}, got {n_labels}")
     rng = np.random.default_rng(seed)
     w, h = float(size[0]), float(size[1])
     rects = [(0.0, 0.0, w, h)]
@@ -108,7 +112,7 @@ def random_partition(
         horizontal = (x1 - x0) >= (y1 - y0)
         lo, hi = (x0, x1) if horizontal else (y0, y1)
         if hi - lo < 2 * min_side:
-            raise ValueError(f"cannot split {size} into {n_regions} regions with min_side {min_side}")
+            raise ParameterError(f"cannot split {size} into {n_regions} regions with min_side {min_side}")
         cut = round(float(rng.uniform(lo + min_side, hi - min_side)), 3)
         if horizontal:
             rects += [(x0, y0, cut, y1), (cut, y0, x1, y1)]
@@ -126,3 +130,8 @@ def random_partition(
     return _one_robot_scenario(
         f"RandomPartition{n_regions}",
         f"random partition of {w:g} x {h:g} into {n_regions} rectangles (seed {seed}).", ws, robot, text)
+
+
+#: the procedural generators by name: ``gymnasium.make("ltl_envs/Scenario-v0", scenario=NAME,
+#: scenario_kwargs=...)`` (and the ids ``ltl_envs/Grid-v0``, ``ltl_envs/RandomPartition-v0``)
+GENERATORS = {"grid": grid_scenario, "random_partition": random_partition}

@@ -29,7 +29,7 @@ from ltl_envs.errors import (
     UnknownPropositionError,
     WorkspaceError,
 )
-from ltl_envs.scenarios.schema import ActionSpec, Scenario, TaskSpec
+from ltl_envs.scenarios.schema import ActionSpec, Scenario, StartSpec, TaskSpec
 from ltl_envs.world.geometry import Circle, Obstacle, Polygon, Rect, Region, Wall
 from ltl_envs.world.robot import DYNAMICS, RobotSpec
 from ltl_envs.world.workspace import Workspace
@@ -49,6 +49,12 @@ __all__ = [
 ]
 
 BUILTIN_DIR = Path(__file__).with_name("builtin")
+#: deepest nesting of tables/arrays a scenario file may have (real files need about 5)
+MAX_NESTING = 32
+#: longest ``extends`` chain (a file, its parent, its grandparent, ...)
+MAX_EXTENDS_DEPTH = 16
+#: largest integer field value (``max_episode_steps``)
+MAX_INTEGER = 10**9
 
 _PROP_RE = re.compile(r"[a-z_][A-Za-z0-9_]*\Z")
 _NAME_RE = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
@@ -81,9 +87,15 @@ def _suggest(word: Any, options: Iterable[str]) -> str:
     return f"; did you mean {close[0]!r}?" if close else ""
 
 
-def _fmt(v: Any) -> str:
+def _fmt(v: Any, depth: int = 0) -> str:
     if isinstance(v, (list, tuple)):
-        return "[" + ", ".join(_fmt(x) for x in v) + "]"
+        if depth > 3 or len(v) > 8:
+            return f"[... {len(v)} items]"
+        return "[" + ", ".join(_fmt(x, depth + 1) for x in v) + "]"
+    if isinstance(v, dict):
+        return f"{{... {len(v)} keys}}"
+    if isinstance(v, int) and not isinstance(v, bool) and abs(v) > 10**30:
+        return f"<an integer of {len(str(abs(v)))} digits>"
     if isinstance(v, bool):
         return "true" if v else "false"
     if isinstance(v, (int, float)):
@@ -127,9 +139,13 @@ class _Ctx:
     def number(self, value: Any, field: str, *, positive: bool = False, nonneg: bool = False) -> float:
         if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise self.error(field, f"expected a number, got {type(value).__name__} {_fmt(value)}")
-        v = float(value)
+        try:
+            v = float(value)
+        except OverflowError:
+            v = math.inf
         if not math.isfinite(v):
-            raise self.error(field, f"expected a finite number, got {v}")
+            shown = f"an integer of {len(str(abs(value)))} digits" if isinstance(value, int) else str(v)
+            raise self.error(field, f"expected a finite number, got {shown}")
         if positive and not v > 0:
             raise self.error(field, f"must be positive, got {_fmt(value)}")
         if nonneg and v < 0:
@@ -141,6 +157,9 @@ class _Ctx:
             raise self.error(field, f"expected an integer, got {type(value).__name__} {_fmt(value)}")
         if positive and value <= 0:
             raise self.error(field, f"must be positive, got {value}")
+        if abs(value) > MAX_INTEGER:
+            raise self.error(field, f"must be at most {MAX_INTEGER:,}, got an integer of {len(str(abs(value)))} digits"
+                             if abs(value) > 10**30 else f"must be at most {MAX_INTEGER:,}, got {value}")
         return value
 
     def boolean(self, value: Any, field: str) -> bool:
@@ -152,6 +171,12 @@ class _Ctx:
         if not isinstance(value, str):
             raise self.error(field, f"expected a string, got {type(value).__name__} {_fmt(value)}")
         return value
+
+    def formula_text(self, value: Any, field: str) -> str:
+        s = self.string(value, field)
+        if not s.strip():
+            raise self.error(field, "is empty: write an LTL formula (e.g. \"<>goal\"), or leave the field out")
+        return s
 
     def prop(self, value: Any, field: str) -> str:
         s = self.string(value, field)
@@ -204,30 +229,90 @@ def _merge(base: dict, child: dict) -> dict:
     return out
 
 
-def _read(path: Path, shown: str, chain: tuple[Path, ...] = ()) -> dict:
-    ctx = _Ctx(shown)
+def _nesting_error(data: Any) -> str | None:
+    """The dotted field of the first value nested deeper than MAX_NESTING, or None (iterative)."""
+    stack = [(data, "", 0)]
+    while stack:
+        v, field, depth = stack.pop()
+        if depth > MAX_NESTING:
+            return field or "(top level)"
+        if isinstance(v, dict):
+            stack.extend((x, f"{field}.{k}" if field else str(k), depth + 1) for k, x in v.items())
+        elif isinstance(v, list):
+            stack.extend((x, f"{field}[{i}]", depth + 1) for i, x in enumerate(v))
+    return None
+
+
+def _decode(raw: bytes, ctx: "_Ctx") -> str:
     try:
-        text = path.read_text(encoding="utf-8")
+        return raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        line = raw[:exc.start].count(b"\n") + 1
+        raise ctx.error(None, f"is not UTF-8 text: byte 0x{raw[exc.start]:02x} at line {line} (offset "
+                              f"{exc.start}) cannot be decoded; save the file as UTF-8") from None
+
+
+def _parent_path(path: Path, parent: str, root: Path, ctx: "_Ctx") -> Path:
+    """Where ``extends = parent`` of ``path`` points: a file inside ``root`` (the folder of the file
+    being loaded), or, for a bare name that is no file there, the built-in scenario of that name."""
+    if os.path.isabs(parent) or parent.startswith(("/", "\\")) or Path(parent).drive:
+        raise ctx.error("extends", f"{parent!r} is an absolute path; extends takes a path relative to "
+                                   f"the file, inside its folder {str(root)!r}, or a built-in name")
+    ppath = (path.parent / parent).resolve()
+    bare = "/" not in parent and "\\" not in parent and not parent.lower().endswith((".toml", ".json"))
+    if bare and parent and not ppath.exists() and (BUILTIN_DIR / f"{parent}.toml").is_file():
+        return (BUILTIN_DIR / f"{parent}.toml").resolve()
+    if not (ppath.is_relative_to(root) or ppath.is_relative_to(BUILTIN_DIR.resolve())):
+        raise ctx.error("extends", f"{parent!r} lies outside the scenario's folder {str(root)!r}; "
+                                   f"extends may only name files inside that folder (or a built-in by name)")
+    if bare and parent and not ppath.exists():
+        known = sorted(p.stem for p in BUILTIN_DIR.glob("*.toml"))
+        raise ctx.error("extends", f"no file or built-in scenario named {parent!r}{_suggest(parent, known)} "
+                                   f"(built-ins: {', '.join(known)}); to extend a file, give its relative "
+                                   f"path with the .toml or .json suffix")
+    return ppath
+
+
+def _read(path: Path, shown: str, chain: tuple[Path, ...] = (), root: Path | None = None) -> dict:
+    ctx = _Ctx(shown)
+    root = (root or path.parent).resolve()
+    if len(chain) >= MAX_EXTENDS_DEPTH:
+        raise ctx.error("extends", f"the extends chain is longer than {MAX_EXTENDS_DEPTH} files "
+                                   f"(starting at {chain[0].name}); flatten it")
+    try:
+        raw = path.read_bytes()
     except OSError as exc:
         raise ctx.error(None, f"cannot read the file: {exc.strerror or exc}") from None
+    text = _decode(raw, ctx)
     suffix = path.suffix.lower()
     if suffix == ".toml":
         try:
             data = tomllib.loads(text)
         except tomllib.TOMLDecodeError as exc:
             raise ctx.error(None, f"invalid TOML: {exc}") from None
+        except RecursionError:
+            raise ctx.error(None, f"invalid TOML: nested too deeply (at most {MAX_NESTING} levels)") from None
+        except ValueError as exc:  # e.g. an integer past Python's 4,300-digit conversion limit
+            raise ctx.error(None, f"invalid TOML: {str(exc).splitlines()[0]}") from None
     elif suffix == ".json":
         try:
             data = json.loads(text)
         except json.JSONDecodeError as exc:
             raise ctx.error(None, f"invalid JSON: {exc.msg} (at line {exc.lineno}, column {exc.colno})") from None
+        except RecursionError:
+            raise ctx.error(None, f"invalid JSON: nested too deeply (at most {MAX_NESTING} levels)") from None
+        except ValueError as exc:
+            raise ctx.error(None, f"invalid JSON: {str(exc).splitlines()[0]}") from None
         if not isinstance(data, dict):
             raise ctx.error(None, "a JSON scenario must be an object at the top level")
     else:
         raise ctx.error(None, f"unsupported file type {path.suffix!r}: use .toml or .json")
+    deep = _nesting_error(data)
+    if deep is not None:
+        raise ctx.error(deep, f"nested more than {MAX_NESTING} levels deep; a scenario needs only a few")
     if "extends" in data:
         parent = ctx.string(data.pop("extends"), "extends")
-        ppath = (path.parent / parent).resolve()
+        ppath = _parent_path(path, parent, root, ctx)
         if ppath in chain or ppath == path.resolve():
             raise ctx.error("extends", f"{parent!r} extends itself (cycle through {ppath.name})")
         if not ppath.exists():
@@ -236,7 +321,7 @@ def _read(path: Path, shown: str, chain: tuple[Path, ...] = ()) -> dict:
             raise ctx.error("extends", f"{parent!r} is not a file ({ppath} is a directory); name the "
                                        f".toml or .json scenario to extend")
         pshown = os.path.join(os.path.dirname(shown), parent) if shown else parent
-        data = _merge(_read(ppath, pshown, chain + (path.resolve(),)), data)
+        data = _merge(_read(ppath, pshown, chain + (path.resolve(),), root), data)
     return data
 
 
@@ -345,11 +430,11 @@ def scenario_from_dict(data: dict, *, path: str | None = None) -> Scenario:
                                 f"{_suggest(p, internal_props)}", ScenarioPropositionError)
 
     actions = _actions(ctx, data.get("actions", []), region_props, internal_props)
-    robots = _robots(ctx, data["robots"], workspace)
+    robots, starts = _robots(ctx, data["robots"], workspace)
 
     tt = ctx.table(data["task"], "task")
     ctx.keys(tt, _TASK, "task")
-    texts = {k: ctx.string(tt[k], f"task.{k}") for k in _TASK if k in tt}
+    texts = {k: ctx.formula_text(tt[k], f"task.{k}") for k in _TASK if k in tt}
     if not texts:
         raise ctx.error("task", "give task.formula, or task.hard and/or task.soft")
     if "formula" in texts and len(texts) > 1:
@@ -366,6 +451,7 @@ def scenario_from_dict(data: dict, *, path: str | None = None) -> Scenario:
         initial_internal=frozenset(initial),
         max_episode_steps=max_steps,
         dt=dt,
+        starts=starts if any(s.regions for s in starts) else (),
     )
     check_task(task, scenario.propositions, ctx=ctx)
     return scenario
@@ -476,11 +562,15 @@ def _actions(ctx: _Ctx, raw: Any, region_props: set[str], internal: list[str]) -
     return tuple(out)
 
 
-def _robots(ctx: _Ctx, raw: Any, ws: Workspace) -> tuple[RobotSpec, ...]:
+def _robots(ctx: _Ctx, raw: Any, ws: Workspace) -> tuple[tuple[RobotSpec, ...], tuple[StartSpec, ...]]:
+    """The robots and how each starts (a fixed pose, or sampled in regions: issue 7.4)."""
+    from ltl_envs.world.start import check_start_regions
+
     items = ctx.array(raw, "robots")
     if not items:
         raise ctx.error("robots", "a scenario needs at least one robot")
     out: list[RobotSpec] = []
+    starts: list[StartSpec] = []
     for k, r in enumerate(items):
         f = f"robots[{k}]"
         ctx.keys(ctx.table(r, f), _ROBOT, f, required=("start",))
@@ -497,21 +587,44 @@ def _robots(ctx: _Ctx, raw: Any, ws: Workspace) -> tuple[RobotSpec, ...]:
                            ("comm_range", {"nonneg": True})):
             if key in r:
                 kw[key] = ctx.number(r[key], f"{f}.{key}", **check)
-        spec = RobotSpec(name=name, start=_start(ctx, r["start"], f"{f}.start", ws), dynamics=dyn, **kw)
-        _check_start(ctx, spec, f"{f}.start", ws, r["start"])
-        for j, o in enumerate(out):
-            if math.dist(o.start, spec.start) < o.radius + spec.radius:
-                raise ctx.error(f"{f}.start", f"robot {name!r} at {_fmt(list(spec.start))} overlaps robots[{j}] "
-                                              f"({o.name!r}) at {_fmt(list(o.start))}")
+        regions = _start(ctx, r["start"], f"{f}.start", ws)
+        if isinstance(regions, tuple) and isinstance(regions[0], float):
+            spec = RobotSpec(name=name, start=regions, dynamics=dyn, **kw)
+            _check_start(ctx, spec, f"{f}.start", ws, r["start"])
+            for j, o in enumerate(out):
+                if not starts[j].regions and math.dist(o.start, spec.start) < o.radius + spec.radius:
+                    raise ctx.error(f"{f}.start", f"robot {name!r} at {_fmt(list(spec.start))} overlaps "
+                                                  f"robots[{j}] ({o.name!r}) at {_fmt(list(o.start))}")
+            starts.append(StartSpec())
+        else:
+            # nominal pose (RobotSpec.start): the first region's centre (the point planners and
+            # plots use); every reset samples a fresh one
+            spec = RobotSpec(name=name, start=ws.center(regions[0]), dynamics=dyn, **kw)
+            starts.append(StartSpec(regions, kw.get("heading")))
         out.append(spec)
-    return tuple(out)
+    fixed = [(o.start[0], o.start[1], o.radius) for o, s in zip(out, starts) if not s.regions]
+    for k, (o, s) in enumerate(zip(out, starts)):
+        if s.regions:
+            try:
+                check_start_regions(ws, o, s.regions, fixed)
+            except WorkspaceError as exc:
+                raise ctx.error(f"robots[{k}].start", str(exc)) from None
+    return tuple(out), tuple(starts)
 
 
-def _start(ctx: _Ctx, value: Any, field: str, ws: Workspace) -> tuple[float, float]:
-    if isinstance(value, str):
-        if value not in ws.region_names:
-            raise ctx.error(field, f"no region named {value!r}{_suggest(value, ws.region_names)}")
-        return ws.center(value)
+def _start(ctx: _Ctx, value: Any, field: str, ws: Workspace) -> tuple[float, float] | tuple[str, ...]:
+    """A fixed point ``[x, y]``, or the region names of ``"r1"`` / ``["r1", "r2"]``."""
+    if isinstance(value, str) or (isinstance(value, list) and value and all(isinstance(v, str) for v in value)):
+        names = [value] if isinstance(value, str) else value
+        for j, v in enumerate(names):
+            vf = field if isinstance(value, str) else f"{field}[{j}]"
+            if v not in ws.region_names:
+                raise ctx.error(vf, f"no region named {v!r}{_suggest(v, ws.region_names)}")
+            if v in names[:j]:
+                raise ctx.error(vf, f"region {v!r} is listed twice")
+        return tuple(names)
+    if isinstance(value, list) and not value:
+        raise ctx.error(field, "expected a point [x, y], a region name or a list of region names, got []")
     return ctx.point(value, field)
 
 

@@ -81,12 +81,13 @@ proposition in ``workspace.extra_props`` (see the built-in ``OfficeInfeasible``)
 from __future__ import annotations
 
 import dataclasses
+import difflib
 from dataclasses import dataclass, field
 
 from ltl_envs.world.robot import RobotSpec
 from ltl_envs.world.workspace import Workspace
 
-__all__ = ["ActionSpec", "TaskSpec", "Scenario"]
+__all__ = ["ActionSpec", "TaskSpec", "StartSpec", "Scenario"]
 
 
 @dataclass(frozen=True)
@@ -154,6 +155,20 @@ class TaskSpec:
         return " && ".join(parts) if parts else None
 
 
+@dataclass(frozen=True)
+class StartSpec:
+    """How a robot starts: at its fixed ``RobotSpec.start`` (``regions`` empty), or at a pose
+    sampled on every reset uniformly in the free part of ``regions``
+    (:func:`ltl_envs.world.start.sample_start`), with the fixed ``heading`` (rad) or, if None, a
+    uniform one."""
+
+    regions: tuple[str, ...] = ()
+    heading: float | None = None
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "regions", tuple(self.regions))
+
+
 @dataclass(frozen=True, eq=False)
 class Scenario:
     """A complete scenario: workspace, robots, task, action model and initial internal state."""
@@ -168,6 +183,17 @@ class Scenario:
     initial_internal: frozenset[str] = frozenset()
     max_episode_steps: int = 1000
     dt: float = 0.1
+    #: ``starts[i]``: how robot i starts; robots past the end of ``starts`` (all, if it is empty)
+    #: start at their fixed ``RobotSpec.start``
+    starts: tuple[StartSpec, ...] = ()
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "starts", tuple(self.starts))
+
+    @property
+    def random_start(self) -> bool:
+        """Whether some robot's start pose is sampled on reset (its start names regions)."""
+        return any(s.regions for s in self.starts[:len(self.robots)])
 
     @property
     def propositions(self) -> tuple[str, ...]:
@@ -184,7 +210,13 @@ class Scenario:
         for a in self.actions:
             if a.name == name:
                 return a
-        raise KeyError(f"scenario {self.name!r} has no action {name!r}")
+        from ltl_envs.errors import UnknownNameError
+
+        names = [a.name for a in self.actions]
+        close = difflib.get_close_matches(name, names, n=1) if isinstance(name, str) else []
+        hint = f"; did you mean {close[0]!r}?" if close else ""
+        raise UnknownNameError(f"scenario {self.name!r} has no action {name!r}{hint} "
+                               f"(actions: {', '.join(names) or 'none'})")
 
     def with_task(self, formula: str | TaskSpec) -> "Scenario":
         """A copy with another task; raises UnknownPropositionError for undefined propositions."""

@@ -31,6 +31,8 @@ __all__ = [
     "segment_distance_many",
     "segment_segment_distance",
     "is_convex",
+    "self_intersection",
+    "MAX_POLYGON_VERTICES",
 ]
 
 _ON_EDGE_TOL = 1e-9
@@ -91,15 +93,11 @@ def segment_segment_distance(p1, p2, q1, q2) -> float:
 
 def is_convex(points) -> bool:
     """Whether the polygon with vertices ``points`` (either orientation) is convex."""
-    pts = points
-    n = len(pts)
-    signs = set()
-    for k in range(n):
-        a, b, c = pts[k], pts[(k + 1) % n], pts[(k + 2) % n]
-        cr = (b[0] - a[0]) * (c[1] - b[1]) - (b[1] - a[1]) * (c[0] - b[0])
-        if abs(cr) > 1e-12:
-            signs.add(cr > 0)
-    return len(signs) <= 1
+    a = np.asarray(points, dtype=float).reshape(-1, 2)
+    b, c = np.roll(a, -1, axis=0), np.roll(a, -2, axis=0)
+    cr = (b[:, 0] - a[:, 0]) * (c[:, 1] - b[:, 1]) - (b[:, 1] - a[:, 1]) * (c[:, 0] - b[:, 0])
+    cr = cr[np.abs(cr) > 1e-12]
+    return bool((cr > 0).all() or (cr < 0).all())
 
 
 def _pt(value) -> tuple[float, float]:
@@ -221,25 +219,169 @@ class Rect:
         return [(v[k], v[(k + 1) % 4]) for k in range(4)]
 
 
+#: the most vertices a polygon may have (a 100k-vertex polygon loads in well under a second)
+MAX_POLYGON_VERTICES = 100_000
+#: candidate edge pairs the simple-polygon check may examine before giving up
+_MAX_EDGE_PAIRS = 20_000_000
+
+
+def _seg_dist_edges(p: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """(k,) distance from each point of ``p`` (k, 2) to the nearest of the segments a[i]–b[i]."""
+    d = b - a
+    den = np.einsum("ij,ij->i", d, d)
+    den = np.where(den == 0.0, 1.0, den)
+    out = np.empty(len(p))
+    step = max(1, 1_000_000 // max(1, len(a)))  # bound the (points × edges) temporaries
+    for s in range(0, len(p), step):
+        q = p[s:s + step, None, :] - a[None, :, :]
+        t = np.clip(np.einsum("kij,ij->ki", q, d) / den, 0.0, 1.0)
+        r = q - t[..., None] * d[None, :, :]
+        out[s:s + step] = np.sqrt(np.einsum("kij,kij->ki", r, r).min(axis=1))
+    return out
+
+
+def _orient(o: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    return (a[:, 0] - o[:, 0]) * (b[:, 1] - o[:, 1]) - (a[:, 1] - o[:, 1]) * (b[:, 0] - o[:, 0])
+
+
+def self_intersection(points) -> tuple[int, int] | None:
+    """Two edges ``(i, j)`` of the closed polygon ``points`` that cross or touch, or None if simple.
+
+    Edge i runs from vertex i to vertex i+1. Adjacent edges may only share their common vertex
+    (not fold back along each other). Sweep and prune over the edges' x-extents, vectorised: about
+    linear for ordinary polygons; raises ValueError past a bounded number of candidate pairs.
+    """
+    a = np.asarray(points, dtype=float)
+    n = len(a)
+    b = np.roll(a, -1, axis=0)
+    # adjacent edges i, i+1 meet at b[i]: a fold-back is collinear with opposite directions
+    nxt = np.roll(b, -1, axis=0)
+    fold = (_orient(a, b, nxt) == 0.0) & (np.einsum("ij,ij->i", b - a, nxt - b) < 0.0)
+    if n > 3 and fold.any():
+        i = int(np.flatnonzero(fold)[0])
+        return i, (i + 1) % n
+    xlo, xhi = np.minimum(a[:, 0], b[:, 0]), np.maximum(a[:, 0], b[:, 0])
+    ylo, yhi = np.minimum(a[:, 1], b[:, 1]), np.maximum(a[:, 1], b[:, 1])
+    order = np.argsort(xlo, kind="stable")
+    xs = xlo[order]
+    end = np.searchsorted(xs, xhi[order], side="right")
+    counts = np.maximum(end - np.arange(n) - 1, 0)
+    total = int(counts.sum())
+    if total > _MAX_EDGE_PAIRS:
+        raise ValueError(f"polygon with {n} vertices is too intricate to check for self-intersection "
+                         f"({total} overlapping edge pairs, limit {_MAX_EDGE_PAIRS}); simplify it")
+    return _first_crossing(a, b, order, counts, ylo, yhi)
+
+
+def _first_crossing(a, b, order, counts, ylo, yhi, chunk: int = 2_000_000):
+    """The candidate pairs of :func:`self_intersection`, tested in chunks of at most ``chunk``."""
+    n = len(a)
+    cum = np.cumsum(counts)
+    s = 0
+    while s < n:
+        e = int(np.searchsorted(cum, cum[s] - counts[s] + chunk, side="right"))
+        e = min(max(e, s + 1), n)
+        c = counts[s:e]
+        m = int(c.sum())
+        if m:
+            ii = np.repeat(np.arange(s, e), c)
+            jj = ii + 1 + (np.arange(m) - np.repeat(np.cumsum(c) - c, c))
+            ei, ej = order[ii], order[jj]
+            gap = np.abs(ei - ej)
+            keep = (gap != 1) & (gap != n - 1) & (ylo[ei] <= yhi[ej]) & (ylo[ej] <= yhi[ei])
+            ei, ej = ei[keep], ej[keep]
+            if ei.size:
+                p1, p2, q1, q2 = a[ei], b[ei], a[ej], b[ej]
+                d1, d2 = _orient(q1, q2, p1), _orient(q1, q2, p2)
+                d3, d4 = _orient(p1, p2, q1), _orient(p1, p2, q2)
+                hit = np.flatnonzero((d1 * d2 <= 0.0) & (d3 * d4 <= 0.0))
+                if hit.size:
+                    i, j = sorted((int(ei[hit[0]]), int(ej[hit[0]])))
+                    return i, j
+        s = e
+    return None
+
+
 @dataclass(frozen=True)
 class Polygon:
-    """A closed simple polygon given by its vertices (either orientation, at least 3)."""
+    """A closed simple polygon given by its vertices (either orientation, at least 3).
+
+    Rejected with ValueError: fewer than 3 or more than :data:`MAX_POLYGON_VERTICES` vertices, a
+    vertex repeated consecutively (do not repeat the first point at the end), zero area, or edges
+    that cross or touch (:func:`self_intersection`). Area, centroid and bounds are computed once.
+    """
 
     points: tuple[tuple[float, float], ...]
 
     def __post_init__(self) -> None:
+        if len(self.points) > MAX_POLYGON_VERTICES:
+            raise ValueError(f"a polygon may have at most {MAX_POLYGON_VERTICES} vertices, got "
+                             f"{len(self.points)}; simplify it")
         pts = tuple(_pt(p) for p in self.points)
         if len(pts) < 3:
             raise ValueError(f"a polygon needs at least 3 points, got {len(pts)}")
         object.__setattr__(self, "points", pts)
-        if abs(self.area) <= 1e-12:
-            raise ValueError("polygon has zero area")
-        # cached edge arrays for contains_many (not fields: excluded from eq/hash)
+        # cached edge arrays (not fields: excluded from eq/hash)
         arr = np.asarray(pts, dtype=float)
+        nxt = np.roll(arr, -1, axis=0)
+        if not np.isfinite(arr).all():
+            raise ValueError("polygon vertices must be finite numbers")
+        same = np.flatnonzero((arr == nxt).all(axis=1))
+        if same.size:
+            k = int(same[0])
+            raise ValueError(f"vertex {(k + 1) % len(pts)} repeats vertex {k} ({pts[k][0]:g}, {pts[k][1]:g}); "
+                             "list each vertex once (the polygon closes itself)")
+        cross = arr[:, 0] * nxt[:, 1] - nxt[:, 0] * arr[:, 1]
+        area = 0.5 * float(cross.sum())
+        if abs(area) <= 1e-12:
+            raise ValueError("polygon has zero area")
+        bad = self_intersection(arr)
+        if bad is not None:
+            i, j = bad
+            n = len(pts)
+            raise ValueError(f"polygon is not simple: edge {i} ({pts[i][0]:g}, {pts[i][1]:g})-"
+                             f"({pts[(i + 1) % n][0]:g}, {pts[(i + 1) % n][1]:g}) and edge {j} "
+                             f"({pts[j][0]:g}, {pts[j][1]:g})-({pts[(j + 1) % n][0]:g}, {pts[(j + 1) % n][1]:g}) "
+                             "cross or touch; list the vertices in order around the boundary")
+        cx = float(((arr[:, 0] + nxt[:, 0]) * cross).sum()) / (6 * area)
+        cy = float(((arr[:, 1] + nxt[:, 1]) * cross).sum()) / (6 * area)
         object.__setattr__(self, "_arr", arr)
-        object.__setattr__(self, "_arr_next", np.roll(arr, -1, axis=0))
+        object.__setattr__(self, "_arr_next", nxt)
+        object.__setattr__(self, "_area", area)
+        object.__setattr__(self, "_centroid", (cx, cy))
+        lo, hi = arr.min(axis=0), arr.max(axis=0)
+        object.__setattr__(self, "_bounds", (float(lo[0]), float(lo[1]), float(hi[0]), float(hi[1])))
+
+    @property
+    def convex(self) -> bool:
+        """Whether the polygon is convex (computed once)."""
+        c = self.__dict__.get("_convex")
+        if c is None:
+            c = is_convex(self._arr)
+            object.__setattr__(self, "_convex", c)
+        return c
+
+    def box_in_interior(self, x0: float, y0: float, x1: float, y1: float) -> bool:
+        """Whether the box [x0, x1] × [y0, y1] lies in the interior of this *convex* polygon
+        (False for a non-convex one: the exact test is not needed where this is used)."""
+        if not self.convex:
+            return False
+        bx0, by0, bx1, by1 = self._bounds
+        if not (bx0 < x0 and x1 < bx1 and by0 < y0 and y1 < by1):
+            return False
+        lines = self.__dict__.get("_lines")
+        if lines is None:  # side(p) = n · p + c > 0 inside, one row per edge
+            a, b = self._arr, self._arr_next
+            sign = 1.0 if self._area > 0 else -1.0
+            nrm = sign * np.column_stack([-(b[:, 1] - a[:, 1]), b[:, 0] - a[:, 0]])
+            lines = (nrm.T.copy(), -np.einsum("ij,ij->i", nrm, a))
+            object.__setattr__(self, "_lines", lines)
+        corners = np.array([(x0, y0), (x1, y0), (x1, y1), (x0, y1)], dtype=float)
+        return bool(((corners @ lines[0] + lines[1]) > 1e-12).all())
 
     def _on_edge(self, x: float, y: float) -> bool:
+        if len(self.points) > 32:
+            return bool(self.edge_distance_many(np.array([[x, y]]))[0] <= _ON_EDGE_TOL)
         pts = self.points
         n = len(pts)
         return any(_point_segment_distance(x, y, pts[i], pts[(i + 1) % n]) <= _ON_EDGE_TOL for i in range(n))
@@ -268,17 +410,16 @@ class Polygon:
             xi = (jx - ix) * (y - iy) / (jy - iy) + ix
         crossings = np.count_nonzero(straddle & (x < xi), axis=1)
         inside = (crossings % 2) == 1
-        return inside | (self._edge_distance(p) <= _ON_EDGE_TOL)
+        return inside | (self.edge_distance_many(p) <= _ON_EDGE_TOL)
 
-    def _edge_distance(self, p: np.ndarray) -> np.ndarray:
-        d = np.full(len(p), np.inf)
-        for a, b in self.edges():
-            d = np.minimum(d, segment_distance_many(p, a, b))
-        return d
+    def edge_distance_many(self, points: np.ndarray) -> np.ndarray:
+        """Distance from each point to the polygon's boundary (its edges), inside or out."""
+        return _seg_dist_edges(np.asarray(points, dtype=float).reshape(-1, 2), self._arr, self._arr_next)
+
 
     def distance_many(self, points: np.ndarray) -> np.ndarray:
         p = np.asarray(points, dtype=float).reshape(-1, 2)
-        d = self._edge_distance(p)
+        d = self.edge_distance_many(p)
         return np.where(self.contains_many(p), 0.0, d)
 
     def segment_distance(self, a, b) -> float:
@@ -289,29 +430,15 @@ class Polygon:
     @property
     def area(self) -> float:
         """Signed area (positive for counter-clockwise vertices)."""
-        pts = self.points
-        n = len(pts)
-        return 0.5 * sum(pts[i][0] * pts[(i + 1) % n][1] - pts[(i + 1) % n][0] * pts[i][1] for i in range(n))
+        return self._area
 
     @property
     def centroid(self) -> tuple[float, float]:
-        pts = self.points
-        n = len(pts)
-        a = self.area
-        cx = cy = 0.0
-        for i in range(n):
-            x0, y0 = pts[i]
-            x1, y1 = pts[(i + 1) % n]
-            c = x0 * y1 - x1 * y0
-            cx += (x0 + x1) * c
-            cy += (y0 + y1) * c
-        return (cx / (6 * a), cy / (6 * a))
+        return self._centroid
 
     @property
     def bounds(self) -> tuple[float, float, float, float]:
-        xs = [p[0] for p in self.points]
-        ys = [p[1] for p in self.points]
-        return (min(xs), min(ys), max(xs), max(ys))
+        return self._bounds
 
     def vertices(self) -> tuple[tuple[float, float], ...]:
         return self.points

@@ -25,7 +25,7 @@ from typing import Iterable, Sequence
 import numpy as np
 
 from ltl_envs.errors import WorkspaceError
-from ltl_envs.world.geometry import Circle, Obstacle, Polygon, Rect, Region, Shape, Wall, is_convex
+from ltl_envs.world.geometry import Circle, Obstacle, Polygon, Rect, Region, Shape, Wall
 
 __all__ = ["Workspace", "Opening"]
 
@@ -541,14 +541,7 @@ def _strictly_inside(shape: Shape, x0: float, y0: float, x1: float, y1: float) -
     if isinstance(shape, Circle):
         (cx, cy), r2 = shape.center, shape.radius * shape.radius
         return all((x - cx) ** 2 + (y - cy) ** 2 < r2 for x, y in corners)
-    if isinstance(shape, Polygon) and is_convex(shape.points):
-        pts = shape.points
-        n = len(pts)
-        sign = 1.0 if shape.area > 0 else -1.0
-        return all(
-            sign * ((pts[(k + 1) % n][0] - pts[k][0]) * (y - pts[k][1]) - (pts[(k + 1) % n][1] - pts[k][1]) * (x - pts[k][0])) > 1e-12
-            for x, y in corners
-            for k in range(n)
-        )
+    if isinstance(shape, Polygon):
+        return shape.box_in_interior(x0, y0, x1, y1)  # vectorised; False unless convex
     return False
 

@@ -42,9 +42,11 @@ def test_spaces_and_first_observation():
     assert obs in env.observation_space
     assert env.observation_space["label"].n == len(sc.propositions)
     assert env.observation_space["automaton"].n == env.buchi.n_states
-    np.testing.assert_allclose(obs["state"][:2], sc.robot.start, atol=1e-6)
+    # the start names region r1: a pose sampled with the robot's disk inside r1
+    x, y = (float(v) for v in obs["state"][:2])
+    assert 0.0 + 0.2 <= x <= 4.0 - 0.2 and 4.5 + 0.2 <= y <= 7.0 - 0.2
     on = {p for p, bit in zip(sc.propositions, obs["label"]) if bit}
-    assert on == set(info["label"]) == set(sc.workspace.label_at(*sc.robot.start))
+    assert on == set(info["label"]) == {"r1"}
     assert tuple(np.flatnonzero(obs["automaton"])) == info["automaton_states"]
     assert env.action_space == gymnasium.spaces.Box(sc.robot.action_low, sc.robot.action_high, (2,), np.float32)
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import math
 
 import gymnasium
@@ -10,7 +11,9 @@ import pytest
 from gymnasium.utils.env_checker import check_env
 
 import ltl_envs  # noqa: F401
+from ltl_envs.envs.ltl_env import LtlEnv
 from ltl_envs.envs.wrappers import DiscreteActionWrapper, FlatActionWrapper
+from ltl_envs.scenarios import load_scenario
 
 CASES = [("OfficeDeliver", {}), ("PickDrop", {}), ("OfficeDeliver", {"dynamics": "unicycle"})]
 IDS = ["OfficeDeliver", "PickDrop", "OfficeDeliver-unicycle"]
@@ -25,7 +28,8 @@ def test_check_env(wrapper, name, kwargs):
 
 
 def test_flat_box_maps_to_the_move_bounds():
-    base = gymnasium.make("ltl_envs/OfficeDeliver-v0", dynamics="unicycle").unwrapped
+    sc = load_scenario("OfficeDeliver")  # fixed start (heading 0): region starts sample the heading
+    base = LtlEnv(dataclasses.replace(sc, starts=()), dynamics="unicycle")
     env = FlatActionWrapper(base)
     assert env.action_space == gymnasium.spaces.Box(-1.0, 1.0, (2,), np.float32)
     high = base.action_space.high
@@ -67,7 +71,8 @@ def test_discrete_headings_and_actions():
 
 
 def test_discrete_unicycle_turns_then_drives():
-    base = gymnasium.make("ltl_envs/OfficeDeliver-v0", dynamics="unicycle").unwrapped
+    sc = load_scenario("OfficeDeliver")  # fixed start (heading 0): region starts sample the heading
+    base = LtlEnv(dataclasses.replace(sc, starts=()), dynamics="unicycle")
     env = DiscreteActionWrapper(base, n_directions=4)
     env.reset(seed=0)
     heading = base.sim.state(0)[2]
