@@ -39,7 +39,11 @@ def _env_rows() -> dict[str, str]:
 
 
 def test_env_table_lists_exactly_the_registered_ids():
-    registered = {k for k in gymnasium.registry if k.startswith("ltl_envs/")}
+    from ltl_envs.envs.registration import env_ids
+
+    # the ids importing ltl_envs registers (other tests may register_scenario ids of their own)
+    registered = set(env_ids())
+    assert registered <= {k for k in gymnasium.registry if k.startswith("ltl_envs/")}
     listed = set(_env_rows())
     assert listed == registered, f"missing from README: {sorted(registered - listed)}; " \
                                  f"not registered: {sorted(listed - registered)}"
@@ -52,6 +56,22 @@ def test_env_table_task_is_the_envs_task(env_id):
         assert parse(_env_rows()[env_id]) is parse(env.unwrapped.scenario.task.combined)
     finally:
         env.close()
+
+
+def test_your_own_scenario_runs(tmp_path, monkeypatch):
+    """The section's TOML block, written to a tmp dir as kitchen.toml, then its Python block there."""
+    section = _section("Your own scenario")
+    tomls, pys = _blocks(section, "toml"), _blocks(section, "python")
+    assert len(tomls) == 1 and len(pys) == 1
+    (tmp_path / "kitchen.toml").write_text(tomls[0], encoding="utf-8")
+    monkeypatch.chdir(tmp_path)
+    ns: dict = {}
+    try:
+        exec(compile(pys[0], "README:Your own scenario", "exec"), ns)  # noqa: S102
+    finally:
+        gymnasium.registry.pop("ltl_envs/Kitchen-v0", None)
+    assert ns["env"].unwrapped.scenario.name == "Kitchen"
+    assert ns["info"]["satisfied"] and "office" in ns["info"]["label"]
 
 
 def test_quick_start_is_two_dev_commands():

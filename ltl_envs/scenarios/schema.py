@@ -7,28 +7,84 @@ initial internal state. Files are TOML (or JSON with the same structure) and are
 
 File format
 -----------
+Every field the loader accepts (tests/scenarios/test_schema_doc.py checks this table against the
+loader, and the README's copy against this one). Lengths in m, angles in rad, times in s.
+
+<!-- fields -->
+| field | type | default | meaning |
+|---|---|---|---|
+| `name` | string | required | scenario name: letters, digits, _; starts with a letter |
+| `description` | string | `""` | one line for humans |
+| `extends` | string | none | a file to load first and merge this one into (see Inheritance) |
+| `max_episode_steps` | integer | `1000` | the time limit of its env ids (≤ 10^9) |
+| `dt` | number | `0.1` | seconds per env step |
+| `workspace.bounds` | [xmin, ymin, xmax, ymax] | required | the workspace rectangle, m |
+| `workspace.partition` | bool | `false` | regions tile the bounds without overlap |
+| `workspace.regions[].name` | proposition | required | the region's own proposition (lowercase identifier) |
+| `workspace.regions[].props` | [proposition] | `[]` | extra labels of the region |
+| `workspace.regions[].rect` | [xmin, ymin, xmax, ymax] | one shape required | an axis-aligned rectangle, m |
+| `workspace.regions[].circle` | {center = [x, y], radius = r} | one shape required | a disk, m |
+| `workspace.regions[].polygon` | [[x, y], ...] | one shape required | a simple polygon: ≥ 3 vertices, each once, no crossing edges, ≤ 100,000 vertices |
+| `workspace.walls[].a` | [x, y] | required | one end of a wall segment, m |
+| `workspace.walls[].b` | [x, y] | required | the other end, m |
+| `workspace.walls[].thickness` | number | `0.05` | wall thickness, m |
+| `workspace.obstacles[].name` | string | required | the obstacle's name (messages only) |
+| `workspace.obstacles[].rect` | as for regions | one shape required | a solid rectangle |
+| `workspace.obstacles[].circle` | as for regions | one shape required | a solid disk |
+| `workspace.obstacles[].polygon` | as for regions | one shape required | a solid simple polygon |
+| `workspace.boundary.rect` | as for regions | none | a rectangular outer boundary (its edges become walls) |
+| `workspace.boundary.circle` | as for regions | none | a circular outer boundary (a 48-gon of walls) |
+| `workspace.boundary.polygon` | as for regions | none | a polygonal outer boundary |
+| `workspace.boundary_thickness` | number | `0.05` | thickness of the boundary walls, m |
+| `workspace.extra_props` | [proposition] | `[]` | declared propositions that label no region |
+| `robots[].name` | string | `"robot"`, then `"robot1"`, ... | the robot's name |
+| `robots[].start` | [x, y], region name or [region names] | required | a fixed position, or regions to sample a start in on every reset |
+| `robots[].heading` | number | `0.0`; uniform on reset for a region start | initial heading, rad |
+| `robots[].radius` | number | `0.2` | disk radius, m |
+| `robots[].max_speed` | number | `1.0` | speed bound per action component, m/s |
+| `robots[].max_turn_rate` | number | `2.0` | turn-rate bound of the unicycle, rad/s |
+| `robots[].dynamics` | string | `"single_integrator"` | or `"unicycle"` (eq. 2.11) |
+| `robots[].sensing_radius` | number | `1.0` | validated (≥ 0) but not used yet, m |
+| `robots[].comm_range` | number | `5.0` | validated (≥ 0) but not used yet, m |
+| `task.formula` | LTL | one part required | the task (non-empty) |
+| `task.hard` | LTL | none | hard part of a hard/soft task (Sec. 3.3), instead of formula |
+| `task.soft` | LTL | none | soft part of a hard/soft task |
+| `actions[].name` | proposition | required | the action; also the proposition of the step it is done |
+| `actions[].cost` | number | `1.0` | its cost (Table 3.1), ≥ 0 |
+| `actions[].requires` | [literal] | `[]` | precondition: region/internal props, `!p` for not |
+| `actions[].effects` | {prop = bool} | `{}` | internal props set (true) or cleared (false) |
+| `internal.props` | [proposition] | `[]` | internal-state propositions (Sec. 3.4) |
+| `internal.initial` | [proposition] | `[]` | which of them hold at reset |
+<!-- /fields -->
+
+Starts: ``start = [x, y]`` is a fixed position (with ``heading``, default 0). ``start = "r1"`` or
+``start = ["r1", "r2"]`` samples, on every reset, a position uniformly in the free part of those
+regions (the robot's disk inside a region, clear of walls, obstacles and other robots) and a
+heading uniformly in [-π, π) unless ``heading`` is given; the seed of ``reset`` decides both
+(:mod:`ltl_envs.world.start`). ``RobotSpec.start`` is then the first region's centre, a nominal
+pose. A free part too small to sample (< 0.1 % of the region's bounding box) is an error at load.
+
 A worked example (a two-room partition with a pick-up action)::
 
-    name = "TwoRooms"                     # required; letters, digits, _ and -
+    name = "TwoRooms"
     description = "Fetch the key and bring it home."
-    max_episode_steps = 1500              # default 1000
-    dt = 0.1                              # seconds per env step, default 0.1
+    max_episode_steps = 1500
+    dt = 0.1
 
     [workspace]
-    bounds = [0.0, 0.0, 8.0, 4.0]         # xmin, ymin, xmax, ymax (required)
-    partition = true                      # regions tile the bounds, no overlap (default false)
-    extra_props = []                      # declared propositions that label no region
+    bounds = [0.0, 0.0, 8.0, 4.0]
+    partition = true
 
-    [[workspace.regions]]                 # at least one region
-    name = "home"                         # the region's proposition; lowercase identifier
-    rect = [0.0, 0.0, 4.0, 4.0]           # exactly one of rect / circle / polygon
+    [[workspace.regions]]
+    name = "home"
+    rect = [0.0, 0.0, 4.0, 4.0]
 
     [[workspace.regions]]
     name = "store"
     rect = [4.0, 0.0, 8.0, 4.0]
-    props = ["key"]                       # extra labels; the region also has "store"
+    props = ["key"]
 
-    [[workspace.walls]]                   # thick segments; thickness default 0.05
+    [[workspace.walls]]
     a = [4.0, 0.0]
     b = [4.0, 1.5]
 
@@ -36,41 +92,31 @@ A worked example (a two-room partition with a pick-up action)::
     a = [4.0, 2.5]
     b = [4.0, 4.0]
 
-    [[workspace.obstacles]]               # solid shapes robots collide with
+    [[workspace.obstacles]]
     name = "desk"
     circle = { center = [6.5, 3.0], radius = 0.4 }
 
-    [[robots]]                            # at least one robot
-    name = "robot"                        # default "robot", then "robot1", ...
-    start = "home"                        # [x, y] or a region name (its center)
-    heading = 0.0                         # rad
-    radius = 0.2                          # m
-    max_speed = 1.0                       # m/s
-    max_turn_rate = 2.0                   # rad/s (unicycle)
-    dynamics = "single_integrator"        # or "unicycle"
-    sensing_radius = 1.0
-    comm_range = 5.0
+    [[robots]]
+    start = "home"                        # sampled in home on every reset
 
-    [internal]                            # internal-state propositions (Sec. 3.4)
+    [internal]
     props = ["has_key"]
-    initial = []                          # which of them hold at reset
 
-    [[actions]]                           # Table 3.1: name, cost, requires, effects
-    name = "pick_key"                     # also the proposition of the step it is performed
-    cost = 1.0
-    requires = ["key", "!has_key"]        # conjunction of literals over region/internal props
-    effects = { has_key = true }          # internal props set (true) or cleared (false)
+    [[actions]]
+    name = "pick_key"
+    requires = ["key", "!has_key"]
+    effects = { has_key = true }
 
-    [task]                                # either formula, or hard and/or soft (Sec. 3.3)
+    [task]
     formula = "<>(pick_key && <>home)"
-
-Other shapes: ``circle = { center = [x, y], radius = r }`` and
-``polygon = [[x0, y0], [x1, y1], [x2, y2], ...]``. A non-rectangular outer boundary is a shape
-table, e.g. ``boundary = { circle = { center = [0, 0], radius = 5 } }`` (its edges become walls).
 
 Inheritance: ``extends = "base.toml"`` (relative to the file) loads that file first and merges
 this one into it: tables merge key by key, every other value (arrays included) is replaced.
-The built-in office scenarios share ``builtin/_office.toml`` this way.
+``extends`` may only name files inside the folder of the file being loaded (no absolute paths,
+no ``..`` out of it), or a built-in scenario by its bare name (``extends = "OfficeDeliver"``,
+``"_office"``: the search path of built-ins is ``ltl_envs/scenarios/builtin``). The built-in office
+scenarios share ``builtin/_office.toml`` this way. Chains are at most 16 files long, files nest at
+most 32 levels deep, and files are UTF-8.
 
 Infeasible tasks: a task may only use propositions that a region, ``workspace.extra_props``,
 ``internal.props`` or an action defines, so that typos are caught (``did you mean 'kitchen'?``).
