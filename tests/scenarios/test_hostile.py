@@ -1,0 +1,248 @@
+"""Hostile scenario files (issue 8 items 5-7): every case is a ScenarioError naming the file and
+the field, never a bare traceback; ``extends`` never reads outside the scenario's folder."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import numpy as np
+import pytest
+
+from ltl_envs.errors import LtlEnvsError, ScenarioError, UnknownNameError
+from ltl_envs.scenarios import load_scenario, scenario_from_dict
+from ltl_envs.scenarios.loader import MAX_EXTENDS_DEPTH, MAX_NESTING
+from ltl_envs.world.geometry import MAX_POLYGON_VERTICES, Polygon, self_intersection
+
+BASE = """\
+name = "B"
+[workspace]
+bounds = [0.0, 0.0, 10.0, 10.0]
+regions = [{ name = "a", rect = [0.0, 0.0, 10.0, 10.0] }]
+[[robots]]
+start = [5.0, 5.0]
+[task]
+formula = "<>a"
+"""
+
+
+def _raises(path, field, match):
+    with pytest.raises(ScenarioError, match=match) as info:
+        load_scenario(path)
+    assert info.value.path == str(path) and info.value.field == field
+    return info.value
+
+
+def test_non_utf8_file(tmp_path):
+    p = tmp_path / "latin1.toml"
+    p.write_bytes(BASE.replace('"B"', '"Bé"').encode("latin-1"))
+    _raises(p, None, r"is not UTF-8 text: byte 0xe9 at line 1 \(offset 9\).*save the file as UTF-8")
+
+
+@pytest.mark.parametrize("line, field, match", [
+    ("max_episode_steps = " + "9" * 401, "max_episode_steps", "at most 1,000,000,000, got an integer of 401 digits"),
+    ("max_episode_steps = 1_000_000_001", "max_episode_steps", "at most 1,000,000,000, got 1000000001"),
+    ("dt = " + "9" * 401, "dt", "expected a finite number, got an integer of 401 digits"),
+    ("dt = -" + "9" * 401, "dt", "expected a finite number, got an integer of 401 digits"),
+])
+def test_huge_integers(tmp_path, line, field, match):
+    p = tmp_path / "big.toml"
+    p.write_text(BASE.replace('name = "B"', f'name = "B"\n{line}'))
+    _raises(p, field, match)
+
+
+def test_huge_integer_in_a_bound_names_the_field(tmp_path):
+    p = tmp_path / "big.toml"
+    p.write_text(BASE.replace("bounds = [0.0, 0.0, 10.0, 10.0]", "bounds = [0.0, 0.0, " + "9" * 401 + ", 10.0]"))
+    _raises(p, "workspace.bounds[2]", "an integer of 401 digits")
+
+
+@pytest.mark.parametrize("suffix", ["toml", "json"])
+def test_integer_past_the_conversion_limit(tmp_path, suffix):
+    p = tmp_path / f"huge.{suffix}"
+    p.write_text(f"x = {'9' * 5000}\n" if suffix == "toml" else '{"x": ' + "9" * 5000 + "}")
+    _raises(p, None, rf"invalid {suffix.upper()}: .*4300 digits")
+
+
+@pytest.mark.parametrize("suffix, depth", [("toml", 100_000), ("json", 100_000), ("json", MAX_NESTING + 5)])
+def test_deep_nesting(tmp_path, suffix, depth):
+    p = tmp_path / f"deep.{suffix}"
+    if suffix == "toml":
+        p.write_text(BASE + "x = " + "[" * depth + "]" * depth + "\n")
+    else:
+        p.write_text('{"name": "B", "workspace": ' + '{"a": ' * depth + "1" + "}" * depth + "}")
+    with pytest.raises(ScenarioError, match="nested (too deeply|more than 32 levels deep)") as info:
+        load_scenario(p)
+    assert info.value.path == str(p)
+    if depth < 1000:  # parsed, then our walk names the field
+        assert info.value.field == "workspace" + ".a" * MAX_NESTING
+
+
+def test_nesting_within_the_limit_is_a_plain_field_error(tmp_path):
+    p = tmp_path / "ok.json"
+    data = {"name": "B", "description": [[[[[[[[[[]]]]]]]]]], "workspace": {"bounds": [0, 0, 1, 1], "regions": [
+        {"name": "a", "rect": [0, 0, 1, 1]}]}, "robots": [{"start": [0.5, 0.5]}], "task": {"formula": "<>a"}}
+    p.write_text(json.dumps(data))
+    _raises(p, "description", "expected a string, got list")
+
+
+def test_long_extends_chain(tmp_path):
+    (tmp_path / "f0.toml").write_text(BASE)
+    for k in range(1, 2000):
+        (tmp_path / f"f{k}.toml").write_text(f'extends = "f{k - 1}.toml"\n')
+    with pytest.raises(ScenarioError, match=rf"longer than {MAX_EXTENDS_DEPTH} files \(starting at f1999.toml\)") as info:
+        load_scenario(tmp_path / "f1999.toml")
+    # named: the file whose extends is one too many, and the field
+    assert info.value.path == str(tmp_path / f"f{1999 - MAX_EXTENDS_DEPTH}.toml") and info.value.field == "extends"
+    # a chain within the limit loads
+    sc = load_scenario(tmp_path / f"f{MAX_EXTENDS_DEPTH - 1}.toml")
+    assert sc.name == "B"
+
+
+@pytest.fixture
+def outside(tmp_path):
+    secret = tmp_path / "secret.toml"
+    secret.write_text('password = "hunter2"\n[workspace]\nkey = 1\n')
+    inner = tmp_path / "scenarios"
+    inner.mkdir()
+    return secret, inner
+
+
+@pytest.mark.parametrize("how", ["absolute", "dotdot", "dotdot-inside-first", "symlink"])
+def test_extends_stays_inside_the_folder(outside, how):
+    secret, inner = outside
+    (inner / "sub").mkdir()
+    target = {"absolute": str(secret), "dotdot": "../secret.toml", "dotdot-inside-first": "sub/../../secret.toml",
+              "symlink": "link.toml"}[how]
+    if how == "symlink":
+        (inner / "link.toml").symlink_to(secret)
+    p = inner / "child.toml"
+    p.write_text(f'extends = "{target}"\n')
+    err = _raises(p, "extends", "absolute path" if how == "absolute" else "lies outside the scenario's folder")
+    assert "hunter2" not in str(err) and "password" not in str(err) and "key" not in str(err)
+
+
+def test_extends_inside_the_folder_and_builtins_by_name(tmp_path):
+    (tmp_path / "sub").mkdir()
+    (tmp_path / "base.toml").write_text(BASE)
+    (tmp_path / "sub" / "child.toml").write_text('extends = "../base.toml"\nname = "C"\n')
+    # the root is the folder of the file being loaded: sub/child.toml may not reach ../base.toml
+    _raises(tmp_path / "sub" / "child.toml", "extends", "outside")
+    (tmp_path / "top.toml").write_text('extends = "sub/mid.toml"\nname = "Top"\n')
+    (tmp_path / "sub" / "mid.toml").write_text('extends = "../base.toml"\n')
+    assert load_scenario(tmp_path / "top.toml").name == "Top"  # inside top.toml's folder throughout
+    (tmp_path / "office.toml").write_text('extends = "OfficeDeliver"\nname = "Mine"\nmax_episode_steps = 1234\n')
+    sc = load_scenario(tmp_path / "office.toml")
+    assert (sc.name, sc.max_episode_steps, sc.task.formula) == ("Mine", 1234, load_scenario("OfficeDeliver").task.formula)
+    (tmp_path / "typo.toml").write_text('extends = "OfficeDelivr"\n')
+    _raises(tmp_path / "typo.toml", "extends", "no file or built-in scenario named 'OfficeDelivr'; did you mean 'OfficeDeliver'")
+
+
+BOWTIE = [[1, 1], [5, 5], [5, 1], [1, 5], [0.5, 3]]  # signed area -6 + ... != 0: loaded before
+
+
+def _poly_file(tmp_path, pts):
+    p = tmp_path / "poly.json"
+    p.write_text(json.dumps({"name": "P", "workspace": {"bounds": [0, 0, 10, 10], "regions": [
+        {"name": "a", "polygon": pts}]}, "robots": [{"start": [9.5, 9.5]}], "task": {"formula": "<>a"}}))
+    return p
+
+
+def test_self_intersecting_polygon(tmp_path):
+    shoelace = 0.5 * sum(x0 * y1 - x1 * y0 for (x0, y0), (x1, y1) in zip(BOWTIE, BOWTIE[1:] + BOWTIE[:1]))
+    assert shoelace != 0  # not caught by the zero-area check
+    _raises(_poly_file(tmp_path, BOWTIE), "workspace.regions[0].polygon",
+            r"not simple: edge 0 \(1, 1\)-\(5, 5\) and edge 2 \(5, 1\)-\(1, 5\) cross")
+
+
+@pytest.mark.parametrize("pts, bad", [
+    ([[0, 0], [2, 0], [2, 2], [0, 2]], None),
+    ([[0, 0], [2, 0], [2, 2], [1, 0], [0, 2]], {(0, 2), (0, 3)}),  # vertex 3 touches edge 0
+    ([[0, 0], [4, 0], [4, 2], [2, 2], [2, 4], [2, 1], [0, 2]], (3, 4)),  # spike: folds back
+    ([[0, 0], [4, 0], [4, 4], [3, 4], [3, 1], [1, 1], [1, 4], [0, 4]], None),  # a U, not convex
+])
+def test_simple_polygon_check(pts, bad):
+    got = self_intersection(pts)
+    assert got in bad if isinstance(bad, set) else got == bad
+
+
+def test_simple_polygon_check_against_brute_force():
+    """Random polygons: the sweep finds a crossing exactly when the all-pairs test does."""
+    rng = np.random.default_rng(5)
+
+    def brute(p):
+        n = len(p)
+
+        def orient(a, b, c):
+            return (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
+
+        for i in range(n):
+            for j in range(i + 1, n):
+                if j == i + 1 or (i == 0 and j == n - 1):
+                    continue
+                a, b, c, d = p[i], p[(i + 1) % n], p[j], p[(j + 1) % n]
+                if (orient(c, d, a) * orient(c, d, b) <= 0 and orient(a, b, c) * orient(a, b, d) <= 0
+                        and min(a[0], b[0]) <= max(c[0], d[0]) and min(c[0], d[0]) <= max(a[0], b[0])
+                        and min(a[1], b[1]) <= max(c[1], d[1]) and min(c[1], d[1]) <= max(a[1], b[1])):
+                    return True
+        return False
+
+    for _ in range(300):
+        n = int(rng.integers(4, 9))
+        p = [tuple(v) for v in rng.integers(0, 6, size=(n, 2)).astype(float)]
+        if len(set(p)) < n or any(p[k] == p[(k + 1) % n] for k in range(n)):
+            continue
+        got = self_intersection(p)
+        # adjacent fold-backs are reported separately; compare only non-adjacent crossings
+        if got is not None and (got[1] - got[0]) % n in (1, n - 1):
+            continue
+        assert (got is not None) == brute(p), p
+
+
+def test_large_polygon_loads_with_the_right_geometry(tmp_path):
+    n, r = 20_000, 4.0
+    pts = [[5 + r * math.cos(2 * math.pi * k / n), 5 + r * math.sin(2 * math.pi * k / n)] for k in range(n)]
+    sc = load_scenario(_poly_file(tmp_path, pts))
+    shape = sc.workspace.regions[0].shape
+    assert shape.area == pytest.approx(0.5 * n * r * r * math.sin(2 * math.pi / n), rel=1e-9)
+    assert shape.centroid == pytest.approx((5.0, 5.0), abs=1e-9)
+    assert sc.workspace.label_at(5.0, 5.0) == {"a"} and sc.workspace.label_at(9.5, 9.5) == frozenset()
+    assert shape.edge_distance_many(np.array([[5.0, 5.0]]))[0] == pytest.approx(r * math.cos(math.pi / n), rel=1e-12)
+
+
+def test_polygon_vertex_limit():
+    with pytest.raises(ValueError, match=f"at most {MAX_POLYGON_VERTICES} vertices, got {MAX_POLYGON_VERTICES + 1}"):
+        Polygon([(float(k), 0.0) for k in range(MAX_POLYGON_VERTICES + 1)])
+
+
+@pytest.mark.parametrize("pts, match", [
+    ([[0, 0], [1, 0], [1, 1], [0, 0]], r"vertex 0 repeats vertex 3 \(0, 0\).*list each vertex once"),
+    ([[0, 0], [1, 0], [1, 0], [0, 1]], r"vertex 2 repeats vertex 1"),
+    ([[0, 0], [1, 0], [2, 0]], "zero area"),
+])
+def test_polygon_degenerate(tmp_path, pts, match):
+    _raises(_poly_file(tmp_path, pts), "workspace.regions[0].polygon", match)
+
+
+@pytest.mark.parametrize("task, field", [
+    ({"formula": ""}, "task.formula"),
+    ({"formula": "  \n"}, "task.formula"),
+    ({"hard": "", "soft": "<>a"}, "task.hard"),
+    ({"hard": "<>a", "soft": ""}, "task.soft"),
+])
+def test_empty_formulas_are_rejected(task, field):
+    data = {"name": "E", "workspace": {"bounds": [0, 0, 1, 1], "regions": [{"name": "a", "rect": [0, 0, 1, 1]}]},
+            "robots": [{"start": [0.5, 0.5]}], "task": task}
+    with pytest.raises(ScenarioError, match="is empty: write an LTL formula") as info:
+        scenario_from_dict(data, path="e.toml")
+    assert info.value.field == field
+
+
+def test_unknown_action_is_an_unknown_name_error():
+    sc = load_scenario("PickDrop")
+    assert sc.action("pick_a").cost == 2.0
+    with pytest.raises(UnknownNameError, match=r"has no action 'pik_a'; did you mean 'pick_a'\? \(actions: pick_a, drop_a"):
+        sc.action("pik_a")
+    with pytest.raises(KeyError):
+        sc.action("nothing")
+    assert issubclass(UnknownNameError, LtlEnvsError)
