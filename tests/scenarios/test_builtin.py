@@ -7,6 +7,7 @@ import pytest
 
 from ltl_envs.logic import parse
 from ltl_envs.scenarios import builtin_names, load_scenario
+from ltl_envs.world.geometry import Circle
 
 NAMES = builtin_names()
 
@@ -24,8 +25,12 @@ def test_builtin_loads(name):
     assert sc.robots and sc.max_episode_steps >= 1000 and sc.dt == 0.1
     for part in sc.task.texts.values():
         assert parse(part).props <= set(sc.propositions)
+    # every built-in starts in one region (sampled there on reset); the nominal pose is its centre
+    expected = {"Surveillance": "s9", "PickDrop": "r3"}.get(name, "r1")
+    assert [s.regions for s in sc.starts] == [(expected,)] and sc.starts[0].heading is None
     x, y = sc.robot.start
-    assert sc.workspace.region_at(x, y) >= 0  # every built-in starts inside a region
+    assert (x, y) == sc.workspace.center(expected)
+    assert sc.workspace.region_names[sc.workspace.region_at(x, y)] == expected
     # every region reachable from the start region in the region graph
     g = sc.workspace.region_graph(sc.robot.radius)
     start = sc.workspace.region_names[sc.workspace.region_at(x, y)]
@@ -79,11 +84,12 @@ def test_surveillance_danger_does_not_disconnect_targets():
 
 def test_pickdrop_action_model():
     sc = load_scenario("PickDrop")
-    assert not sc.workspace.partition and sc.workspace.boundary is not None
+    assert not sc.workspace.partition and sc.workspace.boundary == Circle((0.0, 0.0), 5.0)
     assert set(sc.internal_props) == {"has_a", "has_b"} and sc.initial_internal == frozenset()
     acts = {a.name: a for a in sc.actions}
     assert set(acts) == {"pick_a", "drop_a", "pick_b", "drop_b", "photo"}
-    assert all(a.cost >= 0 for a in acts.values())
+    assert {k: a.cost for k, a in acts.items()} == {"pick_a": 2.0, "drop_a": 1.0, "pick_b": 2.0, "drop_b": 1.0,
+                                                    "photo": 1.0}
     r1 = sc.workspace.regions[sc.workspace.region_index("r1")].props
     r5 = sc.workspace.regions[sc.workspace.region_index("r5")].props
     assert {"a", "b"} <= r1 and "office" in r5

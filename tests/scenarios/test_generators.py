@@ -6,6 +6,8 @@ import networkx as nx
 import numpy as np
 import pytest
 
+from ltl_envs.errors import ParameterError, UnknownPropositionError
+
 from ltl_envs.logic import parse
 from ltl_envs.scenarios import grid_scenario, random_partition
 
@@ -37,9 +39,9 @@ def test_grid_cell_size_and_custom_task():
     assert sc.workspace.bounds == (0.0, 0.0, 6.0, 6.0)
     assert sc.workspace.center("c1_2") == (3.0, 5.0)
     assert sc.task.formula == "<>c2_2 && []!p0"
-    with pytest.raises(ValueError):
+    with pytest.raises(UnknownPropositionError, match="nowhere"):
         grid_scenario(3, task="<>nowhere")
-    with pytest.raises(ValueError):
+    with pytest.raises(ParameterError, match="n_labels must be between 0 and 3 for a 2x2 grid, got 4"):
         grid_scenario(2, n_labels=4)
 
 
@@ -53,4 +55,8 @@ def test_random_partition_is_a_connected_partition(seed):
     assert nx.is_strongly_connected(g)
     assert random_partition(9, seed=seed).workspace.regions == ws.regions
     pts = np.random.default_rng(seed).uniform(0, 10, size=(200, 2))
-    assert (ws.regions_at_many(pts) >= 0).all()
+    # brute force: the one rectangle that contains each point (a partition: exactly one)
+    inside = np.array([[r.shape.xmin <= x <= r.shape.xmax and r.shape.ymin <= y <= r.shape.ymax
+                        for r in ws.regions] for x, y in pts])
+    assert (inside.sum(axis=1) == 1).all()
+    np.testing.assert_array_equal(ws.regions_at_many(pts), inside.argmax(axis=1))
