@@ -369,15 +369,29 @@ class Polygon:
         bx0, by0, bx1, by1 = self._bounds
         if not (bx0 < x0 and x1 < bx1 and by0 < y0 and y1 < by1):
             return False
-        lines = self.__dict__.get("_lines")
-        if lines is None:  # side(p) = n · p + c > 0 inside, one row per edge
-            a, b = self._arr, self._arr_next
-            sign = 1.0 if self._area > 0 else -1.0
-            nrm = sign * np.column_stack([-(b[:, 1] - a[:, 1]), b[:, 0] - a[:, 0]])
-            lines = (nrm.T.copy(), -np.einsum("ij,ij->i", nrm, a))
-            object.__setattr__(self, "_lines", lines)
+        fan = self.__dict__.get("_fan")
+        if fan is None:
+            v = self._arr if self._area > 0 else self._arr[::-1]  # counter-clockwise
+            e = np.roll(v, -1, axis=0) - v
+            nrm = np.column_stack([-e[:, 1], e[:, 0]])  # inward normal of edge k: v[k] -> v[k+1]
+            off = -np.einsum("ij,ij->i", nrm, v)
+            rel = v[1:] - v[0]
+            ang = np.arctan2(rel[0, 0] * rel[:, 1] - rel[0, 1] * rel[:, 0], rel @ rel[0])
+            fan = (v[0], rel[0], np.maximum.accumulate(ang), nrm, off)
+            object.__setattr__(self, "_fan", fan)
+        v0, r0, ang, nrm, off = fan
+        n = len(nrm)
         corners = np.array([(x0, y0), (x1, y0), (x1, y1), (x0, y1)], dtype=float)
-        return bool(((corners @ lines[0] + lines[1]) > 1e-12).all())
+        d = corners - v0
+        a = np.arctan2(r0[0] * d[:, 1] - r0[1] * d[:, 0], d @ r0)
+        if not ((a > 0) & (a < ang[-1])).all():
+            return False  # outside the fan of v0 (or on its boundary rays): not in the interior
+        # fan sector k is the triangle v0, v[k+1], v[k+2]; test its outer edge k+1 and, against
+        # rounding in the angle search, the edges on either side (all are left of an interior point)
+        k = np.searchsorted(ang, a, side="right") - 1
+        edges = np.clip(np.concatenate([k, k + 1, k + 2]), 1, n - 2)
+        pts = np.concatenate([corners, corners, corners])
+        return bool(((np.einsum("ij,ij->i", nrm[edges], pts) + off[edges]) > 1e-12).all())
 
     def _on_edge(self, x: float, y: float) -> bool:
         if len(self.points) > 32:

@@ -246,3 +246,30 @@ def test_unknown_action_is_an_unknown_name_error():
     with pytest.raises(KeyError):
         sc.action("nothing")
     assert issubclass(UnknownNameError, LtlEnvsError)
+
+
+def test_box_in_interior_matches_the_all_edges_test():
+    """The fan search of Polygon.box_in_interior (used to bucket large polygons fast) agrees with
+    testing every corner against every edge, on random convex polygons of both orientations."""
+    rng = np.random.default_rng(0)
+    checked = 0
+    for trial in range(200):
+        n = int(rng.integers(3, 40))
+        ang = np.sort(rng.uniform(0, 2 * np.pi, n))
+        r = rng.uniform(1, 3)
+        pts = np.column_stack([r * np.cos(ang), r * np.sin(ang)])
+        try:
+            poly = Polygon([tuple(p) for p in (pts[::-1] if trial % 2 else pts)])
+        except ValueError:
+            continue
+        a, b = poly._arr, poly._arr_next
+        sign = 1.0 if poly.area > 0 else -1.0
+        for _ in range(30):
+            x0, y0 = rng.uniform(-3, 3, 2)
+            w, h = rng.uniform(0.01, 1.5, 2)
+            corners = [(x0, y0), (x0 + w, y0), (x0 + w, y0 + h), (x0, y0 + h)]
+            ref = all(sign * ((b[k, 0] - a[k, 0]) * (y - a[k, 1]) - (b[k, 1] - a[k, 1]) * (x - a[k, 0])) > 1e-12
+                      for x, y in corners for k in range(len(a)))
+            assert poly.box_in_interior(x0, y0, x0 + w, y0 + h) == ref
+            checked += ref
+    assert checked > 100  # the interior case is exercised, not only rejections
