@@ -28,7 +28,7 @@ __all__ = ["sample_start", "sample_starts", "check_start_regions", "footprint_in
 
 #: candidates drawn per call before :func:`sample_start` gives up
 MAX_TRIES = 65_536
-_BATCH = 512
+_FIRST_BATCH, _MAX_BATCH = 32, 4096  # batches grow 4x: small for roomy regions, big for tight ones
 #: the smallest acceptance rate a region start may have (checked at load time on
 #: :data:`_CHECK_SAMPLES` candidates); with it a sample fails with probability < (1 - 1e-3)^65536 ≈ 1e-28
 MIN_FREE_FRACTION = 1e-3
@@ -117,9 +117,10 @@ def sample_start(workspace, robot, regions: Sequence[str], rng: np.random.Genera
     """
     shapes = _shapes(workspace, regions)
     radius = float(robot.radius)
-    tried = 0
+    tried, batch = 0, _FIRST_BATCH
     while tried < max_tries:
-        n = min(_BATCH, max_tries - tried)
+        n = min(batch, max_tries - tried)
+        batch = min(4 * batch, _MAX_BATCH)
         pts, meta = _candidates(shapes, rng, n)
         hit = np.flatnonzero(_accepted(workspace, shapes, pts, meta, radius, occupied))
         tried += n
