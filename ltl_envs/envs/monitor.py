@@ -34,7 +34,9 @@ L(D) = L(φ): D × A_¬φ and A × ¬D both empty.
 
 ``tracking="auto"`` (default) uses subset tracking when it is exact, else breakpoint tracking
 when that is exact, else subset tracking with ``exact=False``. ``exact`` is None when undecided
-(no formula for a nondeterministic automaton, or more than ``max_states`` tracker states).
+(no formula for a nondeterministic automaton). The constructions are bounded: more than
+``max_states`` tracker states or ``max_product`` product nodes raise
+:class:`~ltl_envs.errors.ResourceLimitError` naming the keyword that raises the budget.
 
 Hot path: tracker states are interned as small ints and ``(state, letter) -> Verdict`` is
 memoised, so after warm-up :meth:`Monitor.advance` is one dictionary lookup. Letters are ``int``
@@ -54,15 +56,16 @@ from typing import Iterable, NamedTuple, Sequence
 
 import numpy as np
 
-from ltl_envs.errors import UnknownPropositionError
+from ltl_envs.errors import ResourceLimitError, UnknownPropositionError
 from ltl_envs.logic.buchi import Buchi
 from ltl_envs.logic.formula import Formula
+from ltl_envs.logic.ops import MAX_PRODUCT, ProductGraph, has_fair_cycle, letter_classes, product_graph
 
 __all__ = ["Monitor", "Verdict", "TRACKINGS", "subset_automaton", "tracking_automaton",
            "tracking_exactness", "subset_exactness", "MAX_STATES", "MAX_PRODUCT"]
 
-#: cap of the tracker automaton built by the exactness test (beyond it ``exact`` is None)
-MAX_STATES = 4096
+#: default state budget of the tracker (:func:`tracking_automaton`, and the states a monitor interns)
+MAX_STATES = 50_000
 #: accepting-visit constructions (see the module docstring)
 TRACKINGS = ("subset", "breakpoint")
 
@@ -150,10 +153,8 @@ def _direct_simulation(buchi: Buchi) -> frozenset:
     leaves: dict[tuple[int, int], list] = {}
     for q, r in rel:
         tagged = [((0, t), g) for t, g in edges[q]] + [((1, t), g) for t, g in edges[r]]
-        out: list = []
-        _partition(tagged, 0, 0, out)
         leaves[(q, r)] = [([t for side, t in targets if side == 0], [t for side, t in targets if side == 1])
-                          for _, targets in out]
+                          for _, targets in letter_classes(tagged)]
     changed = True
     while changed:
         changed = False
@@ -184,7 +185,15 @@ class Monitor:
     exact : bool or None, optional
         Skip the exactness test and use this value (then ``"auto"`` tracking means ``"subset"``).
     max_states : int
-        Cap of the tracker automaton built by the exactness test.
+        State budget of the tracker: of the automaton D the exactness test builds, and of the
+        tracker states the monitor interns while running (at most those of D, plus ∅).
+    max_product : int
+        Node budget of each product graph of the exactness test.
+
+    Raises
+    ------
+    ResourceLimitError
+        A budget is exceeded (``limit`` names it: ``"max_states"`` or ``"max_product"``).
 
     Attributes
     ----------
@@ -213,6 +222,7 @@ class Monitor:
         tracking: str = "auto",
         exact: bool | None | str = "auto",
         max_states: int = MAX_STATES,
+        max_product: int = MAX_PRODUCT,
     ) -> None:
         self.buchi = buchi
         self.propositions: tuple[str, ...] = tuple(buchi.ap if propositions is None else propositions)
@@ -231,9 +241,10 @@ class Monitor:
             raise ValueError(f"tracking must be 'auto' or one of {TRACKINGS}, got {tracking!r}")
         if exact == "auto":
             if tracking == "auto":
-                tracking, exact = _choose_tracking(buchi, formula, max_states)
+                tracking, exact = _choose_tracking(buchi, formula, max_states, max_product)
             else:
-                exact = tracking_exactness(buchi, formula, tracking=tracking, max_states=max_states)
+                exact = tracking_exactness(buchi, formula, tracking=tracking, max_states=max_states,
+                                           max_product=max_product)
         elif tracking == "auto":
             tracking = "subset"
         self.exact: bool | None = exact
@@ -248,6 +259,7 @@ class Monitor:
         self._keys: list[tuple] = []
         self._verdicts: list[Verdict] = []
         self._next: list[dict[int, Verdict]] = []
+        self._max_states = max_states
         self._pre = self._intern(self._tracker.start)
         self._current: Verdict = self._pre
 
@@ -257,6 +269,9 @@ class Monitor:
         if i is not None:
             return self._verdicts[i]
         i = len(self._verdicts)
+        if i > self._max_states:  # D's states, plus ∅
+            raise _budget_error(f"the {self.tracking} tracker of a {self.buchi.n_states}-state automaton",
+                                "max_states", self._max_states, i + 1)
         self._ids[key] = i
         states = key[0]
         v = Verdict(states, not states, bool(states & self._universal), key[2], i)
@@ -340,45 +355,42 @@ class Monitor:
 
 
 # ---- tracker automata and the exactness test ---------------------------------------------------
-def _partition(outs: list, pos: int, neg: int, out: list) -> None:
-    """Split the letters of the cube ``(pos, neg)`` until every target's guard is constant.
-
-    ``outs`` lists ``(target, guard)`` (a target may repeat); appends ``(cube, targets)``
-    leaves, ``targets`` being the frozenset of targets enabled by every letter of ``cube``.
-    """
-    enabled = set()
-    for t, g in outs:
-        if t in enabled:
-            continue
-        for p, n in g:
-            if not (p & neg or n & pos) and not ((p & ~pos) | (n & ~neg)):
-                enabled.add(t)
-                break
-    for t, g in outs:
-        if t in enabled:
-            continue
-        for p, n in g:
-            if p & neg or n & pos:
-                continue  # false under the assignment
-            free = (p & ~pos) | (n & ~neg)
-            if free:  # undecided: split on its lowest free variable
-                v = free & -free
-                _partition(outs, pos | v, neg, out)
-                _partition(outs, pos, neg | v, out)
-                return
-    out.append(((pos, neg), frozenset(enabled)))
+def _budget_error(what: str, limit: str, value: int, reached: int) -> ResourceLimitError:
+    return ResourceLimitError(
+        f"{what} exceeds {limit}={value} (reached {reached}); raise it with Monitor(..., {limit}=...) "
+        f"or skip the exactness test with Monitor(..., exact=None)",
+        limit=limit, value=value, reached=reached)
 
 
-def tracking_automaton(buchi: Buchi, tracking: str = "subset", *,
-                       max_states: int = MAX_STATES) -> Buchi | None:
-    """The monitor's deterministic tracker D as a :class:`Buchi` (None beyond ``max_states``).
+def tracking_automaton(buchi: Buchi, tracking: str = "subset", *, max_states: int = MAX_STATES) -> Buchi:
+    """The monitor's deterministic tracker D as a :class:`Buchi`.
 
     State 0 is the pre-initial state (Q_0); the others are the reachable tracker states with a
     non-empty S (∅ is a rejecting sink and is left out); D accepts at accepting visits. With
     ``tracking="subset"`` this is the subset automaton (S' = Post(S, σ) ∩ Live, accepting where
     S ∩ F ≠ ∅). State names list S (and O for breakpoint tracking).
+
+    D's edges are the tracker's own step (:meth:`_Tracker.step`, the monitor's hot-path function)
+    applied to one letter of each class of :func:`~ltl_envs.logic.ops.letter_classes`. A step is a
+    function of which transitions leaving S are enabled: for subset tracking of the set of live
+    targets, for breakpoint tracking of the ``(source, target)`` pairs, since the marks O follow
+    individual transitions. The classes are taken over exactly those tags, so every letter of a
+    class moves the tracker alike, and D is the monitor by construction.
+
+    Raises
+    ------
+    ResourceLimitError
+        When D has more than ``max_states`` states (``limit="max_states"``).
     """
+    return _tracker_dfa(buchi, tracking, max_states, complete=False)
+
+
+def _tracker_dfa(buchi: Buchi, tracking: str, max_states: int, *, complete: bool) -> Buchi:
+    """:func:`tracking_automaton`; with ``complete`` the ∅ state is kept as a rejecting sink
+    (reading every letter), so D is complete as well as deterministic."""
     tracker = _Tracker(buchi, tracking)
+    by_pair = tracking != "subset"
+    live = tracker.live
     ids = {tracker.start: 0}
     order = [tracker.start]
     edges: list[list] = []
@@ -386,18 +398,17 @@ def tracking_automaton(buchi: Buchi, tracking: str = "subset", *,
     while k < len(order):
         key = order[k]
         k += 1
-        outs = [(t, g) for q in sorted(key[0]) for t, g in buchi.edges[q] if t in tracker.live]
-        leaves: list = []
-        _partition(outs, 0, 0, leaves)
+        outs = [((q, t) if by_pair else t, g) for q in sorted(key[0]) for t, g in buchi.edges[q] if t in live]
         row = []
-        for cube, _ in leaves:
-            nxt = tracker.step(key, cube[0])  # every letter of the cube moves alike
-            if not nxt[0]:
+        for cube, _ in letter_classes(outs):
+            nxt = tracker.step(key, cube[0])  # every letter of the class moves alike
+            if not nxt[0] and not complete:
                 continue
             j = ids.get(nxt)
             if j is None:
-                if len(order) >= max_states:
-                    return None
+                if len(order) >= max_states + complete:
+                    raise _budget_error(f"the {tracking} tracker of a {buchi.n_states}-state automaton",
+                                        "max_states", max_states, len(order) + 1 - complete)
                 j = ids[nxt] = len(order)
                 order.append(nxt)
             row.append((j, (cube,)))
@@ -411,132 +422,58 @@ def tracking_automaton(buchi: Buchi, tracking: str = "subset", *,
     return Buchi(buchi.ap, edges, [0], acc, names=[name(key) for key in order])
 
 
-def subset_automaton(buchi: Buchi, *, max_states: int = MAX_STATES) -> Buchi | None:
+def subset_automaton(buchi: Buchi, *, max_states: int = MAX_STATES) -> Buchi:
     """The subset automaton of DESIGN.md: :func:`tracking_automaton` with ``tracking="subset"``."""
     return tracking_automaton(buchi, "subset", max_states=max_states)
 
 
-#: cap of the product graphs of the exactness test (beyond it ``exact`` is None)
-MAX_PRODUCT = 200_000
+def _product(a: Buchi, b: Buchi, max_product: int, complete_b: bool = False) -> ProductGraph:
+    try:
+        return product_graph(a, b, complete_b=complete_b, max_states=max_product)
+    except ResourceLimitError as e:
+        raise _budget_error(f"the exactness test's product of a {a.n_states}-state and a "
+                            f"{b.n_states}-state automaton", "max_product", max_product,
+                            int(e.reached or 0)) from None
 
 
-def _cubes_over(buchi: Buchi, index: dict[str, int]) -> list[list[tuple[int, tuple]]]:
-    """The automaton's edges with cubes re-expressed over the bit positions of ``index``."""
-    bits = [1 << index[p] for p in buchi.ap]
-
-    def remap(mask: int) -> int:
-        out = 0
-        for i, b in enumerate(bits):
-            if mask >> i & 1:
-                out |= b
-        return out
-
-    return [[(t, tuple((remap(p), remap(n)) for p, n in g)) for t, g in out] for out in buchi.edges]
+def _included_in(d: Buchi, neg: Buchi, max_product: int) -> bool:
+    """L(d) ∩ L(neg) = ∅: no cycle of the product visiting F_d and F_neg (two acceptance sets)."""
+    p = _product(d, neg, max_product)
+    return not has_fair_cycle(p.graph, [p.accepting(0, d), p.accepting(1, neg)])
 
 
-def _product(a: Buchi, b: Buchi, *, b_sink: bool = False, cap: int = MAX_PRODUCT):
-    """The reachable synchronous product of ``a`` and ``b`` as (nodes, successor lists), or None.
-
-    A product edge exists when some cube of the ``a`` edge and some cube of the ``b`` edge are
-    compatible. With ``b_sink`` the letters ``b`` cannot read lead ``b`` into a sink ``-1`` that
-    reads everything (the words whose ``b``-run dies).
-    """
-    from ltl_envs.logic.guards import guard_implies
-
-    names = sorted(set(a.ap) | set(b.ap))
-    index = {p: i for i, p in enumerate(names)}
-    ea, eb = _cubes_over(a, index), _cubes_over(b, index)
-    anything = [(-1, ((0, 0),))]
-    b_all = [tuple(c for _, g in out for c in g) for out in eb]
-    ids: dict[tuple[int, int], int] = {}
-    nodes: list[tuple[int, int]] = []
-    for qa in sorted(a.initial):
-        for qb in sorted(b.initial):
-            ids[(qa, qb)] = len(nodes)
-            nodes.append((qa, qb))
-    succ: list[list[int]] = []
-    k = 0
-    while k < len(nodes):
-        qa, qb = nodes[k]
-        k += 1
-        row = []
-        outs_b = anything if qb == -1 else eb[qb]
-        for ta, ga in ea[qa]:
-            targets = [tb for tb, gb in outs_b
-                       if any(not (pa & nb or na & pb) for pa, na in ga for pb, nb in gb)]
-            if b_sink and qb != -1 and not all(guard_implies((c,), b_all[qb]) for c in ga):
-                targets.append(-1)
-            for tb in targets:
-                key = (ta, tb)
-                j = ids.get(key)
-                if j is None:
-                    if len(nodes) >= cap:
-                        return None
-                    j = ids[key] = len(nodes)
-                    nodes.append(key)
-                row.append(j)
-        succ.append(row)
-    return nodes, succ
-
-
-def _cycles_with(nodes, succ, keep, *marks) -> bool:
-    """True when a cycle through nodes satisfying ``keep`` visits a node of every mark predicate."""
-    from ltl_envs.logic.buchi import _tarjan
-
-    n = len(nodes)
-    ok = [keep(x) for x in nodes]
-    sub = [[j for j in succ[i] if ok[j]] if ok[i] else [] for i in range(n)]
-    comp = _tarjan(n, sub)
-    members: dict[int, list[int]] = {}
-    for i, c in enumerate(comp):
-        if ok[i]:
-            members.setdefault(c, []).append(i)
-    for c, group in members.items():
-        if len(group) == 1 and group[0] not in sub[group[0]]:
-            continue  # trivial SCC: no cycle
-        if all(any(mark(nodes[i]) for i in group) for mark in marks):
-            return True
-    return False
-
-
-def _included_in(d: Buchi, neg: Buchi) -> bool | None:
-    """L(d) ∩ L(neg) = ∅ (generalised Büchi emptiness of the product), None beyond the cap."""
-    prod = _product(d, neg)
-    if prod is None:
-        return None
-    fd, fn = d.accepting, neg.accepting
-    return not _cycles_with(*prod, lambda x: True, lambda x: x[0] in fd, lambda x: x[1] in fn)
-
-
-def _covers(a: Buchi, d: Buchi) -> bool | None:
-    """L(a) ⊆ L(d) for a deterministic ``d``: no accepting ``a``-cycle on which ``d`` stops
-    visiting F_d (or dies); None beyond the cap."""
-    prod = _product(a, d, b_sink=True)
-    if prod is None:
-        return None
-    fa, fd = a.accepting, d.accepting
-    return not _cycles_with(*prod, lambda x: x[1] not in fd, lambda x: x[0] in fa)
+def _covers(a: Buchi, d: Buchi, max_product: int) -> bool:
+    """L(a) ⊆ L(d) for a complete deterministic ``d``: no cycle of a × d visiting F_a on which d
+    stops visiting F_d (Inf(F_a) ∧ Fin(F_d) empty)."""
+    p = _product(a, d, max_product)
+    return not has_fair_cycle(p.graph, [p.accepting(0, a)], avoid=p.accepting(1, d))
 
 
 _EXACT_CACHE: dict[tuple, bool | None] = {}
 
 
 def tracking_exactness(buchi: Buchi, formula: Formula | str | None = None, *, tracking: str = "subset",
-                       max_states: int = MAX_STATES) -> bool | None:
+                       max_states: int = MAX_STATES, max_product: int = MAX_PRODUCT) -> bool | None:
     """Whether accepting visits of ``tracking`` are an exact Büchi signal for ``formula``.
 
     Exact means L(D) = L(φ) for the tracker automaton D (:func:`tracking_automaton`): D × A_¬φ
     empty (A_¬φ = ``translate(formula.negate())``; a product with two acceptance sets, so no
     degeneralisation) and no accepting cycle of A × D on which D stops accepting (A = ``buchi``,
-    D deterministic, so this is L(A) ⊆ L(D) without complementing an NBA). Subset
-    tracking always has L(A) ⊆ L(D), so only the first test runs, and deterministic automata are
-    exact under it without a formula. None when the formula is needed and unknown, D has more
-    than ``max_states`` states or a product more than ``MAX_PRODUCT``. Cached per (formula, automaton, tracking).
+    D deterministic, so this is L(A) ⊆ L(D) without complementing an NBA), both decided by
+    :func:`~ltl_envs.logic.ops.has_fair_cycle` on a :func:`~ltl_envs.logic.ops.product_graph`.
+    Subset tracking always has L(A) ⊆ L(D), so only the first test runs, and deterministic
+    automata are exact under it without a formula. None when the formula is needed and unknown.
+    Cached per (formula, automaton, tracking).
+
+    Raises
+    ------
+    ResourceLimitError
+        D has more than ``max_states`` states or a product more than ``max_product`` nodes.
     """
     if formula is None:
         formula = buchi.formula
     key = (str(formula) if formula is not None else None, buchi.ap, buchi.edges,
-           buchi.initial, buchi.accepting, tracking, max_states)
+           buchi.initial, buchi.accepting, tracking)
     if key in _EXACT_CACHE:
         return _EXACT_CACHE[key]
     result: bool | None
@@ -546,35 +483,34 @@ def tracking_exactness(buchi: Buchi, formula: Formula | str | None = None, *, tr
         result = None
     else:
         d = tracking_automaton(buchi, tracking, max_states=max_states)
-        if d is None:
-            result = None
-        else:
-            from ltl_envs.logic import parse, translate
+        from ltl_envs.logic import parse, translate
 
-            if isinstance(formula, str):
-                formula = parse(formula)
-            if tracking != "subset" and not d.accepting and not buchi.is_empty:
-                result = False  # no visit ever, yet some word is accepted
-            else:
-                result = _included_in(d, translate(formula.negate()))
-                if result and tracking != "subset":
-                    result = _covers(buchi, d)
+        if isinstance(formula, str):
+            formula = parse(formula)
+        if tracking != "subset" and not d.accepting and not buchi.is_empty:
+            result = False  # no visit ever, yet some word is accepted
+        else:
+            result = _included_in(d, translate(formula.negate()), max_product)
+            if result and tracking != "subset":
+                result = _covers(buchi, _tracker_dfa(buchi, tracking, max_states, complete=True), max_product)
     _EXACT_CACHE[key] = result
     return result
 
 
 def subset_exactness(buchi: Buchi, formula: Formula | str | None = None, *,
-                     max_states: int = MAX_STATES) -> bool | None:
+                     max_states: int = MAX_STATES, max_product: int = MAX_PRODUCT) -> bool | None:
     """:func:`tracking_exactness` of subset tracking (DESIGN.md)."""
-    return tracking_exactness(buchi, formula, tracking="subset", max_states=max_states)
+    return tracking_exactness(buchi, formula, tracking="subset", max_states=max_states,
+                              max_product=max_product)
 
 
-def _choose_tracking(buchi: Buchi, formula, max_states: int) -> tuple[str, bool | None]:
+def _choose_tracking(buchi: Buchi, formula, max_states: int, max_product: int) -> tuple[str, bool | None]:
     """Subset tracking if exact, else breakpoint tracking if exact, else subset (inexact)."""
-    sub = tracking_exactness(buchi, formula, tracking="subset", max_states=max_states)
+    sub = tracking_exactness(buchi, formula, tracking="subset", max_states=max_states, max_product=max_product)
     if sub:
         return "subset", True
-    bp = tracking_exactness(buchi, formula, tracking="breakpoint", max_states=max_states)
+    bp = tracking_exactness(buchi, formula, tracking="breakpoint", max_states=max_states,
+                            max_product=max_product)
     if bp:
         return "breakpoint", True
     return "subset", (None if sub is None or bp is None else False)

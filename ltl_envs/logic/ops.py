@@ -1,9 +1,16 @@
-"""Operations on Büchi automata: synchronous product (intersection) and emptiness.
+"""Operations on Büchi automata: synchronous product (intersection), emptiness, letter classes.
 
 Together they decide language inclusion against a formula: ``L(A) ⊆ L(φ)`` iff
-``is_empty(intersect(A, translate(Not(φ))))``. The env monitor uses this to tell whether
-subset tracking of a task automaton is exact (shared/DESIGN.md, environment semantics), and
-the tests use it ltlcross-style: ``intersect(translate(φ), translate(Not(φ)))`` must be empty.
+``is_empty(intersect(A, translate(Not(φ))))``. The tests use this ltlcross-style:
+``intersect(translate(φ), translate(Not(φ)))`` must be empty.
+
+The env monitor decides the exactness of its tracker D (a deterministic automaton) with the
+generalised forms: :func:`product_graph` (the reachable product of two automata as a sparse graph,
+optionally with the second completed by a sink) and :func:`has_fair_cycle` (a cycle visiting every
+one of several acceptance sets while avoiding another: generalised Büchi emptiness with one co-Büchi
+set, by SCCs, thesis Alg. 15). :func:`letter_classes` splits the letters into the classes on which a
+set of labelled transitions is constant (the letters a subset or breakpoint construction must tell
+apart).
 
 Both automata read the letters ``2^ap``; the product's ``ap`` is the sorted union of the
 operands' propositions, and each guard is re-indexed to it (a proposition an operand does
@@ -12,12 +19,22 @@ not mention is unconstrained by that operand).
 
 from __future__ import annotations
 
-from typing import Sequence
+from typing import Hashable, NamedTuple, Sequence
+
+import numpy as np
+from scipy.sparse import csr_matrix
+
+from ltl_envs.errors import ResourceLimitError
 
 from .buchi import Buchi
-from .guards import Guard, guard_and
+from .guards import Guard, guard_and, guard_implies
+from .scc import adjacency, cyclic_components
 
-__all__ = ["intersect", "is_empty"]
+__all__ = ["intersect", "is_empty", "letter_classes", "ProductGraph", "product_graph", "has_fair_cycle",
+           "MAX_PRODUCT"]
+
+#: default state budget of :func:`product_graph`
+MAX_PRODUCT = 200_000
 
 
 def _reindex(guard: Guard, old: Sequence[str], index: dict[str, int]) -> Guard:
@@ -101,3 +118,171 @@ def is_empty(a: Buchi) -> bool:
     (True, False)
     """
     return a.is_empty
+
+
+# ---- letter classes -------------------------------------------------------------------------------
+def letter_classes(transitions: Sequence[tuple[Hashable, Guard]],
+                   cube: tuple[int, int] = (0, 0)) -> list[tuple[tuple[int, int], frozenset]]:
+    """Split the letters of ``cube`` into cubes on which every transition's guard is constant.
+
+    ``transitions`` lists ``(tag, guard)`` pairs; a tag may repeat (its guards are then joined).
+    Returns ``(cube, tags)`` leaves that partition the letters of ``cube``, ``tags`` being the
+    tags enabled by every letter of the leaf (and by none of its letters, the others). Tag the
+    transitions by what a construction reads: ``(source, target)`` for a breakpoint step, whose
+    marks follow individual transitions; the target alone suffices for a subset step.
+    Iterative (depth-first over an explicit stack): no recursion on the number of propositions.
+
+    >>> [(c, sorted(tags)) for c, tags in letter_classes([("x", ((1, 0),)), ("y", ((0, 1), (2, 0)))])]
+    [((3, 0), ['x', 'y']), ((1, 2), ['x']), ((0, 1), ['y'])]
+    """
+    by_tag: dict[Hashable, list] = {}
+    for tag, g in transitions:
+        by_tag.setdefault(tag, []).extend(g)
+    items = list(by_tag.items())
+    out: list[tuple[tuple[int, int], frozenset]] = []
+    stack = [cube]
+    while stack:
+        pos, neg = stack.pop()
+        enabled = []
+        split = 0
+        for tag, g in items:
+            undecided = 0
+            for p, n in g:
+                if p & neg or n & pos:
+                    continue  # false on the whole cube
+                free = (p & ~pos) | (n & ~neg)
+                if not free:
+                    enabled.append(tag)  # true on the whole cube
+                    break
+                undecided = undecided or free
+            else:
+                if undecided and not split:
+                    split = undecided & -undecided
+        if split:
+            stack.append((pos, neg | split))
+            stack.append((pos | split, neg))
+        else:
+            out.append(((pos, neg), frozenset(enabled)))
+    return out
+
+
+# ---- products as graphs, and their fair cycles ----------------------------------------------------
+class ProductGraph(NamedTuple):
+    """The reachable synchronous product of two automata as a graph.
+
+    Attributes
+    ----------
+    states : numpy.ndarray
+        ``(n, 2)`` int64: node ``i`` is the pair ``(qa, qb)``; ``qb = -1`` is the sink of a
+        completed ``b`` (:func:`product_graph`).
+    graph : scipy.sparse.csr_matrix
+        ``n × n`` boolean adjacency: an edge for every letter both automata can read together.
+    """
+
+    states: np.ndarray
+    graph: csr_matrix
+
+    def accepting(self, which: int, automaton: Buchi) -> np.ndarray:
+        """Boolean mask of the nodes whose component ``which`` (0 or 1) is accepting in ``automaton``."""
+        acc = np.zeros(automaton.n_states + 1, dtype=bool)  # index -1: the sink, never accepting
+        acc[list(automaton.accepting)] = True
+        return acc[self.states[:, which]]
+
+
+def _cubes_over(buchi: Buchi, index: dict[str, int]) -> list[list[tuple[int, Guard]]]:
+    return [[(t, _reindex(g, buchi.ap, index)) for t, g in out] for out in buchi.edges]
+
+
+def product_graph(a: Buchi, b: Buchi, *, complete_b: bool = False,
+                  max_states: int = MAX_PRODUCT) -> ProductGraph:
+    """The reachable product of ``a`` and ``b`` over the union of their propositions.
+
+    From ``(qa, qb)`` there is an edge to ``(ta, tb)`` when some letter satisfies the guards of
+    ``qa → ta`` and of ``qb → tb``. With ``complete_b``, the letters of an ``a``-edge that ``b``
+    cannot read from ``qb`` also lead to ``(ta, -1)``, and the sink ``-1`` reads every letter: the
+    words whose ``b``-run dies (for an inclusion test against a deterministic ``b``).
+
+    Raises
+    ------
+    ResourceLimitError
+        When the product has more than ``max_states`` nodes (``limit="max_states"``).
+
+    >>> from ltl_envs.logic.translate import translate
+    >>> p = product_graph(translate("G F a"), translate("F G !a"))
+    >>> has_fair_cycle(p.graph, [p.accepting(0, translate("G F a")), p.accepting(1, translate("F G !a"))])
+    False
+    """
+    names = sorted(set(a.ap) | set(b.ap))
+    index = {p: i for i, p in enumerate(names)}
+    ea, eb = _cubes_over(a, index), _cubes_over(b, index)
+    anything = [(-1, ((0, 0),))]
+    b_all = [tuple(c for _, g in out for c in g) for out in eb]
+    ids: dict[tuple[int, int], int] = {}
+    nodes: list[tuple[int, int]] = []
+    for qa in sorted(a.initial):
+        for qb in sorted(b.initial):
+            ids[(qa, qb)] = len(nodes)
+            nodes.append((qa, qb))
+    succ: list[list[int]] = []
+    k = 0
+    while k < len(nodes):
+        qa, qb = nodes[k]
+        k += 1
+        row = []
+        outs_b = anything if qb == -1 else eb[qb]
+        for ta, ga in ea[qa]:
+            targets = [tb for tb, gb in outs_b
+                       if any(not (pa & nb or na & pb) for pa, na in ga for pb, nb in gb)]
+            if complete_b and qb != -1 and not all(guard_implies((c,), b_all[qb]) for c in ga):
+                targets.append(-1)
+            for tb in targets:
+                key = (ta, tb)
+                j = ids.get(key)
+                if j is None:
+                    if len(nodes) >= max_states:
+                        raise ResourceLimitError(
+                            f"the product of a {a.n_states}-state and a {b.n_states}-state automaton "
+                            f"exceeds max_states={max_states} nodes; raise max_states to build it",
+                            limit="max_states", value=max_states, reached=len(nodes) + 1)
+                    j = ids[key] = len(nodes)
+                    nodes.append(key)
+                row.append(j)
+        succ.append(row)
+    states = np.array(nodes, dtype=np.int64).reshape(-1, 2)
+    return ProductGraph(states, adjacency(succ))
+
+
+def has_fair_cycle(graph: csr_matrix | Sequence[Sequence[int]], inf: Sequence[np.ndarray], *,
+                   avoid: np.ndarray | None = None) -> bool:
+    """Whether ``graph`` has a cycle through a node of every mask in ``inf`` that avoids ``avoid``.
+
+    With every node reachable (a reachable product), this is the non-emptiness of the generalised
+    Büchi condition ``∧ Inf(inf[i])`` together with the co-Büchi condition ``Fin(avoid)``: a cycle
+    inside one SCC of the graph without the ``avoid`` nodes, that SCC meeting every ``inf`` mask
+    (thesis Alg. 15 for one set). No ``inf`` masks: any cycle.
+
+    >>> import numpy as np
+    >>> g = [[1], [0, 2], [2]]
+    >>> has_fair_cycle(g, [np.array([True, False, False])]), has_fair_cycle(g, [np.array([False, False, True])])
+    (True, True)
+    >>> has_fair_cycle(g, [np.array([True, False, False])], avoid=np.array([False, True, False]))
+    False
+    """
+    if not isinstance(graph, csr_matrix):
+        graph = adjacency(graph)
+    n = graph.shape[0]
+    masks = [np.asarray(m, dtype=bool) for m in inf]
+    if avoid is not None:
+        keep = ~np.asarray(avoid, dtype=bool)
+        graph = graph[keep][:, keep]
+        masks = [m[keep] for m in masks]
+        n = graph.shape[0]
+    if n == 0:
+        return False
+    labels, cyclic = cyclic_components(graph)
+    fair = cyclic.copy()
+    for m in masks:
+        hit = np.zeros(len(cyclic), dtype=bool)
+        hit[labels[m]] = True
+        fair &= hit
+    return bool(fair.any())

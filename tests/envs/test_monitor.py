@@ -10,9 +10,14 @@ from __future__ import annotations
 import itertools
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from tests.logic.strategies import formulas, lassos
 
 from ltl_envs.envs.monitor import Monitor, Verdict, subset_automaton, subset_exactness, tracking_automaton
-from ltl_envs.errors import UnknownPropositionError
+from ltl_envs.errors import ResourceLimitError, UnknownPropositionError
+from ltl_envs.logic.formula import Always, And, Ap, Eventually
 from ltl_envs.logic.buchi import Buchi
 from ltl_envs.logic.guards import TRUE_GUARD
 
@@ -150,13 +155,20 @@ def test_fg_is_inexact(tracking):
     # more than F G p (here (p !p)^ω, which keeps the subset {q0, q1} recurring), so subset
     # tracking over-counts accepting visits and the emptiness test must say so.
     # The same holds for any deterministic tracker, so breakpoint tracking cannot be exact either.
+    # Breakpoint tracking errs the other way: the state waiting to guess the point from which
+    # a holds forever stays in S_t unmarked, so a^ω never reaches a breakpoint.
     f = parse("F G a")
     m = Monitor(translate(f), AP, tracking=tracking)
     assert m.exact is False
-    assert _counterexample(m, f) is not None
     p, np_ = {"a"}, set()
     if tracking == "subset":
-        assert _monitor_accepts(m, [], [p, np_]) and not evaluate(f, [], [p, np_])
+        witness = ([], [p, np_])
+        assert _monitor_accepts(m, *witness) is True and evaluate(f, *witness) is False
+    else:
+        witness = ([], [p])
+        assert _monitor_accepts(m, *witness) is False and evaluate(f, *witness) is True
+    found = _counterexample(m, f)
+    assert found is not None and _monitor_accepts(m, *found) != evaluate(f, *found)
 
 
 @pytest.mark.parametrize("text", ["F a", "F (a & F b)", "a U b", "F a & F b", "!a U b"])
@@ -175,8 +187,9 @@ def test_exact_flag_agrees_with_brute_force(text, tracking):
     f = parse(text)
     m = Monitor(translate(f), AP, tracking=tracking)
     witness = _counterexample(m, f)
-    assert m.exact is not None
-    assert m.exact == (witness is None), (text, m.tracking, witness)
+    assert m.exact is (witness is None), (text, m.tracking, witness)
+    if witness is not None:
+        assert _monitor_accepts(m, *witness) != evaluate(f, *witness)
 
 
 def test_gf_conjunction_deterministic_automaton_is_exact():
@@ -220,11 +233,49 @@ def test_gf_conjunction_needs_breakpoints():
     assert _counterexample(bp, f) is None
 
 
-def test_exactness_unknown_beyond_cap():
-    b = translate("F G a")
+def test_tracker_budget_raises_resource_limit():
+    # a formula no other test translates, so the exactness cache cannot answer first
+    b = translate("F G (a | X b)")
     assert not b.is_deterministic
-    assert Monitor(b, max_states=1).exact is None
-    assert subset_automaton(b, max_states=1) is None
+    with pytest.raises(ResourceLimitError, match="max_states=1") as e:
+        subset_automaton(b, max_states=1)
+    assert (e.value.limit, e.value.value, e.value.reached) == ("max_states", 1, 2)
+    with pytest.raises(ResourceLimitError, match=r"Monitor\(\.\.\., max_states=\.\.\.\)"):
+        Monitor(b, max_states=1)
+    with pytest.raises(ResourceLimitError, match="max_product=2") as e:
+        Monitor(translate("F G (b | X a)"), max_product=2)
+    assert e.value.limit == "max_product"
+
+
+def test_live_tracker_budget():
+    # without the exactness test the interned tracker states are bounded too: G F a under subset
+    # tracking visits Q_0, {q0} and {q0, q1}-like sets; a budget of 1 allows Q_0 and one more
+    m = Monitor(translate("G F a"), AP, exact=None, max_states=1)
+    m.reset(set())
+    with pytest.raises(ResourceLimitError, match="max_states=1"):
+        for x in [{"a"}, set(), {"a"}, {"b"}]:
+            m.advance(x)
+
+
+def test_default_budgets_allow_the_builtin_sizes():
+    # the repro: eight recurrence conjuncts. Before the fix the exactness tracker had no
+    # accepting states (letter classes split per target, not per (source, target) transition)
+    text = " & ".join(f"G F p{i}" for i in range(8))
+    b = translate(text)
+    m = Monitor(b)
+    assert (m.tracking, m.exact) == ("breakpoint", True)
+    d = tracking_automaton(b, "breakpoint")
+    word = [frozenset({f"p{i}"}) for i in range(8)]
+    v = m.reset(word[0])
+    s = d.step(d.initial, word[0])
+    assert bool(s & d.accepting) == v.accepting
+    for t in range(1, 8 * 40):
+        x = word[t % 8]
+        v = m.advance(x)
+        s = d.step(s, x)
+        assert bool(s & d.accepting) == v.accepting, t  # D is the monitor, step by step
+    assert evaluate(parse(text), [], word) and _monitor_accepts(m, [], word)
+    assert not _monitor_accepts(m, [], word[:7]) and not evaluate(parse(text), [], word[:7])
 
 
 def test_exactness_unknown_without_formula():
