@@ -482,7 +482,8 @@ def tracking_exactness(buchi: Buchi, formula: Formula | str | None = None, *, tr
     elif formula is None:
         result = None
     else:
-        d = tracking_automaton(buchi, tracking, max_states=max_states)
+        # D with its ∅ sink: complete, for _covers; the sink never accepts, so _included_in agrees
+        d = _tracker_dfa(buchi, tracking, max_states, complete=True)
         from ltl_envs.logic import parse, translate
 
         if isinstance(formula, str):
@@ -492,7 +493,7 @@ def tracking_exactness(buchi: Buchi, formula: Formula | str | None = None, *, tr
         else:
             result = _included_in(d, translate(formula.negate()), max_product)
             if result and tracking != "subset":
-                result = _covers(buchi, _tracker_dfa(buchi, tracking, max_states, complete=True), max_product)
+                result = _covers(buchi, d, max_product)
     _EXACT_CACHE[key] = result
     return result
 

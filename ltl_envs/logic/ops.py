@@ -215,38 +215,55 @@ def product_graph(a: Buchi, b: Buchi, *, complete_b: bool = False,
     names = sorted(set(a.ap) | set(b.ap))
     index = {p: i for i, p in enumerate(names)}
     ea, eb = _cubes_over(a, index), _cubes_over(b, index)
-    anything = [(-1, ((0, 0),))]
+    dtype = np.int64 if len(names) < 63 else object  # cube masks as machine words when they fit
+
+    def flat(edges):  # every state's cubes as arrays (target, pos, neg), one row per cube
+        out = []
+        for row in edges:
+            cubes = [(t, p, n) for t, g in row for p, n in g]
+            out.append((np.array([c[0] for c in cubes], dtype=np.int64),
+                        np.array([c[1] for c in cubes], dtype=dtype).reshape(-1, 1),
+                        np.array([c[2] for c in cubes], dtype=dtype).reshape(-1, 1)))
+        return out
+
+    flat_a, flat_b = flat(ea), flat(eb)
     b_all = [tuple(c for _, g in out for c in g) for out in eb]
-    ids: dict[tuple[int, int], int] = {}
+    width = b.n_states + 1  # pair (ta, tb) encoded as ta * width + tb + 1; tb = -1 is the sink
+    ids: dict[int, int] = {}
     nodes: list[tuple[int, int]] = []
     for qa in sorted(a.initial):
         for qb in sorted(b.initial):
-            ids[(qa, qb)] = len(nodes)
+            ids[qa * width + qb + 1] = len(nodes)
             nodes.append((qa, qb))
     succ: list[list[int]] = []
     k = 0
     while k < len(nodes):
         qa, qb = nodes[k]
         k += 1
+        ta, pa, na = flat_a[qa]
+        if qb == -1:
+            keys = ta * width
+        else:
+            tb, pb, nb = flat_b[qb]
+            # compatible cube pairs: no proposition required by one and forbidden by the other
+            i, j = np.nonzero(((pa & nb.T) | (na & pb.T)) == 0)
+            keys = ta[i] * width + tb[j] + 1
+            if complete_b:
+                dies = [t for t, g in ea[qa] if not all(guard_implies((c,), b_all[qb]) for c in g)]
+                keys = np.concatenate([keys, np.array(dies, dtype=np.int64) * width])
         row = []
-        outs_b = anything if qb == -1 else eb[qb]
-        for ta, ga in ea[qa]:
-            targets = [tb for tb, gb in outs_b
-                       if any(not (pa & nb or na & pb) for pa, na in ga for pb, nb in gb)]
-            if complete_b and qb != -1 and not all(guard_implies((c,), b_all[qb]) for c in ga):
-                targets.append(-1)
-            for tb in targets:
-                key = (ta, tb)
-                j = ids.get(key)
-                if j is None:
-                    if len(nodes) >= max_states:
-                        raise ResourceLimitError(
-                            f"the product of a {a.n_states}-state and a {b.n_states}-state automaton "
-                            f"exceeds max_states={max_states} nodes; raise max_states to build it",
-                            limit="max_states", value=max_states, reached=len(nodes) + 1)
-                    j = ids[key] = len(nodes)
-                    nodes.append(key)
-                row.append(j)
+        for key in np.unique(keys).tolist():
+            j = ids.get(key)
+            if j is None:
+                if len(nodes) >= max_states:
+                    raise ResourceLimitError(
+                        f"the product of a {a.n_states}-state and a {b.n_states}-state automaton "
+                        f"exceeds max_states={max_states} nodes; raise max_states to build it",
+                        limit="max_states", value=max_states, reached=len(nodes) + 1)
+                j = ids[key] = len(nodes)
+                nodes.append(divmod(key, width))
+                nodes[-1] = (nodes[-1][0], nodes[-1][1] - 1)
+            row.append(j)
         succ.append(row)
     states = np.array(nodes, dtype=np.int64).reshape(-1, 2)
     return ProductGraph(states, adjacency(succ))

@@ -329,3 +329,57 @@ def test_verdict_fields():
     assert v == Verdict(frozenset({0}), False, False, False, v.index)
     v = m.advance(1)
     assert (v.states, v.violation, v.satisfied, v.accepting) == (frozenset({1}), False, True, True)
+
+
+# ---- the exactness flag against its definition, on random tasks ------------------------------------
+def _is_cosafe(f) -> bool:
+    """Syntactically co-safe: in negation normal form, no G, R or W (only X, F, U, M over literals)."""
+    return all(g.op not in ("G", "R", "W") for g in f.nnf().subformulas())
+
+
+def _check_flag(f, m: Monitor, words) -> None:
+    """exact=True ⇒ on every lasso, recurring visits ⇔ the word satisfies the task."""
+    if m.exact:
+        for prefix, cycle in words:
+            assert _monitor_accepts(m, prefix, cycle) == evaluate(f, prefix, cycle), (str(f), prefix, cycle)
+
+
+@settings(max_examples=60, deadline=None)
+@given(formulas(("a", "b", "c"), max_depth=3), st.lists(lassos(("a", "b", "c"), 3, 3), min_size=12, max_size=12))
+def test_exact_flag_on_random_tasks(f, words):
+    m = Monitor(translate(f), ("a", "b", "c"), formula=f)
+    assert m.exact in (True, False)
+    if _is_cosafe(f):
+        assert m.exact is True, str(f)  # a co-safe task has an exact tracker
+    _check_flag(f, m, words)
+
+
+PROPS10 = tuple(f"p{i}" for i in range(10))
+
+
+@st.composite
+def _recurrence_persistence(draw):
+    """A conjunction of G F p and F G p over distinct propositions (k ≤ 10 conjuncts in all,
+    at most 6 recurrence ones, to keep the exactness test of the draw small)."""
+    k = draw(st.integers(1, 10))
+    props = draw(st.permutations(PROPS10))[:k]
+    kinds = draw(st.lists(st.booleans(), min_size=k, max_size=k))  # True: G F, False: F G
+    if sum(kinds) > 6:
+        kinds = [i < 6 for i in range(k)]
+    parts = [Always(Eventually(Ap(p))) if gf else Eventually(Always(Ap(p))) for p, gf in zip(props, kinds)]
+    return (And(*parts) if len(parts) > 1 else parts[0]), props, all(kinds)
+
+
+@settings(max_examples=20, deadline=None)
+@given(_recurrence_persistence(), st.data())
+def test_exact_flag_on_gf_fg_conjunctions(task, data):
+    f, props, only_recurrence = task
+    m = Monitor(translate(f), props, formula=f)
+    # a conjunction of recurrences is DBA-recognisable (breakpoint tracking is exact); any
+    # persistence conjunct F G p is not, and no deterministic tracker can be exact for it
+    assert m.exact is only_recurrence, str(f)
+    words = data.draw(st.lists(lassos(props, 3, 4), min_size=10, max_size=10))
+    # lassos that satisfy the recurrences: a cycle holding every proposition, one at a time
+    words.append(([], [frozenset({p}) for p in props]))
+    words.append(([], [frozenset(props)]))
+    _check_flag(f, m, words)

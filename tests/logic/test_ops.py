@@ -9,16 +9,19 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from tests.logic.strategies import formulas, lassos
+from tests.logic.strategies import buchis, cubes, formulas, lassos
 
 from ltl_envs.logic.buchi import Buchi
 from ltl_envs.logic.evaluate import evaluate
 from ltl_envs.logic.guards import TRUE_GUARD
-from ltl_envs.logic.ops import intersect, is_empty
+from ltl_envs.errors import ResourceLimitError
+from ltl_envs.logic.guards import satisfies
+from ltl_envs.logic.ops import has_fair_cycle, intersect, is_empty, letter_classes, product_graph
+from ltl_envs.logic.scc import cyclic_components, strongly_connected_components
 from ltl_envs.logic.translate import translate
 
 
-@settings(max_examples=150, deadline=None, derandomize=True)
+@settings(max_examples=150, deadline=None)
 @given(formulas(("a", "b"), max_depth=3), formulas(("b", "c"), max_depth=3),
        st.lists(lassos(("a", "b", "c"), 3, 3), min_size=8, max_size=8))
 def test_intersection_is_the_conjunction(f, g, words):
@@ -70,3 +73,99 @@ def test_hand_built_automata():
 def test_intersection_size_bound():
     x, y = translate("G F a"), translate("G F b")
     assert intersect(x, y).n_states <= 2 * x.n_states * y.n_states
+
+
+# ---- letter classes, SCCs, product graphs and fair cycles -----------------------------------------
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.tuples(st.integers(0, 3), st.lists(cubes(4), min_size=1, max_size=3).map(tuple)),
+                max_size=6))
+def test_letter_classes_partition_the_letters(transitions):
+    leaves = letter_classes(transitions)
+    owner = {}
+    for (pos, neg), tags in leaves:
+        for letter in range(16):
+            if letter & pos == pos and not letter & neg:
+                assert letter not in owner  # the leaves are disjoint ...
+                owner[letter] = tags
+                # ... and on each, exactly the tags with a satisfied guard are listed
+                assert tags == frozenset(t for t, g in transitions if satisfies(letter, g))
+    assert sorted(owner) == list(range(16))  # ... and cover every letter
+
+
+def _reach(succ):
+    n = len(succ)
+    out = []
+    for i in range(n):
+        seen, stack = set(), list(succ[i])
+        while stack:
+            x = stack.pop()
+            if x not in seen:
+                seen.add(x)
+                stack.extend(succ[x])
+        out.append(seen)
+    return out
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.integers(1, 8).flatmap(lambda n: st.lists(st.lists(st.integers(0, n - 1), max_size=3),
+                                                    min_size=n, max_size=n)))
+def test_scc_against_reachability(succ):
+    reach = _reach(succ)
+    n_comp, labels = strongly_connected_components(succ)
+    assert n_comp == len(set(labels.tolist()))
+    labels2, cyclic = cyclic_components(succ)
+    for i in range(len(succ)):
+        assert bool(cyclic[labels2[i]]) == (i in reach[i])
+        for j in range(len(succ)):
+            same = i == j or (j in reach[i] and i in reach[j])
+            assert (labels[i] == labels[j]) == same
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.integers(1, 7).flatmap(lambda n: st.tuples(
+    st.lists(st.lists(st.integers(0, n - 1), max_size=3), min_size=n, max_size=n),
+    st.lists(st.lists(st.booleans(), min_size=n, max_size=n), max_size=2),
+    st.lists(st.booleans(), min_size=n, max_size=n))))
+def test_fair_cycle_against_brute_force(case):
+    succ, inf, avoid = case
+    reach = _reach([[j for j in row if not avoid[j]] if not avoid[i] else [] for i, row in enumerate(succ)])
+    # brute force: some kept node i on a kept cycle whose SCC (kept part) meets every inf set
+    expected = any(
+        not avoid[i] and i in reach[i]
+        and all(any(m[j] and (j == i or (j in reach[i] and i in reach[j])) for j in range(len(succ))) for m in inf)
+        for i in range(len(succ)))
+    import numpy as np
+    got = has_fair_cycle(succ, [np.array(m) for m in inf], avoid=np.array(avoid))
+    assert got == expected
+
+
+@settings(max_examples=60, deadline=None)
+@given(buchis(("a", "b"), 3), buchis(("b", "c"), 3), st.lists(lassos(("a", "b", "c"), 2, 3), min_size=10, max_size=10))
+def test_product_graph_emptiness_is_the_conjunction(x, y, words):
+    import numpy as np
+    p = product_graph(x, y)
+    nonempty = has_fair_cycle(p.graph, [p.accepting(0, x), p.accepting(1, y)])
+    assert nonempty == (not is_empty(intersect(x, y)))
+    for u, v in words:
+        if x.accepts(u, v) and y.accepts(u, v):
+            assert nonempty
+    # completed second operand: the sink collects the words y cannot read
+    c = product_graph(x, y, complete_b=True)
+    assert set(map(tuple, p.states.tolist())) <= set(map(tuple, c.states.tolist()))
+    dies = any(x.accepts(u, v) and not _runs_forever(y, u + v * 3) for u, v in words)
+    if dies:
+        assert (c.states[:, 1] == -1).any()
+    assert np.all(c.states[:, 1] >= -1)
+
+
+def _runs_forever(b, word):
+    s = set(b.initial)
+    for x in word:
+        s = set(b.step(s, x))
+    return bool(s)
+
+
+def test_product_graph_budget():
+    with pytest.raises(ResourceLimitError, match="max_states=2") as e:
+        product_graph(translate("G F a"), translate("G F b"), max_states=2)
+    assert (e.value.limit, e.value.value) == ("max_states", 2)
