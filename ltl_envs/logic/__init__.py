@@ -11,6 +11,10 @@ Buchi                           state-based Büchi automaton with cube guards (:
 to_hoa / from_hoa               HOA v1 (:mod:`.hoa`)
 to_never_claim / from_never_claim   Spin never claims as ltl2ba prints them (:mod:`.never`)
 to_dot                          Graphviz (:mod:`.dot`)
+intersect / is_empty            product and emptiness of Büchi automata (:mod:`.ops`)
+product_graph / has_fair_cycle  reachable product as a sparse graph; generalised Büchi + co-Büchi
+                                emptiness by SCCs (:mod:`.ops`); letter_classes (:mod:`.ops`)
+strongly_connected_components   scipy.sparse.csgraph SCCs, cyclic_components (:mod:`.scc`)
 
 Labels and guards
 -----------------
