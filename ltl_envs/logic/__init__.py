@@ -15,6 +15,7 @@ intersect / is_empty            product and emptiness of Büchi automata (:mod:`
 product_graph / has_fair_cycle  reachable product as a sparse graph; generalised Büchi + co-Büchi
                                 emptiness by SCCs (:mod:`.ops`); letter_classes (:mod:`.ops`)
 strongly_connected_components   scipy.sparse.csgraph SCCs, cyclic_components (:mod:`.scc`)
+to_ldba(buchi) -> Ldba          limit-deterministic automaton, Courcoubetis-Yannakakis (:mod:`.ldba`)
 
 Labels and guards
 -----------------
