@@ -138,31 +138,35 @@ def letter_classes(transitions: Sequence[tuple[Hashable, Guard]],
     by_tag: dict[Hashable, list] = {}
     for tag, g in transitions:
         by_tag.setdefault(tag, []).extend(g)
-    items = list(by_tag.items())
     out: list[tuple[tuple[int, int], frozenset]] = []
-    stack = [cube]
+    # a node of the split: its cube, the tags already true on all of it, and the tags still
+    # undecided with their cubes not yet false (children re-examine only those)
+    stack: list[tuple[int, int, tuple, list]] = [(cube[0], cube[1], (), list(by_tag.items()))]
     while stack:
-        pos, neg = stack.pop()
-        enabled = []
-        split = 0
-        for tag, g in items:
-            undecided = 0
+        pos, neg, enabled, pending = stack.pop()
+        on = list(enabled)
+        undecided = []
+        for tag, g in pending:
+            alive = []
             for p, n in g:
                 if p & neg or n & pos:
                     continue  # false on the whole cube
-                free = (p & ~pos) | (n & ~neg)
-                if not free:
-                    enabled.append(tag)  # true on the whole cube
+                if not ((p & ~pos) | (n & ~neg)):
+                    on.append(tag)  # true on the whole cube
                     break
-                undecided = undecided or free
+                alive.append((p, n))
             else:
-                if undecided and not split:
-                    split = undecided & -undecided
-        if split:
-            stack.append((pos, neg | split))
-            stack.append((pos | split, neg))
+                if alive:
+                    undecided.append((tag, alive))
+        if undecided:
+            p, n = undecided[0][1][0]
+            free = (p & ~pos) | (n & ~neg)
+            split = free & -free  # its lowest free proposition
+            on_t = tuple(on)
+            stack.append((pos, neg | split, on_t, undecided))
+            stack.append((pos | split, neg, on_t, undecided))
         else:
-            out.append(((pos, neg), frozenset(enabled)))
+            out.append(((pos, neg), frozenset(on)))
     return out
 
 
@@ -190,6 +194,8 @@ class ProductGraph(NamedTuple):
 
 
 def _cubes_over(buchi: Buchi, index: dict[str, int]) -> list[list[tuple[int, Guard]]]:
+    if all(index[p] == i for i, p in enumerate(buchi.ap)):
+        return [list(out) for out in buchi.edges]  # already over these positions
     return [[(t, _reindex(g, buchi.ap, index)) for t, g in out] for out in buchi.edges]
 
 
