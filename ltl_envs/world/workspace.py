@@ -25,7 +25,7 @@ from typing import Iterable, Sequence
 import numpy as np
 
 from ltl_envs.errors import WorkspaceError
-from ltl_envs.world.geometry import Circle, Obstacle, Polygon, Rect, Region, Shape, Wall
+from ltl_envs.world.geometry import Circle, Obstacle, Polygon, Rect, Region, Shape, Wall, is_convex
 
 __all__ = ["Workspace", "Opening"]
 
