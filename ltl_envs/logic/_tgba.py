@@ -200,7 +200,7 @@ class Tgba:
         out = []
         for (p, n), masks in by_cube.items():
             masks = sorted(set(masks), key=int.bit_count)
-            if len(masks) > _BATCH and masks[-1].bit_length() < 63 and keep.bit_length() < 63:
+            if len(masks) > _BATCH and max(masks).bit_length() < 63 and keep.bit_length() < 63:
                 out.extend((p, n, m) for m in _undominated_masks(masks, keep))
                 continue
             kept: list[int] = []

@@ -33,7 +33,19 @@ __all__ = [
     "StrongRelease",
     "Eventually",
     "Always",
+    "MAX_DEPTH",
 ]
+
+MAX_DEPTH = 48
+"""Deepest syntax tree (operators on one root-to-leaf path, :attr:`Formula.depth`) that the
+recursive walks of ltl-envs accept: printing, NNF, rewriting, evaluation and translation
+raise :class:`~ltl_envs.errors.ParameterError` up front for deeper formulas (the parser
+raises :class:`~ltl_envs.errors.LtlSyntaxError`). Building a deeper formula is allowed and
+cheap (no walk recurses on construction); ``props``, ``size`` and ``depth`` are iterative.
+:meth:`Formula.nnf`, :meth:`Formula.negate` and printing accept up to ``2 * MAX_DEPTH``
+(the NNF of ``<->``/``xor``/``W`` is deeper than its input)."""
+
+_WALK_DEPTH = 2 * MAX_DEPTH
 
 _BINARY = ("->", "<->", "xor", "U", "R", "W", "M")
 _TEMPORAL = ("X", "U", "R", "W", "M")
@@ -53,7 +65,7 @@ class Formula:
     """
 
     __slots__ = ("op", "args", "name", "_hash", "_str", "_props", "_size", "_nnf", "_neg",
-                 "_classes", "_key", "__weakref__")
+                 "_classes", "_key", "_depth", "__weakref__")
 
     op: str
     args: tuple["Formula", ...]
@@ -79,23 +91,43 @@ class Formula:
     # ---- structure -------------------------------------------------------------------
     @property
     def props(self) -> frozenset[str]:
-        """The atomic propositions the formula mentions."""
+        """The atomic propositions the formula mentions (computed without recursion)."""
         if self._props is None:
-            if self.op == "ap":
-                self._props = frozenset((self.name,))
-            else:
-                out: set[str] = set()
-                for a in self.args:
-                    out |= a.props
-                self._props = frozenset(out)
+            for g in self.subformulas():
+                if g._props is None:
+                    if g.op == "ap":
+                        props = frozenset((g.name,))
+                    elif len(g.args) == 1:
+                        props = g.args[0]._props
+                    else:
+                        props = frozenset().union(*(a._props for a in g.args))
+                    object.__setattr__(g, "_props", props)
         return self._props
 
     @property
     def size(self) -> int:
-        """Number of nodes in the syntax tree."""
+        """Number of nodes in the syntax tree (computed without recursion)."""
         if self._size is None:
-            self._size = 1 + sum(a.size for a in self.args)
+            for g in self.subformulas():
+                if g._size is None:
+                    object.__setattr__(g, "_size", 1 + sum(a._size for a in g.args))
         return self._size
+
+    @property
+    def depth(self) -> int:
+        """Operators on the longest root-to-leaf path (0 for a proposition); see :data:`MAX_DEPTH`."""
+        return self._depth
+
+    def check_depth(self, where: str = "this function", limit: int = MAX_DEPTH) -> "Formula":
+        """``self``, or :class:`~ltl_envs.errors.ParameterError` when deeper than ``limit``."""
+        if self._depth > limit:
+            from ..errors import ParameterError
+
+            raise ParameterError(
+                f"{where}: the formula is nested {self._depth} levels deep, more than the "
+                f"{limit} (ltl_envs.logic.formula.MAX_DEPTH = {MAX_DEPTH}) that ltl-envs walks; build it "
+                f"flatter (n-ary & and |, fewer nested operators)")
+        return self
 
     def subformulas(self) -> Iterator["Formula"]:
         """All distinct subformulas, children before parents."""
@@ -145,7 +177,8 @@ class Formula:
     def negate(self) -> "Formula":
         """The negation in negation normal form (``nnf(!self)``)."""
         if self._neg is None:
-            self._neg = _nnf(self, True)
+            self.check_depth("Formula.negate()", _WALK_DEPTH)
+            self._neg = _guarded(self, "Formula.negate()", _nnf, self, True)
             self._neg._neg = self.nnf()
         return self._neg
 
@@ -156,7 +189,8 @@ class Formula:
         (a W b = b R (a | b), a M b = b U (a & b)).
         """
         if self._nnf is None:
-            self._nnf = _nnf(self, False)
+            self.check_depth("Formula.nnf()", _WALK_DEPTH)
+            self._nnf = _guarded(self, "Formula.nnf()", _nnf, self, False)
         return self._nnf
 
     # ---- syntactic classes (Manna-Pnueli hierarchy, syntactic approximations) -------------
@@ -171,7 +205,7 @@ class Formula:
         recurrence allows ``R`` over recurrence and ``U`` with a co-safety right side;
         persistence is the dual (``U`` over persistence, ``R`` with a safety right side).
         """
-        f = self.nnf()
+        f = self.check_depth("Formula.syntactic_classes").nnf()
         if f._classes is None:
             _classify(f)
         return f._classes
@@ -188,7 +222,8 @@ class Formula:
     # ---- printing ---------------------------------------------------------------------
     def __str__(self) -> str:
         if self._str is None:
-            self._str = _to_str(self, "spot")
+            self.check_depth("str(Formula)", _WALK_DEPTH)
+            self._str = _guarded(self, "str(Formula)", _to_str, self, "spot")
         return self._str
 
     def to_str(self, syntax: str = "spot") -> str:
@@ -196,10 +231,13 @@ class Formula:
         if syntax == "spot":
             return str(self)
         if syntax in ("spin", "ltl2ba"):
-            return _to_str(self, "spin")
+            self.check_depth("Formula.to_str()", _WALK_DEPTH)
+            return _guarded(self, "Formula.to_str()", _to_str, self, "spin")
         raise ValueError(f"unknown syntax {syntax!r}; expected 'spot', 'spin' or 'ltl2ba'")
 
     def __repr__(self) -> str:
+        if self._depth > _WALK_DEPTH:
+            return f"<Formula {self.op} of depth {self._depth}>"
         return f"Formula({str(self)!r})"
 
     def translate(self, **kwargs):
@@ -207,6 +245,19 @@ class Formula:
         from .translate import translate
 
         return translate(self, **kwargs)
+
+
+def _guarded(f: Formula, where: str, fn, *args):
+    """``fn(*args)``, with Python's recursion limit reported as a depth error (a safety net:
+    the depth checks keep the walks well inside the default limit)."""
+    try:
+        return fn(*args)
+    except RecursionError:
+        from ..errors import ParameterError
+
+        raise ParameterError(
+            f"{where}: the formula (nested {f.depth} levels) is too deep to walk from this call "
+            f"stack; keep formulas within ltl_envs.logic.formula.MAX_DEPTH = {MAX_DEPTH}") from None
 
 
 _TABLE: dict[tuple, Formula] = {}
@@ -222,6 +273,7 @@ def _make(op: str, args: tuple[Formula, ...] = (), name: str | None = None) -> F
         object.__setattr__(f, "name", name)
         for slot in ("_str", "_props", "_size", "_nnf", "_neg", "_classes", "_key"):
             object.__setattr__(f, slot, None)
+        object.__setattr__(f, "_depth", 1 + max((a._depth for a in args), default=-1))
         object.__setattr__(f, "_hash", hash(key))
         _TABLE[key] = f
     return f
@@ -268,13 +320,17 @@ def _sort_key(f: Formula) -> tuple:
     Formulas larger than ``_STR_KEY_SIZE`` nodes compare their operands' keys instead of
     their text (which can be exponentially longer than the shared DAG, e.g. for the NNF of
     nested ``<->``); keys of equal size always have the same kind, so the order stays total.
+    Formulas deeper than ``_WALK_DEPTH`` (which nothing prints or walks) are ordered by
+    their identity, which is fixed for the process because nodes are interned for good.
     """
     k = f._key
     if k is None:
-        if f.size <= _STR_KEY_SIZE:
-            k = (f.size, _RANK[f.op], str(f))
+        if f._depth > _WALK_DEPTH:
+            k = (f.size, _RANK[f.op], 2, id(f))
+        elif f.size <= _STR_KEY_SIZE:
+            k = (f.size, _RANK[f.op], 0, str(f))
         else:
-            k = (f.size, _RANK[f.op], tuple(_sort_key(a) for a in f.args))
+            k = (f.size, _RANK[f.op], 1, tuple(_sort_key(a) for a in f.args))
         object.__setattr__(f, "_key", k)
     return k
 

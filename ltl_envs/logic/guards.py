@@ -174,20 +174,26 @@ def distance(label: int, guard: Guard) -> int | None:
     return best
 
 
-def is_tautology(guard: Guard, variables: int | None = None) -> bool:
-    """True when every letter enables ``guard`` (Shannon expansion over the mentioned variables)."""
-    cubes = list(guard)
-    if not cubes:
-        return False
-    if any(c == (0, 0) for c in cubes):
-        return True
-    used = 0
-    for p, n in cubes:
-        used |= p | n
-    v = used & -used  # lowest variable still mentioned
-    pos_branch = [(p & ~v, n) for p, n in cubes if not n & v]  # v = 1
-    neg_branch = [(p, n & ~v) for p, n in cubes if not p & v]  # v = 0
-    return is_tautology(tuple(pos_branch)) and is_tautology(tuple(neg_branch))
+def is_tautology(guard: Guard) -> bool:
+    """True when every letter enables ``guard``.
+
+    Shannon expansion over the mentioned variables, lowest first, with an explicit stack
+    (no recursion, so guards over thousands of propositions are fine).
+    """
+    stack = [tuple(guard)]
+    while stack:
+        cubes = stack.pop()
+        if not cubes:
+            return False
+        if (0, 0) in cubes:
+            continue
+        used = 0
+        for p, n in cubes:
+            used |= p | n
+        v = used & -used  # lowest variable still mentioned
+        stack.append(tuple((p, n & ~v) for p, n in cubes if not p & v))  # v = 0
+        stack.append(tuple((p & ~v, n) for p, n in cubes if not n & v))  # v = 1
+    return True
 
 
 def guard_implies(a: Guard, b: Guard) -> bool:

@@ -34,8 +34,9 @@ depend on it.
 
 Every malformed input raises :class:`~ltl_envs.errors.LtlSyntaxError` with the 0-based
 column of the problem. The parser is an operator-precedence (shunting-yard) loop with no
-recursion, so deep nesting cannot overflow Python's stack; formulas deeper than
-:data:`MAX_DEPTH` are rejected because the rest of the library walks trees recursively.
+recursion, so deep nesting cannot overflow Python's stack; formulas whose syntax tree is deeper
+than :data:`MAX_DEPTH` (:data:`.formula.MAX_DEPTH`, counted on the built tree, where ``&``/``|``
+chains are flat) are rejected because the rest of the library walks trees recursively.
 """
 
 from __future__ import annotations
@@ -62,11 +63,10 @@ from .formula import (
     WeakUntil,
     Xor,
 )
+from .formula import MAX_DEPTH
 
 __all__ = ["parse", "MAX_DEPTH"]
 
-MAX_DEPTH = 256
-"""Deepest syntax tree :func:`parse` builds (operators on one root-to-leaf path)."""
 
 # binary operators: canonical op -> (precedence, right-associative, constructor)
 _BINARY = {
@@ -171,20 +171,21 @@ def _parse(text: str) -> Formula:
     if not text.strip():
         raise LtlSyntaxError("empty formula: expected an LTL formula such as 'G F a'", text, 0)
     tokens = _tokens(text)
-    output: list[tuple[Formula, int]] = []  # (formula, depth bound)
+    output: list[Formula] = []
     ops: list[_Token] = []  # pending prefix operators, binary operators and '('
 
     def reduce() -> None:
         kind, value, pos, src = ops.pop()
         if kind == "pre":
-            f, d = output.pop()
-            node, depth = _PREFIX[value](f), d + 1
+            node = _PREFIX[value](output.pop())
         else:
-            (b, db), (a, da) = output.pop(), output.pop()
-            node, depth = _BINARY[value][2](a, b), max(da, db) + 1
-        if depth > MAX_DEPTH:
-            raise LtlSyntaxError(f"formula nested too deeply (more than {MAX_DEPTH} levels)", text, pos)
-        output.append((node, depth))
+            b, a = output.pop(), output.pop()
+            node = _BINARY[value][2](a, b)
+        if node.depth > MAX_DEPTH:
+            raise LtlSyntaxError(
+                f"formula nested too deeply ({node.depth} levels, more than the {MAX_DEPTH} of "
+                f"ltl_envs.logic.formula.MAX_DEPTH; '&'/'|' chains count as one level)", text, pos)
+        output.append(node)
 
     expect_operand = True
     prev: _Token | None = None
@@ -192,7 +193,7 @@ def _parse(text: str) -> Formula:
         kind, value, pos, src = tok
         if expect_operand:
             if kind == "atom":
-                output.append((value, 0))
+                output.append(value)
                 expect_operand = False
             elif kind in ("pre", "("):
                 ops.append(tok)
@@ -234,7 +235,7 @@ def _parse(text: str) -> Formula:
                 text, pos)
         prev = tok
     assert len(output) == 1
-    return output[0][0]
+    return output[0]
 
 
 @lru_cache(maxsize=4096)

@@ -55,7 +55,7 @@ def simplify(f: Formula) -> Formula:
     >>> str(simplify(Eventually(Ap("a")) | Eventually(Ap("b"))))
     'F (a | b)'
     """
-    return _simp(f.nnf())
+    return _simp(f.check_depth("simplify()").nnf())
 
 
 # ---- syntactic classes of Etessami & Holzmann ---------------------------------------------

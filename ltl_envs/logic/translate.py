@@ -91,6 +91,7 @@ def translate(formula: str | Formula, *, simplify: bool = True) -> Buchi:
         from .parse import parse
 
         f = parse(formula)
+    f.check_depth("translate()")
     ap = tuple(sorted(f.props))
     g = _simplify_formula(f) if simplify else f.nnf()
     core = _BY_FORMULA.get((g, ap))
