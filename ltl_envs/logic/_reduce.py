@@ -15,8 +15,8 @@ Reductions, iterated to a fixpoint:
 
 The simulation is computed on letters (over the propositions the guards mention, except
 those with the same literal in every cube, such as the ``!obstacle`` of ``G !obstacle``,
-which are fixed; letters with identical moves merged) with numpy boolean matrix products;
-for guards over more than 12 such propositions it is computed symbolically on the guards
+which are fixed; letters with identical moves merged) with boolean matrix products on
+packed bitsets (integer numpy operations: no BLAS, no thread pool); for guards over more than 12 such propositions it is computed symbolically on the guards
 instead (slower, same relation), and automata too large for either are only quotiented by
 bisimulation (guards compared as letter sets when there are at most 2^14 letters).
 
@@ -30,6 +30,7 @@ from __future__ import annotations
 import numpy as np
 
 from .buchi import _tarjan
+from ._budget import current as _budget
 from .guards import guard_and, guard_implies, simplify_guard
 
 __all__ = ["reduce_buchi", "trim"]
@@ -109,23 +110,40 @@ def _letter_matrix(edges: Edges) -> np.ndarray | None:
     return s[sorted(first.values())]
 
 
+def _or_rows(s: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """``out[a, r]`` = bitwise OR of the packed rows ``rows[r']`` over the ``r'`` with
+    ``s[a, r, r']`` (a boolean matrix product on bitsets: integer ops only, no BLAS, no
+    threads); ``s`` is ``(L, n, n)`` bool, ``rows`` ``(n, W)`` uint8, ``out`` ``(L, n, W)``."""
+    n_letters, n, _ = s.shape
+    out = np.zeros((n_letters * n, rows.shape[1]), dtype=np.uint8)
+    a, r, r2 = np.nonzero(s)  # C order: sorted by (a, r)
+    if len(a):
+        key = a * n + r
+        starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
+        out[key[starts]] = np.bitwise_or.reduceat(rows[r2], starts, axis=0)
+    return out.reshape(n_letters, n, rows.shape[1])
+
+
 def _simulation(s: np.ndarray, accepting: list[bool]) -> np.ndarray:
     """Greatest direct simulation on letters: ``G[r, q]`` is True when ``r`` simulates ``q``.
 
     Refines ``q accepting => r accepting`` until ``r`` matches every move of ``q``:
     ``D[a, r, q'] = OR_r' S[a, r, r'] & G[r', q']`` and the pair survives when
-    ``S[a, q, :] <= D[a, r, :]`` for every letter class ``a`` (stacked matrix products; the
-    stacked form stays on numpy's own loops, which beat threaded BLAS on busy machines).
+    ``S[a, q, :] <= D[a, r, :]`` for every letter class ``a``; rows are packed bitsets
+    (:func:`_or_rows`), so the result does not depend on BLAS or its thread pool.
     """
     acc = np.asarray(accepting, dtype=bool)
     g = ~(acc[None, :] & ~acc[:, None])  # q accepting -> r accepting
     enabled = s.any(axis=2)  # (a, q)
     g &= ~(enabled[:, None, :] & ~enabled[:, :, None]).any(axis=0)
-    sf = s.astype(np.float32)
+    sp = np.packbits(s, axis=2)  # sp[a, q]: the successors of q on a, packed
+    limits = _budget()
     while True:
-        d = np.matmul(sf, g.astype(np.float32)) > 0  # d[a, r, q']
-        nd = (~d).astype(np.float32).transpose(0, 2, 1)
-        viol = np.matmul(sf, nd).sum(axis=0) > 0  # viol[q, r]: a move of q that r misses
+        limits.check_time()
+        d = _or_rows(s, np.packbits(g, axis=1))  # d[a, r]: states r's moves simulate, packed
+        viol = np.zeros((len(g), len(g)), dtype=bool)  # viol[q, r]: a move of q that r misses
+        for a in range(len(s)):
+            viol |= ((sp[a][:, None, :] & ~d[a][None, :, :]) != 0).any(axis=2)
         new = g & ~viol.T
         if np.array_equal(new, g):
             return g
@@ -140,7 +158,8 @@ def _by_letters(edges: Edges, accepting: list[bool]):
         return None
     g = _simulation(s, accepting)
     strict = g & ~g.T
-    cover = np.matmul(s.astype(np.float32), strict.astype(np.float32)) > 0  # a bigger brother
+    cover = np.unpackbits(_or_rows(s, np.packbits(strict, axis=1)), axis=2,
+                          count=n).astype(bool)  # cover[a, q, t]: a move of q to a bigger brother of t
     return g, (~s | cover).all(axis=0), (s & cover).any(axis=0)
 
 
@@ -154,9 +173,11 @@ def _by_guards(edges: Edges, accepting: list[bool]):
     sim = [{r for r in range(n) if (accepting[r] or not accepting[q])
             and guard_implies(enabled[q], enabled[r])} for q in range(n)]  # sim[q]: r >= q
     changed = True
+    limits = _budget()
     while changed:
         changed = False
         for q in range(n):
+            limits.check_time()
             for r in list(sim[q]):
                 if r != q and not all(
                         guard_implies(gq, tuple(c for u, gu in guards[r].items() if u in sim[t] for c in gu))
@@ -178,12 +199,14 @@ def _by_guards(edges: Edges, accepting: list[bool]):
     return g, dominated, partly
 
 
-def _by_bisimulation(edges: Edges, accepting: list[bool]):
-    """``(G, dominated, partly)`` for the coarsest bisimulation (same acceptance, same guard
-    into each class), the cheap fallback for automata too large for simulation. Guards are
-    compared as letter sets (bit strings over the letters of :func:`_letters`) when there are
-    at most ``_MAX_SET_LETTERS`` letters, else as simplified DNFs."""
+def _by_bisimulation(edges: Edges, accepting: list[bool]) -> list[int]:
+    """The block of each state in the coarsest bisimulation (same acceptance, same guard into
+    each class), the cheap fallback for automata too large for simulation; memory linear in
+    the automaton. Guards are compared as letter sets (bit strings over the letters of
+    :func:`_letters`) when there are at most ``_MAX_SET_LETTERS`` letters, else as simplified
+    DNFs."""
     n = len(edges)
+    limits = _budget()
     sets = _letter_sets(edges)
     block = [int(a) for a in accepting]
     count = len(set(block))
@@ -191,6 +214,7 @@ def _by_bisimulation(edges: Edges, accepting: list[bool]):
         sigs: dict[tuple, int] = {}
         new = []
         for q in range(n):
+            limits.tick()
             if sets is not None:
                 into_set: dict[int, int] = {}
                 for t, m in sets[q].items():
@@ -206,9 +230,7 @@ def _by_bisimulation(edges: Edges, accepting: list[bool]):
         if len(sigs) == count:
             break
         block, count = new, len(sigs)
-    arr = np.asarray(block)
-    none = np.zeros((n, n), dtype=bool)
-    return arr[:, None] == arr[None, :], none, none
+    return block
 
 
 _MAX_SET_LETTERS = 1 << 14
@@ -273,8 +295,20 @@ def _reduce_once(edges: Edges, accepting: list[bool]):
     n = len(edges)
     if n <= 1:
         return None
-    g, dominated, partly = (_by_letters(edges, accepting) or _by_guards(edges, accepting)
-                            or _by_bisimulation(edges, accepting))
+    found = _by_letters(edges, accepting) or _by_guards(edges, accepting)
+    if found is None:  # no simulation: merge bisimilar states, drop no edge
+        block = _by_bisimulation(edges, accepting)
+        first: dict[int, int] = {}
+        rep = [first.setdefault(block[q], q) for q in range(n)]  # smallest equivalent state
+        if all(rep[q] == q for q in range(n)):
+            return None
+        new_edges: Edges = [dict() for _ in range(n)]
+        for q in range(n):
+            if rep[q] == q:
+                for t, cubes in edges[q].items():
+                    new_edges[q].setdefault(rep[t], []).extend(cubes)
+        return new_edges
+    g, dominated, partly = found
     eq = g & g.T
     rep = [int(np.argmax(eq[q])) for q in range(n)]  # smallest equivalent state (0 stays 0)
     strict = g & ~g.T
@@ -334,6 +368,7 @@ def reduce_buchi(edges: Edges, accepting: list[bool]) -> tuple[Edges, list[bool]
     """
     edges, accepting, old = trim(edges, accepting)
     for _ in range(8):
+        _budget().check_time()
         red = _reduce_once(edges, accepting)
         if red is None:
             break

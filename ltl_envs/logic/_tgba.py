@@ -25,6 +25,7 @@ from __future__ import annotations
 import numpy as np
 
 from .buchi import _tarjan
+from ._budget import current as _budget
 from ._vwaa import _BATCH, Vwaa, product, screen_batched, undominated_batched
 
 __all__ = ["Tgba", "build_tgba", "degeneralize"]
@@ -86,6 +87,7 @@ class Tgba:
     """
 
     def __init__(self, v: Vwaa) -> None:
+        self._budget = _budget()
         self.v = v
         self.acc_all = v.final
         self._exits = {f: [(p, n, m) for p, n, m in v.delta[f] if not m >> f & 1]
@@ -110,6 +112,7 @@ class Tgba:
         self._add(1 << v.root)
         k = 0
         while k < len(self._masks):
+            self._budget.check_time()
             done = self._final(self._partial(self._masks[k]))
             same = first_by_done.get(id(done))
             if same is not None:  # literally the same transitions as an earlier state
@@ -140,6 +143,7 @@ class Tgba:
         i = self._index.get(e)
         if i is None:
             i = len(self._masks)
+            self._budget.states(i + 1, "generalized Büchi states")
             self._index[e] = i
             self._masks.append(e)
         return i
@@ -299,9 +303,12 @@ def degeneralize(g: Tgba, *, reverse: bool = True, enter_accepting: bool = True)
             states.append(key)
         return s
 
+    limits = _budget()
     add((0, max(kind(comp[0]), 0) if enter_accepting else 0))
     k = 0
     while k < len(states):
+        limits.states(len(states), "Büchi states")
+        limits.edges(len(g.trans[states[k][0]]))
         e, level = states[k]
         c = comp[e]
         out: dict[int, list[tuple[int, int]]] = {}

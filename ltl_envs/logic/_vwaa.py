@@ -21,6 +21,7 @@ from typing import Sequence
 import numpy as np
 
 from .formula import Formula
+from ._budget import current as _budget
 
 __all__ = ["Vwaa", "build_vwaa", "product", "prune"]
 
@@ -57,7 +58,9 @@ def screen_batched(arr: np.ndarray, dominates) -> list[int]:
     """
     kept_idx: list[int] = []
     kept = arr[:0]
+    limits = _budget()
     for start in range(0, len(arr), _BATCH):
+        limits.tick()
         batch = arr[start:start + _BATCH]
         idx = np.arange(start, start + len(batch))
         if len(kept):
@@ -103,6 +106,7 @@ def prune(ts: Sequence[Trans]) -> list[Trans]:
 
 def product(a: Sequence[Trans], b: Sequence[Trans]) -> list[Trans]:
     """The ⊗ of two transition sets: conjoin cubes (dropping contradictions), union successors."""
+    _budget().edges(len(a) * len(b))
     out = []
     for p1, n1, m1 in a:
         for p2, n2, m2 in b:
@@ -142,6 +146,7 @@ class Vwaa:
         if q is not None:
             return q
         q = len(self.states)
+        _budget().states(q + 1, "very weak alternating automaton states")
         self.index[f] = q
         self.states.append(f)
         self.delta.append([])

@@ -13,6 +13,8 @@ from __future__ import annotations
 
 from typing import Iterable, Sequence
 
+from ._budget import current as _budget
+
 __all__ = [
     "Cube",
     "Guard",
@@ -104,8 +106,10 @@ def _simplify(cubes: frozenset) -> Guard:
     work = set(cubes)
     if (0, 0) in work:
         return TRUE_GUARD
+    limits = _budget()
     changed = True
     while changed:
+        limits.check_time()
         changed = False
         # drop subsumed cubes
         items = sorted(work, key=lambda c: c[0].bit_count() + c[1].bit_count())

@@ -23,6 +23,7 @@ from __future__ import annotations
 
 import random
 
+from ._budget import DEFAULT_MAX_STATES, DEFAULT_TIMEOUT, budget as _budget
 from .buchi import Buchi
 from .formula import Formula
 from .guards import TRUE_GUARD, is_tautology, simplify_guard
@@ -31,14 +32,15 @@ from ._reduce import reduce_buchi, trim
 from ._tgba import build_tgba, degeneralize
 from ._vwaa import build_vwaa
 
-__all__ = ["translate"]
+__all__ = ["translate", "DEFAULT_MAX_STATES", "DEFAULT_TIMEOUT"]
 
 _BY_INPUT: dict[tuple[object, bool], Buchi] = {}
 _BY_FORMULA: dict[tuple[Formula, tuple[str, ...]], tuple] = {}
 _CACHE_LIMIT = 4096
 
 
-def translate(formula: str | Formula, *, simplify: bool = True) -> Buchi:
+def translate(formula: str | Formula, *, simplify: bool = True, max_states: int | None = None,
+              timeout: float | None = None) -> Buchi:
     """Translate an LTL formula into a state-based Büchi automaton.
 
     Parameters
@@ -48,6 +50,15 @@ def translate(formula: str | Formula, *, simplify: bool = True) -> Buchi:
     simplify : bool
         Rewrite the formula first (:func:`~.simplify.simplify`); the automaton reductions
         are always applied.
+    max_states : int, optional
+        Most states any construction stage (alternating, generalized Büchi, Büchi) may
+        build, and ``64 * max_states`` transitions; default :data:`DEFAULT_MAX_STATES`
+        (20,000; the corpus needs at most a few hundred).
+    timeout : float, optional
+        Seconds before the translation gives up; default :data:`DEFAULT_TIMEOUT` (10 s).
+        Both are checked inside the construction loops, so memory stays proportional to the
+        states built. A cached result is returned whatever the budget; a refused
+        translation is not cached.
 
     Returns
     -------
@@ -65,6 +76,11 @@ def translate(formula: str | Formula, *, simplify: bool = True) -> Buchi:
     ------
     LtlSyntaxError
         When ``formula`` is text that does not parse.
+    ParameterError
+        When the formula is nested deeper than :data:`.formula.MAX_DEPTH`, or a budget
+        keyword is not positive.
+    ResourceLimitError
+        When a budget is exceeded; ``limit`` is ``"max_states"`` or ``"timeout"``.
 
     Notes
     -----
@@ -85,6 +101,11 @@ def translate(formula: str | Formula, *, simplify: bool = True) -> Buchi:
     hit = _BY_INPUT.get(key)
     if hit is not None:
         return hit
+    with _budget("translate", max_states, timeout):
+        return _translate(formula, simplify, key)
+
+
+def _translate(formula: str | Formula, simplify: bool, key) -> Buchi:
     if isinstance(formula, Formula):
         f = formula
     else:
