@@ -30,7 +30,17 @@ __all__ = [
     "guard_implies",
     "guard_to_str",
     "label_mask",
+    "MAX_GUARD_CUBES",
+    "bounded_and",
+    "bounded_or",
+    "bounded_not",
 ]
+
+MAX_GUARD_CUBES = 2048
+"""Most cubes a guard read from a file (:mod:`.hoa`, :mod:`.never`) may need as a DNF; the
+readers build guards with :func:`bounded_and`, :func:`bounded_or` and :func:`bounded_not`,
+which raise :class:`~ltl_envs.errors.ResourceLimitError` past it instead of blowing up
+(``!(0&1 | 2&3 | ...)`` over ``k`` pairs needs ``2**k`` cubes)."""
 
 Cube = tuple[int, int]
 Guard = tuple[Cube, ...]
@@ -120,6 +130,7 @@ def _simplify(cubes: frozenset) -> Guard:
         work = set(kept)
         # merge x&p | x&!p -> x, and resolve x | y&!x -> x | y (one-literal consensus)
         for a in kept:
+            limits.tick()
             for b in kept:
                 if a >= b:
                     continue
@@ -198,6 +209,68 @@ def is_tautology(guard: Guard) -> bool:
         stack.append(tuple((p, n & ~v) for p, n in cubes if not p & v))  # v = 0
         stack.append(tuple((p & ~v, n) for p, n in cubes if not n & v))  # v = 1
     return True
+
+
+def _cap(cubes: set, where: str, reached: int | None = None) -> Guard:
+    n = len(cubes) if reached is None else reached
+    if n > MAX_GUARD_CUBES:
+        from ..errors import ResourceLimitError
+
+        raise ResourceLimitError(
+            f"{where}: a guard needs {n} cubes in disjunctive normal form, more than "
+            f"{MAX_GUARD_CUBES} (ltl_envs.logic.guards.MAX_GUARD_CUBES); write it as a smaller "
+            f"DNF or split the edge", limit="guard cubes", value=MAX_GUARD_CUBES, reached=n)
+    _budget().tick()
+    return tuple(sorted(cubes))
+
+
+def _drop_subsumed(cubes: set) -> set:
+    """The cubes no other cube subsumes (fewest literals first; quadratic, no merging)."""
+    kept: list[Cube] = []
+    for c in sorted(cubes, key=lambda c: (c[0].bit_count() + c[1].bit_count(), c)):
+        if not any(_subsumes(k, c) for k in kept):
+            kept.append(c)
+    return set(kept)
+
+
+def bounded_and(a: Guard, b: Guard, where: str = "guard") -> Guard:
+    """``a & b`` as a DNF without simplification, at most :data:`MAX_GUARD_CUBES` cubes."""
+    if len(a) * len(b) > MAX_GUARD_CUBES * 4:
+        _cap(set(), where, len(a) * len(b))
+    out = set()
+    for x in a:
+        for y in b:
+            c = cube_and(x, y)
+            if c is not None:
+                out.add(c)
+    return _cap(out, where)
+
+
+def bounded_or(a: Guard, b: Guard, where: str = "guard") -> Guard:
+    """``a | b`` as a DNF (union of cubes), at most :data:`MAX_GUARD_CUBES` cubes."""
+    return _cap(set(a) | set(b), where)
+
+
+def bounded_not(g: Guard, where: str = "guard") -> Guard:
+    """The complement of a DNF (one clause of negated literals per cube, multiplied out
+    with subsumed cubes dropped after each step), at most :data:`MAX_GUARD_CUBES` cubes."""
+    out: set = {(0, 0)}
+    for pos, neg in g:
+        lits = [(0, 1 << i) for i in range(pos.bit_length()) if pos >> i & 1]
+        lits += [(1 << i, 0) for i in range(neg.bit_length()) if neg >> i & 1]
+        if len(out) * len(lits) > MAX_GUARD_CUBES * 4:
+            _cap(set(), where, len(out) * len(lits))
+        step = set()
+        for c in out:
+            for lit in lits:
+                d = cube_and(c, lit)
+                if d is not None:
+                    step.add(d)
+        _cap(step, where)  # before the quadratic pruning, so it stays bounded
+        out = _drop_subsumed(step)
+        if not out:
+            break
+    return _cap(out, where)
 
 
 def guard_implies(a: Guard, b: Guard) -> bool:

@@ -17,9 +17,10 @@ from __future__ import annotations
 import re
 from collections import deque
 
-from ..errors import AutomatonFormatError
+from ..errors import AutomatonFormatError, ResourceLimitError
+from ._budget import budget as _budget, current as _current
 from .buchi import Buchi
-from .guards import FALSE_GUARD, TRUE_GUARD, Guard, guard_and, guard_or, guard_to_str
+from .guards import FALSE_GUARD, TRUE_GUARD, Guard, bounded_and, bounded_not, bounded_or, guard_to_str
 
 __all__ = ["to_hoa", "from_hoa"]
 
@@ -129,6 +130,8 @@ def _unquote(s: str) -> str:
 def _int(tok: tuple[str, str, int], what: str) -> int:
     if tok[0] != "int":
         raise AutomatonFormatError(f"HOA line {tok[2]}: expected {what}, got {tok[1]!r}")
+    if len(tok[1]) > 18:
+        raise AutomatonFormatError(f"HOA line {tok[2]}: {what}: the number {tok[1][:20]}... is too large")
     return int(tok[1])
 
 
@@ -138,7 +141,7 @@ def _label(toks: _Tokens, n_ap: int, aliases: dict[str, Guard]) -> Guard:
     def atom() -> Guard:
         kind, value, line = toks.next()
         if kind == "punct" and value == "!":
-            return _negate(atom())
+            return bounded_not(atom(), f"HOA line {line}")
         if kind == "punct" and value == "(":
             g = disj()
             toks.expect("punct", "')' closing a label", ")")
@@ -161,31 +164,18 @@ def _label(toks: _Tokens, n_ap: int, aliases: dict[str, Guard]) -> Guard:
     def conj() -> Guard:
         g = atom()
         while toks.peek()[:2] == ("punct", "&"):
-            toks.next()
-            g = guard_and(g, atom())
+            line = toks.next()[2]
+            g = bounded_and(g, atom(), f"HOA line {line}")
         return g
 
     def disj() -> Guard:
         g = conj()
         while toks.peek()[:2] == ("punct", "|"):
-            toks.next()
-            g = guard_or(g, conj())
+            line = toks.next()[2]
+            g = bounded_or(g, conj(), f"HOA line {line}")
         return g
 
     return disj()
-
-
-def _negate(g: Guard) -> Guard:
-    """Complement of a DNF (De Morgan, then distribute)."""
-    out: Guard = TRUE_GUARD
-    for pos, neg in g:
-        lits = [((0, 1 << i),) for i in range(pos.bit_length()) if pos >> i & 1]
-        lits += [((1 << i, 0),) for i in range(neg.bit_length()) if neg >> i & 1]
-        clause: Guard = FALSE_GUARD
-        for lit in lits:
-            clause = guard_or(clause, lit)
-        out = guard_and(out, clause)
-    return out
 
 
 def _acceptance(toks: _Tokens, line: int) -> tuple[int, list[int] | None]:
@@ -256,18 +246,30 @@ def _acceptance(toks: _Tokens, line: int) -> tuple[int, list[int] | None]:
     return n, (None if infs is None else sorted(set(infs)))
 
 
-def from_hoa(text: str) -> Buchi:
+def from_hoa(text: str, *, max_states: int | None = None, timeout: float | None = None) -> Buchi:
     """Read one automaton in HOA v1 format as a state-based Büchi automaton.
+
+    ``max_states`` and ``timeout`` bound the work as in :func:`~.translate.translate`
+    (defaults :data:`~.translate.DEFAULT_MAX_STATES`, :data:`~.translate.DEFAULT_TIMEOUT`):
+    the declared and the used state numbers, and the states of the degeneralised result.
+    Headers ``States:``, ``AP:``, ``Acceptance:`` and ``name:`` may appear once, a ``Start:``
+    state once and a ``State:`` block once per state; a state count or number larger than
+    the text itself could describe is refused before anything is allocated. Guards are
+    kept as cube lists (:func:`~.guards.bounded_not` and friends).
 
     Raises
     ------
     AutomatonFormatError
         Naming the line and what was expected, or the unsupported feature.
+    ResourceLimitError
+        Past ``max_states``, ``timeout`` or a guard of more than
+        :data:`~.guards.MAX_GUARD_CUBES` cubes.
     """
     if not isinstance(text, str):
         raise TypeError(f"from_hoa() expects the text as a str, got {type(text).__name__}")
     try:
-        return _read(text)
+        with _budget("from_hoa", max_states, timeout):
+            return _read(text)
     except RecursionError:
         raise AutomatonFormatError("HOA: a label or guard is nested too deeply to read") from None
 
@@ -286,16 +288,28 @@ def _read(text: str) -> Buchi:
     aliases: dict[str, Guard] = {}
     acc: tuple[int, list[int] | None] | None = None
     name: str | None = None
+    seen: dict[str, int] = {}
+    limits = _current()
     while True:
         kind, value, line = toks.next()
         if kind == "marker" and value == "--BODY--":
             break
         if kind != "header":
             raise AutomatonFormatError(f"HOA line {line}: expected a header item or --BODY--, got {value!r}")
+        limits.tick()
+        if value in ("States:", "AP:", "Acceptance:", "name:"):
+            if value in seen:
+                raise AutomatonFormatError(
+                    f"HOA line {line}: a second '{value}' header (the first is on line {seen[value]}); "
+                    f"each may appear once")
+            seen[value] = line
         if value == "States:":
-            n_states = _int(toks.next(), "a state count after 'States:'")
+            n_states = _state_number(toks.next(), "a state count after 'States:'", text, limits)
         elif value == "Start:":
-            starts.append(_int(toks.next(), "a state number after 'Start:'"))
+            start = _state_number(toks.next(), "a state number after 'Start:'", text, limits)
+            if start in starts:
+                raise AutomatonFormatError(f"HOA line {line}: 'Start: {start}' is given twice")
+            starts.append(start)
             if toks.peek()[:2] == ("punct", "&"):
                 raise AutomatonFormatError(f"HOA line {line}: conjunctive initial states (alternating "
                                            f"automata) are not supported")
@@ -333,6 +347,7 @@ def _read(text: str) -> Buchi:
     state_marks: dict[int, frozenset[int]] = {}
     names: dict[int, str] = {}
     current: int | None = None
+    block_lines: dict[int, int] = {}
     state_label: Guard | None = None
     while True:
         kind, value, line = toks.next()
@@ -342,13 +357,19 @@ def _read(text: str) -> Buchi:
             raise AutomatonFormatError(f"HOA line {line}: the automaton was aborted (--ABORT--)")
         if kind == "eof":
             raise AutomatonFormatError(f"HOA line {line}: expected --END--, reached the end of the text")
+        limits.tick()
         if kind == "header" and value == "State:":
             state_label = None
             if toks.peek()[:2] == ("punct", "["):
                 toks.next()
                 state_label = _label(toks, len(ap), aliases)
                 toks.expect("punct", "']' closing the state label", "]")
-            current = _int(toks.next(), "a state number after 'State:'")
+            current = _state_number(toks.next(), "a state number after 'State:'", text, limits)
+            if current in block_lines:
+                raise AutomatonFormatError(
+                    f"HOA line {line}: a second 'State: {current}' block (the first is on line "
+                    f"{block_lines[current]}); each state has one block")
+            block_lines[current] = line
             if toks.peek()[0] == "string":
                 names[current] = _unquote(toks.next()[1])
             state_marks[current] = _marks(toks, n_sets)
@@ -371,7 +392,7 @@ def _read(text: str) -> Buchi:
         else:
             raise AutomatonFormatError(f"HOA line {line}: expected an edge '[label] target' or 'State:', "
                                        f"got {value!r}")
-        dst = _int(dst_tok, "a target state after the edge label")
+        dst = _state_number(dst_tok, "a target state after the edge label", text, limits)
         if toks.peek()[:2] == ("punct", "&"):
             raise AutomatonFormatError(f"HOA line {line}: conjunctive targets (alternating automata) "
                                        f"are not supported")
@@ -386,6 +407,18 @@ def _read(text: str) -> Buchi:
         if q >= n:
             raise AutomatonFormatError(f"HOA: state {q} is used but 'States:' declares {n}")
     return _degeneralise(ap, n, starts, edges, state_marks, names, infs, name)
+
+
+def _state_number(tok: tuple[str, str, int], what: str, text: str, limits) -> int:
+    """A state count or number, refused when no text of this size could describe that many
+    states (each needs a character at least) or when it passes ``max_states``."""
+    k = _int(tok, what)
+    if k > len(text):
+        raise AutomatonFormatError(
+            f"HOA line {tok[2]}: {what.split(' after')[0]} {tok[1][:20]} is larger than this "
+            f"{len(text)}-character text could describe")
+    limits.states(k, "states (declared or numbered)")
+    return k
 
 
 def _marks(toks: _Tokens, n_sets: int) -> frozenset[int]:
@@ -431,7 +464,9 @@ def _degeneralise(ap, n, starts, edges, state_marks, names, infs, formula) -> Bu
         order.append((q, 0))
     rows: list[list[tuple[int, Guard]]] = []
     done: list[tuple[int, int]] = []
+    limits = _current()
     while order:
+        limits.states(len(index), "degeneralised states")
         q, j = order.popleft()
         done.append((q, j))
         row = []

@@ -20,19 +20,43 @@ follows ltl2ba's layout::
 
 An accepting state with only a ``true`` self-loop is printed as ``accept_all:`` / ``skip``,
 a state without transitions as ``false;``.
+
+Proposition names are written as they are when Promela can carry them: a C identifier or a
+dotted field reference such as ``r4.u`` (identifiers joined by ``.``) that is not a Promela
+keyword; any other name (spaces, ``-``, quotes, parentheses, newlines...) makes
+:func:`to_never_claim` raise :class:`~ltl_envs.errors.ParameterError` rather than print a
+claim that means something else. :func:`from_never_claim` reads the same names back.
 """
 
 from __future__ import annotations
 
 import re
 
-from ..errors import AutomatonFormatError
+from ..errors import AutomatonFormatError, ParameterError
+from ._budget import budget as _budget, current as _current
 from .buchi import Buchi
-from .guards import FALSE_GUARD, TRUE_GUARD, Guard, guard_and, guard_or, guard_to_str
+from .guards import FALSE_GUARD, TRUE_GUARD, Guard, bounded_and, bounded_or, guard_to_str
 
 __all__ = ["to_never_claim", "from_never_claim"]
 
 _IDENT = re.compile(r"[A-Za-z_][A-Za-z0-9_]*")
+_PROP = re.compile(r"[A-Za-z_][A-Za-z0-9_]*(?:\.[A-Za-z_][A-Za-z0-9_]*)*")
+_PROMELA_KEYWORDS = frozenset(
+    "active assert atomic bit bool break byte c_code c_decl c_expr c_state c_track chan d_step "
+    "do else empty enabled eval false fi full get_priority goto hidden if init inline int len "
+    "local mtype nempty never nfull np_ od of pc_value pid printf printm priority proctype "
+    "provided run select set_priority short show skip timeout trace true typedef unless "
+    "unsigned xr xs".split())
+
+
+def promela_name(name: str) -> str:
+    """``name`` when a never claim can carry it (see the module docstring), else ParameterError."""
+    if not _PROP.fullmatch(name) or any(part in _PROMELA_KEYWORDS for part in name.split(".")):
+        raise ParameterError(
+            f"to_never_claim: the proposition {name!r} cannot be written in Promela; never claims "
+            f"carry C identifiers or dotted field references such as r4.u that are not Promela "
+            f"keywords; rename it (or write HOA with to_hoa, which quotes any name)")
+    return name
 
 
 def _state_names(buchi: Buchi, order: list[int], initial: int | None) -> dict[int, str]:
@@ -95,7 +119,7 @@ def to_never_claim(buchi: Buchi) -> str:
         skip
     }
     """
-    ap = buchi.ap
+    ap = tuple(promela_name(p) for p in buchi.ap)
     edges = [list(out) for out in buchi.edges]
     accepting = set(buchi.accepting)
     src = buchi
@@ -140,7 +164,7 @@ def _comment(text) -> str:
 _TOKEN = re.compile(r"""
     (?P<ws>[ \t\r]+) | (?P<nl>\n) | (?P<comment>/\*.*?\*/)
   | (?P<op>::|->|&&|\|\||[{}();:!])
-  | (?P<ident>[A-Za-z_][A-Za-z0-9_]*)
+  | (?P<ident>[A-Za-z_][A-Za-z0-9_]*(?:\.[A-Za-z_][A-Za-z0-9_]*)*)
   | (?P<int>[0-9]+)
 """, re.VERBOSE | re.DOTALL)
 
@@ -166,7 +190,8 @@ def _tokenize(text: str) -> tuple[list[tuple[str, str, int]], str | None]:
     return out, first_comment
 
 
-def from_never_claim(text: str) -> Buchi:
+def from_never_claim(text: str, *, max_states: int | None = None,
+                     timeout: float | None = None) -> Buchi:
     """Read a Spin never claim (as printed by ltl2ba, Spot or written by hand).
 
     Supports labelled ``if``/``fi`` and ``do``/``od`` blocks whose options are
@@ -174,17 +199,23 @@ def from_never_claim(text: str) -> Buchi:
     through to the next state after an ``if``), ``skip`` (a ``true`` self-loop) and
     ``false;`` (no transitions). Guards combine ``&& || ! ( ) 1 0 true false`` and
     propositions; the automaton's ``ap`` are the propositions that appear, sorted.
-    The first state is initial; states labelled ``accept...`` are accepting.
+    The first state is initial; states labelled ``accept...`` are accepting. ``max_states``
+    and ``timeout`` bound the work as in :func:`~.translate.translate`; guards are kept as
+    cube lists (:func:`~.guards.bounded_and`).
 
     Raises
     ------
     AutomatonFormatError
         Naming the line and what was expected.
+    ResourceLimitError
+        Past ``max_states``, ``timeout`` or a guard of more than
+        :data:`~.guards.MAX_GUARD_CUBES` cubes.
     """
     if not isinstance(text, str):
         raise TypeError(f"from_never_claim() expects the text as a str, got {type(text).__name__}")
     try:
-        return _read(text)
+        with _budget("from_never_claim", max_states, timeout):
+            return _read(text)
     except RecursionError:
         raise AutomatonFormatError("never claim: a label or guard is nested too deeply to read") from None
 
@@ -211,7 +242,9 @@ def _read(text: str) -> Buchi:
     # states: list of (labels, kind, options) with options (guard_ast, target label or None, line)
     states: list[tuple[list[str], str, list]] = []
     label_lines: dict[str, list[int]] = {}
+    limits = _current()
     while True:
+        limits.states(len(states) + 1, "never-claim states")
         tok = peek()
         if tok[1] == "}":
             take()
@@ -219,7 +252,8 @@ def _read(text: str) -> Buchi:
         if tok[0] == "eof":
             raise AutomatonFormatError(f"never claim line {tok[2]}: expected '}}' closing the claim")
         labels = []
-        while peek()[0] == "ident" and peek()[1] not in _KEYWORDS and toks[pos + 1][1] == ":":
+        while (peek()[0] == "ident" and peek()[1] not in _KEYWORDS and "." not in peek()[1]
+               and toks[pos + 1][1] == ":"):
             lab = take()
             labels.append(lab[1])
             label_lines.setdefault(lab[1], []).append(lab[2])
@@ -241,7 +275,7 @@ def _read(text: str) -> Buchi:
                     if peek()[1] == "goto":
                         take()
                         tgt = take()
-                        if tgt[0] != "ident" or tgt[1] in _KEYWORDS:
+                        if tgt[0] != "ident" or tgt[1] in _KEYWORDS or "." in tgt[1]:
                             raise AutomatonFormatError(
                                 f"never claim line {tgt[2]}: expected a state label after 'goto', got {tgt[1]!r}")
                         target = tgt[1]
@@ -302,7 +336,7 @@ def _read(text: str) -> Buchi:
                     f"{', '.join(sorted(index))}")
             else:
                 t = index[target]
-            row.append((t, _dnf(g, bit, False)))
+            row.append((t, _dnf(g, bit, False, f"never claim line {line}")))
         edges.append(row)
     accepting = [q for q, (labels, _, _) in enumerate(states) if any(x.startswith("accept") for x in labels)]
     names = [labels[0] for labels, _, _ in states]
@@ -333,19 +367,21 @@ def _guard_expr(toks, pos):
             return ("ap", tok[1]), p + 1
         fail(tok, "a guard (a proposition, 1, 0, true, false, '!' or '(')")
 
-    def conj(p):
+    def conj(p):  # n-ary nodes, so long chains do not nest
         a, p = atom(p)
+        items = [a]
         while toks[p][1] == "&&":
             b, p = atom(p + 1)
-            a = ("&", a, b)
-        return a, p
+            items.append(b)
+        return (items[0] if len(items) == 1 else ("&", *items)), p
 
     def disj(p):
         a, p = conj(p)
+        items = [a]
         while toks[p][1] == "||":
             b, p = conj(p + 1)
-            a = ("|", a, b)
-        return a, p
+            items.append(b)
+        return (items[0] if len(items) == 1 else ("|", *items)), p
 
     return disj(pos)
 
@@ -360,7 +396,10 @@ def _collect(g, props: set[str]) -> None:
             stack.extend(y for y in x[1:] if isinstance(y, tuple))
 
 
-def _dnf(g, bit: dict[str, int], neg: bool) -> Guard:
+def _dnf(g, bit: dict[str, int], neg: bool, where: str) -> Guard:
+    """The guard AST as a cube list (negations pushed to the propositions), bounded by
+    :data:`~.guards.MAX_GUARD_CUBES`."""
+    _current().tick()
     op = g[0]
     if op == "t":
         return FALSE_GUARD if neg else TRUE_GUARD
@@ -369,6 +408,9 @@ def _dnf(g, bit: dict[str, int], neg: bool) -> Guard:
     if op == "ap":
         return ((0, bit[g[1]]),) if neg else ((bit[g[1]], 0),)
     if op == "!":
-        return _dnf(g[1], bit, not neg)
-    a, b = _dnf(g[1], bit, neg), _dnf(g[2], bit, neg)
-    return guard_and(a, b) if (op == "&") != neg else guard_or(a, b)
+        return _dnf(g[1], bit, not neg, where)
+    combine = bounded_and if (op == "&") != neg else bounded_or
+    out = _dnf(g[1], bit, neg, where)
+    for x in g[2:]:
+        out = combine(out, _dnf(x, bit, neg, where), where)
+    return out
