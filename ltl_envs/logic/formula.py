@@ -529,12 +529,26 @@ _RESERVED = frozenset({"true", "false", "U", "R", "W", "M", "V", "X", "F", "G", 
 
 def _to_str(f: Formula, syntax: str) -> str:
     sym = _SPOT if syntax == "spot" else _SPIN
+    memo: dict[Formula, str] = {}  # the text is a tree, the formula a DAG: print shared nodes once
 
     def atom(g: Formula) -> str:
         s = go(g)
         return s if (g.op in ("true", "false", "ap", "!", "X") or _is_fg(g)) else f"({s})"
 
     def go(g: Formula) -> str:
+        s = memo.get(g)
+        if s is None:
+            s = memo[g] = step(g)
+            if len(s) > MAX_TEXT:
+                from ..errors import ParameterError
+
+                raise ParameterError(
+                    f"printing the formula needs more than {MAX_TEXT} characters (it shares "
+                    f"subformulas that the text repeats); keep it as a Formula, or write its "
+                    f"automaton with to_hoa")
+        return s
+
+    def step(g: Formula) -> str:
         op = g.op
         if op in ("true", "false"):
             return op
@@ -557,6 +571,10 @@ def _to_str(f: Formula, syntax: str) -> str:
     return go(f)
 
 
+MAX_TEXT = 1 << 20
+"""Longest text :func:`str` and :meth:`Formula.to_str` print (ParameterError beyond)."""
+
+
 def _is_fg(g: Formula) -> bool:
     return (g.op == "U" and g.args[0] is TRUE) or (g.op == "R" and g.args[0] is FALSE)
 
@@ -567,4 +585,4 @@ def _expand_for_spin(g: Formula) -> Formula:
         return Release(b, Or(a, b))
     if g.op == "M":
         return Until(b, And(a, b))
-    return Or(And(a, Not(b)), And(Not(a), b))
+    return Not(Equiv(a, b))  # Spin has <->; a xor b as (a & !b) | (!a & b) would repeat a and b

@@ -29,6 +29,7 @@ from __future__ import annotations
 
 from functools import lru_cache
 
+from ._budget import current as _budget
 from .formula import FALSE, TRUE, And, Formula, Next, Or, Release, Until
 
 __all__ = ["simplify", "implies", "is_eventual", "is_universal"]
@@ -158,6 +159,7 @@ def _simp(f: Formula) -> Formula:
     out = _CACHE.get(f)
     if out is not None:
         return out
+    _budget().tick()  # the timeout of a translation covers its rewriting
     if not f.args:
         out = f
     elif f.op == "!":
