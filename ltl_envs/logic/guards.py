@@ -128,10 +128,23 @@ def _simplify(cubes: frozenset) -> Guard:
             if not any(_subsumes(k, c) for k in kept):
                 kept.append(c)
         work = set(kept)
-        # merge x&p | x&!p -> x, and resolve x | y&!x -> x | y (one-literal consensus)
+        # merge x&p | x&!p -> x, and resolve x | y&!x -> x | y (one-literal consensus); both
+        # need a pair that clashes on a variable, so only such partners are visited (in order)
+        pos_of: dict[int, list[int]] = {}
+        neg_of: dict[int, list[int]] = {}
+        for i, (p, n) in enumerate(kept):
+            for v in _bit_list(p):
+                pos_of.setdefault(v, []).append(i)
+            for v in _bit_list(n):
+                neg_of.setdefault(v, []).append(i)
         for a in kept:
             limits.tick()
-            for b in kept:
+            partners: set[int] = set()
+            for v in _bit_list(a[0]):
+                partners.update(neg_of.get(v, ()))
+            for v in _bit_list(a[1]):
+                partners.update(pos_of.get(v, ()))
+            for b in [kept[i] for i in sorted(partners)]:
                 if a >= b:
                     continue
                 pa, na = a
@@ -164,6 +177,16 @@ def _simplify(cubes: frozenset) -> Guard:
         if (0, 0) in work:
             return TRUE_GUARD
     return tuple(sorted(work))
+
+
+def _bit_list(mask: int) -> list[int]:
+    """The set bits of ``mask`` (as single-bit ints)."""
+    out = []
+    while mask:
+        low = mask & -mask
+        out.append(low)
+        mask ^= low
+    return out
 
 
 def satisfies(label: int, guard: Guard) -> bool:

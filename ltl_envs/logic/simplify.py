@@ -270,12 +270,15 @@ def _rule_nary(op: str, args: tuple[Formula, ...]) -> Formula:
     items = list(flat.args)
     # implication: in a conjunction drop what another (still present) operand implies; in a
     # disjunction drop what implies another. Contradictions / tautologies collapse.
+    limits = _budget()
     for x in items:
+        limits.tick()
         for y in items:
             if x is not y and (_contradict(x, y) if conj else implies(x.negate(), y)):
                 return FALSE if conj else TRUE
     live = list(items)
     for x in items:
+        limits.tick()
         if any(y is not x and (implies(y, x) if conj else implies(x, y)) for y in live):
             live.remove(x)
     items = live
