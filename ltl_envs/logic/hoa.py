@@ -135,15 +135,31 @@ def _int(tok: tuple[str, str, int], what: str) -> int:
     return int(tok[1])
 
 
+MAX_LABEL_DEPTH = 64
+"""Deepest nesting of ``!`` and ``(`` in a label (HOA) or guard (never claim) the readers accept."""
+
+
 def _label(toks: _Tokens, n_ap: int, aliases: dict[str, Guard]) -> Guard:
-    """label-expr ::= disjunction of conjunctions of (t f int @alias !x (expr)), as a DNF."""
+    """label-expr ::= disjunction of conjunctions of (t f int @alias !x (expr)), as a DNF;
+    ``!`` and ``(`` may nest at most :data:`MAX_LABEL_DEPTH` deep."""
+    depth = 0
+
+    def nested(line: int, parse):
+        nonlocal depth
+        depth += 1
+        if depth > MAX_LABEL_DEPTH:
+            raise AutomatonFormatError(
+                f"HOA line {line}: a label nests '!' and '(' more than {MAX_LABEL_DEPTH} deep")
+        out = parse()
+        depth -= 1
+        return out
 
     def atom() -> Guard:
         kind, value, line = toks.next()
         if kind == "punct" and value == "!":
-            return bounded_not(atom(), f"HOA line {line}")
+            return bounded_not(nested(line, atom), f"HOA line {line}")
         if kind == "punct" and value == "(":
-            g = disj()
+            g = nested(line, disj)
             toks.expect("punct", "')' closing a label", ")")
             return g
         if kind == "ident" and value in ("t", "f"):

@@ -36,6 +36,7 @@ from ..errors import AutomatonFormatError, ParameterError
 from ._budget import budget as _budget, current as _current
 from .buchi import Buchi
 from .guards import FALSE_GUARD, TRUE_GUARD, Guard, bounded_and, bounded_or, guard_to_str
+from .hoa import MAX_LABEL_DEPTH
 
 __all__ = ["to_never_claim", "from_never_claim"]
 
@@ -346,16 +347,28 @@ def _read(text: str) -> Buchi:
 def _guard_expr(toks, pos):
     """Parse a guard ``|| && ! ( ) 1 0 true false ident``; returns (ast, new position)."""
 
+    depth = 0
+
     def fail(tok, what):
         raise AutomatonFormatError(f"never claim line {tok[2]}: expected {what}, got {tok[1]!r}")
+
+    def nested(tok, parse, p):
+        nonlocal depth
+        depth += 1
+        if depth > MAX_LABEL_DEPTH:
+            raise AutomatonFormatError(
+                f"never claim line {tok[2]}: a guard nests '!' and '(' more than {MAX_LABEL_DEPTH} deep")
+        out = parse(p)
+        depth -= 1
+        return out
 
     def atom(p):
         tok = toks[p]
         if tok[1] == "!":
-            a, p = atom(p + 1)
+            a, p = nested(tok, atom, p + 1)
             return ("!", a), p
         if tok[1] == "(":
-            a, p = disj(p + 1)
+            a, p = nested(tok, disj, p + 1)
             if toks[p][1] != ")":
                 fail(toks[p], "')' in a guard")
             return a, p + 1

@@ -234,3 +234,14 @@ def test_never_claim_round_trip_dotted_names():
     for word in (([], [{"r4.u"}, set()]), ([], [{"r4.u", "r1.v_2"}, set()]), ([], [set()])):
         assert back.accepts(*word) == a.accepts(*word)
     assert guard_implies(((1, 0),), ((1, 0),))
+
+
+def test_deeply_nested_labels_refused_with_the_line():
+    deep = "!(" * 5000 + "0" + ")" * 5000
+    with pytest.raises(AutomatonFormatError, match="line 8.*deep"):
+        from_hoa(_hoa(deep, 1))
+    with pytest.raises(AutomatonFormatError, match="line 4.*deep"):
+        from_never_claim("never {\naccept_init:\n\tif\n\t:: " + "!(" * 5000 + "a" + ")" * 5000
+                         + " -> goto accept_init\n\tfi;\n}\n")
+    a = from_hoa(_hoa("!(" * 31 + "0" + ")" * 31, 1))  # 31 negations: p0 must be false
+    assert a.accepts([], [set()]) and not a.accepts([], [{"p0"}])
