@@ -283,3 +283,23 @@ def test_partial_product_pruning_keeps_exactly_the_undominated_masks(seed, size)
     kept = _undominated_masks(masks, keep)
     assert set(kept) == {m for m in masks if not any(
         k != m and not (k & ~m) and not (m & ~k & keep) for k in masks)}
+
+
+def test_reduction_needs_no_blas(monkeypatch):
+    """The simulation kernels are integer bitset operations: no float matmul (BLAS threads)."""
+    import numpy as np
+
+    from ltl_envs.logic import evaluate
+    from ltl_envs.logic.translate import cache_clear
+
+    def no_blas(*args, **kwargs):
+        raise AssertionError("a BLAS product was called")
+
+    monkeypatch.setattr(np, "matmul", no_blas)
+    monkeypatch.setattr(np, "dot", no_blas)
+    cache_clear()
+    for f in ("G (a -> F b) & G F c", "F (a & X (b U c)) | G !a", "(F p | G q) & (F r | G s)"):
+        a = translate(f)
+        for word in (([], [{"a", "p", "r"}, {"b", "c"}]), ([{"a"}], [set()]), ([], [{"q", "s", "c"}])):
+            assert a.accepts(*word) == evaluate(f, *word)
+    cache_clear()
