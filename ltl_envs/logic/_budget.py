@@ -56,7 +56,7 @@ class Budget:
                 f"{self.where}: the construction built {n} {what}, more than max_states="
                 f"{self.max_states}; pass a larger {self.where}(..., max_states=...) or a simpler input",
                 limit="max_states", value=self.max_states, reached=n)
-        self.tick()
+        self.check_time()
 
     def edges(self, k: int) -> None:
         """Count ``k`` transitions built; refuse past ``TRANSITIONS_PER_STATE * max_states``."""
@@ -68,7 +68,7 @@ class Budget:
                 f"{TRANSITIONS_PER_STATE} per allowed state (max_states={self.max_states}); pass a "
                 f"larger {self.where}(..., max_states=...) or a simpler input",
                 limit="max_states", value=self.max_states, reached=self.transitions)
-        self.tick()
+        self.check_time()
 
     def tick(self) -> None:
         """Refuse once more than ``timeout`` seconds have passed (checks the clock every 64 calls)."""

@@ -60,7 +60,7 @@ def screen_batched(arr: np.ndarray, dominates) -> list[int]:
     kept = arr[:0]
     limits = _budget()
     for start in range(0, len(arr), _BATCH):
-        limits.tick()
+        limits.check_time()
         batch = arr[start:start + _BATCH]
         idx = np.arange(start, start + len(batch))
         if len(kept):
