@@ -4,7 +4,9 @@ For every formula of ``benchmarks/data/ltl_corpus.tsv``: the states and transiti
 target and guard cube, as ltl2ba's never claims count them) of ``translate(formula)``, the
 sizes ltl2ba reports there, and the median wall time of ``--repeat`` translations, each on a
 cleared cache, after one warm-up. Then the totals, the formulas where ours has more states,
-the median and maximum times, and formula 186 (the thesis's scaling-study task).
+the median and maximum times, formula 186 (the thesis's scaling-study task), and whether
+every formula also translates within a fiftieth of the default ``max_states`` and a tenth of
+the default ``timeout`` (the budget headroom of ``translate``).
 
 ``python -m benchmarks translate [--corpus PATH] [--repeat K] [--csv PATH]``
 """
@@ -89,7 +91,24 @@ def main(argv: list[str] | None = None) -> int:
             a = translate(r["formula"])
             print(f"formula 186        {a.n_states} states / {a.n_transitions} transitions in "
                   f"{times['186']:.1f} ms (ltl2ba: {r['ltl2ba_states']} / {r['ltl2ba_transitions']})")
+    print(f"budget headroom    {_headroom(rows)}")
     return 0
+
+
+def _headroom(rows: list[dict]) -> str:
+    """Whether every corpus formula translates with 1/50 of the default max_states and 1/10 of
+    the default timeout (on a cleared cache), else the first that does not."""
+    from ltl_envs.errors import ResourceLimitError
+    from ltl_envs.logic.translate import DEFAULT_MAX_STATES, DEFAULT_TIMEOUT, translate
+
+    small, short = DEFAULT_MAX_STATES // 50, DEFAULT_TIMEOUT / 10
+    for r in rows:
+        translate.cache_clear()
+        try:
+            translate(r["formula"], max_states=small, timeout=short)
+        except ResourceLimitError as e:
+            return f"formula {r['id']} needs more than max_states={small} / timeout={short:g} ({e.limit})"
+    return f"every formula fits max_states={small}, timeout={short:g} s (defaults {DEFAULT_MAX_STATES}, {DEFAULT_TIMEOUT:g} s)"
 
 
 if __name__ == "__main__":
