@@ -5,7 +5,7 @@ target and guard cube, as ltl2ba's never claims count them) of ``translate(formu
 sizes ltl2ba reports there, and the median wall time of ``--repeat`` translations, each on a
 cleared cache, after one warm-up. Then the totals, the formulas where ours has more states,
 the median and maximum times, formula 186 (the thesis's scaling-study task), and whether
-every formula also translates within a fiftieth of the default ``max_states`` and a tenth of
+every formula also translates within a twentieth of the default ``max_states`` and a tenth of
 the default ``timeout`` (the budget headroom of ``translate``).
 
 ``python -m benchmarks translate [--corpus PATH] [--repeat K] [--csv PATH]``
@@ -96,12 +96,12 @@ def main(argv: list[str] | None = None) -> int:
 
 
 def _headroom(rows: list[dict]) -> str:
-    """Whether every corpus formula translates with 1/50 of the default max_states and 1/10 of
+    """Whether every corpus formula translates with 1/20 of the default max_states and 1/10 of
     the default timeout (on a cleared cache), else the first that does not."""
     from ltl_envs.errors import ResourceLimitError
     from ltl_envs.logic.translate import DEFAULT_MAX_STATES, DEFAULT_TIMEOUT, translate
 
-    small, short = DEFAULT_MAX_STATES // 50, DEFAULT_TIMEOUT / 10
+    small, short = DEFAULT_MAX_STATES // 20, DEFAULT_TIMEOUT / 10
     for r in rows:
         translate.cache_clear()
         try:

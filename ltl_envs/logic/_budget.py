@@ -26,7 +26,7 @@ Büchi). The corpus needs at most a few hundred."""
 DEFAULT_TIMEOUT = 10.0
 """Default ``timeout`` in seconds; the corpus and the built-in tasks take milliseconds."""
 
-TRANSITIONS_PER_STATE = 64
+TRANSITIONS_PER_STATE = 32
 """Transitions built (summed over a stage) are bounded by this many per allowed state."""
 
 

@@ -52,7 +52,7 @@ def translate(formula: str | Formula, *, simplify: bool = True, max_states: int 
         are always applied.
     max_states : int, optional
         Most states any construction stage (alternating, generalized Büchi, Büchi) may
-        build, and ``64 * max_states`` transitions; default :data:`DEFAULT_MAX_STATES`
+        build, and ``32 * max_states`` transitions; default :data:`DEFAULT_MAX_STATES`
         (20,000; the corpus needs at most a few hundred).
     timeout : float, optional
         Seconds before the translation gives up; default :data:`DEFAULT_TIMEOUT` (10 s).
