@@ -245,3 +245,11 @@ def test_deeply_nested_labels_refused_with_the_line():
                          + " -> goto accept_init\n\tfi;\n}\n")
     a = from_hoa(_hoa("!(" * 31 + "0" + ")" * 31, 1))  # 31 negations: p0 must be false
     assert a.accepts([], [set()]) and not a.accepts([], [{"p0"}])
+
+
+def test_never_claim_state_budget():
+    states = "".join(f"T{i}:\n\tif\n\t:: (a) -> goto T{(i + 1) % 30}\n\tfi;\n" for i in range(30))
+    with pytest.raises(ResourceLimitError) as e:
+        from_never_claim("never {\n" + states + "}\n", max_states=10)
+    assert e.value.limit == "max_states"
+    assert from_never_claim("never {\n" + states + "}\n").n_states == 30
