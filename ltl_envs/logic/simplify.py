@@ -29,6 +29,7 @@ from __future__ import annotations
 
 from functools import lru_cache
 
+from ._budget import current as _budget
 from .formula import FALSE, TRUE, And, Formula, Next, Or, Release, Until
 
 __all__ = ["simplify", "implies", "is_eventual", "is_universal"]
@@ -55,7 +56,7 @@ def simplify(f: Formula) -> Formula:
     >>> str(simplify(Eventually(Ap("a")) | Eventually(Ap("b"))))
     'F (a | b)'
     """
-    return _simp(f.nnf())
+    return _simp(f.check_depth("simplify()").nnf())
 
 
 # ---- syntactic classes of Etessami & Holzmann ---------------------------------------------
@@ -158,6 +159,7 @@ def _simp(f: Formula) -> Formula:
     out = _CACHE.get(f)
     if out is not None:
         return out
+    _budget().tick()  # the timeout of a translation covers its rewriting
     if not f.args:
         out = f
     elif f.op == "!":
@@ -268,12 +270,15 @@ def _rule_nary(op: str, args: tuple[Formula, ...]) -> Formula:
     items = list(flat.args)
     # implication: in a conjunction drop what another (still present) operand implies; in a
     # disjunction drop what implies another. Contradictions / tautologies collapse.
+    limits = _budget()
     for x in items:
+        limits.tick()
         for y in items:
             if x is not y and (_contradict(x, y) if conj else implies(x.negate(), y)):
                 return FALSE if conj else TRUE
     live = list(items)
     for x in items:
+        limits.tick()
         if any(y is not x and (implies(y, x) if conj else implies(x, y)) for y in live):
             live.remove(x)
     items = live
