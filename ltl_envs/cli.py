@@ -106,13 +106,17 @@ def _translate(argv: Sequence[str]) -> int:
     p.add_argument("--stats", action="store_true", help="print 'states N transitions T seconds S' on stderr")
     p.add_argument("--no-simplify", dest="simplify", action="store_false",
                    help="skip the LTL rewriting before translation (automaton reductions still apply)")
+    p.add_argument("--max-states", type=int, default=None, metavar="N",
+                   help="refuse automata larger than N states (default: translate's DEFAULT_MAX_STATES)")
+    p.add_argument("--timeout", type=float, default=None, metavar="S",
+                   help="give up after S seconds (default: translate's DEFAULT_TIMEOUT)")
     ns = p.parse_args(list(argv))
     from .logic.parse import parse
     from .logic.translate import translate
 
     formula = parse(ns.formula)
     start = time.perf_counter()
-    buchi = translate(formula, simplify=ns.simplify)
+    buchi = translate(formula, simplify=ns.simplify, max_states=ns.max_states, timeout=ns.timeout)
     seconds = time.perf_counter() - start
     text = {"never": buchi.to_never_claim, "hoa": buchi.to_hoa, "dot": buchi.to_dot}[ns.format]()
     sys.stdout.write(text)

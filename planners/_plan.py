@@ -121,13 +121,15 @@ def _check_method(method: Any) -> str:
                          + (f"; did you mean {hint[0]!r}?" if hint else ""))
 
 
-def _to_buchi(task: TaskLike) -> Buchi:
+def _to_buchi(task: TaskLike, *, max_states: int | None = None, timeout: float | None = None) -> Buchi:
+    """The task's Büchi automaton; text and formulas are translated within the budgets of
+    :func:`ltl_envs.logic.translate` (``None``: its documented defaults)."""
     if isinstance(task, Buchi):
         return task
     if isinstance(task, (str, Formula)):
         from ltl_envs.logic.translate import translate
 
-        return translate(task)
+        return translate(task, max_states=max_states, timeout=timeout)
     raise TypeError(f"a task is LTL text, a Formula or a Buchi, got {type(task).__name__}")
 
 

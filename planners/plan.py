@@ -36,7 +36,8 @@ __all__ = ["Plan", "plan"]
 
 def plan(fts: nx.DiGraph | CompiledFTS, task: TaskLike | TaskSpec | None = None, *, gamma: float = 1.0,
          initial: Hashable | Iterable[Hashable] | None = None, method: str = "full",
-         alpha: float | None = None, hard: TaskLike | None = None, soft: TaskLike | None = None) -> Plan:
+         alpha: float | None = None, hard: TaskLike | None = None, soft: TaskLike | None = None,
+         max_states: int | None = None, timeout: float | None = None) -> Plan:
     """Optimal prefix-suffix plan of an FTS for an LTL task (thesis Alg. 1 / Alg. 4, eq. 2.10).
 
     Parameters
@@ -60,6 +61,9 @@ def plan(fts: nx.DiGraph | CompiledFTS, task: TaskLike | TaskSpec | None = None,
         the weight of the soft violation (default 1.0).
     hard, soft : str, Formula or Buchi, optional
         Hard and soft tasks (:func:`planners.hardsoft.plan_hard_soft`); ``task`` must be None.
+    max_states, timeout : int and float (s), optional
+        Translation budgets of :func:`ltl_envs.logic.translate` (None: its defaults,
+        ``DEFAULT_MAX_STATES`` and ``DEFAULT_TIMEOUT``); past them ResourceLimitError.
 
     Returns
     -------
@@ -69,6 +73,8 @@ def plan(fts: nx.DiGraph | CompiledFTS, task: TaskLike | TaskSpec | None = None,
     ------
     InfeasibleTaskError
         No run of the FTS from the initial nodes satisfies the task.
+    ResourceLimitError
+        The task's translation exceeds ``max_states`` or ``timeout``.
     ParameterError
         Bad ``gamma``, ``alpha`` or ``method``, both or neither of ``task`` and ``hard``/``soft``,
         or FTS weights whose cost sums cannot be held in float64 (costs are otherwise computed
@@ -113,15 +119,15 @@ def plan(fts: nx.DiGraph | CompiledFTS, task: TaskLike | TaskSpec | None = None,
     t_compile = time.perf_counter() - t0
     if hs:
         a = 1.0 if alpha is None else alpha
-        hb = None if hard is None else _to_buchi(hard)
-        sb = None if soft is None else _to_buchi(soft)
+        hb = None if hard is None else _to_buchi(hard, max_states=max_states, timeout=timeout)
+        sb = None if soft is None else _to_buchi(soft, max_states=max_states, timeout=timeout)
         n_q = 2 * (hb.n_states if hb else 1) * (sb.n_states if sb else 1)
         n_props = len(sb.ap) if sb else 0
         s = _cost_scale(cfts, n_q, gamma=gamma, alpha=a, n_props=n_props)
         p = plan_hard_soft(_scaled(cfts, s), hb, sb, alpha=_scale(a, s), gamma=gamma, method=method)
         return _unscale(p, s, a)
     t1 = time.perf_counter()
-    buchi = _to_buchi(task)
+    buchi = _to_buchi(task, max_states=max_states, timeout=timeout)
     t_translate = time.perf_counter() - t1
     used = set().union(*cfts.labels) if cfts.labels else set()
     unused = sorted(p for p in buchi.ap if p not in used)

@@ -253,3 +253,19 @@ def test_table_2_1_task_on_a_small_grid():
     order = [next(k for k, lab in enumerate(visited) if p in lab) for p in ("p1", "d1", "p2", "d2")]
     assert order[0] < order[1] and order[2] < order[3]
     assert all("base" in g.nodes[v]["label"] for v in full.suffix)
+
+
+def test_translation_budgets_reach_plan():
+    """plan() passes max_states/timeout to the translator: 12 eventualities need 2^12 states."""
+    import networkx as nx
+
+    from ltl_envs.errors import ResourceLimitError
+
+    g = nx.DiGraph()
+    g.add_edge("a", "a", weight=1.0)
+    task = " & ".join(f"F p{i}" for i in range(12))
+    with pytest.raises(ResourceLimitError) as err:
+        plan(g, task, initial="a", max_states=100)
+    assert err.value.limit == "max_states" and err.value.value == 100
+    with pytest.raises(ResourceLimitError):
+        plan(g, None, hard=task, soft="G p0", initial="a", alpha=1.0, max_states=100)
