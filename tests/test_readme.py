@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib
 import re
 import subprocess
 import sys
@@ -136,3 +137,28 @@ def test_layout_paths_exist():
 def test_references():
     assert "Motion and Task Planning under LTL Specifications" in README
     assert "Gastin" in README and "Oddoux" in README and "CAV 2001" in README
+
+
+def test_design_document_is_linked_and_names_real_modules():
+    """docs/design.md is in the repository, README links it, and every module it names exists."""
+    import importlib.util
+
+    design = (ROOT / "docs" / "design.md").read_text(encoding="utf-8")
+    assert "(docs/design.md)" in README
+    built = design.split("## Not built yet")[0]  # what the last section names does not exist yet
+    groups = set(re.findall(r'entry-points\."([^"]+)"', (ROOT / "pyproject.toml").read_text()))
+    names = set(re.findall(r"`((?:ltl_envs|planners|benchmarks)(?:\.[a-z_]+)+)`", built)) - groups
+    assert len(names) >= 5
+    for name in sorted(names):
+        parts = name.split(".")
+        # a dotted name is a module, or an attribute of the longest importable prefix
+        for k in range(len(parts), 0, -1):
+            module = ".".join(parts[:k])
+            if importlib.util.find_spec(module) is not None:
+                obj = importlib.import_module(module)
+                for attr in parts[k:]:
+                    assert hasattr(obj, attr), f"docs/design.md names {name!r}, but {module} has no {attr!r}"
+                    obj = getattr(obj, attr)
+                break
+        else:
+            raise AssertionError(f"docs/design.md names {name!r}, which does not exist")
