@@ -55,12 +55,11 @@ _INFINITE = ("recurrence", "persistence", "reactivity")
 
 
 def env_ids() -> list[str]:
-    """Every registered ``ltl_envs/`` Gymnasium id, sorted."""
-    import gymnasium
+    """The built-in ``ltl_envs/`` Gymnasium ids, sorted: every scenario file and generator, without
+    the generic ``ltl_envs/Scenario-v0`` (whose default is OfficeDeliver again)."""
+    from ltl_envs.envs.registration import env_ids as registered
 
-    import ltl_envs  # noqa: F401  (registers the ids)
-
-    return sorted(k for k in gymnasium.registry if k.startswith("ltl_envs/"))
+    return sorted(i for i in registered() if i != "ltl_envs/Scenario-v0")
 
 
 def task_class(formula: str | None) -> str:

@@ -17,6 +17,7 @@ from ltl_envs.logic.evaluate import evaluate
 from ltl_envs.logic.guards import TRUE_GUARD
 from ltl_envs.logic.hoa import from_hoa, to_hoa
 from ltl_envs.logic.never import from_never_claim, to_never_claim
+from ltl_envs.logic.translate import translate
 
 A, NA, B = ((1, 0),), ((0, 1),), ((2, 0),)
 
@@ -404,10 +405,10 @@ def test_cli_usage_errors(capsys):
 @pytest.mark.parametrize("fmt,reader", [("never", from_never_claim), ("hoa", from_hoa), ("dot", None)],
                          ids=["never", "hoa", "dot"])
 def test_cli_translate(fmt, reader, capsys):
-    pytest.importorskip("ltl_envs.logic.translate")
     assert main(["translate", "[]<>a && <>b", "--format", fmt, "--stats"]) == 0
     out, err = capsys.readouterr()
-    assert re.fullmatch(r"states \d+ transitions \d+ seconds \d+\.\d+\n", err)
+    aut = translate("[]<>a && <>b")
+    assert re.fullmatch(rf"states {aut.n_states} transitions {aut.n_transitions} seconds \d+\.\d+\n", err)
     if reader is not None:
         aut = reader(out)
         for word, expected in ((([], [{"a"}, {"b"}]), True), (([], [{"a"}]), False),
@@ -460,7 +461,6 @@ def test_readers_survive_deep_nesting():
 @given(formulas(props=("a", "b", "c"), max_depth=3), lassos(("a", "b", "c"), max_prefix=3, max_cycle=3))
 def test_round_trips_of_translated_automata(f, word):
     """Realistic automata (the translator's) survive HOA and never-claim round trips."""
-    translate = pytest.importorskip("ltl_envs.logic.translate").translate
     aut = translate(f)
     expected = aut.accepts(*word)
     assert from_hoa(to_hoa(aut)).accepts(*word) == expected

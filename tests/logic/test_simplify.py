@@ -89,7 +89,7 @@ def test_rule(text, expected):
         assert evaluate(g, prefix, cycle) == evaluate(f, prefix, cycle), (prefix, cycle)
 
 
-@settings(max_examples=300, deadline=None, derandomize=True)
+@settings(max_examples=300, deadline=None)
 @given(formulas(PROPS, max_depth=4), st.lists(lassos(PROPS, 4, 4), min_size=10, max_size=10))
 def test_simplify_preserves_semantics(f, words):
     g = simplify(f)
@@ -99,7 +99,7 @@ def test_simplify_preserves_semantics(f, words):
         assert evaluate(g, prefix, cycle) == evaluate(f, prefix, cycle), (str(f), str(g), prefix, cycle)
 
 
-@settings(max_examples=200, deadline=None, derandomize=True)
+@settings(max_examples=200, deadline=None)
 @given(formulas(PROPS, max_depth=3), formulas(PROPS, max_depth=3),
        st.lists(lassos(PROPS, 3, 3), min_size=10, max_size=10))
 def test_implies_is_sound(f, g, words):
@@ -109,7 +109,7 @@ def test_implies_is_sound(f, g, words):
             assert not evaluate(f, prefix, cycle) or evaluate(g, prefix, cycle)
 
 
-@settings(max_examples=200, deadline=None, derandomize=True)
+@settings(max_examples=200, deadline=None)
 @given(formulas(PROPS, max_depth=3), st.lists(lassos(PROPS, 3, 3), min_size=5, max_size=5))
 def test_eventual_and_universal_classes_are_sound(f, words):
     from ltl_envs.logic.formula import Always, Eventually

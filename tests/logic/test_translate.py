@@ -21,7 +21,7 @@ from ltl_envs.logic.translate import translate
 PROPS = ("a", "b", "c", "d")
 
 
-@settings(max_examples=400, deadline=None, derandomize=True)
+@settings(max_examples=400, deadline=None)
 @given(formulas(PROPS, max_depth=4), st.lists(lassos(PROPS, 4, 4), min_size=10, max_size=10))
 def test_language_matches_semantics(f, words):
     a = translate(f)
@@ -29,7 +29,7 @@ def test_language_matches_semantics(f, words):
         assert a.accepts(prefix, cycle) == evaluate(f, prefix, cycle), (str(f), prefix, cycle)
 
 
-@settings(max_examples=200, deadline=None, derandomize=True)
+@settings(max_examples=200, deadline=None)
 @given(formulas(PROPS, max_depth=4), st.lists(lassos(PROPS, 3, 3), min_size=5, max_size=5))
 def test_ltlcross_against_negation(f, words):
     pos, neg = translate(f), translate(Not(f))
@@ -38,7 +38,7 @@ def test_ltlcross_against_negation(f, words):
         assert pos.accepts(prefix, cycle) != neg.accepts(prefix, cycle), (str(f), prefix, cycle)
 
 
-@settings(max_examples=60, deadline=None, derandomize=True)
+@settings(max_examples=60, deadline=None)
 @given(formulas(PROPS, max_depth=3), st.lists(lassos(PROPS, 3, 3), min_size=5, max_size=5))
 def test_unsimplified_translation_has_the_same_language(f, words):
     a, b = translate(f), translate(f, simplify=False)
@@ -193,7 +193,7 @@ def test_valid_formulas_translate_to_true(text):
     assert a.names == ("accept_init",)
 
 
-@settings(max_examples=150, deadline=None, derandomize=True)
+@settings(max_examples=150, deadline=None)
 @given(formulas(("a", "b"), max_depth=4), st.lists(lassos(("a", "b"), 3, 3), min_size=4, max_size=4))
 def test_universal_is_sound_and_exact_for_valid_formulas(f, words):
     a = translate(f)
