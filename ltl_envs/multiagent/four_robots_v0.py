@@ -16,8 +16,18 @@ Robots and tasks (robot names r1–r4 prefix the propositions, ``r4.u4p``):
   In room 3 the storage s3 is adjacent only to obstacle regions (o3a, o3b), so φ3 is
   infeasible; r1 and r4 form one dependency cluster, r2 and r3 are independent.
 
-FTS weights: ``[team] edge_weight = 5`` between adjacent regions, ``stay_weight = 1`` to stay, so
+FTS weights: ``[team] edge_weight = 8`` between adjacent regions, ``stay_weight = 1`` to stay, so
 ``env.unwrapped.region_graph(agent)`` returns each robot's FTS with exactly those edge weights.
+
+Adjusted to show the thesis's qualitative results (issue 9.6, ``tests/planners/test_team_agent.py``
+and ``python -m benchmarks team``): with α = 100, β = (1, 1) both φ1 and φ4 hold (dist 0); with
+β4 = 0 robot 4's task yields (dist_φ4 > 0, φ1 holds); with α = 30 robots 1 and 4 do not meet
+(dist_φ1 = 1, dist_φ4 = 0); robot 3's plan is least-violating (dist_φ3 = 1). The first guess
+(edge weight 5, robot 4 starting in w4, next to u4p) gave the first two but *not* the third: at
+α = 30 they still met and robot 4 skipped its storage instead (dist_φ4 = 1), because meeting
+cost robot 4 almost nothing from w4. Two changes, found by a search over edge weights 5–12,
+stay weights 0–4 and the start regions of robots 1 and 4 (no edge/stay weight alone works):
+robot 4 starts in its storage s4 (far side of room 4 from u4p) and ``edge_weight`` is 8 (was 5).
 
 Guesses (the thesis text was not available here; everything above the following is from the
 issue's description): the region shapes and sizes, the door positions, the corridor's split

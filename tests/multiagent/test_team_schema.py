@@ -119,9 +119,9 @@ def test_four_robots_layout_matches_the_case_study():
     assert len(sc.workspace.regions) == 26 and sc.agents == ("r1", "r2", "r3", "r4")
     for name in ("r2", "r3", "r4"):
         assert len(sc.robot(name).regions) == 6 and sc.robot(name).confined
-    # transition cost 5 between adjacent regions, 1 to stay
+    # transition cost 8 between adjacent regions (5 in the thesis; raised in issue 9.6, see four_robots_v0), 1 to stay
     g1 = sc.region_graph("r1")
-    assert {w for u, v, w in g1.edges(data="weight") if u != v} == {5.0}
+    assert {w for u, v, w in g1.edges(data="weight") if u != v} == {8.0}
     assert {w for u, v, w in g1.edges(data="weight") if u == v} == {1.0}
     # brute force on the FTS: storage and unloading on one obstacle-free cycle for r2 and r4, not r3
     for name, feasible in (("r2", True), ("r3", False), ("r4", True)):
