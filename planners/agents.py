@@ -24,7 +24,6 @@ Both have ``reset(obs, info)`` and ``act(obs, info) -> action``.
 from __future__ import annotations
 
 import copy
-import math
 import time
 from typing import Any, Hashable
 
@@ -32,15 +31,13 @@ import numpy as np
 
 from ltl_envs.errors import UnknownNameError
 
+from ._control import RegionController, format_move
 from ._plan import _check_alpha, _check_gamma, _check_method
 from .scenario_fts import initial_node, plan_or_relax, scenario_fts, start_region
+from .team_agent import TeamPlannerAgent
 
-__all__ = ["PlannerAgent", "RandomAgent"]
+__all__ = ["PlannerAgent", "RandomAgent", "TeamPlannerAgent"]
 
-#: points sampled per metre when checking that a straight move stays in the allowed regions
-_SAMPLES_PER_M = 20
-#: steps without entering the next region before the route is recomputed through region centers
-_STUCK_STEPS = 150
 #: times a refused action (``info["action_failed"]``) is retried before the plan moves on
 _ACTION_RETRIES = 3
 
@@ -204,11 +201,7 @@ class PlannerAgent:
         if not self._prefix or self._prefix[0] != initial:
             self._prefix.insert(0, initial)
         self._k = 0
-        self._route: list[tuple[float, float]] | None = None
-        self._route_step = 0
-        self._steps_on_edge = 0
-        self._hold_key = None
-        self._hold_ok = False
+        self._ctl = RegionController(self.workspace, self.robot)
         self._pending_action = None
         self._retries = 0
         # in free space the plan starts at the nearest region: drive into it first
@@ -242,69 +235,8 @@ class PlannerAgent:
         return out
 
     # ------------------------------------------------------------------ control
-    def _allowed_segment(self, a, b, allowed: set[int], *, free: bool = True) -> bool:
-        """Whether the straight move a→b stays within ``allowed`` regions (and free space if
-        ``free``) with clearance for the robot."""
-        ws = self.workspace
-        length = math.hypot(b[0] - a[0], b[1] - a[1])
-        n = max(2, int(length * _SAMPLES_PER_M) + 1)
-        t = np.linspace(0.0, 1.0, n)[1:]
-        pts = np.column_stack([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])])
-        regs = ws.regions_at_many(pts)
-        if not np.isin(regs, list(allowed | ({-1} if free else set()))).all():
-            return False
-        return bool((ws.clearance_many(pts) >= self.robot.radius * 0.9).all())
-
-    def _make_route(self, pos, cur: str, nxt: str, *, via_center: bool = False) -> list[tuple[float, float]]:
-        from ltl_envs.world.control import waypoints_between
-
-        ws = self.workspace
-        i, j = ws.region_index(cur), ws.region_index(nxt)
-        try:
-            pts = list(waypoints_between(ws, i, j, robot_radius=float(self.robot.radius)))
-        except ValueError:  # not adjacent for this radius (should not happen on a plan edge)
-            pts = [ws.centers[j]]
-        here = ws.region_at(float(pos[0]), float(pos[1]))
-        if via_center or here not in (i, -1) or not self._allowed_segment(pos, pts[0], {i, j}):
-            pts.insert(0, ws.centers[i])
-        return [(float(p[0]), float(p[1])) for p in pts]
-
-    def _follow(self, state) -> np.ndarray:
-        from ltl_envs.world.control import navigate
-
-        spec = self.robot
-        route = self._route
-        while self._route_step < len(route) - 1:
-            p = route[self._route_step]
-            if math.hypot(p[0] - state[0], p[1] - state[1]) > 0.1:
-                break
-            self._route_step += 1
-        target = route[self._route_step]
-        return navigate(state, target, spec, tolerance=0.02)
-
-    def _hold(self, state, region: str) -> np.ndarray:
-        """Stay in ``region``: drift to its center if the straight way there stays inside it."""
-        from ltl_envs.world.control import navigate
-
-        ws = self.workspace
-        i = ws.region_index(region)
-        c = ws.centers[i]
-        if self._hold_key != region:  # decided once per stay region
-            self._hold_key = region
-            self._hold_ok = ws.region_at(float(state[0]), float(state[1])) == i and \
-                self._allowed_segment(state[:2], c, {i}, free=False)
-        if not self._hold_ok:
-            return np.zeros(2, dtype=np.float32)
-        return navigate(state, c, self.robot, tolerance=0.05)
-
     def _format(self, move: np.ndarray, action: int = 0):
-        space = self.env.action_space
-        move = np.asarray(move, dtype=np.float32).reshape(2)
-        if hasattr(space, "spaces") and "move" in getattr(space, "spaces", {}):
-            box = space["move"]
-            move = np.clip(move, box.low, box.high).astype(np.float32)
-            return {"move": move, "action": int(action)}
-        return np.clip(move, space.low, space.high).astype(np.float32)
+        return format_move(self.env.action_space, move, action)
 
     def act(self, obs: dict, info: dict | None = None) -> np.ndarray | dict:
         """The next action, in the form of ``env.action_space`` (float32 ``(2,)`` or the Dict).
@@ -326,9 +258,7 @@ class PlannerAgent:
         here = ws.region_at(float(state[0]), float(state[1]))
         if self._enter_first is not None:
             if here != self._enter_first:
-                from ltl_envs.world.control import navigate
-
-                return self._format(navigate(state, ws.centers[self._enter_first], self.robot, tolerance=0.02))
+                return self._format(self._ctl.enter(state, self._enter_first))
             self._enter_first = None
         # walk the run: switch on entering the next region, else act, stay or move
         budget = len(self._prefix) + len(self._suffix) + 2
@@ -339,7 +269,7 @@ class PlannerAgent:
             if rn == rc:
                 if a is not None:  # an action, or its repetition (an action self-loop, e.g. photo again)
                     self._k += 1
-                    self._route = None
+                    self._ctl.route = None
                     self._pending_action = a
                     if a not in self._action_index:
                         raise UnknownNameError(f"the plan performs action {a!r}, which the env does not "
@@ -347,23 +277,14 @@ class PlannerAgent:
                     return self._format(np.zeros(2), self._action_index[a])
                 # a stay (motion self-loop): one step holding in the region
                 self._k += 1
-                self._route = None
-                return self._format(self._hold(state, rc))
+                self._ctl.route = None
+                return self._format(self._ctl.hold(state, rc))
             if here == ws.region_index(rn):  # entered the next region of the plan: switch
                 self._k += 1
-                self._route = None
+                self._ctl.route = None
                 continue
-            if self._route is None:
-                self._hold_key = None  # leaving: the next stay decides afresh how to hold
-                self._route = self._make_route(state[:2], rc, rn)
-                self._route_step = 0
-                self._steps_on_edge = 0
-            self._steps_on_edge += 1
-            if self._steps_on_edge % _STUCK_STEPS == 0:  # stuck (e.g. on a corner): go via the center
-                self._route = self._make_route(state[:2], rc, rn, via_center=True)
-                self._route_step = 0
-            return self._format(self._follow(state))
-        return self._format(self._hold(state, self._region(self.node(self._k))))
+            return self._format(self._ctl.move(state, rc, rn))
+        return self._format(self._ctl.hold(state, self._region(self.node(self._k))))
 
 
 class RandomAgent:
