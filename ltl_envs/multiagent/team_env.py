@@ -32,10 +32,18 @@ _EMPTY = frozenset()
 def start_poses(scenario: TeamScenario, rng: np.random.Generator) -> list[tuple[float, float, float]]:
     """The (x, y, heading) of every robot at reset.
 
-    Today the scenario's fixed ``start`` and ``heading`` (``rng`` unused); the one place to call
-    a seeded start-region sampler when the scenarios gain one.
+    A robot whose ``start`` names regions is placed uniformly in their free part, clear of the
+    robots placed before it (:func:`ltl_envs.world.start.sample_starts`: fixed starts first, then
+    the sampled ones in order), with its fixed heading or a uniform one; all randomness from
+    ``rng`` (the env's seeded generator), so the same seed gives the same poses. Fixed starts
+    keep the scenario's ``start`` and ``heading``.
     """
-    return [(r.spec.start[0], r.spec.start[1], r.spec.heading) for r in scenario.robots]
+    specs = list(scenario.specs)
+    if any(s.regions for s in scenario.starts):
+        from ltl_envs.world.start import sample_starts
+
+        specs = sample_starts(scenario.workspace, specs, scenario.starts, rng)
+    return [(r.start[0], r.start[1], r.heading) for r in specs]
 
 
 @functools.lru_cache(maxsize=256)

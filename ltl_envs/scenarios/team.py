@@ -110,6 +110,9 @@ class TeamScenario:
     collisions: bool = True
     edge_weight: float | None = None
     stay_weight: float = 0.0
+    #: ``starts[i]``: how robot i starts (:class:`~ltl_envs.scenarios.schema.StartSpec`; a fixed
+    #: pose or sampled in regions on every reset); empty when every start is fixed
+    starts: tuple = ()
 
     @property
     def agents(self) -> tuple[str, ...]:
@@ -274,6 +277,11 @@ def team_from_dict(data: dict, *, path: str | None = None) -> TeamScenario:
                 regs.append(k)
             if not regs:
                 raise ctx.error(f"{f}.workspace", "a robot's workspace needs at least one region")
+            outside = [rn for rn in (sc.starts[i].regions if i < len(sc.starts) else ())
+                       if ws.region_index(rn) not in regs]
+            if outside:
+                raise ctx.error(f"{f}.start", f"start region(s) {outside} lie outside the robot's workspace "
+                                              f"{[ws.region_names[k] for k in regs]}")
             start = ws.region_at(*spec.start)
             if start not in regs:
                 where = ws.region_names[start] if start >= 0 else "free space"
@@ -310,7 +318,7 @@ def team_from_dict(data: dict, *, path: str | None = None) -> TeamScenario:
                                 propositions=tuple(sorted(qualify(name, p) for p in own[name]))))
     return TeamScenario(name=sc.name, description=sc.description, workspace=ws, robots=tuple(robots),
                         max_episode_steps=sc.max_episode_steps, dt=sc.dt, collisions=collisions,
-                        edge_weight=edge_weight, stay_weight=stay_weight)
+                        edge_weight=edge_weight, stay_weight=stay_weight, starts=sc.starts)
 
 
 def _task_spec(ctx, raw: Any, field: str) -> TaskSpec:

@@ -183,3 +183,31 @@ def test_each_agent_reads_the_letters_its_task_mentions(name):
             assert set(infos[a]["automaton_states"]) == set(v.states), (steps, a)  # same translation
             assert terms[a] == (v.violation or v.satisfied)
         steps += 1
+
+
+@pytest.mark.parametrize("name", ["four_robots_v0", "team_grid_v0", "two_agents_v0"])
+def test_region_starts_are_sampled_from_the_seed(name):
+    """Issue 9 / 7.4: starts that name regions are drawn from the seed, inside the robot's start
+    region with its whole footprint, clear of the other robots; same seed, same poses."""
+    from ltl_envs.multiagent import parallel_env
+
+    env = parallel_env(name)
+    sc = env.scenario
+    ws = sc.workspace
+    poses = {}
+    for seed in range(4):
+        obs, _ = env.reset(seed=seed)
+        xy = env.sim.states()[:, :2]
+        poses[seed] = xy.copy()
+        for i, (r, st) in enumerate(zip(sc.robots, sc.starts)):
+            assert st.regions, f"{r.name} of {name} should start in a region"
+            rad = r.spec.radius
+            inside = [ws.regions[ws.region_index(rn)].shape for rn in st.regions]
+            box = [s.bounds for s in inside]
+            assert any(b[0] + rad <= xy[i, 0] <= b[2] - rad and b[1] + rad <= xy[i, 1] <= b[3] - rad
+                       for b in box), (r.name, xy[i], st.regions)  # built-in start regions are rectangles
+            for j in range(i):
+                assert math.dist(xy[i], xy[j]) >= rad + sc.robots[j].spec.radius
+    again, _ = env.reset(seed=2)
+    assert np.array_equal(env.sim.states()[:, :2], poses[2])
+    assert not np.allclose(poses[0], poses[1])
