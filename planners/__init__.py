@@ -15,6 +15,8 @@ ActionModel, Action, compose, actions_of   action models, Sec. 3.4 (:mod:`.actio
 plan_or_relax                              exact plan, else least-violating (:mod:`.scenario_fts`, which
                                            also builds a scenario's FTS as PlannerAgent does)
 PlannerAgent, RandomAgent                  agents that drive the envs (:mod:`.agents`)
+TeamPlannerAgent                           plan_team's plans in a PettingZoo team env, in step per cluster
+                                           (:mod:`.team_agent`, re-exported by :mod:`.agents`)
 plan_team, TeamPlan, dependency_graph, dependency_clusters   teams, Ch. 4.1 (:mod:`.team`; ``team.pareto``)
 
 Product representation
@@ -46,7 +48,7 @@ __all__ = [
     "RelaxedIntersection", "relaxed_intersection", "safety_product", "plan_hard_soft",
     "Action", "ActionModel", "Step", "compose", "actions_of",
     "plan_or_relax",
-    "PlannerAgent", "RandomAgent",
+    "PlannerAgent", "RandomAgent", "TeamPlannerAgent",
     "plan_team", "TeamPlan", "dependency_graph", "dependency_clusters",
 ]
 
@@ -57,7 +59,7 @@ _LAZY = {
     "Action": ".actions", "ActionModel": ".actions", "Step": ".actions", "compose": ".actions",
     "actions_of": ".actions",
     "plan_or_relax": ".scenario_fts",
-    "PlannerAgent": ".agents", "RandomAgent": ".agents",
+    "PlannerAgent": ".agents", "RandomAgent": ".agents", "TeamPlannerAgent": ".agents",
     "plan_team": ".team", "TeamPlan": ".team", "dependency_graph": ".team", "dependency_clusters": ".team",
 }
 

@@ -18,7 +18,9 @@ task goes to the safety-ensured product (Def. 3.3–3.4), which never relaxes th
 
 :class:`RandomAgent` samples the env's action space (the baseline a learner must beat).
 
-Both have ``reset(obs, info)`` and ``act(obs, info) -> action``.
+Both have ``reset(obs, info)`` and ``act(obs, info) -> action``. The continuous controller is
+:class:`planners._control.RegionController`, shared with :class:`TeamPlannerAgent`
+(:mod:`planners.team_agent`, re-exported here), which drives a PettingZoo team env.
 """
 
 from __future__ import annotations

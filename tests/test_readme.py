@@ -110,12 +110,12 @@ def test_benchmark_suites_exist():
     from benchmarks.__main__ import suites
 
     listed = re.findall(r"^\| `(\w+)` \|", _section("Benchmarks"), re.M)
-    assert set(listed) == {"translate", "scaling", "envs", "baselines", "world_step"}
+    assert set(listed) == {"translate", "scaling", "envs", "baselines", "world_step", "team", "team_envs"}
     missing = sorted(set(listed) - set(suites()))
     assert not missing, f"README lists benchmark suites that do not exist: {missing}"
 
 
-@pytest.mark.parametrize("suite", ["baselines", "translate", "scaling", "envs"])
+@pytest.mark.parametrize("suite", ["baselines", "translate", "scaling", "envs", "team"])
 def test_suite_options(suite):
     out = subprocess.run([sys.executable, "-m", "benchmarks", suite, "--help"], cwd=ROOT,
                          capture_output=True, text=True, timeout=60)

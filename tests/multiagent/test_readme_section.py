@@ -26,3 +26,7 @@ def test_code_runs():
     assert ns["par"].agents == []  # the episode ran to its end
     assert ns["fts"].graph["initial"] == "h2"
     assert set(ns["tasks"]) == {"r1", "r2", "r3", "r4"}
+    plan = ns["team"].plan  # the TeamPlannerAgent example: the clusters and dist values it states
+    assert sorted(map(sorted, plan.clusters)) == [["r1", "r4"], ["r2"], ["r3"]]
+    assert {a: p.dist_phi for a, p in plan.agents.items()} == {"r1": 0.0, "r2": 0.0, "r3": 1.0, "r4": 0.0}
+    assert all(ns["visits"][a] > 0 for a in ("r1", "r2", "r4"))

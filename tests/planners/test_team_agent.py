@@ -227,3 +227,20 @@ def test_four_robots_robot3_least_violating():
         reach = nx.descendants(g, initial["r3"]) | {initial["r3"]}
         assert not any("r3.storage" in g.nodes[n]["label"] for n in reach)
         np.testing.assert_allclose(p.cost_tau, p.cost - alpha * 1.0 * p.dist_phi)
+
+
+def test_benchmark_candidates_table_shows_the_qualitative_results(capsys):
+    """``python -m benchmarks team``'s four-robot candidates: the rows the thesis discusses."""
+    from benchmarks.team import _meets, four_robot_candidates, main
+
+    rows = {(r.alpha, r.beta["r4"]): r for r in four_robot_candidates([30, 100])}
+    full = rows[(100.0, 1.0)]
+    assert (full.dist_phi["r1"], full.dist_phi["r4"]) == (0.0, 0.0) and _meets(full.plan)
+    apart = rows[(30.0, 1.0)]
+    assert apart.dist_phi["r1"] > 0 and not _meets(apart.plan)
+    yielded = [r for (a, b4), r in rows.items() if b4 == 0.0]  # pareto keeps distinct plans only
+    assert yielded and all(r.dist_phi["r4"] > 0 and r.dist_phi["r1"] == 0 for r in yielded)
+    assert all(r.dist_phi["r3"] == 1.0 for r in rows.values())
+    assert main(["--part", "builtins", "--repeat", "1", "--team-robots", "2", "--alphas", "30", "100"]) == 0
+    out = capsys.readouterr().out
+    assert "four_robots_v0 candidates" in out and "team_grid_v0 r=2" in out
