@@ -21,6 +21,11 @@ The columns that fit the task's class (``task``, the syntactic class of the env'
   (eq. 2.10); ``dist_phi`` — the relaxed plan's violation distance (eq. 3.9), ``-`` when the
   task is feasible; ``wall s`` — wall time of the row's episodes, planning included.
 
+A second table does the same for the multi-robot PettingZoo built-ins (``ltl_envs.multiagent.NAMES``,
+``--teams``): :class:`planners.agents.TeamPlannerAgent` (the team plan of thesis Ch. 4.1, executed in
+step per dependency cluster) against a random joint policy, one row per (env, agent, robot), with
+one PNG per team episode (every robot's path).
+
 Episode k uses seed ``--seed + k`` (the reset seed places the robot where the scenario's start is a
 region; the random policy has one RNG per row, seeded with ``--seed``). ``--repeat`` is not used by
 this suite. Every argument (episode counts, ids, output folder and CSV file, matplotlib for the
@@ -43,11 +48,15 @@ import numpy as np
 from benchmarks._harness import Table, add_common_args, header
 from ltl_envs.errors import MissingDependencyError, ParameterError, UnknownNameError
 
-__all__ = ["main", "run_episode", "env_ids", "task_class", "validate_args"]
+__all__ = ["main", "run_episode", "run_team_episode", "env_ids", "task_class", "validate_args"]
 
 COLUMNS = ["env id", "agent", "task", "episodes", "success", "1st acc steps", "steps/acc", "viol rate",
            "ep steps", "plan cost", "dist_phi", "wall s"]
 WIDTHS = [30, 9, 13, 10, 9, 15, 11, 11, 10, 11, 10, 9]
+
+TEAM_COLUMNS = ["team env", "agent", "robot", "task", "episodes", "success", "1st acc steps", "steps/acc",
+                "viol rate", "ep steps", "dist_phi", "wall s"]
+TEAM_WIDTHS = [16, 9, 8, 13, 10, 9, 15, 11, 11, 10, 10, 9]
 
 #: task classes decided by a finite prefix (a success rate fits) vs by infinite behaviour
 _FINITE = ("co-safety", "obligation")
@@ -112,6 +121,68 @@ def run_episode(env, agent, seed: int, *, max_steps: int | None = None) -> dict:
             "satisfied": satisfied, "violation": violation, "xy": np.array(xy), "actions": actions}
 
 
+def run_team_episode(env, agent, seed: int, *, max_steps: int | None = None) -> dict:
+    """One episode of a team ``agent`` (``reset``/``act`` over dicts) in a PettingZoo parallel env:
+    per robot its steps until it left, accepting visit steps, outcome and xy trace."""
+    obs, infos = env.reset(seed=seed)
+    agent.reset(obs, infos)
+    robots = list(env.possible_agents)
+    out = {a: {"steps": 0, "first": None, "accept_steps": [], "satisfied": False, "violation": False,
+               "xy": [np.asarray(obs[a]["state"], dtype=float)[:2].copy()]} for a in robots}
+    steps = 0
+    while env.agents and (max_steps is None or steps < max_steps):
+        obs, _rewards, _terms, _truncs, infos = env.step(agent.act(obs, infos))
+        steps += 1
+        for a, info in infos.items():
+            ep = out[a]
+            ep["steps"] = steps
+            if a in obs:
+                ep["xy"].append(np.asarray(obs[a]["state"], dtype=float)[:2].copy())
+            if info.get("accepting", False):
+                ep["accept_steps"].append(steps)
+            ep["satisfied"] = ep["satisfied"] or bool(info.get("satisfied", False))
+            ep["violation"] = ep["violation"] or bool(info.get("violation", False))
+            if ep["first"] is None and (info.get("accepting", False) or ep["satisfied"]):
+                ep["first"] = steps
+    for ep in out.values():
+        ep["xy"] = np.array(ep["xy"])
+    return out
+
+
+class _RandomTeam:
+    """Uniformly random joint actions (each agent's action space seeded from ``seed``)."""
+
+    def __init__(self, env, seed: int) -> None:
+        self.env, self.seed = env, seed
+        self.plan = None
+
+    def reset(self, observations, infos=None) -> None:
+        for k, a in enumerate(self.env.possible_agents):
+            self.env.action_space(a).seed(self.seed + k)
+
+    def act(self, observations, infos=None) -> dict:
+        return {a: self.env.action_space(a).sample() for a in self.env.agents}
+
+
+def _team_rows(name: str, kind: str, robot_tasks: dict, eps: list[dict], agent, wall: float) -> list[list]:
+    rows = []
+    for robot, task in robot_tasks.items():
+        per = [e[robot] for e in eps]
+        cls = task_class(task)
+        n = len(per)
+        success = first = between = None
+        if cls in _FINITE:
+            success = sum(e["satisfied"] for e in per) / n
+        elif cls in _INFINITE:
+            first = _mean([e["first"] for e in per if e["first"] is not None])
+            between = _mean([float(np.mean(np.diff(e["accept_steps"]))) for e in per if len(e["accept_steps"]) >= 2])
+        plan = getattr(agent, "plan", None)
+        dist_phi = float(plan.agents[robot].dist_phi) if plan is not None else None
+        rows.append([name, kind, robot, cls, n, success, first, between, sum(e["violation"] for e in per) / n,
+                     sum(e["steps"] for e in per) / n, dist_phi, wall])
+    return rows
+
+
 def _short(env_id: str) -> str:
     return env_id.split("/", 1)[-1].replace("-v", "_v")
 
@@ -159,6 +230,9 @@ def _parser(prog: str) -> argparse.ArgumentParser:
                         help="env ids to run (full 'ltl_envs/Name-v0' or just 'Name'); default: all")
     parser.add_argument("--max-steps", type=int, default=None,
                         help="cap on episode length, >= 1 (default: the env's)")
+    parser.add_argument("--teams", nargs="*", default=None, metavar="NAME",
+                        help="multi-robot built-ins to run (ltl_envs.multiagent.NAMES); default: all; "
+                             "'--teams' alone: none")
     parser.add_argument("--no-plots", action="store_true", help="do not write trajectory PNGs")
     parser.add_argument("--dynamics", default=None, choices=DYNAMICS, help="robot dynamics override")
     return parser
@@ -224,6 +298,17 @@ def validate_args(args: argparse.Namespace) -> list[str]:
     if args.max_steps is not None and args.max_steps < 1:
         raise ParameterError(f"--max-steps must be >= 1, got {args.max_steps}")
     ids = _resolve_ids(args.ids)
+    from ltl_envs.multiagent import NAMES
+
+    if args.teams is None:
+        args.teams = list(NAMES)
+    for name in args.teams:
+        if name not in NAMES:
+            import difflib
+
+            hint = difflib.get_close_matches(name, NAMES, n=1)
+            extra = f"; did you mean {hint[0]!r}?" if hint else ""
+            raise UnknownNameError(f"--teams: unknown multi-robot env {name!r}{extra} (one of {', '.join(NAMES)})")
     if not ids:
         raise UnknownNameError("no ltl_envs/ ids are registered")
     if not args.no_plots:
@@ -237,6 +322,50 @@ def validate_args(args: argparse.Namespace) -> list[str]:
     if args.csv is not None:
         _writable_file(args.csv, "--csv")
     return ids
+
+
+def _run_teams(args: argparse.Namespace, failures: list[str]) -> list[Path]:
+    """The multi-robot table: TeamPlannerAgent vs random joint actions on each ``--teams`` env."""
+    from ltl_envs.multiagent import parallel_env
+    from planners.agents import TeamPlannerAgent
+
+    print()
+    table = Table(TEAM_COLUMNS, TEAM_WIDTHS)
+    table.print_header()
+    written: list[Path] = []
+    for name in args.teams:
+        for kind in ("planner", "random"):
+            env = parallel_env(name)
+            tasks = {a: env.unwrapped.tasks[a].combined for a in env.possible_agents}
+            try:
+                t0 = time.perf_counter()
+                agent = TeamPlannerAgent(env) if kind == "planner" else _RandomTeam(env, args.seed)
+                eps = [run_team_episode(env, agent, args.seed + k, max_steps=args.max_steps)
+                       for k in range(args.episodes)]
+                wall = time.perf_counter() - t0
+            except Exception as exc:  # report and go on, as for the single-robot envs
+                failures.append(f"{name} {kind}: {type(exc).__name__}: {exc}")
+                print(f"{name:>16}{kind:>9}   failed: {type(exc).__name__}: {exc}", flush=True)
+                env.close()
+                continue
+            for row in _team_rows(name, kind, tasks, eps, agent, wall):
+                table.add(row)
+            if kind == "planner" and not args.no_plots:
+                from ltl_envs.world.plot import plot_team_trajectories
+
+                for k, ep in enumerate(eps):
+                    path = args.out / f"{name}_planner_seed{args.seed + k}.png"
+                    try:
+                        plot_team_trajectories(env.unwrapped.scenario.workspace, {a: e["xy"] for a, e in ep.items()},
+                                               path, title=f"{name}, team planner, seed {args.seed + k}",
+                                               tasks=tasks)
+                        written.append(path)
+                    except Exception as exc:
+                        failures.append(f"{name} plot: {type(exc).__name__}: {exc}")
+            env.close()
+    if args.csv is not None:
+        table.write_csv(args.csv.with_name(args.csv.stem + "_teams" + args.csv.suffix))
+    return written
 
 
 def main(argv: list[str] | None = None, *, prog: str = "python -m benchmarks baselines") -> int:
@@ -285,6 +414,8 @@ def main(argv: list[str] | None = None, *, prog: str = "python -m benchmarks bas
                         failures.append(f"{env_id} plot: {type(exc).__name__}: {exc}")
             env.close()
     table.write_csv(args.csv)
+    if args.teams:
+        written += _run_teams(args, failures)
     print(f"total wall time {time.perf_counter() - t_all:.1f} s")
     if written:
         print(f"wrote {len(written)} trajectory figures:")

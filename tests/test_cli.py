@@ -119,8 +119,8 @@ def test_bench_without_matplotlib_names_the_extra():
 
 def test_bench_runs_and_reports_by_task_class(tmp_path):
     csv = tmp_path / "b.csv"
-    proc = _run("bench", "--ids", "Surveillance", "--episodes", "1", "--max-steps", "1200",
-                "--out", str(tmp_path / "figs"), "--csv", str(csv), timeout=300)
+    proc = _run("bench", "--ids", "Surveillance", "--teams", "two_agents_v0", "--episodes", "1",
+                "--max-steps", "1200", "--out", str(tmp_path / "figs"), "--csv", str(csv), timeout=300)
     assert proc.returncode == 0, proc.stderr
     png = tmp_path / "figs" / "Surveillance_v0_planner_seed2014.png"
     assert f"  {png}" in proc.stdout and png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
@@ -132,6 +132,13 @@ def test_bench_runs_and_reports_by_task_class(tmp_path):
     assert planner["task"] == "recurrence" and planner["success"] == ""  # no success rate for []<> tasks
     assert 1 <= float(planner["1st acc steps"]) <= 1200 and float(planner["steps/acc"]) >= 1
     assert planner["viol rate"] == "0.0" and planner["ep steps"] == "1200.0"
+    # the team table: Example 4.1's tasks conflict, agent2 (<>[]b1) holds and agent1 yields (dist_phi 1)
+    team = {(r["agent"], r["robot"]): r for r in csvmod.DictReader((tmp_path / "b_teams.csv").open())}
+    assert sorted(team) == [("planner", "agent1"), ("planner", "agent2"), ("random", "agent1"), ("random", "agent2")]
+    assert team["planner", "agent2"]["task"] == "persistence" and team["planner", "agent2"]["viol rate"] == "0.0"
+    assert float(team["planner", "agent2"]["dist_phi"]) == 0 and float(team["planner", "agent1"]["dist_phi"]) == 1
+    team_png = tmp_path / "figs" / "two_agents_v0_planner_seed2014.png"
+    assert f"  {team_png}" in proc.stdout and team_png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
 
 
 # ---- plan --scenario and export-fts ------------------------------------------------------------------

@@ -18,7 +18,7 @@ from ltl_envs.world.geometry import Circle, Polygon, Rect
 from ltl_envs.world.render import region_colors
 from ltl_envs.world.workspace import Workspace
 
-__all__ = ["plot_trajectory"]
+__all__ = ["plot_team_trajectories", "plot_trajectory"]
 
 #: direction arrows drawn along the path
 _ARROWS = 12
@@ -32,6 +32,34 @@ def _patch(shape, **kw):
     if isinstance(shape, (Rect, Polygon)):
         return patches.Polygon(list(shape.vertices()), closed=True, **kw)
     raise TypeError(f"cannot draw {shape!r}")
+
+
+def _draw_workspace(ax, workspace: Workspace) -> None:
+    """Regions (one colour each), obstacles and walls, under everything else."""
+    for region, color in zip(workspace.regions, region_colors(len(workspace.regions))):
+        ax.add_patch(_patch(region.shape, facecolor=np.array(color) / 255, edgecolor="0.6", lw=0.5, zorder=0))
+    for o in workspace.obstacles:
+        ax.add_patch(_patch(o.shape, facecolor="0.3", edgecolor="0.1", zorder=1))
+    for w in workspace.all_walls:
+        ax.plot([w.a[0], w.b[0]], [w.a[1], w.b[1]], color="0.15", lw=2, solid_capstyle="butt", zorder=2)
+
+
+def _label_regions(ax, workspace: Workspace, *, fontsize: int) -> None:
+    """Region names (and extra labels) on a translucent box just above each center, on top."""
+    for region, c in zip(workspace.regions, workspace.centers):
+        extra = sorted(region.props - {region.name})
+        ax.annotate(region.name + (f"\n{{{','.join(extra)}}}" if extra else ""), (c[0], c[1]), xytext=(0, 9),
+                    textcoords="offset points", ha="center", va="bottom", fontsize=fontsize, zorder=9,
+                    bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="0.7", lw=0.5, alpha=0.75))
+
+
+def _frame(ax, workspace: Workspace) -> None:
+    xmin, ymin, xmax, ymax = workspace.bounds
+    ax.set_xlim(xmin, xmax)
+    ax.set_ylim(ymin, ymax)
+    ax.set_aspect("equal")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
 
 
 def plot_trajectory(
@@ -82,12 +110,7 @@ def plot_trajectory(
     fig = Figure(figsize=(width, max(3.5, 0.72 * width * aspect + 1.6)))
     FigureCanvasAgg(fig)
     ax = fig.add_subplot(1, 1, 1)
-    for region, color in zip(workspace.regions, region_colors(len(workspace.regions))):
-        ax.add_patch(_patch(region.shape, facecolor=np.array(color) / 255, edgecolor="0.6", lw=0.5, zorder=0))
-    for o in workspace.obstacles:
-        ax.add_patch(_patch(o.shape, facecolor="0.3", edgecolor="0.1", zorder=1))
-    for w in workspace.all_walls:
-        ax.plot([w.a[0], w.b[0]], [w.a[1], w.b[1]], color="0.15", lw=2, solid_capstyle="butt", zorder=2)
+    _draw_workspace(ax, workspace)
     handles: list = []
     if plan_regions:
         pts = np.array([workspace.center(name) for name in plan_regions])
@@ -142,16 +165,8 @@ def plot_trajectory(
     if workspace.all_walls:
         handles.append(Line2D([], [], color="0.15", lw=2, label="wall"))
     # region names last, on a translucent box just above the center (where plans and starts are drawn)
-    for region, c in zip(workspace.regions, workspace.centers):
-        extra = sorted(region.props - {region.name})
-        ax.annotate(region.name + (f"\n{{{','.join(extra)}}}" if extra else ""), (c[0], c[1]), xytext=(0, 9),
-                    textcoords="offset points", ha="center", va="bottom", fontsize=8, zorder=9,
-                    bbox=dict(boxstyle="round,pad=0.2", fc="white", ec="0.7", lw=0.5, alpha=0.75))
-    ax.set_xlim(xmin, xmax)
-    ax.set_ylim(ymin, ymax)
-    ax.set_aspect("equal")
-    ax.set_xlabel("x (m)")
-    ax.set_ylabel("y (m)")
+    _label_regions(ax, workspace, fontsize=8)
+    _frame(ax, workspace)
     lines = [title] if title else []
     if task:
         lines += textwrap.wrap(f"task: {task}", 100)
@@ -162,5 +177,65 @@ def plot_trajectory(
     if handles:  # below the axes, so it hides no region or label
         ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=min(4, len(handles)),
                   fontsize=8, frameon=False)
+    fig.tight_layout()
+    fig.savefig(path, dpi=100)
+
+
+def plot_team_trajectories(
+    workspace: Workspace,
+    xys: dict[str, np.ndarray],
+    path: str,
+    *,
+    title: str = "",
+    tasks: dict[str, str] | None = None,
+) -> None:
+    """Write a PNG of ``workspace`` with one (T, 2) trajectory per robot (a colour each, arrows
+    for the direction of travel, a ring at the start and a square at the end); ``tasks`` (robot ->
+    formula) are listed under the title. Raises MissingDependencyError without matplotlib."""
+    try:
+        from matplotlib.backends.backend_agg import FigureCanvasAgg
+        from matplotlib.figure import Figure
+        from matplotlib.lines import Line2D
+        from matplotlib.patches import Patch
+    except ImportError as exc:
+        raise MissingDependencyError('matplotlib is needed for plots: pip install "ltl-envs[plots]"') from exc
+
+    xmin, ymin, xmax, ymax = workspace.bounds
+    width = 9.0
+    fig = Figure(figsize=(width, max(3.5, 0.72 * width * (ymax - ymin) / (xmax - xmin) + 1.9 + 0.3 * len(xys))))
+    FigureCanvasAgg(fig)
+    ax = fig.add_subplot(1, 1, 1)
+    _draw_workspace(ax, workspace)
+    handles: list = []
+    palette = [f"C{i}" for i in range(10)]
+    for i, (name, xy) in enumerate(xys.items()):
+        color = palette[i % len(palette)]
+        xy = np.asarray(xy, dtype=float).reshape(-1, 2)
+        ax.plot(xy[:, 0], xy[:, 1], color=color, lw=1.8, alpha=0.9, zorder=4)
+        d = np.r_[0.0, np.cumsum(np.hypot(*np.diff(xy, axis=0).T))] if len(xy) > 1 else np.zeros(1)
+        if d[-1] > 0:
+            for s in np.linspace(0, d[-1], _ARROWS + 2)[1:-1]:
+                k = min(max(int(np.searchsorted(d, s)), 1), len(xy) - 1)
+                j = max(0, k - 3)
+                if np.hypot(*(xy[k] - xy[j])) > 1e-9:
+                    ax.annotate("", xy=xy[k], xytext=xy[j], zorder=5,
+                                arrowprops=dict(arrowstyle="-|>", color=color, lw=1.2, mutation_scale=12))
+        if len(xy):
+            ax.plot(*xy[0], "o", mfc="none", mec=color, mew=2.5, ms=13, zorder=6)
+            ax.plot(*xy[-1], "s", color=color, ms=7, mec="k", zorder=6)
+        handles.append(Line2D([], [], color=color, lw=2, label=name))
+    handles += [Line2D([], [], marker="o", mfc="none", mec="0.3", mew=2.5, ls="", label="start"),
+                Line2D([], [], marker="s", color="0.6", mec="k", ls="", label="end")]
+    if workspace.obstacles:
+        handles.append(Patch(facecolor="0.3", edgecolor="0.1", label="obstacle"))
+    _label_regions(ax, workspace, fontsize=7)
+    _frame(ax, workspace)
+    lines = [title] if title else []
+    for name, formula in (tasks or {}).items():
+        lines += textwrap.wrap(f"{name}: {formula}", 110)
+    if lines:
+        ax.set_title("\n".join(lines), fontsize=8)
+    ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=min(6, len(handles)),
+              fontsize=8, frameon=False)
     fig.tight_layout()
     fig.savefig(path, dpi=100)
