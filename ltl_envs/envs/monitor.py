@@ -52,20 +52,26 @@ References
 
 from __future__ import annotations
 
+import time
+import warnings
 from typing import Iterable, NamedTuple, Sequence
 
 import numpy as np
 
-from ltl_envs.errors import ResourceLimitError, UnknownPropositionError
+from ltl_envs.errors import ParameterError, ResourceLimitError, UnknownPropositionError
 from ltl_envs.logic.buchi import Buchi
 from ltl_envs.logic.formula import Formula
-from ltl_envs.logic.ops import MAX_PRODUCT, ProductGraph, has_fair_cycle, letter_classes, product_graph
+from ltl_envs.logic.ops import (MAX_PRODUCT, alphabet, guard_holds, has_fair_cycle, joint_alphabet, moves,
+                                project, table_product)
 
-__all__ = ["Monitor", "Verdict", "TRACKINGS", "subset_automaton", "tracking_automaton",
-           "tracking_exactness", "subset_exactness", "MAX_STATES", "MAX_PRODUCT"]
+__all__ = ["Monitor", "Verdict", "TRACKINGS", "TrackerTable", "tracker_table", "subset_automaton",
+           "tracking_automaton", "tracking_exactness", "subset_exactness", "MAX_STATES", "MAX_PRODUCT",
+           "TIMEOUT"]
 
 #: default state budget of the tracker (:func:`tracking_automaton`, and the states a monitor interns)
 MAX_STATES = 50_000
+#: default time budget (seconds) of the exactness decision of :class:`Monitor`
+TIMEOUT = 10.0
 #: accepting-visit constructions (see the module docstring)
 TRACKINGS = ("subset", "breakpoint")
 
@@ -101,7 +107,7 @@ _EMPTY: frozenset = frozenset()
 class _Tracker:
     """The deterministic step of a tracking mode over keys ``(S, O, visit)``."""
 
-    def __init__(self, buchi: Buchi, tracking: str) -> None:
+    def __init__(self, buchi: Buchi, tracking: str, deadline: float | None = None) -> None:
         if tracking not in TRACKINGS:
             raise ValueError(f"tracking must be one of {TRACKINGS}, got {tracking!r}")
         self.buchi = buchi
@@ -110,7 +116,7 @@ class _Tracker:
         self.accepting = buchi.accepting
         self.start = (frozenset(buchi.initial), _EMPTY, False)
         self._prune_cache: dict[frozenset, frozenset] = {}
-        self._sim = _direct_simulation(buchi) if tracking == "breakpoint" else None
+        self._sim = _direct_simulation(buchi, deadline) if tracking == "breakpoint" else None
 
     def prune(self, s: frozenset) -> frozenset:
         """S without the states another state of S strictly simulates (one per equivalence class)."""
@@ -139,32 +145,49 @@ class _Tracker:
         return (s2, frozenset(o2), False)
 
 
-def _direct_simulation(buchi: Buchi) -> frozenset:
+_SIM_CACHE: dict[tuple, frozenset] = {}
+
+
+def _direct_simulation(buchi: Buchi, deadline: float | None = None) -> frozenset:
     """Pairs ``(q, r)`` with r directly simulating q (greatest fixpoint, over live states).
 
     r simulates q when q ∈ F implies r ∈ F and every move of q on a letter is matched by a move
-    of r on the same letter into a state simulating q's target; then L(q) ⊆ L(r).
+    of r on the same letter into a state simulating q's target; then L(q) ⊆ L(r). Decided on
+    the automaton's letter classes (:func:`~ltl_envs.logic.ops.alphabet`), one integer matrix
+    product per pair and round. Cached per automaton.
     """
+    key = (buchi.ap, buchi.edges, buchi.accepting)
+    hit = _SIM_CACHE.get(key)
+    if hit is not None:
+        return hit
     live = sorted(buchi.live)
-    acc = buchi.accepting
-    edges = {q: [(t, g) for t, g in buchi.edges[q] if t in buchi.live] for q in live}
-    rel = {(q, r) for q in live for r in live if q not in acc or r in acc}
-    # the letters that matter for a pair: a partition of the pair's guards into constant cubes
-    leaves: dict[tuple[int, int], list] = {}
-    for q, r in rel:
-        tagged = [((0, t), g) for t, g in edges[q]] + [((1, t), g) for t, g in edges[r]]
-        leaves[(q, r)] = [([t for side, t in targets if side == 0], [t for side, t in targets if side == 1])
-                          for _, targets in letter_classes(tagged)]
+    n = len(live)
+    pos = {q: i for i, q in enumerate(live)}
+    letters, _ = alphabet([g for out in buchi.edges for _, g in out], len(buchi.ap))
+    succ = np.zeros((n, len(letters), n), dtype=np.int32)  # succ[q, a, t]: q -> t on class a
+    for q in live:
+        for t, g in buchi.edges[q]:
+            if t in pos:
+                succ[pos[q], :, pos[t]] = guard_holds(g, letters)
+    acc = np.array([q in buchi.accepting for q in live], dtype=bool)
+    rel = ~acc[:, None] | acc[None, :]  # rel[q, r]: r may simulate q
     changed = True
     while changed:
         changed = False
-        for pair in sorted(rel):
-            for qs, rs in leaves[pair]:
-                if any(not any((q2, r2) in rel for r2 in rs) for q2 in qs):
-                    rel.discard(pair)
+        for i in range(n):
+            for j in range(n):
+                if not rel[i, j] or i == j:
+                    continue
+                if deadline is not None and time.monotonic() > deadline:
+                    raise _timeout_error("the direct simulation of the task automaton", deadline)
+                # matched[a, t]: some move of j on a reaches a state simulating t
+                matched = (succ[j] @ rel.T.astype(np.int32)) > 0
+                if (succ[i].astype(bool) & ~matched).any():
+                    rel[i, j] = False
                     changed = True
-                    break
-    return frozenset(rel)
+    out = frozenset((live[i], live[j]) for i, j in zip(*np.nonzero(rel)))
+    _SIM_CACHE[key] = out
+    return out
 
 
 class Monitor:
@@ -223,6 +246,7 @@ class Monitor:
         exact: bool | None | str = "auto",
         max_states: int = MAX_STATES,
         max_product: int = MAX_PRODUCT,
+        timeout: float | None = TIMEOUT,
     ) -> None:
         self.buchi = buchi
         self.propositions: tuple[str, ...] = tuple(buchi.ap if propositions is None else propositions)
@@ -239,14 +263,31 @@ class Monitor:
                 f"{self.propositions}{extra}")
         if tracking not in ("auto",) + TRACKINGS:
             raise ValueError(f"tracking must be 'auto' or one of {TRACKINGS}, got {tracking!r}")
+        if timeout is not None and not (isinstance(timeout, (int, float)) and timeout >= 0):
+            raise ParameterError(f"timeout must be a number of seconds >= 0 or None, got {timeout!r}")
+        self.exact_reason: str | None = None
+        explicit = exact
         if exact == "auto":
-            if tracking == "auto":
-                tracking, exact = _choose_tracking(buchi, formula, max_states, max_product)
-            else:
-                exact = tracking_exactness(buchi, formula, tracking=tracking, max_states=max_states,
-                                           max_product=max_product)
+            try:
+                if tracking == "auto":
+                    tracking, exact = _choose_tracking(buchi, formula, max_states, max_product, timeout)
+                else:
+                    exact = tracking_exactness(buchi, formula, tracking=tracking, max_states=max_states,
+                                               max_product=max_product, timeout=timeout)
+            except ResourceLimitError as e:
+                if e.limit != "timeout":
+                    raise
+                tracking = "subset" if tracking == "auto" else tracking
+                exact = None
+                self.exact_reason = (f"the exactness test did not finish within timeout={timeout} s; "
+                                     f"raise it with timeout=... (None: no limit)")
+                warnings.warn(f"Monitor: {self.exact_reason}; info['exact'] is None (undecided) and "
+                              f"{tracking} tracking is used", RuntimeWarning, stacklevel=2)
         elif tracking == "auto":
             tracking = "subset"
+        if exact is None and self.exact_reason is None:
+            self.exact_reason = ("no formula for a nondeterministic automaton" if explicit == "auto"
+                                 else "exact=None was passed")
         self.exact: bool | None = exact
         self.tracking: str = tracking
         self._tracker = _Tracker(buchi, tracking)
@@ -362,64 +403,176 @@ def _budget_error(what: str, limit: str, value: int, reached: int) -> ResourceLi
         limit=limit, value=value, reached=reached)
 
 
+def _timeout_error(what: str, deadline: float) -> ResourceLimitError:
+    return ResourceLimitError(
+        f"{what} ran out of time (the exactness test's timeout); raise it with Monitor(..., timeout=...) "
+        f"or skip the exactness test with Monitor(..., exact=None)", limit="timeout", value=None, reached=None)
+
+
+class TrackerTable(NamedTuple):
+    """The tracker D tabulated over letter classes (:func:`tracker_table`).
+
+    Attributes
+    ----------
+    ap : tuple of str
+        The propositions of the letters.
+    letters : numpy.ndarray
+        One representative letter (mask over ``ap``) per class.
+    cubes : list of (pos, neg) or None
+        The classes as cubes; None when every letter is its own class (``letters = arange``).
+    delta : numpy.ndarray
+        ``(n, L)`` int32: ``delta[d, i]`` the successor of state ``d`` on class ``i``. State 0 is
+        the pre-initial state (Q_0); the state with S = ∅ (if reached) is a rejecting sink.
+    accepting : numpy.ndarray
+        ``(n,)`` bool: the accepting visits.
+    keys : list of tuple
+        The tracker keys ``(S, O, visit)`` of the states (as :class:`Monitor` interns them).
+    """
+
+    ap: tuple
+    letters: np.ndarray
+    cubes: list | None
+    delta: np.ndarray
+    accepting: np.ndarray
+    keys: list
+
+    def index(self, letter: int) -> int:
+        """The class of a letter (mask over :attr:`ap`)."""
+        if self.cubes is None:
+            return int(letter)
+        for i, (p, n) in enumerate(self.cubes):
+            if letter & p == p and not letter & n:
+                return i
+        raise ValueError(f"letter {letter} is in no class")  # the classes partition the letters
+
+    def step(self, d: int, letter: int) -> int:
+        """The successor of state ``d`` on ``letter``."""
+        return int(self.delta[d, self.index(letter)])
+
+
+def _set_of(words: np.ndarray) -> frozenset:
+    out = []
+    for w, word in enumerate(words.tolist()):
+        while word:
+            low = word & -word
+            out.append(64 * w + low.bit_length() - 1)
+            word ^= low
+    return frozenset(out)
+
+
+def tracker_table(buchi: Buchi, tracking: str = "subset", *, letters: tuple | None = None,
+                  max_states: int = MAX_STATES, deadline: float | None = None) -> TrackerTable:
+    """The monitor's deterministic tracker D, complete, tabulated over letter classes.
+
+    ``letters`` is ``(ap, letters, cubes)`` as :func:`~ltl_envs.logic.ops.joint_alphabet`
+    returns it (default: that of ``buchi`` alone); every guard of ``buchi`` must be constant on
+    each class. A tracker state is a pair of bitsets (S, O) held in uint64 words; one numpy pass
+    per state computes S' and O' for every class at once, and the distinct (S', O') pairs go
+    through the tracker's own visit rule (:meth:`_Tracker.step`'s, with the same pruning), so D
+    and the monitor agree letter for letter (tested).
+
+    Raises
+    ------
+    ResourceLimitError
+        More than ``max_states`` states with S ≠ ∅ (``limit="max_states"``), or the
+        ``deadline`` (:func:`time.monotonic`) passed (``limit="timeout"``).
+    """
+    tracker = _Tracker(buchi, tracking, deadline)
+    ap, reps, cubes = letters if letters is not None else joint_alphabet(buchi)
+    lb = project(reps, ap, buchi.ap)
+    n, n_letters = buchi.n_states, len(reps)
+    width = (n + 63) // 64
+    succ = np.zeros((n, n_letters, width), dtype=np.uint64)
+    for q, out in enumerate(buchi.edges):
+        for t, g in out:
+            succ[q, guard_holds(g, lb), t >> 6] |= np.uint64(1 << (t & 63))
+
+    def words(states) -> np.ndarray:
+        w = np.zeros(width, dtype=np.uint64)
+        for q in states:
+            w[q >> 6] |= np.uint64(1 << (q & 63))
+        return w
+
+    live_w, acc_w = words(tracker.live), words(tracker.accepting)
+    subset = tracking == "subset"
+    keys = [tracker.start]
+    ids = {tracker.start: 0}
+    n_nonempty = 1
+    rows = []
+    what = f"the {tracking} tracker of a {buchi.n_states}-state automaton"
+    k = 0
+    while k < len(keys):
+        if deadline is not None and time.monotonic() > deadline:
+            raise _timeout_error(what, deadline)
+        s, o, _ = keys[k]
+        k += 1
+        s2 = np.bitwise_or.reduce(succ[sorted(s)], axis=0) & live_w if s else np.zeros((n_letters, width), np.uint64)
+        if subset:
+            code = s2
+        else:
+            o2 = np.bitwise_or.reduce(succ[sorted(o)], axis=0) & s2 if o else np.zeros_like(s2)
+            code = np.concatenate([s2, o2 | (s2 & acc_w)], axis=1)
+        uniq, inverse = np.unique(code, axis=0, return_inverse=True)
+        targets = np.empty(len(uniq), dtype=np.int32)
+        for i, row in enumerate(uniq):
+            s_next = _set_of(row[:width])
+            if subset:
+                key = (s_next, _EMPTY, bool(s_next & tracker.accepting))
+            else:
+                o_next = _set_of(row[width:])
+                p_next = tracker.prune(s_next)
+                key = (s_next, _EMPTY, True) if p_next and o_next >= p_next else (s_next, o_next, False)
+            j = ids.get(key)
+            if j is None:
+                if s_next:
+                    if n_nonempty >= max_states:
+                        raise _budget_error(what, "max_states", max_states, n_nonempty + 1)
+                    n_nonempty += 1
+                j = ids[key] = len(keys)
+                keys.append(key)
+            targets[i] = j
+        rows.append(targets[inverse.reshape(-1)])
+    delta = np.stack(rows).astype(np.int32)
+    accepting = np.array([key[2] for key in keys], dtype=bool)
+    return TrackerTable(ap, reps, cubes, delta, accepting, keys)
+
+
 def tracking_automaton(buchi: Buchi, tracking: str = "subset", *, max_states: int = MAX_STATES) -> Buchi:
-    """The monitor's deterministic tracker D as a :class:`Buchi`.
+    """The monitor's deterministic tracker D as a :class:`Buchi` (from :func:`tracker_table`).
 
     State 0 is the pre-initial state (Q_0); the others are the reachable tracker states with a
     non-empty S (∅ is a rejecting sink and is left out); D accepts at accepting visits. With
     ``tracking="subset"`` this is the subset automaton (S' = Post(S, σ) ∩ Live, accepting where
-    S ∩ F ≠ ∅). State names list S (and O for breakpoint tracking).
-
-    D's edges are the tracker's own step (:meth:`_Tracker.step`, the monitor's hot-path function)
-    applied to one letter of each class of :func:`~ltl_envs.logic.ops.letter_classes`. A step is a
-    function of which transitions leaving S are enabled: for subset tracking of the set of live
-    targets, for breakpoint tracking of the ``(source, target)`` pairs, since the marks O follow
-    individual transitions. The classes are taken over exactly those tags, so every letter of a
-    class moves the tracker alike, and D is the monitor by construction.
+    S ∩ F ≠ ∅). State names list S (and O for breakpoint tracking). A guard lists the letter
+    classes of its edge (one cube each), so this form is for small automata; the exactness test
+    works on the table.
 
     Raises
     ------
     ResourceLimitError
         When D has more than ``max_states`` states (``limit="max_states"``).
     """
-    return _tracker_dfa(buchi, tracking, max_states, complete=False)
-
-
-def _tracker_dfa(buchi: Buchi, tracking: str, max_states: int, *, complete: bool) -> Buchi:
-    """:func:`tracking_automaton`; with ``complete`` the ∅ state is kept as a rejecting sink
-    (reading every letter), so D is complete as well as deterministic."""
-    tracker = _Tracker(buchi, tracking)
-    by_pair = tracking != "subset"
-    live = tracker.live
-    ids = {tracker.start: 0}
-    order = [tracker.start]
-    edges: list[list] = []
-    k = 0
-    while k < len(order):
-        key = order[k]
-        k += 1
-        outs = [((q, t) if by_pair else t, g) for q in sorted(key[0]) for t, g in buchi.edges[q] if t in live]
-        row = []
-        for cube, _ in letter_classes(outs):
-            nxt = tracker.step(key, cube[0])  # every letter of the class moves alike
-            if not nxt[0] and not complete:
-                continue
-            j = ids.get(nxt)
-            if j is None:
-                if len(order) >= max_states + complete:
-                    raise _budget_error(f"the {tracking} tracker of a {buchi.n_states}-state automaton",
-                                        "max_states", max_states, len(order) + 1 - complete)
-                j = ids[nxt] = len(order)
-                order.append(nxt)
-            row.append((j, (cube,)))
-        edges.append(row)
-    acc = [i for i, key in enumerate(order) if key[2]]
+    table = tracker_table(buchi, tracking, max_states=max_states)
+    full = (1 << len(table.ap)) - 1
+    cubes = table.cubes or [(int(x), full & ~int(x)) for x in table.letters]
+    sink = [i for i, key in enumerate(table.keys) if not key[0]]
+    keep = [i for i in range(len(table.keys)) if i not in sink]
+    renum = {i: j for j, i in enumerate(keep)}
+    edges = []
+    for i in keep:
+        by_target: dict[int, list] = {}
+        for c, t in enumerate(table.delta[i].tolist()):
+            if t in renum:
+                by_target.setdefault(renum[t], []).append(cubes[c])
+        edges.append([(t, tuple(cs)) for t, cs in by_target.items()])
 
     def name(key) -> str:
         s = "{" + ",".join(map(str, sorted(key[0]))) + "}"
         return s if tracking == "subset" else s + "/{" + ",".join(map(str, sorted(key[1]))) + "}"
 
-    return Buchi(buchi.ap, edges, [0], acc, names=[name(key) for key in order])
+    acc = [renum[i] for i in keep if table.accepting[i]]
+    d = Buchi(table.ap, edges, [0], acc, names=[name(table.keys[i]) for i in keep])
+    return d
 
 
 def subset_automaton(buchi: Buchi, *, max_states: int = MAX_STATES) -> Buchi:
@@ -427,48 +580,29 @@ def subset_automaton(buchi: Buchi, *, max_states: int = MAX_STATES) -> Buchi:
     return tracking_automaton(buchi, "subset", max_states=max_states)
 
 
-def _product(a: Buchi, b: Buchi, max_product: int, complete_b: bool = False) -> ProductGraph:
-    try:
-        return product_graph(a, b, complete_b=complete_b, max_states=max_product)
-    except ResourceLimitError as e:
-        raise _budget_error(f"the exactness test's product of a {a.n_states}-state and a "
-                            f"{b.n_states}-state automaton", "max_product", max_product,
-                            int(e.reached or 0)) from None
-
-
-def _included_in(d: Buchi, neg: Buchi, max_product: int) -> bool:
-    """L(d) ∩ L(neg) = ∅: no cycle of the product visiting F_d and F_neg (two acceptance sets)."""
-    p = _product(d, neg, max_product)
-    return not has_fair_cycle(p.graph, [p.accepting(0, d), p.accepting(1, neg)])
-
-
-def _covers(a: Buchi, d: Buchi, max_product: int) -> bool:
-    """L(a) ⊆ L(d) for a complete deterministic ``d``: no cycle of a × d visiting F_a on which d
-    stops visiting F_d (Inf(F_a) ∧ Fin(F_d) empty)."""
-    p = _product(a, d, max_product)
-    return not has_fair_cycle(p.graph, [p.accepting(0, a)], avoid=p.accepting(1, d))
-
-
 _EXACT_CACHE: dict[tuple, bool | None] = {}
 
 
 def tracking_exactness(buchi: Buchi, formula: Formula | str | None = None, *, tracking: str = "subset",
-                       max_states: int = MAX_STATES, max_product: int = MAX_PRODUCT) -> bool | None:
+                       max_states: int = MAX_STATES, max_product: int = MAX_PRODUCT,
+                       timeout: float | None = None) -> bool | None:
     """Whether accepting visits of ``tracking`` are an exact Büchi signal for ``formula``.
 
-    Exact means L(D) = L(φ) for the tracker automaton D (:func:`tracking_automaton`): D × A_¬φ
-    empty (A_¬φ = ``translate(formula.negate())``; a product with two acceptance sets, so no
+    Exact means L(D) = L(φ) for the tracker automaton D (:func:`tracker_table`): D × A_¬φ empty
+    (A_¬φ = ``translate(formula.negate())``; a product with two acceptance sets, so no
     degeneralisation) and no accepting cycle of A × D on which D stops accepting (A = ``buchi``,
-    D deterministic, so this is L(A) ⊆ L(D) without complementing an NBA), both decided by
-    :func:`~ltl_envs.logic.ops.has_fair_cycle` on a :func:`~ltl_envs.logic.ops.product_graph`.
-    Subset tracking always has L(A) ⊆ L(D), so only the first test runs, and deterministic
-    automata are exact under it without a formula. None when the formula is needed and unknown.
-    Cached per (formula, automaton, tracking).
+    D deterministic and complete, so this is L(A) ⊆ L(D) without complementing an NBA), both
+    decided by :func:`~ltl_envs.logic.ops.has_fair_cycle` on a
+    :func:`~ltl_envs.logic.ops.table_product`. D, A and A_¬φ read the same letter classes
+    (:func:`~ltl_envs.logic.ops.joint_alphabet`). Subset tracking always has L(A) ⊆ L(D), so
+    only the first test runs, and deterministic automata are exact under it without a formula.
+    None when the formula is needed and unknown. Cached per (formula, automaton, tracking).
 
     Raises
     ------
     ResourceLimitError
-        D has more than ``max_states`` states or a product more than ``max_product`` nodes.
+        D has more than ``max_states`` states, a product more than ``max_product`` nodes, or
+        the test took more than ``timeout`` seconds (``limit="timeout"``; None: no limit).
     """
     if formula is None:
         formula = buchi.formula
@@ -476,42 +610,72 @@ def tracking_exactness(buchi: Buchi, formula: Formula | str | None = None, *, tr
            buchi.initial, buchi.accepting, tracking)
     if key in _EXACT_CACHE:
         return _EXACT_CACHE[key]
+    deadline = None if timeout is None else time.monotonic() + timeout
     result: bool | None
     if tracking == "subset" and buchi.is_deterministic:
         result = True  # D is the automaton itself
     elif formula is None:
         result = None
     else:
-        # D with its ∅ sink: complete, for _covers; the sink never accepts, so _included_in agrees
-        d = _tracker_dfa(buchi, tracking, max_states, complete=True)
         from ltl_envs.logic import parse, translate
 
         if isinstance(formula, str):
             formula = parse(formula)
-        if tracking != "subset" and not d.accepting and not buchi.is_empty:
+        neg = translate(formula.negate())
+        ap, letters, cubes = joint_alphabet(buchi, neg)
+        d = tracker_table(buchi, tracking, letters=(ap, letters, cubes), max_states=max_states,
+                          deadline=deadline)
+
+        def on_limit(limit, reached):
+            if limit == "timeout":
+                return _timeout_error("the exactness test's product", deadline)
+            return _budget_error(f"the exactness test's product of a {len(d.keys)}-state tracker and "
+                                 f"an automaton", "max_product", max_product, int(reached or 0))
+
+        if tracking != "subset" and not d.accepting.any() and not buchi.is_empty:
             result = False  # no visit ever, yet some word is accepted
         else:
-            result = _included_in(d, translate(formula.negate()), max_product)
+            p = table_product(d.delta, moves(neg, project(letters, ap, neg.ap)), neg.initial,
+                              max_states=max_product, deadline=deadline, on_limit=on_limit)
+            result = not has_fair_cycle(p.graph, [d.accepting[p.states[:, 0]],
+                                                  _mask(neg.accepting, neg.n_states)[p.states[:, 1]]])
             if result and tracking != "subset":
-                result = _covers(buchi, d, max_product)
+                p = table_product(d.delta, moves(buchi, project(letters, ap, buchi.ap)), buchi.initial,
+                                  max_states=max_product, deadline=deadline, on_limit=on_limit)
+                result = not has_fair_cycle(p.graph, [_mask(buchi.accepting, buchi.n_states)[p.states[:, 1]]],
+                                            avoid=d.accepting[p.states[:, 0]])
     _EXACT_CACHE[key] = result
     return result
 
 
-def subset_exactness(buchi: Buchi, formula: Formula | str | None = None, *,
-                     max_states: int = MAX_STATES, max_product: int = MAX_PRODUCT) -> bool | None:
+def _mask(states, n: int) -> np.ndarray:
+    m = np.zeros(n, dtype=bool)
+    m[list(states)] = True
+    return m
+
+
+def subset_exactness(buchi: Buchi, formula: Formula | str | None = None, *, max_states: int = MAX_STATES,
+                     max_product: int = MAX_PRODUCT, timeout: float | None = None) -> bool | None:
     """:func:`tracking_exactness` of subset tracking (DESIGN.md)."""
     return tracking_exactness(buchi, formula, tracking="subset", max_states=max_states,
-                              max_product=max_product)
+                              max_product=max_product, timeout=timeout)
 
 
-def _choose_tracking(buchi: Buchi, formula, max_states: int, max_product: int) -> tuple[str, bool | None]:
-    """Subset tracking if exact, else breakpoint tracking if exact, else subset (inexact)."""
-    sub = tracking_exactness(buchi, formula, tracking="subset", max_states=max_states, max_product=max_product)
+def _choose_tracking(buchi: Buchi, formula, max_states: int, max_product: int,
+                     timeout: float | None) -> tuple[str, bool | None]:
+    """Subset tracking if exact, else breakpoint tracking if exact, else subset (inexact);
+    ``timeout`` bounds both tests together."""
+    deadline = None if timeout is None else time.monotonic() + timeout
+
+    def left() -> float | None:
+        return None if deadline is None else max(0.0, deadline - time.monotonic())
+
+    sub = tracking_exactness(buchi, formula, tracking="subset", max_states=max_states,
+                             max_product=max_product, timeout=left())
     if sub:
         return "subset", True
     bp = tracking_exactness(buchi, formula, tracking="breakpoint", max_states=max_states,
-                            max_product=max_product)
+                            max_product=max_product, timeout=left())
     if bp:
         return "breakpoint", True
     return "subset", (None if sub is None or bp is None else False)

@@ -31,6 +31,7 @@ from .guards import Guard, guard_and, guard_implies
 from .scc import adjacency, cyclic_components
 
 __all__ = ["intersect", "is_empty", "letter_classes", "ProductGraph", "product_graph", "has_fair_cycle",
+           "alphabet", "joint_alphabet", "project", "guard_holds", "moves", "table_product", "ENUMERATE_AP",
            "MAX_PRODUCT"]
 
 #: default state budget of :func:`product_graph`
@@ -309,3 +310,143 @@ def has_fair_cycle(graph: csr_matrix | Sequence[Sequence[int]], inf: Sequence[np
         hit[labels[m]] = True
         fair &= hit
     return bool(fair.any())
+
+
+# ---- tabulated letters: automata over letter classes as integer arrays -----------------------------
+#: up to this many propositions :func:`alphabet` enumerates the letters outright
+ENUMERATE_AP = 12
+
+
+def alphabet(guards: Sequence[Guard], n_ap: int) -> tuple[np.ndarray, list | None]:
+    """Representative letters of the classes on which every guard of ``guards`` is constant.
+
+    Returns ``(letters, cubes)``: with at most :data:`ENUMERATE_AP` propositions every letter is
+    its own class (``letters = arange(2^n_ap)``, ``cubes = None``); otherwise the classes are the
+    cubes of :func:`letter_classes` over the guards (symbolic, never 2^n_ap letters) and
+    ``letters[i]`` is the smallest letter of ``cubes[i]``. Masks are int64 (``object`` from 63
+    propositions on).
+
+    >>> letters, cubes = alphabet([((1, 0),), ((0, 1),)], 20)
+    >>> letters.tolist(), cubes
+    ([1, 0], [(1, 0), (0, 1)])
+    """
+    if n_ap <= ENUMERATE_AP:
+        return np.arange(1 << n_ap, dtype=np.int64), None
+    leaves = letter_classes(list(enumerate(guards)))
+    cubes = [c for c, _ in leaves]
+    dtype = np.int64 if n_ap < 63 else object
+    return np.array([p for p, _ in cubes], dtype=dtype), cubes
+
+
+def project(letters: np.ndarray, ap: Sequence[str], onto: Sequence[str]) -> np.ndarray:
+    """``letters`` over ``ap`` re-expressed as masks over ``onto`` (a subset of ``ap``)."""
+    if tuple(ap) == tuple(onto):
+        return letters
+    pos = {p: i for i, p in enumerate(ap)}
+    out = np.zeros(len(letters), dtype=letters.dtype)
+    for k, p in enumerate(onto):
+        out |= ((letters >> pos[p]) & 1) << k
+    return out
+
+
+def guard_holds(guard: Guard, letters: np.ndarray) -> np.ndarray:
+    """Boolean mask: which of ``letters`` satisfy ``guard`` (a DNF of ``(pos, neg)`` cubes)."""
+    out = np.zeros(len(letters), dtype=bool)
+    for p, n in guard:
+        out |= ((letters & p) == p) & ((letters & n) == 0)
+    return out
+
+
+def moves(buchi: Buchi, letters: np.ndarray) -> list[list[tuple[int, np.ndarray]]]:
+    """Per state ``q``: ``(target, indices of the letters enabling q -> target)`` (letters over ``buchi.ap``)."""
+    out = []
+    for row in buchi.edges:
+        out.append([(t, idx) for t, g in row if len(idx := np.flatnonzero(guard_holds(g, letters)))])
+    return out
+
+
+def table_product(delta: np.ndarray, nba_moves: list[list[tuple[int, np.ndarray]]], initial: Sequence[int],
+                  d0: int = 0, *, max_states: int = MAX_PRODUCT, deadline: float | None = None,
+                  on_limit=None) -> ProductGraph:
+    """The reachable product of a complete deterministic automaton and an NBA, both tabulated.
+
+    ``delta[d, i]`` is the deterministic successor of ``d`` on letter class ``i``;
+    ``nba_moves`` is :func:`moves` of the NBA over the same classes. Node ``(d, q)`` has an edge
+    to ``(delta[d, i], t)`` for every class ``i`` enabling ``q -> t``; the start nodes are
+    ``(d0, q)`` for ``q`` in ``initial``. ``states[:, 0]`` is ``d``, ``states[:, 1]`` is ``q``.
+    Breadth first, one numpy pass per (level, NBA transition).
+
+    Raises
+    ------
+    ResourceLimitError
+        More than ``max_states`` nodes (``limit="max_states"``), or ``deadline``
+        (:func:`time.monotonic`) passed (``limit="timeout"``); ``on_limit(limit, reached)``
+        may build the error instead.
+    """
+    import time
+
+    n_d = delta.shape[0]
+    n_q = len(nba_moves)
+
+    def limit(name, value, reached):
+        if on_limit is not None:
+            return on_limit(name, reached)
+        return ResourceLimitError(f"the product of a {n_d}-state deterministic automaton and a "
+                                  f"{n_q}-state automaton exceeds {name}={value}; raise {name} to build it",
+                                  limit=name, value=value, reached=reached)
+
+    ids = np.full(n_d * n_q, -1, dtype=np.int64)
+    start = np.array(sorted(set(initial)), dtype=np.int64) + d0 * n_q
+    ids[start] = np.arange(len(start))
+    keys = [start]
+    n_nodes = len(start)
+    frontier = start
+    src_parts: list[np.ndarray] = []
+    dst_parts: list[np.ndarray] = []
+    chunk = max(1, (1 << 22) // max(1, delta.shape[1]))
+    while len(frontier):
+        fd, fq = np.divmod(frontier, n_q)
+        fid = ids[frontier]
+        level_src, level_dst = [], []
+        for q in np.unique(fq).tolist():
+            sel = fq == q
+            ds, srcs = fd[sel], fid[sel]
+            for t, idx in nba_moves[q]:
+                for c in range(0, len(ds), chunk):
+                    if deadline is not None and time.monotonic() > deadline:
+                        raise limit("timeout", None, n_nodes)
+                    nxt = delta[ds[c:c + chunk]][:, idx]
+                    row = np.arange(nxt.shape[0], dtype=np.int64)[:, None] + c
+                    pair = np.unique((row * n_d + nxt).ravel())
+                    level_src.append(srcs[pair // n_d])
+                    level_dst.append((pair % n_d) * n_q + t)
+        if not level_src:
+            break
+        src = np.concatenate(level_src)
+        dst = np.concatenate(level_dst)
+        fresh = np.unique(dst[ids[dst] < 0])
+        if n_nodes + len(fresh) > max_states:
+            raise limit("max_states", max_states, n_nodes + len(fresh))
+        ids[fresh] = np.arange(n_nodes, n_nodes + len(fresh))
+        n_nodes += len(fresh)
+        keys.append(fresh)
+        src_parts.append(src)
+        dst_parts.append(ids[dst])
+        frontier = fresh
+    key = np.concatenate(keys)
+    states = np.stack(np.divmod(key, n_q), axis=1).astype(np.int64)
+    src = np.concatenate(src_parts) if src_parts else np.zeros(0, dtype=np.int64)
+    dst = np.concatenate(dst_parts) if dst_parts else np.zeros(0, dtype=np.int64)
+    graph = csr_matrix((np.ones(len(src), dtype=bool), (src, dst)), shape=(n_nodes, n_nodes))
+    return ProductGraph(states, graph)
+
+
+def joint_alphabet(*automata: Buchi) -> tuple[tuple[str, ...], np.ndarray, list | None]:
+    """:func:`alphabet` of the guards of several automata over the sorted union of their
+    propositions: ``(ap, letters, cubes)``; every guard of every automaton is constant on a class."""
+    ap = tuple(sorted(set().union(*(a.ap for a in automata))))
+    if len(ap) <= ENUMERATE_AP:
+        return (ap,) + alphabet((), len(ap))
+    index = {p: i for i, p in enumerate(ap)}
+    guards = [_reindex(g, a.ap, index) for a in automata for out in a.edges for _, g in out]
+    return (ap,) + alphabet(guards, len(ap))
