@@ -189,6 +189,7 @@ class LtlEnv(gymnasium.Env):
     | `tracking`         | `"auto"`         | accepting visits by `"subset"` or `"breakpoint"` tracking; `"auto"` picks an exact one |
     | `automaton_size`   | `|Q|`            | length of the `automaton` observation (room for other tasks given in `reset(options={"task": ...})`) |
     | `render_size`      | `(480, 480)`     | frame size in pixels                                        |
+    | `monitor_budget`   | `None`           | budgets of the monitor's exactness test, a dict with any of `max_states` (50,000), `max_product` (200,000), `timeout` (10 s; past it `info["exact"]` is None, undecided, with a warning; `monitor.exact_reason`), see :class:`~ltl_envs.envs.monitor.Monitor` |
 
     ``reset(options={"task": "F r3"})`` changes the task for that episode (translation cached); the
     task may be LTL text, a Formula or a TaskSpec, as for the constructor. ``options`` must be a
@@ -230,6 +231,7 @@ class LtlEnv(gymnasium.Env):
         tracking: str = "auto",
         automaton_size: int | None = None,
         render_size: tuple[int, int] = (480, 480),
+        monitor_budget: Mapping[str, Any] | None = None,
     ) -> None:
         from ltl_envs.world.robot import DYNAMICS
         from ltl_envs.world.sim import MAX_SUBSTEPS, _check_dt, _check_substeps, required_substeps
@@ -291,6 +293,10 @@ class LtlEnv(gymnasium.Env):
 
         self.n_robots = len(sc.robots)
         self.tracking = tracking
+        self._monitor_budget = dict(monitor_budget or {})
+        if set(self._monitor_budget) - {"max_states", "max_product", "timeout"}:
+            raise ParameterError(f"monitor_budget takes the keys max_states, max_product, timeout; got "
+                                 f"{sorted(self._monitor_budget)}")
         self._task_cache: dict[str, tuple[Buchi, Monitor]] = {}
         self._default_task = sc.task.combined
         if not self._default_task:
@@ -374,7 +380,8 @@ class LtlEnv(gymnasium.Env):
             if unknown:
                 self.scenario.with_task(text)  # raises UnknownPropositionError with a suggestion
             buchi = translate(formula)
-            hit = (buchi, Monitor(buchi, self.propositions, formula=formula, tracking=self.tracking))
+            hit = (buchi, Monitor(buchi, self.propositions, formula=formula, tracking=self.tracking,
+                                   **self._monitor_budget))
             self._task_cache[text] = hit
         return hit
 

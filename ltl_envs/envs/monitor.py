@@ -34,9 +34,17 @@ L(D) = L(φ): D × A_¬φ and A × ¬D both empty.
 
 ``tracking="auto"`` (default) uses subset tracking when it is exact, else breakpoint tracking
 when that is exact, else subset tracking with ``exact=False``. ``exact`` is None when undecided
-(no formula for a nondeterministic automaton). The constructions are bounded: more than
-``max_states`` tracker states or ``max_product`` product nodes raise
-:class:`~ltl_envs.errors.ResourceLimitError` naming the keyword that raises the budget.
+(no formula for a nondeterministic automaton, or the test ran past ``timeout``; see
+:attr:`Monitor.exact_reason`). The constructions are bounded: more than ``max_states`` tracker
+states or ``max_product`` product nodes raise :class:`~ltl_envs.errors.ResourceLimitError`
+naming the keyword that raises the budget; the test's running time is bounded by ``timeout``
+(default 10 s), past which the monitor falls back to ``exact=None`` with a warning.
+
+The test runs on tabulated letter classes (:func:`~ltl_envs.logic.ops.joint_alphabet`: every
+letter up to 12 propositions, else cubes on which every guard is constant): the tracker D is a
+``(states × classes)`` int table built one numpy pass per state over uint64 bitsets
+(:func:`tracker_table`), and the products with D are built level by level
+(:func:`~ltl_envs.logic.ops.table_product`).
 
 Hot path: tracker states are interned as small ints and ``(state, letter) -> Verdict`` is
 memoised, so after warm-up :meth:`Monitor.advance` is one dictionary lookup. Letters are ``int``
@@ -212,16 +220,25 @@ class Monitor:
         tracker states the monitor interns while running (at most those of D, plus ∅).
     max_product : int
         Node budget of each product graph of the exactness test.
+    timeout : float or None
+        Seconds the exactness test (tracker construction, simulation, products) may take,
+        default :data:`TIMEOUT` (10 s); None: no limit. Past it the monitor still constructs,
+        with ``exact=None`` (undecided: never a wrong True/False), subset tracking (or the
+        ``tracking`` asked for), the reason in :attr:`exact_reason` and a ``RuntimeWarning``: a
+        large but legitimate task still gives a working env.
 
     Raises
     ------
     ResourceLimitError
-        A budget is exceeded (``limit`` names it: ``"max_states"`` or ``"max_product"``).
+        A state budget is exceeded (``limit`` names it: ``"max_states"`` or ``"max_product"``).
 
     Attributes
     ----------
     exact : bool or None
-        Whether accepting visits are an exact Büchi signal (see :func:`tracking_exactness`).
+        Whether accepting visits are an exact Büchi signal (see :func:`tracking_exactness`);
+        None when undecided.
+    exact_reason : str or None
+        Why ``exact`` is None (timeout, no formula, or ``exact=None`` passed); None otherwise.
     tracking : str
         The construction in use, ``"subset"`` or ``"breakpoint"``.
 
@@ -494,6 +511,15 @@ def tracker_table(buchi: Buchi, tracking: str = "subset", *, letters: tuple | No
         return w
 
     live_w, acc_w = words(tracker.live), words(tracker.accepting)
+    packed = n <= 32
+    decoded: dict[int, frozenset] = {}
+
+    def sets(c: int) -> frozenset:
+        out = decoded.get(c)
+        if out is None:
+            out = decoded[c] = _set_of(np.array([c], dtype=np.uint64))
+        return out
+
     subset = tracking == "subset"
     keys = [tracker.start]
     ids = {tracker.start: 0}
@@ -512,14 +538,18 @@ def tracker_table(buchi: Buchi, tracking: str = "subset", *, letters: tuple | No
         else:
             o2 = np.bitwise_or.reduce(succ[sorted(o)], axis=0) & s2 if o else np.zeros_like(s2)
             code = np.concatenate([s2, o2 | (s2 & acc_w)], axis=1)
-        uniq, inverse = np.unique(code, axis=0, return_inverse=True)
+        if packed:  # one uint64 per class: S' (and O' in the high half)
+            code = code[:, 0] if subset else code[:, 0] | (code[:, 1] << np.uint64(32))
+            uniq, inverse = np.unique(code, return_inverse=True)
+            pairs = [(sets(c & 0xFFFFFFFF), sets(c >> 32)) for c in uniq.tolist()]
+        else:
+            uniq, inverse = np.unique(code, axis=0, return_inverse=True)
+            pairs = [(_set_of(row[:width]), _set_of(row[width:])) for row in uniq]
         targets = np.empty(len(uniq), dtype=np.int32)
-        for i, row in enumerate(uniq):
-            s_next = _set_of(row[:width])
+        for i, (s_next, o_next) in enumerate(pairs):
             if subset:
                 key = (s_next, _EMPTY, bool(s_next & tracker.accepting))
             else:
-                o_next = _set_of(row[width:])
                 p_next = tracker.prune(s_next)
                 key = (s_next, _EMPTY, True) if p_next and o_next >= p_next else (s_next, o_next, False)
             j = ids.get(key)

@@ -15,8 +15,10 @@ from hypothesis import strategies as st
 
 from tests.logic.strategies import formulas, lassos
 
-from ltl_envs.envs.monitor import Monitor, Verdict, subset_automaton, subset_exactness, tracking_automaton
-from ltl_envs.errors import ResourceLimitError, UnknownPropositionError
+from ltl_envs.envs.monitor import (Monitor, Verdict, subset_automaton, subset_exactness, tracker_table,
+                                   tracking_automaton, tracking_exactness)
+from ltl_envs.errors import ParameterError, ResourceLimitError, UnknownPropositionError
+from ltl_envs.logic.guards import label_mask
 from ltl_envs.logic.formula import Always, And, Ap, Eventually
 from ltl_envs.logic.buchi import Buchi
 from ltl_envs.logic.guards import TRUE_GUARD
@@ -257,25 +259,62 @@ def test_live_tracker_budget():
             m.advance(x)
 
 
-def test_default_budgets_allow_the_builtin_sizes():
-    # the repro: eight recurrence conjuncts. Before the fix the exactness tracker had no
-    # accepting states (letter classes split per target, not per (source, target) transition)
-    text = " & ".join(f"G F p{i}" for i in range(8))
+@pytest.mark.parametrize("k", [8, 9, 10])
+def test_default_budgets_allow_the_builtin_sizes(k):
+    # the repro (eight recurrence conjuncts) and beyond. Before the fix the exactness
+    # tracker had no accepting states (letter classes split per target, not per (source, target)
+    # transition); before the tabulated construction k = 9, 10 took minutes
+    text = " & ".join(f"G F p{i}" for i in range(k))
     b = translate(text)
     m = Monitor(b)
-    assert (m.tracking, m.exact) == ("breakpoint", True)
-    d = tracking_automaton(b, "breakpoint")
-    word = [frozenset({f"p{i}"}) for i in range(8)]
+    assert (m.tracking, m.exact, m.exact_reason) == ("breakpoint", True, None)
+    d = tracker_table(b, "breakpoint")  # the exactness test's D, built apart from the monitor
+    assert d.accepting.any()
+    word = [frozenset({f"p{i}"}) for i in range(k)]
+    mask = [label_mask(x, d.ap) for x in word]
     v = m.reset(word[0])
-    s = d.step(d.initial, word[0])
-    assert bool(s & d.accepting) == v.accepting
-    for t in range(1, 8 * 40):
-        x = word[t % 8]
-        v = m.advance(x)
-        s = d.step(s, x)
-        assert bool(s & d.accepting) == v.accepting, t  # D is the monitor, step by step
+    s = d.step(0, mask[0])
+    assert d.accepting[s] == v.accepting and d.keys[s][0] == v.states
+    for t in range(1, k * 40):
+        v = m.advance(word[t % k])
+        s = d.step(s, mask[t % k])
+        # D is the monitor, step by step: same S, same marks, same visits
+        assert (d.accepting[s], d.keys[s][0], d.keys[s][1]) == (v.accepting, v.states, m.marks()), t
     assert evaluate(parse(text), [], word) and _monitor_accepts(m, [], word)
-    assert not _monitor_accepts(m, [], word[:7]) and not evaluate(parse(text), [], word[:7])
+    assert not _monitor_accepts(m, [], word[:-1]) and not evaluate(parse(text), [], word[:-1])
+
+
+def test_timeout_falls_back_to_undecided():
+    # a formula no other test translates, so the exactness cache cannot answer first
+    text = " & ".join(f"G F q{i}" for i in range(9))
+    with pytest.warns(RuntimeWarning, match="timeout=0"):
+        m = Monitor(translate(text), formula=text, timeout=0)
+    assert m.exact is None and "timeout" in m.exact_reason
+    assert m.tracking == "subset"
+    word = [frozenset({f"q{i}"}) for i in range(9)]
+    assert _monitor_accepts(m, [], word)  # the monitor still runs
+    with pytest.warns(RuntimeWarning):
+        assert Monitor(translate(text), formula=text, tracking="breakpoint", timeout=0).tracking == "breakpoint"
+    with pytest.raises(ResourceLimitError, match="timeout") as e:
+        tracking_exactness(translate(text), text, tracking="breakpoint", timeout=0)
+    assert e.value.limit == "timeout"
+    with pytest.raises(ParameterError, match="timeout"):
+        Monitor(translate(text), formula=text, timeout=-1)
+
+
+def test_env_passes_the_monitor_budget_through():
+    from ltl_envs.envs.ltl_env import LtlEnv
+
+    task = " & ".join(f"G F p{i}" for i in range(3)) + " & G F (p0 & p1)"
+    kw = dict(scenario="grid", scenario_kwargs={"n": 3, "n_labels": 4, "seed": 0}, task=task)
+    with pytest.warns(RuntimeWarning, match="timeout"):
+        env = LtlEnv(**kw, monitor_budget={"timeout": 0})
+    _, info = env.reset(seed=0)
+    assert info["exact"] is None and "timeout" in env.monitor.exact_reason
+    with pytest.raises(ParameterError, match="monitor_budget"):
+        LtlEnv(**kw, monitor_budget={"time": 1})
+    with pytest.raises(ResourceLimitError, match="max_states=1"):
+        LtlEnv(**kw, monitor_budget={"max_states": 1})
 
 
 def test_exactness_unknown_without_formula():
