@@ -398,13 +398,10 @@ PROPS10 = tuple(f"p{i}" for i in range(10))
 
 @st.composite
 def _recurrence_persistence(draw):
-    """A conjunction of G F p and F G p over distinct propositions (k ≤ 10 conjuncts in all,
-    at most 6 recurrence ones, to keep the exactness test of the draw small)."""
+    """A conjunction of G F p and F G p over distinct propositions (k ≤ 10 conjuncts in all)."""
     k = draw(st.integers(1, 10))
     props = draw(st.permutations(PROPS10))[:k]
     kinds = draw(st.lists(st.booleans(), min_size=k, max_size=k))  # True: G F, False: F G
-    if sum(kinds) > 6:
-        kinds = [i < 6 for i in range(k)]
     parts = [Always(Eventually(Ap(p))) if gf else Eventually(Always(Ap(p))) for p, gf in zip(props, kinds)]
     return (And(*parts) if len(parts) > 1 else parts[0]), props, all(kinds)
 
