@@ -25,12 +25,17 @@ for ``b`` stays in S_t, so every ``b`` counts). The signal is *exact* iff L(D) �
 once per task as the emptiness of D × A_¬φ.
 
 With ``tracking="breakpoint"`` the monitor also tracks O_t ⊆ S_t, the states reached, since the
-last breakpoint, by a run that visited F: O_t = (Post(O_{t−1}, σ_t) ∩ S_t) ∪ (S_t ∩ F). A visit
+last breakpoint, by a run that visited F without leaving its SCC (Post_∈ follows only the edges
+inside the source's SCC): O_t = (Post_∈(O_{t−1}, σ_t) ∪ (Post_∈(S_{t−1}, σ_t) ∩ F)) ∩ S_t. A visit
 (a *breakpoint*) is O_t ⊇ P_t ≠ ∅, after which O_t = ∅ (the breakpoint idea of Miyano and
 Hayashi); P_t is S_t without the states that another state of S_t directly simulates (their
-runs are matched, visit for visit, by the simulating state's). This is exact for recurrence tasks
-such as ``G F a & G F b`` where subset tracking is not. Its exactness is decided as
-L(D) = L(φ): D × A_¬φ and A × ¬D both empty.
+runs are matched, visit for visit, by the simulating state's) and without the states whose SCC
+holds no accepting cycle (a run that stays there never accepts; for PickDrop's
+``F (drop_a & F drop_b) & G F photo`` the state still waiting for ``drop_b``). Marks do not cross
+SCCs, so a run that keeps entering the accepting SCC afresh does not count as a visit. This is
+exact for recurrence tasks such as ``G F a & G F b`` where subset tracking is not. Its exactness
+is decided as L(D) = L(φ): D × A_¬φ and A × ¬D both empty, so the rule is checked per task and
+the flag never relies on it being right.
 
 ``tracking="auto"`` (default) uses subset tracking when it is exact, else breakpoint tracking
 when that is exact, else subset tracking with ``exact=False``. ``exact`` is None when undecided
@@ -125,19 +130,29 @@ class _Tracker:
         self.start = (frozenset(buchi.initial), _EMPTY, False)
         self._prune_cache: dict[frozenset, frozenset] = {}
         self._sim = _direct_simulation(buchi, deadline) if tracking == "breakpoint" else None
+        # states whose SCC holds no accepting cycle: a run stays there only by never accepting
+        scc = self._scc = buchi.scc
+        good = {scc[f] for f in buchi.accepting_cycles}
+        self._transient = frozenset(q for q in self.live if scc[q] not in good)
 
     def prune(self, s: frozenset) -> frozenset:
-        """S without the states another state of S strictly simulates (one per equivalence class)."""
+        """S without the states another state of S strictly simulates (one per equivalence class),
+        and without the states whose SCC holds no accepting cycle."""
         out = self._prune_cache.get(s)
         if out is None:
             sim = self._sim
             keep = []
-            for q in sorted(s):
+            for q in sorted(s - self._transient):
                 dominated = any(r != q and (q, r) in sim and ((r, q) not in sim or r < q) for r in s)
                 if not dominated:
                     keep.append(q)
             out = self._prune_cache[s] = frozenset(keep)
         return out
+
+    def _post_within(self, states: frozenset, amask: int) -> set:
+        """The successors of ``states`` on ``amask`` inside each source's own SCC."""
+        scc, succ = self._scc, self.buchi.successors
+        return {t for q in states for t in succ(q, amask) if scc[t] == scc[q]}
 
     def step(self, key: tuple, amask: int) -> tuple:
         s, o, _ = key
@@ -146,7 +161,9 @@ class _Tracker:
         if self.tracking == "subset":
             return (s2, _EMPTY, bool(s2 & self.accepting))
         # marks flow along every tracked run; only the unpruned states must carry one
-        o2 = (buchi.step(o, amask) & s2) | (s2 & self.accepting)
+        # marks follow the runs inside an SCC only: entering an SCC at an accepting state (a
+        # transient run re-entering again and again) is not a visit of a run that stays
+        o2 = (self._post_within(o, amask) | (self._post_within(s, amask) & self.accepting)) & s2
         p2 = self.prune(s2)
         if p2 and o2 >= p2:
             return (s2, _EMPTY, True)
@@ -500,9 +517,13 @@ def tracker_table(buchi: Buchi, tracking: str = "subset", *, letters: tuple | No
     n, n_letters = buchi.n_states, len(reps)
     width = (n + 63) // 64
     succ = np.zeros((n, n_letters, width), dtype=np.uint64)
+    within = np.zeros_like(succ)  # the edges inside an SCC, along which marks flow
     for q, out in enumerate(buchi.edges):
         for t, g in out:
-            succ[q, guard_holds(g, lb), t >> 6] |= np.uint64(1 << (t & 63))
+            hold = guard_holds(g, lb)
+            succ[q, hold, t >> 6] |= np.uint64(1 << (t & 63))
+            if buchi.scc[t] == buchi.scc[q]:
+                within[q, hold, t >> 6] |= np.uint64(1 << (t & 63))
 
     def words(states) -> np.ndarray:
         w = np.zeros(width, dtype=np.uint64)
@@ -536,8 +557,10 @@ def tracker_table(buchi: Buchi, tracking: str = "subset", *, letters: tuple | No
         if subset:
             code = s2
         else:
-            o2 = np.bitwise_or.reduce(succ[sorted(o)], axis=0) & s2 if o else np.zeros_like(s2)
-            code = np.concatenate([s2, o2 | (s2 & acc_w)], axis=1)
+            o2 = np.bitwise_or.reduce(within[sorted(o)], axis=0) if o else np.zeros_like(s2)
+            if s:
+                o2 |= np.bitwise_or.reduce(within[sorted(s)], axis=0) & acc_w
+            code = np.concatenate([s2, o2 & s2], axis=1)
         if packed:  # one uint64 per class: S' (and O' in the high half)
             code = code[:, 0] if subset else code[:, 0] | (code[:, 1] << np.uint64(32))
             uniq, inverse = np.unique(code, return_inverse=True)

@@ -157,8 +157,9 @@ def test_fg_is_inexact(tracking):
     # more than F G p (here (p !p)^ω, which keeps the subset {q0, q1} recurring), so subset
     # tracking over-counts accepting visits and the emptiness test must say so.
     # The same holds for any deterministic tracker, so breakpoint tracking cannot be exact either.
-    # Breakpoint tracking errs the other way: the state waiting to guess the point from which
-    # a holds forever stays in S_t unmarked, so a^ω never reaches a breakpoint.
+    # Breakpoint tracking ignores the state waiting to guess the point from which a holds
+    # forever (its SCC has no accepting cycle), so it errs the same way on (a a !a)^ω: each
+    # second a of a block is a breakpoint, though a never holds forever.
     f = parse("F G a")
     m = Monitor(translate(f), AP, tracking=tracking)
     assert m.exact is False
@@ -167,8 +168,9 @@ def test_fg_is_inexact(tracking):
         witness = ([], [p, np_])
         assert _monitor_accepts(m, *witness) is True and evaluate(f, *witness) is False
     else:
-        witness = ([], [p])
-        assert _monitor_accepts(m, *witness) is False and evaluate(f, *witness) is True
+        witness = ([], [p, p, np_])
+        assert _monitor_accepts(m, *witness) is True and evaluate(f, *witness) is False
+        assert _monitor_accepts(m, [], [p]) is True  # and a^ω is rewarded, as it should be
     found = _counterexample(m, f)
     assert found is not None and _monitor_accepts(m, *found) != evaluate(f, *found)
 
@@ -419,3 +421,21 @@ def test_exact_flag_on_gf_fg_conjunctions(task, data):
     words.append(([], [frozenset({p}) for p in props]))
     words.append(([], [frozenset(props)]))
     _check_flag(f, m, words)
+
+
+def test_pickdrop_task_is_exact_under_breakpoint_tracking():
+    # PickDrop's task: the state still waiting for drop_b stays in S_t forever; it is left out of
+    # the breakpoint condition (no accepting cycle in its SCC), and a run entering the photo
+    # component afresh at every drop_b does not count, so (drop_b)^ω after the drops is no visit
+    ap = ("drop_a", "drop_b", "photo")
+    f = parse("F (drop_a & F drop_b) & G F photo")
+    m = Monitor(translate(f), ap, formula=f)
+    assert (m.tracking, m.exact) == ("breakpoint", True)
+    letters = [frozenset(p for p, bit in zip(ap, bits) if bit) for bits in itertools.product((0, 1), repeat=3)]
+    a, b, photo = ({"drop_a"}, {"drop_b"}, {"photo"})
+    assert not _monitor_accepts(m, [a, b], [b]) and _monitor_accepts(m, [a, b], [photo])
+    for nu in (0, 1, 2):
+        for u in itertools.product(letters, repeat=nu):
+            for nv in (1, 2):
+                for v in itertools.product(letters, repeat=nv):
+                    assert _monitor_accepts(m, list(u), list(v)) == evaluate(f, list(u), list(v)), (u, v)
