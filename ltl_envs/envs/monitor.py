@@ -79,12 +79,16 @@ from ltl_envs.logic.ops import (MAX_PRODUCT, alphabet, guard_holds, has_fair_cyc
 
 __all__ = ["Monitor", "Verdict", "TRACKINGS", "TrackerTable", "tracker_table", "subset_automaton",
            "tracking_automaton", "tracking_exactness", "subset_exactness", "MAX_STATES", "MAX_PRODUCT",
-           "TIMEOUT"]
+           "TIMEOUT", "MAX_TABLE", "UNDECIDED_LIMITS"]
 
 #: default state budget of the tracker (:func:`tracking_automaton`, and the states a monitor interns)
 MAX_STATES = 50_000
 #: default time budget (seconds) of the exactness decision of :class:`Monitor`
 TIMEOUT = 10.0
+#: bound on the cells (states × letter classes, int32) of a :func:`tracker_table` (128 MB)
+MAX_TABLE = 1 << 25
+#: limits past which :class:`Monitor` leaves its exactness undecided instead of raising
+UNDECIDED_LIMITS = ("timeout", "max_classes", "max_table")
 #: accepting-visit constructions (see the module docstring)
 TRACKINGS = ("subset", "breakpoint")
 
@@ -171,6 +175,8 @@ class _Tracker:
 
 
 _SIM_CACHE: dict[tuple, frozenset] = {}
+#: :func:`_direct_simulation` is computed when |Live|³ · classes stays below this (else identity)
+SIM_WORK = 1 << 28
 
 
 def _direct_simulation(buchi: Buchi, deadline: float | None = None) -> frozenset:
@@ -178,8 +184,10 @@ def _direct_simulation(buchi: Buchi, deadline: float | None = None) -> frozenset
 
     r simulates q when q ∈ F implies r ∈ F and every move of q on a letter is matched by a move
     of r on the same letter into a state simulating q's target; then L(q) ⊆ L(r). Decided on
-    the automaton's letter classes (:func:`~ltl_envs.logic.ops.alphabet`), one integer matrix
-    product per pair and round. Cached per automaton.
+    the automaton's letter classes (:func:`~ltl_envs.logic.ops.alphabet`), all pairs at once,
+    two integer matrix products per refinement round (no BLAS threads). Automata whose
+    |Live|³ · classes exceeds :data:`SIM_WORK` get the identity relation (no pruning: a size
+    rule, so the monitor and its exactness test always agree). Cached per automaton.
     """
     key = (buchi.ap, buchi.edges, buchi.accepting)
     hit = _SIM_CACHE.get(key)
@@ -187,29 +195,37 @@ def _direct_simulation(buchi: Buchi, deadline: float | None = None) -> frozenset
         return hit
     live = sorted(buchi.live)
     n = len(live)
+    identity = frozenset((q, q) for q in live)
+    guards = [g for out in buchi.edges for _, g in out]
+    try:
+        letters, _ = alphabet(guards, len(buchi.ap), max_classes=max(1, SIM_WORK // max(1, n ** 3)))
+    except ResourceLimitError:
+        _SIM_CACHE[key] = identity
+        return identity
+    n_letters = len(letters)
+    if n ** 3 * n_letters > SIM_WORK:
+        _SIM_CACHE[key] = identity
+        return identity
     pos = {q: i for i, q in enumerate(live)}
-    letters, _ = alphabet([g for out in buchi.edges for _, g in out], len(buchi.ap))
-    succ = np.zeros((n, len(letters), n), dtype=np.int32)  # succ[q, a, t]: q -> t on class a
+    succ = np.zeros((n, n_letters, n), dtype=np.int32)  # succ[q, a, t]: q -> t on class a
     for q in live:
         for t, g in buchi.edges[q]:
             if t in pos:
                 succ[pos[q], :, pos[t]] = guard_holds(g, letters)
     acc = np.array([q in buchi.accepting for q in live], dtype=bool)
     rel = ~acc[:, None] | acc[None, :]  # rel[q, r]: r may simulate q
-    changed = True
-    while changed:
-        changed = False
-        for i in range(n):
-            for j in range(n):
-                if not rel[i, j] or i == j:
-                    continue
-                if deadline is not None and time.monotonic() > deadline:
-                    raise _timeout_error("the direct simulation of the task automaton", deadline)
-                # matched[a, t]: some move of j on a reaches a state simulating t
-                matched = (succ[j] @ rel.T.astype(np.int32)) > 0
-                if (succ[i].astype(bool) & ~matched).any():
-                    rel[i, j] = False
-                    changed = True
+    flat = succ.reshape(n * n_letters, n)
+    while True:
+        if deadline is not None and time.monotonic() > deadline:
+            raise _timeout_error("the direct simulation of the task automaton", deadline)
+        # matched[r, a, t]: some move of r on class a reaches a state simulating t
+        matched = (flat @ rel.T.astype(np.int32)).reshape(n, n_letters, n) > 0
+        # unmatched[q, r]: a move of q on some class that r cannot match
+        unmatched = (succ.reshape(n, -1) @ (~matched).reshape(n, -1).T.astype(np.int32)) > 0
+        refined = rel & ~unmatched
+        if (refined == rel).all():
+            break
+        rel = refined
     out = frozenset((live[i], live[j]) for i, j in zip(*np.nonzero(rel)))
     _SIM_CACHE[key] = out
     return out
@@ -242,7 +258,9 @@ class Monitor:
         default :data:`TIMEOUT` (10 s); None: no limit. Past it the monitor still constructs,
         with ``exact=None`` (undecided: never a wrong True/False), subset tracking (or the
         ``tracking`` asked for), the reason in :attr:`exact_reason` and a ``RuntimeWarning``: a
-        large but legitimate task still gives a working env.
+        large but legitimate task still gives a working env. The same holds when the test's
+        letter classes exceed :data:`~ltl_envs.logic.ops.MAX_CLASSES` or its tracker table
+        :data:`MAX_TABLE` cells (memory bounds of the tabulation, :data:`UNDECIDED_LIMITS`).
 
     Raises
     ------
@@ -309,12 +327,15 @@ class Monitor:
                     exact = tracking_exactness(buchi, formula, tracking=tracking, max_states=max_states,
                                                max_product=max_product, timeout=timeout)
             except ResourceLimitError as e:
-                if e.limit != "timeout":
+                if e.limit not in UNDECIDED_LIMITS:
                     raise
                 tracking = "subset" if tracking == "auto" else tracking
                 exact = None
-                self.exact_reason = (f"the exactness test did not finish within timeout={timeout} s; "
-                                     f"raise it with timeout=... (None: no limit)")
+                if e.limit == "timeout":
+                    self.exact_reason = (f"the exactness test did not finish within timeout={timeout} s; "
+                                         f"raise it with timeout=... (None: no limit)")
+                else:
+                    self.exact_reason = f"the exactness test is too large to decide: {e}"
                 warnings.warn(f"Monitor: {self.exact_reason}; info['exact'] is None (undecided) and "
                               f"{tracking} tracking is used", RuntimeWarning, stacklevel=2)
         elif tracking == "auto":
@@ -585,6 +606,10 @@ def tracker_table(buchi: Buchi, tracking: str = "subset", *, letters: tuple | No
                 keys.append(key)
             targets[i] = j
         rows.append(targets[inverse.reshape(-1)])
+        if len(keys) * n_letters > MAX_TABLE:
+            raise ResourceLimitError(
+                f"{what}: {len(keys)} states × {n_letters} letter classes exceed the table bound "
+                f"MAX_TABLE={MAX_TABLE}", limit="max_table", value=MAX_TABLE, reached=len(keys) * n_letters)
     delta = np.stack(rows).astype(np.int32)
     accepting = np.array([key[2] for key in keys], dtype=bool)
     return TrackerTable(ap, reps, cubes, delta, accepting, keys)
@@ -675,7 +700,7 @@ def tracking_exactness(buchi: Buchi, formula: Formula | str | None = None, *, tr
         if isinstance(formula, str):
             formula = parse(formula)
         neg = translate(formula.negate())
-        ap, letters, cubes = joint_alphabet(buchi, neg)
+        ap, letters, cubes = joint_alphabet(buchi, neg, deadline=deadline)
         d = tracker_table(buchi, tracking, letters=(ap, letters, cubes), max_states=max_states,
                           deadline=deadline)
 

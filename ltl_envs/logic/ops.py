@@ -19,6 +19,7 @@ not mention is unconstrained by that operand).
 
 from __future__ import annotations
 
+import time
 from typing import Hashable, NamedTuple, Sequence
 
 import numpy as np
@@ -31,7 +32,7 @@ from .guards import Guard, guard_and, guard_implies
 from .scc import adjacency, cyclic_components
 
 __all__ = ["intersect", "is_empty", "letter_classes", "ProductGraph", "product_graph", "has_fair_cycle",
-           "alphabet", "joint_alphabet", "project", "guard_holds", "moves", "table_product", "ENUMERATE_AP",
+           "alphabet", "joint_alphabet", "project", "guard_holds", "moves", "table_product", "ENUMERATE_AP", "MAX_CLASSES",
            "MAX_PRODUCT"]
 
 #: default state budget of :func:`product_graph`
@@ -122,8 +123,9 @@ def is_empty(a: Buchi) -> bool:
 
 
 # ---- letter classes -------------------------------------------------------------------------------
-def letter_classes(transitions: Sequence[tuple[Hashable, Guard]],
-                   cube: tuple[int, int] = (0, 0)) -> list[tuple[tuple[int, int], frozenset]]:
+def letter_classes(transitions: Sequence[tuple[Hashable, Guard]], cube: tuple[int, int] = (0, 0), *,
+                   max_leaves: int | None = None,
+                   deadline: float | None = None) -> list[tuple[tuple[int, int], frozenset]]:
     """Split the letters of ``cube`` into cubes on which every transition's guard is constant.
 
     ``transitions`` lists ``(tag, guard)`` pairs; a tag may repeat (its guards are then joined).
@@ -132,6 +134,8 @@ def letter_classes(transitions: Sequence[tuple[Hashable, Guard]],
     transitions by what a construction reads: ``(source, target)`` for a breakpoint step, whose
     marks follow individual transitions; the target alone suffices for a subset step.
     Iterative (depth-first over an explicit stack): no recursion on the number of propositions.
+    More than ``max_leaves`` leaves raise :class:`ResourceLimitError` (``limit="max_classes"``),
+    and so does passing ``deadline`` (:func:`time.monotonic`; ``limit="timeout"``).
 
     >>> [(c, sorted(tags)) for c, tags in letter_classes([("x", ((1, 0),)), ("y", ((0, 1), (2, 0)))])]
     [((3, 0), ['x', 'y']), ((1, 2), ['x']), ((0, 1), ['y'])]
@@ -168,6 +172,12 @@ def letter_classes(transitions: Sequence[tuple[Hashable, Guard]],
             stack.append((pos | split, neg, on_t, undecided))
         else:
             out.append(((pos, neg), frozenset(on)))
+            if max_leaves is not None and len(out) > max_leaves:
+                raise ResourceLimitError(f"the guards split the letters into more than max_classes={max_leaves} "
+                                         f"classes", limit="max_classes", value=max_leaves, reached=len(out))
+            if deadline is not None and len(out) % 256 == 0 and time.monotonic() > deadline:
+                raise ResourceLimitError("splitting the letters into classes ran out of time",
+                                         limit="timeout", value=None, reached=len(out))
     return out
 
 
@@ -317,14 +327,20 @@ def has_fair_cycle(graph: csr_matrix | Sequence[Sequence[int]], inf: Sequence[np
 ENUMERATE_AP = 12
 
 
-def alphabet(guards: Sequence[Guard], n_ap: int) -> tuple[np.ndarray, list | None]:
+#: default bound on the letter classes of :func:`alphabet`
+MAX_CLASSES = 1 << 16
+
+
+def alphabet(guards: Sequence[Guard], n_ap: int, *, max_classes: int = MAX_CLASSES,
+             deadline: float | None = None) -> tuple[np.ndarray, list | None]:
     """Representative letters of the classes on which every guard of ``guards`` is constant.
 
     Returns ``(letters, cubes)``: with at most :data:`ENUMERATE_AP` propositions every letter is
     its own class (``letters = arange(2^n_ap)``, ``cubes = None``); otherwise the classes are the
     cubes of :func:`letter_classes` over the guards (symbolic, never 2^n_ap letters) and
     ``letters[i]`` is the smallest letter of ``cubes[i]``. Masks are int64 (``object`` from 63
-    propositions on).
+    propositions on). More than ``max_classes`` classes, or the ``deadline`` passing, raise
+    :class:`ResourceLimitError` (``limit="max_classes"`` / ``"timeout"``).
 
     >>> letters, cubes = alphabet([((1, 0),), ((0, 1),)], 20)
     >>> letters.tolist(), cubes
@@ -332,7 +348,7 @@ def alphabet(guards: Sequence[Guard], n_ap: int) -> tuple[np.ndarray, list | Non
     """
     if n_ap <= ENUMERATE_AP:
         return np.arange(1 << n_ap, dtype=np.int64), None
-    leaves = letter_classes(list(enumerate(guards)))
+    leaves = letter_classes(list(enumerate(guards)), max_leaves=max_classes, deadline=deadline)
     cubes = [c for c, _ in leaves]
     dtype = np.int64 if n_ap < 63 else object
     return np.array([p for p, _ in cubes], dtype=dtype), cubes
@@ -398,12 +414,14 @@ def table_product(delta: np.ndarray, nba_moves: list[list[tuple[int, np.ndarray]
     ids = np.full(n_d * n_q, -1, dtype=np.int64)
     start = np.array(sorted(set(initial)), dtype=np.int64) + d0 * n_q
     ids[start] = np.arange(len(start))
+    if len(start) > max_states:
+        raise limit("max_states", max_states, len(start))
     keys = [start]
     n_nodes = len(start)
     frontier = start
     src_parts: list[np.ndarray] = []
     dst_parts: list[np.ndarray] = []
-    chunk = max(1, (1 << 22) // max(1, delta.shape[1]))
+    chunk = max(1, (1 << 22) // max(1, delta.shape[1], n_d))
     while len(frontier):
         fd, fq = np.divmod(frontier, n_q)
         fid = ids[frontier]
@@ -416,10 +434,11 @@ def table_product(delta: np.ndarray, nba_moves: list[list[tuple[int, np.ndarray]
                     if deadline is not None and time.monotonic() > deadline:
                         raise limit("timeout", None, n_nodes)
                     nxt = delta[ds[c:c + chunk]][:, idx]
-                    row = np.arange(nxt.shape[0], dtype=np.int64)[:, None] + c
-                    pair = np.unique((row * n_d + nxt).ravel())
-                    level_src.append(srcs[pair // n_d])
-                    level_dst.append((pair % n_d) * n_q + t)
+                    hit = np.zeros((nxt.shape[0], n_d), dtype=bool)  # distinct successors per row
+                    hit[np.arange(nxt.shape[0])[:, None], nxt] = True
+                    row, succ_d = np.nonzero(hit)
+                    level_src.append(srcs[row + c])
+                    level_dst.append(succ_d.astype(np.int64) * n_q + t)
         if not level_src:
             break
         src = np.concatenate(level_src)
@@ -441,7 +460,8 @@ def table_product(delta: np.ndarray, nba_moves: list[list[tuple[int, np.ndarray]
     return ProductGraph(states, graph)
 
 
-def joint_alphabet(*automata: Buchi) -> tuple[tuple[str, ...], np.ndarray, list | None]:
+def joint_alphabet(*automata: Buchi, max_classes: int = MAX_CLASSES,
+                   deadline: float | None = None) -> tuple[tuple[str, ...], np.ndarray, list | None]:
     """:func:`alphabet` of the guards of several automata over the sorted union of their
     propositions: ``(ap, letters, cubes)``; every guard of every automaton is constant on a class."""
     ap = tuple(sorted(set().union(*(a.ap for a in automata))))
@@ -449,4 +469,4 @@ def joint_alphabet(*automata: Buchi) -> tuple[tuple[str, ...], np.ndarray, list 
         return (ap,) + alphabet((), len(ap))
     index = {p: i for i, p in enumerate(ap)}
     guards = [_reindex(g, a.ap, index) for a in automata for out in a.edges for _, g in out]
-    return (ap,) + alphabet(guards, len(ap))
+    return (ap,) + alphabet(guards, len(ap), max_classes=max_classes, deadline=deadline)

@@ -16,7 +16,8 @@ from ltl_envs.logic.evaluate import evaluate
 from ltl_envs.logic.guards import TRUE_GUARD
 from ltl_envs.errors import ResourceLimitError
 from ltl_envs.logic.guards import satisfies
-from ltl_envs.logic.ops import has_fair_cycle, intersect, is_empty, letter_classes, product_graph
+from ltl_envs.logic.ops import (alphabet, has_fair_cycle, intersect, is_empty, letter_classes, moves,
+                                 product_graph, table_product)
 from ltl_envs.logic.scc import cyclic_components, strongly_connected_components
 from ltl_envs.logic.translate import translate
 
@@ -169,3 +170,67 @@ def test_product_graph_budget():
     with pytest.raises(ResourceLimitError, match="max_states=2") as e:
         product_graph(translate("G F a"), translate("G F b"), max_states=2)
     assert (e.value.limit, e.value.value) == ("max_states", 2)
+
+
+# ---- tabulated letters ----------------------------------------------------------------------------
+@settings(max_examples=60, deadline=None)
+@given(st.lists(st.lists(cubes(14), min_size=1, max_size=3).map(tuple), min_size=1, max_size=6),
+       st.lists(st.integers(0, (1 << 14) - 1), min_size=20, max_size=20))
+def test_alphabet_classes_keep_every_guard_constant(guards, sample):
+    # 14 propositions: above ENUMERATE_AP, so the classes are cubes, never 2^14 letters
+    letters, classes = alphabet(guards, 14)
+    assert classes is not None and len(letters) == len(classes) <= 1 << 14
+    for letter, (pos, neg) in zip(letters.tolist(), classes):
+        assert letter & pos == pos and not letter & neg  # the representative is in its class
+    for x in sample:
+        owners = [i for i, (pos, neg) in enumerate(classes) if x & pos == pos and not x & neg]
+        assert len(owners) == 1  # a partition
+        rep = int(letters[owners[0]])
+        assert all(satisfies(x, g) == satisfies(rep, g) for g in guards)
+
+
+def test_alphabet_budget():
+    guards = [((1 << i, 0),) for i in range(14)]  # 2^14 classes
+    with pytest.raises(ResourceLimitError, match="max_classes=100") as e:
+        alphabet(guards, 14, max_classes=100)
+    assert e.value.limit == "max_classes"
+    with pytest.raises(ResourceLimitError) as e:
+        alphabet(guards, 14, deadline=0.0)
+    assert e.value.limit == "timeout"
+
+
+def _subset_dfa(x: Buchi):
+    """The subset automaton of ``x`` by brute force over its letters (∅ kept as a sink):
+    a transition table over the letters ``0 .. 2^|ap| - 1`` and its accepting states."""
+    n_letters = 1 << len(x.ap)
+    start = frozenset(x.initial)
+    ids, order, rows = {start: 0}, [start], []
+    while len(rows) < len(order):
+        s = order[len(rows)]
+        row = []
+        for letter in range(n_letters):
+            t = frozenset(x.step(s, letter))
+            if t not in ids:
+                ids[t] = len(order)
+                order.append(t)
+            row.append(ids[t])
+        rows.append(row)
+    return rows, [bool(s & x.accepting) for s in order]
+
+
+@settings(max_examples=60, deadline=None)
+@given(buchis(("a", "b"), 3), buchis(("a", "b"), 3))
+def test_table_product_emptiness_is_the_intersection(x, y):
+    import numpy as np
+    rows, acc = _subset_dfa(x)
+    full = 0b11
+    d = Buchi(x.ap, [[(t, ((letter, full & ~letter),)) for letter, t in enumerate(row)] for row in rows],
+              [0], [i for i, a in enumerate(acc) if a])
+    letters = np.arange(4, dtype=np.int64)
+    p = table_product(np.array(rows, dtype=np.int32), moves(y, letters), y.initial)
+    yacc = np.zeros(y.n_states, dtype=bool)
+    yacc[list(y.accepting)] = True
+    fair = has_fair_cycle(p.graph, [np.array(acc)[p.states[:, 0]], yacc[p.states[:, 1]]])
+    assert fair == (not is_empty(intersect(d, y)))
+    with pytest.raises(ResourceLimitError, match="max_states=0"):
+        table_product(np.array(rows, dtype=np.int32), moves(y, letters), y.initial, max_states=0)
