@@ -74,7 +74,7 @@ import numpy as np
 from ltl_envs.errors import ParameterError, ResourceLimitError, UnknownPropositionError
 from ltl_envs.logic.buchi import Buchi
 from ltl_envs.logic.formula import Formula
-from ltl_envs.logic.ops import (MAX_PRODUCT, alphabet, guard_holds, has_fair_cycle, joint_alphabet, moves,
+from ltl_envs.logic.ops import (MAX_CLASSES, MAX_PRODUCT, alphabet, guard_holds, has_fair_cycle, joint_alphabet, moves,
                                 project, table_product)
 
 __all__ = ["Monitor", "Verdict", "TRACKINGS", "TrackerTable", "tracker_table", "subset_automaton",
@@ -198,7 +198,7 @@ def _direct_simulation(buchi: Buchi, deadline: float | None = None) -> frozenset
     identity = frozenset((q, q) for q in live)
     guards = [g for out in buchi.edges for _, g in out]
     try:
-        letters, _ = alphabet(guards, len(buchi.ap), max_classes=max(1, SIM_WORK // max(1, n ** 3)))
+        letters, _ = alphabet(guards, len(buchi.ap), max_classes=min(MAX_CLASSES, SIM_WORK // max(1, n ** 3)))
     except ResourceLimitError:
         _SIM_CACHE[key] = identity
         return identity
@@ -537,6 +537,11 @@ def tracker_table(buchi: Buchi, tracking: str = "subset", *, letters: tuple | No
     lb = project(reps, ap, buchi.ap)
     n, n_letters = buchi.n_states, len(reps)
     width = (n + 63) // 64
+    what = f"the {tracking} tracker of a {buchi.n_states}-state automaton"
+    if 4 * n * n_letters * width > MAX_TABLE:  # two uint64 tables, in int32 cells
+        raise ResourceLimitError(
+            f"{what}: its successor tables over {n_letters} letter classes exceed the table bound "
+            f"MAX_TABLE={MAX_TABLE}", limit="max_table", value=MAX_TABLE, reached=4 * n * n_letters * width)
     succ = np.zeros((n, n_letters, width), dtype=np.uint64)
     within = np.zeros_like(succ)  # the edges inside an SCC, along which marks flow
     for q, out in enumerate(buchi.edges):
@@ -567,7 +572,6 @@ def tracker_table(buchi: Buchi, tracking: str = "subset", *, letters: tuple | No
     ids = {tracker.start: 0}
     n_nonempty = 1
     rows = []
-    what = f"the {tracking} tracker of a {buchi.n_states}-state automaton"
     k = 0
     while k < len(keys):
         if deadline is not None and time.monotonic() > deadline:
@@ -707,6 +711,10 @@ def tracking_exactness(buchi: Buchi, formula: Formula | str | None = None, *, tr
         def on_limit(limit, reached):
             if limit == "timeout":
                 return _timeout_error("the exactness test's product", deadline)
+            if limit == "max_table":
+                return ResourceLimitError(f"the exactness test's product of a {len(d.keys)}-state tracker "
+                                          f"has more pairs than it numbers ({reached})",
+                                          limit="max_table", value=None, reached=reached)
             return _budget_error(f"the exactness test's product of a {len(d.keys)}-state tracker and "
                                  f"an automaton", "max_product", max_product, int(reached or 0))
 

@@ -32,7 +32,7 @@ from .guards import Guard, guard_and, guard_implies
 from .scc import adjacency, cyclic_components
 
 __all__ = ["intersect", "is_empty", "letter_classes", "ProductGraph", "product_graph", "has_fair_cycle",
-           "alphabet", "joint_alphabet", "project", "guard_holds", "moves", "table_product", "ENUMERATE_AP", "MAX_CLASSES",
+           "alphabet", "joint_alphabet", "project", "guard_holds", "moves", "table_product", "ENUMERATE_AP", "MAX_CLASSES", "MAX_PRODUCT_CELLS",
            "MAX_PRODUCT"]
 
 #: default state budget of :func:`product_graph`
@@ -323,6 +323,8 @@ def has_fair_cycle(graph: csr_matrix | Sequence[Sequence[int]], inf: Sequence[np
 
 
 # ---- tabulated letters: automata over letter classes as integer arrays -----------------------------
+#: bound on the pairs (|D| · |Q|) :func:`table_product` numbers densely (int32: 128 MB)
+MAX_PRODUCT_CELLS = 1 << 25
 #: up to this many propositions :func:`alphabet` enumerates the letters outright
 ENUMERATE_AP = 12
 
@@ -395,9 +397,10 @@ def table_product(delta: np.ndarray, nba_moves: list[list[tuple[int, np.ndarray]
     Raises
     ------
     ResourceLimitError
-        More than ``max_states`` nodes (``limit="max_states"``), or ``deadline``
-        (:func:`time.monotonic`) passed (``limit="timeout"``); ``on_limit(limit, reached)``
-        may build the error instead.
+        More than ``max_states`` nodes (``limit="max_states"``), ``deadline``
+        (:func:`time.monotonic`) passed (``limit="timeout"``), or more than
+        :data:`MAX_PRODUCT_CELLS` pairs to number (``limit="max_table"``);
+        ``on_limit(limit, reached)`` may build the error instead.
     """
     import time
 
@@ -411,7 +414,9 @@ def table_product(delta: np.ndarray, nba_moves: list[list[tuple[int, np.ndarray]
                                   f"{n_q}-state automaton exceeds {name}={value}; raise {name} to build it",
                                   limit=name, value=value, reached=reached)
 
-    ids = np.full(n_d * n_q, -1, dtype=np.int64)
+    if n_d * n_q > MAX_PRODUCT_CELLS:
+        raise limit("max_table", MAX_PRODUCT_CELLS, n_d * n_q)
+    ids = np.full(n_d * n_q, -1, dtype=np.int32)  # dense node numbering of the pairs
     start = np.array(sorted(set(initial)), dtype=np.int64) + d0 * n_q
     ids[start] = np.arange(len(start))
     if len(start) > max_states:

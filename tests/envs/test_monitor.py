@@ -304,6 +304,20 @@ def test_timeout_falls_back_to_undecided():
         Monitor(translate(text), formula=text, timeout=-1)
 
 
+def test_table_bound_falls_back_to_undecided(monkeypatch):
+    # the memory bound of the tabulation (not a keyword): the monitor still constructs
+    import ltl_envs.envs.monitor as monitor
+
+    monkeypatch.setattr(monitor, "MAX_TABLE", 16)
+    text = "G F r0 & G F r1 & G F (r0 & r2)"  # no other test's formula: not cached
+    with pytest.warns(RuntimeWarning, match="MAX_TABLE=16"):
+        m = Monitor(translate(text), formula=text)
+    assert m.exact is None and "too large" in m.exact_reason
+    with pytest.raises(ResourceLimitError) as e:
+        monitor.tracker_table(translate(text), "breakpoint")
+    assert e.value.limit == "max_table"
+
+
 def test_env_passes_the_monitor_budget_through():
     from ltl_envs.envs.ltl_env import LtlEnv
 
