@@ -164,9 +164,9 @@ class _Tracker:
         s2 = buchi.step(s, amask) & live
         if self.tracking == "subset":
             return (s2, _EMPTY, bool(s2 & self.accepting))
-        # marks flow along every tracked run; only the unpruned states must carry one
-        # marks follow the runs inside an SCC only: entering an SCC at an accepting state (a
-        # transient run re-entering again and again) is not a visit of a run that stays
+        # marks flow along the tracked runs' edges inside an SCC (entering an SCC at an accepting
+        # state, again and again from a transient run, is no visit of a run that stays there);
+        # only the unpruned states must carry one
         o2 = (self._post_within(o, amask) | (self._post_within(s, amask) & self.accepting)) & s2
         p2 = self.prune(s2)
         if p2 and o2 >= p2:
