@@ -19,6 +19,7 @@ not mention is unconstrained by that operand).
 
 from __future__ import annotations
 
+import time
 from typing import Hashable, NamedTuple, Sequence
 
 import numpy as np
@@ -31,6 +32,7 @@ from .guards import Guard, guard_and, guard_implies
 from .scc import adjacency, cyclic_components
 
 __all__ = ["intersect", "is_empty", "letter_classes", "ProductGraph", "product_graph", "has_fair_cycle",
+           "alphabet", "joint_alphabet", "project", "guard_holds", "moves", "table_product", "ENUMERATE_AP", "MAX_CLASSES", "MAX_PRODUCT_CELLS",
            "MAX_PRODUCT"]
 
 #: default state budget of :func:`product_graph`
@@ -121,8 +123,9 @@ def is_empty(a: Buchi) -> bool:
 
 
 # ---- letter classes -------------------------------------------------------------------------------
-def letter_classes(transitions: Sequence[tuple[Hashable, Guard]],
-                   cube: tuple[int, int] = (0, 0)) -> list[tuple[tuple[int, int], frozenset]]:
+def letter_classes(transitions: Sequence[tuple[Hashable, Guard]], cube: tuple[int, int] = (0, 0), *,
+                   max_leaves: int | None = None,
+                   deadline: float | None = None) -> list[tuple[tuple[int, int], frozenset]]:
     """Split the letters of ``cube`` into cubes on which every transition's guard is constant.
 
     ``transitions`` lists ``(tag, guard)`` pairs; a tag may repeat (its guards are then joined).
@@ -131,6 +134,8 @@ def letter_classes(transitions: Sequence[tuple[Hashable, Guard]],
     transitions by what a construction reads: ``(source, target)`` for a breakpoint step, whose
     marks follow individual transitions; the target alone suffices for a subset step.
     Iterative (depth-first over an explicit stack): no recursion on the number of propositions.
+    More than ``max_leaves`` leaves raise :class:`ResourceLimitError` (``limit="max_classes"``),
+    and so does passing ``deadline`` (:func:`time.monotonic`; ``limit="timeout"``).
 
     >>> [(c, sorted(tags)) for c, tags in letter_classes([("x", ((1, 0),)), ("y", ((0, 1), (2, 0)))])]
     [((3, 0), ['x', 'y']), ((1, 2), ['x']), ((0, 1), ['y'])]
@@ -167,6 +172,12 @@ def letter_classes(transitions: Sequence[tuple[Hashable, Guard]],
             stack.append((pos | split, neg, on_t, undecided))
         else:
             out.append(((pos, neg), frozenset(on)))
+            if max_leaves is not None and len(out) > max_leaves:
+                raise ResourceLimitError(f"the guards split the letters into more than max_classes={max_leaves} "
+                                         f"classes", limit="max_classes", value=max_leaves, reached=len(out))
+            if deadline is not None and len(out) % 256 == 0 and time.monotonic() > deadline:
+                raise ResourceLimitError("splitting the letters into classes ran out of time",
+                                         limit="timeout", value=None, reached=len(out))
     return out
 
 
@@ -309,3 +320,158 @@ def has_fair_cycle(graph: csr_matrix | Sequence[Sequence[int]], inf: Sequence[np
         hit[labels[m]] = True
         fair &= hit
     return bool(fair.any())
+
+
+# ---- tabulated letters: automata over letter classes as integer arrays -----------------------------
+#: bound on the pairs (|D| · |Q|) :func:`table_product` numbers densely (int32: 128 MB)
+MAX_PRODUCT_CELLS = 1 << 25
+#: up to this many propositions :func:`alphabet` enumerates the letters outright
+ENUMERATE_AP = 12
+
+
+#: default bound on the letter classes of :func:`alphabet`
+MAX_CLASSES = 1 << 16
+
+
+def alphabet(guards: Sequence[Guard], n_ap: int, *, max_classes: int = MAX_CLASSES,
+             deadline: float | None = None) -> tuple[np.ndarray, list | None]:
+    """Representative letters of the classes on which every guard of ``guards`` is constant.
+
+    Returns ``(letters, cubes)``: with at most :data:`ENUMERATE_AP` propositions every letter is
+    its own class (``letters = arange(2^n_ap)``, ``cubes = None``); otherwise the classes are the
+    cubes of :func:`letter_classes` over the guards (symbolic, never 2^n_ap letters) and
+    ``letters[i]`` is the smallest letter of ``cubes[i]``. Masks are int64 (``object`` from 63
+    propositions on). More than ``max_classes`` classes, or the ``deadline`` passing, raise
+    :class:`ResourceLimitError` (``limit="max_classes"`` / ``"timeout"``).
+
+    >>> letters, cubes = alphabet([((1, 0),), ((0, 1),)], 20)
+    >>> letters.tolist(), cubes
+    ([1, 0], [(1, 0), (0, 1)])
+    """
+    if n_ap <= ENUMERATE_AP:
+        return np.arange(1 << n_ap, dtype=np.int64), None
+    leaves = letter_classes(list(enumerate(guards)), max_leaves=max_classes, deadline=deadline)
+    cubes = [c for c, _ in leaves]
+    dtype = np.int64 if n_ap < 63 else object
+    return np.array([p for p, _ in cubes], dtype=dtype), cubes
+
+
+def project(letters: np.ndarray, ap: Sequence[str], onto: Sequence[str]) -> np.ndarray:
+    """``letters`` over ``ap`` re-expressed as masks over ``onto`` (a subset of ``ap``)."""
+    if tuple(ap) == tuple(onto):
+        return letters
+    pos = {p: i for i, p in enumerate(ap)}
+    out = np.zeros(len(letters), dtype=letters.dtype)
+    for k, p in enumerate(onto):
+        out |= ((letters >> pos[p]) & 1) << k
+    return out
+
+
+def guard_holds(guard: Guard, letters: np.ndarray) -> np.ndarray:
+    """Boolean mask: which of ``letters`` satisfy ``guard`` (a DNF of ``(pos, neg)`` cubes)."""
+    out = np.zeros(len(letters), dtype=bool)
+    for p, n in guard:
+        out |= ((letters & p) == p) & ((letters & n) == 0)
+    return out
+
+
+def moves(buchi: Buchi, letters: np.ndarray) -> list[list[tuple[int, np.ndarray]]]:
+    """Per state ``q``: ``(target, indices of the letters enabling q -> target)`` (letters over ``buchi.ap``)."""
+    out = []
+    for row in buchi.edges:
+        out.append([(t, idx) for t, g in row if len(idx := np.flatnonzero(guard_holds(g, letters)))])
+    return out
+
+
+def table_product(delta: np.ndarray, nba_moves: list[list[tuple[int, np.ndarray]]], initial: Sequence[int],
+                  d0: int = 0, *, max_states: int = MAX_PRODUCT, deadline: float | None = None,
+                  on_limit=None) -> ProductGraph:
+    """The reachable product of a complete deterministic automaton and an NBA, both tabulated.
+
+    ``delta[d, i]`` is the deterministic successor of ``d`` on letter class ``i``;
+    ``nba_moves`` is :func:`moves` of the NBA over the same classes. Node ``(d, q)`` has an edge
+    to ``(delta[d, i], t)`` for every class ``i`` enabling ``q -> t``; the start nodes are
+    ``(d0, q)`` for ``q`` in ``initial``. ``states[:, 0]`` is ``d``, ``states[:, 1]`` is ``q``.
+    Breadth first, one numpy pass per (level, NBA transition).
+
+    Raises
+    ------
+    ResourceLimitError
+        More than ``max_states`` nodes (``limit="max_states"``), ``deadline``
+        (:func:`time.monotonic`) passed (``limit="timeout"``), or more than
+        :data:`MAX_PRODUCT_CELLS` pairs to number (``limit="max_table"``);
+        ``on_limit(limit, reached)`` may build the error instead.
+    """
+    import time
+
+    n_d = delta.shape[0]
+    n_q = len(nba_moves)
+
+    def limit(name, value, reached):
+        if on_limit is not None:
+            return on_limit(name, reached)
+        return ResourceLimitError(f"the product of a {n_d}-state deterministic automaton and a "
+                                  f"{n_q}-state automaton exceeds {name}={value}; raise {name} to build it",
+                                  limit=name, value=value, reached=reached)
+
+    if n_d * n_q > MAX_PRODUCT_CELLS:
+        raise limit("max_table", MAX_PRODUCT_CELLS, n_d * n_q)
+    ids = np.full(n_d * n_q, -1, dtype=np.int32)  # dense node numbering of the pairs
+    start = np.array(sorted(set(initial)), dtype=np.int64) + d0 * n_q
+    ids[start] = np.arange(len(start))
+    if len(start) > max_states:
+        raise limit("max_states", max_states, len(start))
+    keys = [start]
+    n_nodes = len(start)
+    frontier = start
+    src_parts: list[np.ndarray] = []
+    dst_parts: list[np.ndarray] = []
+    chunk = max(1, (1 << 22) // max(1, delta.shape[1], n_d))
+    while len(frontier):
+        fd, fq = np.divmod(frontier, n_q)
+        fid = ids[frontier]
+        level_src, level_dst = [], []
+        for q in np.unique(fq).tolist():
+            sel = fq == q
+            ds, srcs = fd[sel], fid[sel]
+            for t, idx in nba_moves[q]:
+                for c in range(0, len(ds), chunk):
+                    if deadline is not None and time.monotonic() > deadline:
+                        raise limit("timeout", None, n_nodes)
+                    nxt = delta[ds[c:c + chunk]][:, idx]
+                    hit = np.zeros((nxt.shape[0], n_d), dtype=bool)  # distinct successors per row
+                    hit[np.arange(nxt.shape[0])[:, None], nxt] = True
+                    row, succ_d = np.nonzero(hit)
+                    level_src.append(srcs[row + c])
+                    level_dst.append(succ_d.astype(np.int64) * n_q + t)
+        if not level_src:
+            break
+        src = np.concatenate(level_src)
+        dst = np.concatenate(level_dst)
+        fresh = np.unique(dst[ids[dst] < 0])
+        if n_nodes + len(fresh) > max_states:
+            raise limit("max_states", max_states, n_nodes + len(fresh))
+        ids[fresh] = np.arange(n_nodes, n_nodes + len(fresh))
+        n_nodes += len(fresh)
+        keys.append(fresh)
+        src_parts.append(src)
+        dst_parts.append(ids[dst])
+        frontier = fresh
+    key = np.concatenate(keys)
+    states = np.stack(np.divmod(key, n_q), axis=1).astype(np.int64)
+    src = np.concatenate(src_parts) if src_parts else np.zeros(0, dtype=np.int64)
+    dst = np.concatenate(dst_parts) if dst_parts else np.zeros(0, dtype=np.int64)
+    graph = csr_matrix((np.ones(len(src), dtype=bool), (src, dst)), shape=(n_nodes, n_nodes))
+    return ProductGraph(states, graph)
+
+
+def joint_alphabet(*automata: Buchi, max_classes: int = MAX_CLASSES,
+                   deadline: float | None = None) -> tuple[tuple[str, ...], np.ndarray, list | None]:
+    """:func:`alphabet` of the guards of several automata over the sorted union of their
+    propositions: ``(ap, letters, cubes)``; every guard of every automaton is constant on a class."""
+    ap = tuple(sorted(set().union(*(a.ap for a in automata))))
+    if len(ap) <= ENUMERATE_AP:
+        return (ap,) + alphabet((), len(ap))
+    index = {p: i for i, p in enumerate(ap)}
+    guards = [_reindex(g, a.ap, index) for a in automata for out in a.edges for _, g in out]
+    return (ap,) + alphabet(guards, len(ap), max_classes=max_classes, deadline=deadline)

@@ -15,8 +15,10 @@ from hypothesis import strategies as st
 
 from tests.logic.strategies import formulas, lassos
 
-from ltl_envs.envs.monitor import Monitor, Verdict, subset_automaton, subset_exactness, tracking_automaton
-from ltl_envs.errors import ResourceLimitError, UnknownPropositionError
+from ltl_envs.envs.monitor import (Monitor, Verdict, subset_automaton, subset_exactness, tracker_table,
+                                   tracking_automaton, tracking_exactness)
+from ltl_envs.errors import ParameterError, ResourceLimitError, UnknownPropositionError
+from ltl_envs.logic.guards import label_mask
 from ltl_envs.logic.formula import Always, And, Ap, Eventually
 from ltl_envs.logic.buchi import Buchi
 from ltl_envs.logic.guards import TRUE_GUARD
@@ -155,8 +157,9 @@ def test_fg_is_inexact(tracking):
     # more than F G p (here (p !p)^ω, which keeps the subset {q0, q1} recurring), so subset
     # tracking over-counts accepting visits and the emptiness test must say so.
     # The same holds for any deterministic tracker, so breakpoint tracking cannot be exact either.
-    # Breakpoint tracking errs the other way: the state waiting to guess the point from which
-    # a holds forever stays in S_t unmarked, so a^ω never reaches a breakpoint.
+    # Breakpoint tracking ignores the state waiting to guess the point from which a holds
+    # forever (its SCC has no accepting cycle), so it errs the same way on (a a !a)^ω: each
+    # second a of a block is a breakpoint, though a never holds forever.
     f = parse("F G a")
     m = Monitor(translate(f), AP, tracking=tracking)
     assert m.exact is False
@@ -165,8 +168,9 @@ def test_fg_is_inexact(tracking):
         witness = ([], [p, np_])
         assert _monitor_accepts(m, *witness) is True and evaluate(f, *witness) is False
     else:
-        witness = ([], [p])
-        assert _monitor_accepts(m, *witness) is False and evaluate(f, *witness) is True
+        witness = ([], [p, p, np_])
+        assert _monitor_accepts(m, *witness) is True and evaluate(f, *witness) is False
+        assert _monitor_accepts(m, [], [p]) is True  # and a^ω is rewarded, as it should be
     found = _counterexample(m, f)
     assert found is not None and _monitor_accepts(m, *found) != evaluate(f, *found)
 
@@ -257,25 +261,76 @@ def test_live_tracker_budget():
             m.advance(x)
 
 
-def test_default_budgets_allow_the_builtin_sizes():
-    # the issue's repro: eight recurrence conjuncts. Before the fix the exactness tracker had no
-    # accepting states (letter classes split per target, not per (source, target) transition)
-    text = " & ".join(f"G F p{i}" for i in range(8))
+@pytest.mark.parametrize("k", [8, 9, 10])
+def test_default_budgets_allow_the_builtin_sizes(k):
+    # the issue's repro (eight recurrence conjuncts) and beyond. Before the fix the exactness
+    # tracker had no accepting states (letter classes split per target, not per (source, target)
+    # transition); before the tabulated construction k = 9, 10 took minutes
+    text = " & ".join(f"G F p{i}" for i in range(k))
     b = translate(text)
     m = Monitor(b)
-    assert (m.tracking, m.exact) == ("breakpoint", True)
-    d = tracking_automaton(b, "breakpoint")
-    word = [frozenset({f"p{i}"}) for i in range(8)]
+    assert (m.tracking, m.exact, m.exact_reason) == ("breakpoint", True, None)
+    d = tracker_table(b, "breakpoint")  # the exactness test's D, built apart from the monitor
+    assert d.accepting.any()
+    word = [frozenset({f"p{i}"}) for i in range(k)]
+    mask = [label_mask(x, d.ap) for x in word]
     v = m.reset(word[0])
-    s = d.step(d.initial, word[0])
-    assert bool(s & d.accepting) == v.accepting
-    for t in range(1, 8 * 40):
-        x = word[t % 8]
-        v = m.advance(x)
-        s = d.step(s, x)
-        assert bool(s & d.accepting) == v.accepting, t  # D is the monitor, step by step
+    s = d.step(0, mask[0])
+    assert d.accepting[s] == v.accepting and d.keys[s][0] == v.states
+    for t in range(1, k * 40):
+        v = m.advance(word[t % k])
+        s = d.step(s, mask[t % k])
+        # D is the monitor, step by step: same S, same marks, same visits
+        assert (d.accepting[s], d.keys[s][0], d.keys[s][1]) == (v.accepting, v.states, m.marks()), t
     assert evaluate(parse(text), [], word) and _monitor_accepts(m, [], word)
-    assert not _monitor_accepts(m, [], word[:7]) and not evaluate(parse(text), [], word[:7])
+    assert not _monitor_accepts(m, [], word[:-1]) and not evaluate(parse(text), [], word[:-1])
+
+
+def test_timeout_falls_back_to_undecided():
+    # a formula no other test translates, so the exactness cache cannot answer first
+    text = " & ".join(f"G F q{i}" for i in range(9))
+    with pytest.warns(RuntimeWarning, match="timeout=0"):
+        m = Monitor(translate(text), formula=text, timeout=0)
+    assert m.exact is None and "timeout" in m.exact_reason
+    assert m.tracking == "subset"
+    word = [frozenset({f"q{i}"}) for i in range(9)]
+    assert _monitor_accepts(m, [], word)  # the monitor still runs
+    with pytest.warns(RuntimeWarning):
+        assert Monitor(translate(text), formula=text, tracking="breakpoint", timeout=0).tracking == "breakpoint"
+    with pytest.raises(ResourceLimitError, match="timeout") as e:
+        tracking_exactness(translate(text), text, tracking="breakpoint", timeout=0)
+    assert e.value.limit == "timeout"
+    with pytest.raises(ParameterError, match="timeout"):
+        Monitor(translate(text), formula=text, timeout=-1)
+
+
+def test_table_bound_falls_back_to_undecided(monkeypatch):
+    # the memory bound of the tabulation (not a keyword): the monitor still constructs
+    import ltl_envs.envs.monitor as monitor
+
+    monkeypatch.setattr(monitor, "MAX_TABLE", 16)
+    text = "G F r0 & G F r1 & G F (r0 & r2)"  # no other test's formula: not cached
+    with pytest.warns(RuntimeWarning, match="MAX_TABLE=16"):
+        m = Monitor(translate(text), formula=text)
+    assert m.exact is None and "too large" in m.exact_reason
+    with pytest.raises(ResourceLimitError) as e:
+        monitor.tracker_table(translate(text), "breakpoint")
+    assert e.value.limit == "max_table"
+
+
+def test_env_passes_the_monitor_budget_through():
+    from ltl_envs.envs.ltl_env import LtlEnv
+
+    task = " & ".join(f"G F p{i}" for i in range(3)) + " & G F (p0 & p1)"
+    kw = dict(scenario="grid", scenario_kwargs={"n": 3, "n_labels": 4, "seed": 0}, task=task)
+    with pytest.warns(RuntimeWarning, match="timeout"):
+        env = LtlEnv(**kw, monitor_budget={"timeout": 0})
+    _, info = env.reset(seed=0)
+    assert info["exact"] is None and "timeout" in env.monitor.exact_reason
+    with pytest.raises(ParameterError, match="monitor_budget"):
+        LtlEnv(**kw, monitor_budget={"time": 1})
+    with pytest.raises(ResourceLimitError, match="max_states=1"):
+        LtlEnv(**kw, monitor_budget={"max_states": 1})
 
 
 def test_exactness_unknown_without_formula():
@@ -359,13 +414,10 @@ PROPS10 = tuple(f"p{i}" for i in range(10))
 
 @st.composite
 def _recurrence_persistence(draw):
-    """A conjunction of G F p and F G p over distinct propositions (k ≤ 10 conjuncts in all,
-    at most 6 recurrence ones, to keep the exactness test of the draw small)."""
+    """A conjunction of G F p and F G p over distinct propositions (k ≤ 10 conjuncts in all)."""
     k = draw(st.integers(1, 10))
     props = draw(st.permutations(PROPS10))[:k]
     kinds = draw(st.lists(st.booleans(), min_size=k, max_size=k))  # True: G F, False: F G
-    if sum(kinds) > 6:
-        kinds = [i < 6 for i in range(k)]
     parts = [Always(Eventually(Ap(p))) if gf else Eventually(Always(Ap(p))) for p, gf in zip(props, kinds)]
     return (And(*parts) if len(parts) > 1 else parts[0]), props, all(kinds)
 
@@ -383,3 +435,21 @@ def test_exact_flag_on_gf_fg_conjunctions(task, data):
     words.append(([], [frozenset({p}) for p in props]))
     words.append(([], [frozenset(props)]))
     _check_flag(f, m, words)
+
+
+def test_pickdrop_task_is_exact_under_breakpoint_tracking():
+    # PickDrop's task: the state still waiting for drop_b stays in S_t forever; it is left out of
+    # the breakpoint condition (no accepting cycle in its SCC), and a run entering the photo
+    # component afresh at every drop_b does not count, so (drop_b)^ω after the drops is no visit
+    ap = ("drop_a", "drop_b", "photo")
+    f = parse("F (drop_a & F drop_b) & G F photo")
+    m = Monitor(translate(f), ap, formula=f)
+    assert (m.tracking, m.exact) == ("breakpoint", True)
+    letters = [frozenset(p for p, bit in zip(ap, bits) if bit) for bits in itertools.product((0, 1), repeat=3)]
+    a, b, photo = ({"drop_a"}, {"drop_b"}, {"photo"})
+    assert not _monitor_accepts(m, [a, b], [b]) and _monitor_accepts(m, [a, b], [photo])
+    for nu in (0, 1, 2):
+        for u in itertools.product(letters, repeat=nu):
+            for nv in (1, 2):
+                for v in itertools.product(letters, repeat=nv):
+                    assert _monitor_accepts(m, list(u), list(v)) == evaluate(f, list(u), list(v)), (u, v)
