@@ -43,6 +43,15 @@ def _finite_number(value: Any, name: str) -> float:
     return out
 
 
+def _budget(value: Mapping[str, Any] | None, name: str, keys: tuple[str, ...]) -> dict[str, Any]:
+    """A budget dict with only ``keys`` (the values are checked by the function they go to)."""
+    if value is None:
+        return {}
+    if not isinstance(value, Mapping) or set(value) - set(keys):
+        raise ParameterError(f"{name} takes a dict with the keys {', '.join(keys)}; got {value!r:.80}")
+    return dict(value)
+
+
 def _discrete(value: Any, n: int, what: str) -> int:
     """``value`` as an integer in [0, n), or InvalidActionError (no truncation of 1.7 to 1)."""
     if value.__class__ is int or isinstance(value, (int, np.integer)) or (
@@ -189,6 +198,7 @@ class LtlEnv(gymnasium.Env):
     | `tracking`         | `"auto"`         | accepting visits by `"subset"` or `"breakpoint"` tracking; `"auto"` picks an exact one |
     | `automaton_size`   | `|Q|`            | length of the `automaton` observation (room for other tasks given in `reset(options={"task": ...})`) |
     | `render_size`      | `(480, 480)`     | frame size in pixels                                        |
+    | `translate_budget` | `None`           | budgets of the task's LTL → Büchi translation, a dict with any of `max_states` (`DEFAULT_MAX_STATES`, 20,000) and `timeout` (`DEFAULT_TIMEOUT`, 10 s) of :func:`~ltl_envs.logic.translate`; past them `ResourceLimitError` |
     | `monitor_budget`   | `None`           | budgets of the monitor's exactness test, a dict with any of `max_states` (50,000), `max_product` (200,000), `timeout` (10 s; past it `info["exact"]` is None, undecided, with a warning; `monitor.exact_reason`), see :class:`~ltl_envs.envs.monitor.Monitor` |
 
     ``reset(options={"task": "F r3"})`` changes the task for that episode (translation cached); the
@@ -232,6 +242,7 @@ class LtlEnv(gymnasium.Env):
         automaton_size: int | None = None,
         render_size: tuple[int, int] = (480, 480),
         monitor_budget: Mapping[str, Any] | None = None,
+        translate_budget: Mapping[str, Any] | None = None,
     ) -> None:
         from ltl_envs.world.robot import DYNAMICS
         from ltl_envs.world.sim import MAX_SUBSTEPS, _check_dt, _check_substeps, required_substeps
@@ -293,10 +304,8 @@ class LtlEnv(gymnasium.Env):
 
         self.n_robots = len(sc.robots)
         self.tracking = tracking
-        self._monitor_budget = dict(monitor_budget or {})
-        if set(self._monitor_budget) - {"max_states", "max_product", "timeout"}:
-            raise ParameterError(f"monitor_budget takes the keys max_states, max_product, timeout; got "
-                                 f"{sorted(self._monitor_budget)}")
+        self._translate_budget = _budget(translate_budget, "translate_budget", ("max_states", "timeout"))
+        self._monitor_budget = _budget(monitor_budget, "monitor_budget", ("max_states", "max_product", "timeout"))
         self._task_cache: dict[str, tuple[Buchi, Monitor]] = {}
         self._default_task = sc.task.combined
         if not self._default_task:
@@ -379,7 +388,7 @@ class LtlEnv(gymnasium.Env):
             unknown = sorted(formula.props - set(self.propositions))
             if unknown:
                 self.scenario.with_task(text)  # raises UnknownPropositionError with a suggestion
-            buchi = translate(formula)
+            buchi = translate(formula, **self._translate_budget)
             hit = (buchi, Monitor(buchi, self.propositions, formula=formula, tracking=self.tracking,
                                    **self._monitor_budget))
             self._task_cache[text] = hit

@@ -88,7 +88,7 @@ TIMEOUT = 10.0
 #: bound on the cells (states × letter classes, int32) of a :func:`tracker_table` (128 MB)
 MAX_TABLE = 1 << 25
 #: limits past which :class:`Monitor` leaves its exactness undecided instead of raising
-UNDECIDED_LIMITS = ("timeout", "max_classes", "max_table")
+UNDECIDED_LIMITS = ("timeout", "max_classes", "max_table", "negated_task")
 #: accepting-visit constructions (see the module docstring)
 TRACKINGS = ("subset", "breakpoint")
 
@@ -703,7 +703,13 @@ def tracking_exactness(buchi: Buchi, formula: Formula | str | None = None, *, tr
 
         if isinstance(formula, str):
             formula = parse(formula)
-        neg = translate(formula.negate())
+        try:  # A_¬φ within what is left of the time budget (translate's own defaults otherwise)
+            neg = translate(formula.negate(),
+                            timeout=None if deadline is None else max(1e-3, deadline - time.monotonic()))
+        except ResourceLimitError as e:
+            limit = "timeout" if e.limit == "timeout" else "negated_task"
+            raise ResourceLimitError(f"the negated task's automaton, needed by the exactness test: {e}",
+                                     limit=limit, value=e.value, reached=e.reached) from None
         ap, letters, cubes = joint_alphabet(buchi, neg, deadline=deadline)
         d = tracker_table(buchi, tracking, letters=(ap, letters, cubes), max_states=max_states,
                           deadline=deadline)

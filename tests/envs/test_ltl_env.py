@@ -462,3 +462,19 @@ def test_fuzz_actions_only_family_errors():
         for _ in range(50):
             obs, *_ = env.step(env.action_space.sample())
             assert obs in env.observation_space
+
+
+def test_env_passes_the_translation_budget_through():
+    """translate_budget reaches the translator: 12 eventualities need 2^12 states."""
+    from ltl_envs.errors import ResourceLimitError
+
+    task = " & ".join(f"F p{i}" for i in range(2))
+    LtlEnv("Grid", scenario_kwargs={"n": 4, "n_labels": 2, "seed": 0}, task=task,
+           translate_budget={"max_states": 100})  # small tasks fit
+    big = " & ".join(f"F p{i}" for i in range(12))
+    with pytest.raises(ResourceLimitError) as err:
+        LtlEnv("Grid", scenario_kwargs={"n": 6, "n_labels": 12, "seed": 0}, task=big,
+               translate_budget={"max_states": 100})
+    assert err.value.limit == "max_states"
+    with pytest.raises(ParameterError, match="translate_budget"):
+        LtlEnv("Grid", translate_budget={"states": 1})
