@@ -66,15 +66,20 @@ def cube_and(a: Cube, b: Cube) -> Cube | None:
     return None if pos & neg else (pos, neg)
 
 
-def guard_and(a: Guard, b: Guard) -> Guard:
-    """Conjunction of two guards, simplified."""
-    out = []
+def _cube_products(a: Iterable[Cube], b: Iterable[Cube]) -> set[Cube]:
+    """The consistent conjunctions ``x & y`` of a cube of ``a`` with a cube of ``b`` (unsimplified)."""
+    out = set()
     for x in a:
         for y in b:
             c = cube_and(x, y)
             if c is not None:
-                out.append(c)
-    return simplify_guard(out)
+                out.add(c)
+    return out
+
+
+def guard_and(a: Guard, b: Guard) -> Guard:
+    """Conjunction of two guards, simplified."""
+    return simplify_guard(_cube_products(a, b))
 
 
 def guard_or(a: Guard, b: Guard) -> Guard:
@@ -260,13 +265,7 @@ def bounded_and(a: Guard, b: Guard, where: str = "guard") -> Guard:
     """``a & b`` as a DNF without simplification, at most :data:`MAX_GUARD_CUBES` cubes."""
     if len(a) * len(b) > MAX_GUARD_CUBES * 4:
         _cap(set(), where, len(a) * len(b))
-    out = set()
-    for x in a:
-        for y in b:
-            c = cube_and(x, y)
-            if c is not None:
-                out.add(c)
-    return _cap(out, where)
+    return _cap(_cube_products(a, b), where)
 
 
 def bounded_or(a: Guard, b: Guard, where: str = "guard") -> Guard:
@@ -279,16 +278,10 @@ def bounded_not(g: Guard, where: str = "guard") -> Guard:
     with subsumed cubes dropped after each step), at most :data:`MAX_GUARD_CUBES` cubes."""
     out: set = {(0, 0)}
     for pos, neg in g:
-        lits = [(0, 1 << i) for i in range(pos.bit_length()) if pos >> i & 1]
-        lits += [(1 << i, 0) for i in range(neg.bit_length()) if neg >> i & 1]
+        lits = [(0, v) for v in _bit_list(pos)] + [(v, 0) for v in _bit_list(neg)]
         if len(out) * len(lits) > MAX_GUARD_CUBES * 4:
             _cap(set(), where, len(out) * len(lits))
-        step = set()
-        for c in out:
-            for lit in lits:
-                d = cube_and(c, lit)
-                if d is not None:
-                    step.add(d)
+        step = _cube_products(out, lits)
         _cap(step, where)  # before the quadratic pruning, so it stays bounded
         out = _drop_subsumed(step)
         if not out:
