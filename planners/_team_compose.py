@@ -25,13 +25,14 @@ import numpy as np
 
 from ltl_envs.errors import ResourceLimitError
 
+from ._plan import _check_method
 from .fts import CompiledFTS, label_masks
 
 __all__ = ["JointFTS", "compose_fts"]
 
 
-class _JointNodes(Sequence):
-    """``nodes[k]`` = the tuple of member nodes of joint state ``k`` (computed on access)."""
+class _JointView(Sequence):
+    """``view[k]`` = :meth:`_item` of the member indices of joint state ``k`` (computed on access)."""
 
     def __init__(self, members: Sequence[CompiledFTS], digits: np.ndarray) -> None:
         self._members = members
@@ -43,24 +44,23 @@ class _JointNodes(Sequence):
     def __getitem__(self, k):
         if isinstance(k, slice):
             return [self[i] for i in range(*k.indices(len(self)))]
-        row = self._digits[int(k)]
+        return self._item(self._digits[int(k)])
+
+    def _item(self, row: np.ndarray):
+        raise NotImplementedError
+
+
+class _JointNodes(_JointView):
+    """``nodes[k]`` = the tuple of member nodes of joint state ``k``."""
+
+    def _item(self, row: np.ndarray) -> tuple:
         return tuple(c.nodes[int(i)] for c, i in zip(self._members, row))
 
 
-class _JointLabels(Sequence):
+class _JointLabels(_JointView):
     """``labels[k]`` = L_Θ of joint state ``k``: the union of the members' labels (eq. 4.3)."""
 
-    def __init__(self, members: Sequence[CompiledFTS], digits: np.ndarray) -> None:
-        self._members = members
-        self._digits = digits
-
-    def __len__(self) -> int:
-        return int(self._digits.shape[0])
-
-    def __getitem__(self, k):
-        if isinstance(k, slice):
-            return [self[i] for i in range(*k.indices(len(self)))]
-        row = self._digits[int(k)]
+    def _item(self, row: np.ndarray) -> frozenset:
         return frozenset().union(*(c.labels[int(i)] for c, i in zip(self._members, row)))
 
 
@@ -170,6 +170,7 @@ def compose_fts(members: Sequence[CompiledFTS], *, method: str = "full", max_sta
     -------
     JointFTS
     """
+    method = _check_method(method)
     sizes = np.asarray([c.n_nodes for c in members], dtype=np.int64)
     strides = _strides(sizes)
     n_full = int(np.prod(sizes.astype(object)))
@@ -185,7 +186,7 @@ def compose_fts(members: Sequence[CompiledFTS], *, method: str = "full", max_sta
         digits = _digits(np.arange(n_full, dtype=np.int64), sizes)
         deg, dst, w = _joint_edges(members, digits, strides)
         initial = np.asarray([init_id], dtype=np.int64)
-    elif method == "on-the-fly":
+    else:  # "on-the-fly"
         seen = np.asarray([init_id], dtype=np.int64)
         frontier = seen
         while frontier.shape[0]:
@@ -203,8 +204,6 @@ def compose_fts(members: Sequence[CompiledFTS], *, method: str = "full", max_sta
         deg, dst, w = _joint_edges(members, digits, strides)
         dst = np.searchsorted(ids, dst)
         initial = np.asarray([int(np.searchsorted(ids, init_id))], dtype=np.int64)
-    else:  # pragma: no cover - validated by the caller
-        raise ValueError(f"method must be 'full' or 'on-the-fly', got {method!r}")
     indptr = np.zeros(digits.shape[0] + 1, dtype=np.int64)
     np.cumsum(deg, out=indptr[1:])
     members = list(members)
