@@ -16,39 +16,12 @@ from __future__ import annotations
 
 __version__ = "0.1.0"
 
-from .errors import (  # noqa: E402
-    InfeasibleTaskError,
-    InvalidActionError,
-    LtlEnvsError,
-    LtlSyntaxError,
-    MissingDependencyError,
-    ParameterError,
-    ResourceLimitError,
-    ScenarioError,
-    ScenarioPropositionError,
-    UnknownNameError,
-    UnknownPropositionError,
-    WorkspaceError,
-)
+from . import errors as _errors  # noqa: E402
+from .errors import *  # noqa: E402,F401,F403 - the whole LtlEnvsError family (errors.__all__)
 
 # registration is plain data (string entry points): cheap, no pymunk/pygame import
 from .envs import registration as _registration  # noqa: E402,F401
 from .multiagent import registration as _team_registration  # noqa: E402,F401
 from .envs.registration import register_scenario  # noqa: E402
 
-__all__ = [
-    "__version__",
-    "register_scenario",
-    "LtlEnvsError",
-    "LtlSyntaxError",
-    "UnknownPropositionError",
-    "ScenarioError",
-    "WorkspaceError",
-    "InfeasibleTaskError",
-    "ScenarioPropositionError",
-    "UnknownNameError",
-    "ParameterError",
-    "InvalidActionError",
-    "ResourceLimitError",
-    "MissingDependencyError",
-]
+__all__ = ["__version__", "register_scenario", *_errors.__all__]
