@@ -80,7 +80,7 @@ def run_one(n: int, seed: int, repeat: int, method: str, stretch: int = 1) -> di
     """Measure one grid size; returns the row as a dict."""
     from ltl_envs.logic.translate import translate
     from planners.fts import compile_fts
-    from planners.plan import plan
+    from planners import plan
     from planners.product import build_product
     from planners.search import optimal_lasso
 

@@ -2,8 +2,8 @@
 
 Index
 -----
-plan(fts, task) -> Plan                    translate, build the product, optimal lasso (:mod:`.plan`)
-Plan                                       prefix, suffix (repeated forever), costs, stats (:mod:`.plan`)
+plan(fts, task) -> Plan                    translate, build the product, optimal lasso (:mod:`._entry`)
+Plan                                       prefix, suffix (repeated forever), costs, stats (:mod:`._plan`)
 compile_fts(G) -> CompiledFTS              networkx FTS -> CSR arrays (:mod:`.fts`, Def. 2.3)
 grid_fts(n), label_cells, fts_from_json    FTS generators and readers (:mod:`.fts`)
 build_product(fts, buchi) -> Product       exact (Def. 2.9) or relaxed (Def. 3.1) product (:mod:`.product`)
@@ -30,7 +30,7 @@ import importlib
 
 from .fts import CompiledFTS, compile_fts, fts_from_json, grid_fts, label_cells, label_masks
 from ._plan import Plan
-from .plan import plan
+from ._entry import plan
 from .product import Product, build_product, guard_distances, product_from_distances
 from .search import LassoResult, optimal_lasso
 
@@ -62,9 +62,17 @@ _LAZY = {
 }
 
 
+# submodules reachable as attributes before anyone imported them (``planners.scenario_fts`` is the
+# module whatever was imported first); ``planners.plan`` is the function, its module is ``_entry``
+_SUBMODULES = ("fts", "product", "search", "relaxed", "hardsoft", "actions", "scenario_fts", "agents",
+               "team", "cli")
+
+
 def __getattr__(name: str):
     module = _LAZY.get(name)
     if module is None:
+        if name in _SUBMODULES:
+            return importlib.import_module(f".{name}", __name__)
         raise AttributeError(f"module 'planners' has no attribute {name!r}")
     value = getattr(importlib.import_module(module, __name__), name)
     globals()[name] = value

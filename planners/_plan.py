@@ -1,8 +1,8 @@
 """What every planner shares: the :class:`Plan`, input validation, and lasso → Plan assembly.
 
-The exact planner (:mod:`planners.plan`, Alg. 1/4), the relaxed planner (:mod:`planners.relaxed`,
-Sec. 3.2) and the hard/soft planner (:mod:`planners.hardsoft`, Sec. 3.3) all import from here, and
-nothing here imports them, so the modules form no cycle. One ``_check_gamma``, one ``_check_alpha``,
+The exact planner (:func:`planners.plan` in :mod:`planners._entry`, Alg. 1/4), the relaxed planner
+(:mod:`planners.relaxed`, Sec. 3.2) and the hard/soft planner (:mod:`planners.hardsoft`, Sec. 3.3)
+all import from here, and nothing here imports them, so the modules form no cycle. One ``_check_gamma``, one ``_check_alpha``,
 one ``_check_method`` and one ``_assemble``.
 
 Conventions (eq. 2.10): the robot executes ``prefix`` and then repeats ``suffix`` forever; ``prefix``

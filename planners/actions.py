@@ -388,9 +388,9 @@ def actions_of(plan: Any) -> list[Step]:
 
     Parameters
     ----------
-    plan : planners.plan.Plan
+    plan : planners.Plan
         A plan whose ``prefix`` and ``suffix`` are composed states ``(r, s, a)``; as in
-        :mod:`planners.plan`, the run is ``prefix`` then ``suffix`` repeated, the suffix ending
+        :func:`planners.plan`, the run is ``prefix`` then ``suffix`` repeated, the suffix ending
         at the prefix's last state.
 
     Returns

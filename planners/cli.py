@@ -211,7 +211,7 @@ def plan_command(argv: Sequence[str]) -> int:
         if ns.initial is not None:
             initial = _parse_initial(ns.initial, fts)
         if ns.hard or ns.soft or alpha is not None:
-            from .plan import plan
+            from ._entry import plan
 
             p = plan(fts, None if (ns.hard or ns.soft) else scen_task, gamma=gamma, initial=initial,
                      method=ns.method, alpha=alpha, hard=ns.hard, soft=ns.soft)
@@ -224,7 +224,7 @@ def plan_command(argv: Sequence[str]) -> int:
                         f"(relaxed product, alpha = {_AGENT_ALPHA:g}, as PlannerAgent)")
     else:
         from .fts import fts_from_json
-        from .plan import plan
+        from ._entry import plan
 
         fts = fts_from_json(fts_path)
         initial = None if ns.initial is None else _parse_initial(ns.initial, fts)

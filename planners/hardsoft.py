@@ -215,7 +215,7 @@ def plan_hard_soft(cfts: CompiledFTS, hard_buchi: Buchi | None, soft_buchi: Buch
 
     Returns
     -------
-    planners.plan.Plan
+    planners.Plan
         ``cost_tau`` and ``dist_phi`` as in eq. 3.8-3.9, ``dist_phi`` measuring the soft part
         only; ``relaxed_buchi`` is the soft automaton widened by the letters the plan reads
         (Alg. 8), which accepts the plan's trace; ``prefix_run`` / ``suffix_run`` hold

@@ -117,7 +117,7 @@ def plan_relaxed(cfts: CompiledFTS, buchi: Buchi, *, alpha: float, gamma: float 
 
     Returns
     -------
-    planners.plan.Plan
+    planners.Plan
         With ``cost_tau`` (eq. 3.8), ``dist_phi`` (eq. 3.9), ``cost = cost_tau + α·dist_phi``,
         ``alpha`` and ``relaxed_buchi`` (A′ of Alg. 8, which accepts the plan's trace).
         ``prefix_cost`` and ``suffix_cost`` are the relaxed weights (motion + α·Dist) of each part.

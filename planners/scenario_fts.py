@@ -95,7 +95,7 @@ def plan_or_relax(fts: nx.DiGraph, initial: Hashable, task: Any, *, gamma: float
     safety-ensured product (Def. 3.4) relax the soft part with ``alpha``, never the hard one
     (Thm. 3.3). A plain task falls back to the relaxed product (Def. 3.1).
     """
-    from .plan import plan
+    from ._entry import plan
 
     kw: dict[str, Any] = dict(gamma=gamma, initial=initial, method=method)
     try:

@@ -19,7 +19,7 @@ guard holds on L_Θ). The product kernel and the lasso search are the single-rob
 composed FTS and Ã_Θ are built with numpy in :mod:`planners._team_compose` and
 :mod:`planners._team_product`.
 
-Plans follow :mod:`planners.plan`: ``prefix`` runs from the initial node to the node of the
+Plans follow :func:`planners.plan`: ``prefix`` runs from the initial node to the node of the
 accepting product state, ``suffix`` holds the nodes after it up to and including it again; for
 the members of a cluster they are the projections of the joint run, so index ``k`` is joint
 step ``k`` (an agent that stays repeats its node).
@@ -58,7 +58,7 @@ class AgentPlan:
     Attributes
     ----------
     prefix, suffix : list
-        FTS nodes of this agent (conventions of :mod:`planners.plan`).
+        FTS nodes of this agent (conventions of :func:`planners.plan`).
     cost : float
         ``cost_tau + α·β_i·dist_phi`` in a cluster (the members' costs sum to the balanced run's
         cost); the single-robot plan's cost for an independent agent.
@@ -70,7 +70,7 @@ class AgentPlan:
         Index into ``TeamPlan.clusters``.
     relaxed_buchi : Buchi or None
         A′_φi (Alg. 8) restricted to the run: accepts the trace the run makes φ_i read.
-    plan : planners.plan.Plan or None
+    plan : planners.Plan or None
         The single-robot plan of an independent agent.
     """
 
@@ -191,7 +191,7 @@ def _buchi(x: Any) -> Buchi | None:
 def _plan_alone(cfts: CompiledFTS, task: _Task, alpha: float, gamma: float, method: str):
     """An independent agent (Sec. 3.2-3.3): exact if feasible, else least-violating; hard/soft as given."""
     from .hardsoft import plan_hard_soft
-    from .plan import plan
+    from ._entry import plan
     from .relaxed import plan_relaxed
 
     if task.formula is None:

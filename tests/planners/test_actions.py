@@ -113,7 +113,7 @@ def test_compose_matches_independent_enumeration(n_regions, p_edge):
 def test_repeating_an_action_is_a_run(line, task, suffix_len):
     """The env lets a robot take a photo at every step (each letter holds ``photo``), so the
     composed FTS has the repetition as a self-loop and these tasks are feasible, not relaxed."""
-    from planners.plan import plan
+    from planners import plan
 
     model = ActionModel((Action("photo", 1.0, ("rb",), {}),), ())
     c = compose(line, model)
@@ -127,7 +127,7 @@ def test_repeating_an_action_is_a_run(line, task, suffix_len):
 
 
 def test_pick_then_drop_plan(line):
-    from planners.plan import plan
+    from planners import plan
 
     c = compose(line, pick_drop_model())
     task = "F (pick_a & F drop_a)"
@@ -157,7 +157,7 @@ def test_pick_then_drop_plan(line):
 
 
 def test_recurrent_delivery(line):
-    from planners.plan import plan
+    from planners import plan
 
     c = compose(line, pick_drop_model())
     p = plan(c, "G F pick_a & G F drop_a", initial=[("m", frozenset(), None)])
@@ -218,7 +218,7 @@ def test_compose_without_initial_builds_from_every_region(line):
     assert "initial" not in c.graph
     assert {(r, frozenset(), None) for r in line.nodes} <= set(c.nodes)
     with pytest.raises(ValueError, match="initial"):
-        from planners.plan import plan
+        from planners import plan
 
         plan(c, "F pick_a")
 
@@ -233,7 +233,7 @@ def test_actions_of_rejects_plain_fts_plan():
 
 def test_pickdrop_scenario_plan():
     """The built-in PickDrop scenario (Sec. 3.4): both products delivered, photos forever."""
-    from planners.plan import plan
+    from planners import plan
 
     from ltl_envs.scenarios import loader
 

@@ -205,7 +205,7 @@ def test_random_against_reference_and_semantics(hard_name, soft_name, seed):
 @pytest.mark.parametrize("seed", range(3))
 def test_soft_violated_only_when_needed(hard_text, soft_text, seed):
     """With the translator: α large ⇒ dist_φ = 0 exactly when ``hard & soft`` is feasible."""
-    from planners.plan import plan as plan_exact
+    from planners import plan as plan_exact
 
     hard, soft = translate(hard_text), translate(soft_text)
     rng = random.Random(seed + len(hard_text))
@@ -260,7 +260,7 @@ def test_hard_soft_optimum_matches_brute_force(soft_name, seed):
 
 
 def test_plan_entry_point_dispatches_to_hard_soft(detour_fts):
-    from planners.plan import plan
+    from planners import plan
 
     p = plan(detour_fts, hard="G !b", soft="G F a", initial="s", alpha=1000.0)
     u, v = lasso_word(detour_fts, p)

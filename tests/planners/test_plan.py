@@ -19,7 +19,7 @@ from ltl_envs.logic.translate import translate
 import planners
 from planners.cli import plan_main
 from planners.fts import compile_fts, grid_fts, label_cells
-from planners.plan import Plan, plan
+from planners import Plan, plan
 
 from .brute_force import run_optimum
 

@@ -307,7 +307,7 @@ def test_relaxed_optimum_matches_brute_force(task, seed):
 @pytest.mark.parametrize("seed", range(5))
 def test_feasible_task_large_alpha_is_exact_optimum(task, seed):
     """Thm. 3.1: for α large enough the relaxed plan is the exact one, with dist_φ = 0."""
-    from planners.plan import plan as exact_plan
+    from planners import plan as exact_plan
 
     rng = random.Random(77 + seed)
     b = AUTOMATA[task]()
@@ -403,7 +403,7 @@ def test_relaxed_never_raises_for_satisfiable_tasks(text, seed):
 
 
 def test_plan_entry_point_dispatches_to_relaxed(detour_fts):
-    from planners.plan import plan
+    from planners import plan
 
     p = plan(detour_fts, "G F a & G !b", initial="s", alpha=5.0)
     q = plan_relaxed(compile_fts(detour_fts, initial="s"), translate("G F a & G !b"), alpha=5.0)

@@ -22,7 +22,7 @@ from ltl_envs.logic.evaluate import evaluate
 from ltl_envs.logic.translate import translate
 
 from planners.fts import compile_fts
-from planners.plan import plan
+from planners import plan
 from planners.product import build_product, product_from_distances
 from planners.search import optimal_lasso
 

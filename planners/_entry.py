@@ -1,5 +1,8 @@
 """The planner entry point: FTS + LTL task -> optimal prefix-suffix plan (thesis Alg. 1, Alg. 4).
 
+Reached as :func:`planners.plan`; the module is private so that ``planners.plan`` is always the
+function (a public ``planners/plan.py`` made the name resolve to either, by import order).
+
 ``plan(fts, task)`` translates the task (LTL text, a Formula or a ready Büchi automaton),
 builds the product with the FTS (Def. 2.9) and returns the exact optimum of eq. 2.10 as a
 :class:`Plan`. With ``alpha=`` it plans in the relaxed product (Sec. 3.2,
