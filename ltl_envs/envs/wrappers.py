@@ -15,7 +15,7 @@ import numpy as np
 from gymnasium import spaces
 
 from ltl_envs.envs.ltl_env import _discrete
-from ltl_envs.errors import InvalidActionError
+from ltl_envs.errors import InvalidActionError, ParameterError
 
 __all__ = ["FlatActionWrapper", "DiscreteActionWrapper"]
 
@@ -111,10 +111,10 @@ class DiscreteActionWrapper(gymnasium.ActionWrapper, gymnasium.utils.RecordConst
         gymnasium.utils.RecordConstructorArgs.__init__(self, n_directions=n_directions)
         gymnasium.ActionWrapper.__init__(self, env)
         if int(n_directions) < 1:
-            raise ValueError(f"n_directions must be at least 1, got {n_directions}")
+            raise ParameterError(f"n_directions must be at least 1, got {n_directions}")
         move, choice = _split(env.action_space)
         if move.shape != (2,):
-            raise ValueError(f"DiscreteActionWrapper drives one robot (move shape (2,)), got {move.shape}")
+            raise ParameterError(f"DiscreteActionWrapper drives one robot (move shape (2,)), got {move.shape}")
         if choice is not None and not isinstance(choice, spaces.Discrete):
             raise TypeError(f"the discrete action component must be Discrete, got {choice}")
         self.n_directions = int(n_directions)

@@ -15,6 +15,7 @@ from typing import Sequence
 
 import numpy as np
 
+from ltl_envs.errors import WorkspaceError
 from ltl_envs.world.robot import RobotSpec
 from ltl_envs.world.workspace import Workspace
 
@@ -71,7 +72,8 @@ def waypoints_between(
     For a partition the path goes through the midpoint of the widest opening of the shared
     boundary (for a robot of ``robot_radius``), approached and left perpendicular to it; for
     regions in free space it is the straight segment between the centers. The start (u's center)
-    is not included. Raises ``ValueError`` if the regions are not adjacent.
+    is not included. Raises :class:`~ltl_envs.errors.WorkspaceError` (a ValueError) if the
+    regions are not adjacent.
     """
     i = u if isinstance(u, int) else workspace.region_index(u)
     j = v if isinstance(v, int) else workspace.region_index(v)
@@ -80,7 +82,7 @@ def waypoints_between(
         return [cv]
     op = workspace.openings(robot_radius).get((i, j))
     if op is None:
-        raise ValueError(
+        raise WorkspaceError(
             f"regions {workspace.region_names[i]!r} and {workspace.region_names[j]!r} share no opening "
             f"wide enough for a robot of radius {robot_radius}"
         )

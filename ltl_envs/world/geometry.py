@@ -20,6 +20,8 @@ from typing import Union
 
 import numpy as np
 
+from ltl_envs.errors import ParameterError
+
 __all__ = [
     "Circle",
     "Rect",
@@ -116,7 +118,7 @@ class Circle:
         object.__setattr__(self, "center", _pt(self.center))
         object.__setattr__(self, "radius", float(self.radius))
         if not self.radius > 0:
-            raise ValueError(f"circle radius must be positive, got {self.radius}")
+            raise ParameterError(f"circle radius must be positive, got {self.radius}")
 
     def contains(self, x: float, y: float) -> bool:
         dx = x - self.center[0]
@@ -175,7 +177,7 @@ class Rect:
         for f in ("xmin", "ymin", "xmax", "ymax"):
             object.__setattr__(self, f, float(getattr(self, f)))
         if not (self.xmax > self.xmin and self.ymax > self.ymin):
-            raise ValueError(
+            raise ParameterError(
                 f"rectangle needs xmin < xmax and ymin < ymax, got "
                 f"({self.xmin}, {self.ymin}, {self.xmax}, {self.ymax})"
             )
@@ -249,7 +251,8 @@ def self_intersection(points) -> tuple[int, int] | None:
 
     Edge i runs from vertex i to vertex i+1. Adjacent edges may only share their common vertex
     (not fold back along each other). Sweep and prune over the edges' x-extents, vectorised: about
-    linear for ordinary polygons; raises ValueError past a bounded number of candidate pairs.
+    linear for ordinary polygons; raises :class:`~ltl_envs.errors.ParameterError` (a ValueError)
+    past a bounded number of candidate pairs.
     """
     a = np.asarray(points, dtype=float)
     n = len(a)
@@ -268,7 +271,7 @@ def self_intersection(points) -> tuple[int, int] | None:
     counts = np.maximum(end - np.arange(n) - 1, 0)
     total = int(counts.sum())
     if total > _MAX_EDGE_PAIRS:
-        raise ValueError(f"polygon with {n} vertices is too intricate to check for self-intersection "
+        raise ParameterError(f"polygon with {n} vertices is too intricate to check for self-intersection "
                          f"({total} overlapping edge pairs, limit {_MAX_EDGE_PAIRS}); simplify it")
     return _first_crossing(a, b, order, counts, ylo, yhi)
 
@@ -306,8 +309,8 @@ def _first_crossing(a, b, order, counts, ylo, yhi, chunk: int = 2_000_000):
 class Polygon:
     """A closed simple polygon given by its vertices (either orientation, at least 3).
 
-    Rejected with ValueError: fewer than 3 or more than :data:`MAX_POLYGON_VERTICES` vertices, a
-    vertex repeated consecutively (do not repeat the first point at the end), zero area, or edges
+    Rejected with :class:`~ltl_envs.errors.ParameterError` (a ValueError): fewer than 3 or more
+    than :data:`MAX_POLYGON_VERTICES` vertices, a vertex repeated consecutively (do not repeat the first point at the end), zero area, or edges
     that cross or touch (:func:`self_intersection`). Area, centroid and bounds are computed once.
     """
 
@@ -315,31 +318,31 @@ class Polygon:
 
     def __post_init__(self) -> None:
         if len(self.points) > MAX_POLYGON_VERTICES:
-            raise ValueError(f"a polygon may have at most {MAX_POLYGON_VERTICES} vertices, got "
+            raise ParameterError(f"a polygon may have at most {MAX_POLYGON_VERTICES} vertices, got "
                              f"{len(self.points)}; simplify it")
         pts = tuple(_pt(p) for p in self.points)
         if len(pts) < 3:
-            raise ValueError(f"a polygon needs at least 3 points, got {len(pts)}")
+            raise ParameterError(f"a polygon needs at least 3 points, got {len(pts)}")
         object.__setattr__(self, "points", pts)
         # cached edge arrays (not fields: excluded from eq/hash)
         arr = np.asarray(pts, dtype=float)
         nxt = np.roll(arr, -1, axis=0)
         if not np.isfinite(arr).all():
-            raise ValueError("polygon vertices must be finite numbers")
+            raise ParameterError("polygon vertices must be finite numbers")
         same = np.flatnonzero((arr == nxt).all(axis=1))
         if same.size:
             k = int(same[0])
-            raise ValueError(f"vertex {(k + 1) % len(pts)} repeats vertex {k} ({pts[k][0]:g}, {pts[k][1]:g}); "
+            raise ParameterError(f"vertex {(k + 1) % len(pts)} repeats vertex {k} ({pts[k][0]:g}, {pts[k][1]:g}); "
                              "list each vertex once (the polygon closes itself)")
         cross = arr[:, 0] * nxt[:, 1] - nxt[:, 0] * arr[:, 1]
         area = 0.5 * float(cross.sum())
         if abs(area) <= 1e-12:
-            raise ValueError("polygon has zero area")
+            raise ParameterError("polygon has zero area")
         bad = self_intersection(arr)
         if bad is not None:
             i, j = bad
             n = len(pts)
-            raise ValueError(f"polygon is not simple: edge {i} ({pts[i][0]:g}, {pts[i][1]:g})-"
+            raise ParameterError(f"polygon is not simple: edge {i} ({pts[i][0]:g}, {pts[i][1]:g})-"
                              f"({pts[(i + 1) % n][0]:g}, {pts[(i + 1) % n][1]:g}) and edge {j} "
                              f"({pts[j][0]:g}, {pts[j][1]:g})-({pts[(j + 1) % n][0]:g}, {pts[(j + 1) % n][1]:g}) "
                              "cross or touch; list the vertices in order around the boundary")
@@ -493,7 +496,7 @@ class Wall:
         object.__setattr__(self, "b", _pt(self.b))
         object.__setattr__(self, "thickness", float(self.thickness))
         if not self.thickness >= 0:
-            raise ValueError(f"wall thickness must be non-negative, got {self.thickness}")
+            raise ParameterError(f"wall thickness must be non-negative, got {self.thickness}")
 
     def distance_many(self, points: np.ndarray) -> np.ndarray:
         """Distance from ``points`` to the wall's surface (0 inside the wall)."""

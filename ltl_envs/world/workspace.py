@@ -24,7 +24,7 @@ from typing import Iterable, Sequence
 
 import numpy as np
 
-from ltl_envs.errors import WorkspaceError
+from ltl_envs.errors import ParameterError, UnknownNameError, WorkspaceError
 from ltl_envs.world.geometry import Circle, Obstacle, Polygon, Rect, Region, Shape, Wall, is_convex
 
 __all__ = ["Workspace", "Opening"]
@@ -346,7 +346,7 @@ class Workspace:
         return out
 
     def region_index(self, name: str) -> int:
-        """Index of the region called ``name``; KeyError with a suggestion otherwise."""
+        """Index of the region called ``name``; UnknownNameError (a KeyError) with a suggestion otherwise."""
         try:
             return self._index[name]
         except KeyError:
@@ -354,7 +354,7 @@ class Workspace:
 
             close = difflib.get_close_matches(name, self.region_names, n=1)
             hint = f"; did you mean {close[0]!r}?" if close else ""
-            raise KeyError(f"no region named {name!r}{hint}") from None
+            raise UnknownNameError(f"no region named {name!r}{hint}") from None
 
     def center(self, name_or_index: str | int) -> tuple[float, float]:
         i = name_or_index if isinstance(name_or_index, int) else self.region_index(name_or_index)
@@ -558,7 +558,7 @@ class Workspace:
         import networkx as nx
 
         if robot_radius < 0:
-            raise ValueError(f"robot_radius must be non-negative, got {robot_radius}")
+            raise ParameterError(f"robot_radius must be non-negative, got {robot_radius}")
         g = nx.DiGraph()
         for r, c in zip(self.regions, self.centers):
             g.add_node(r.name, label=r.props, center=c)
