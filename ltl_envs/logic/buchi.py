@@ -14,6 +14,7 @@ from typing import Iterable, Sequence, Union
 
 import numpy as np
 
+from ..errors import ParameterError
 from .guards import Guard, distance as _guard_distance, is_tautology, label_mask, satisfies, simplify_guard
 
 __all__ = ["Buchi", "Label"]
@@ -64,14 +65,14 @@ class Buchi:
     ) -> None:
         self.ap: tuple[str, ...] = tuple(ap)
         if len(set(self.ap)) != len(self.ap):
-            raise ValueError(f"duplicate propositions in ap {self.ap}")
+            raise ParameterError(f"duplicate propositions in ap {self.ap}")
         n = len(edges)
         merged: list[tuple[tuple[int, Guard], ...]] = []
         for q, out in enumerate(edges):
             by_target: dict[int, list] = {}
             for t, g in out:
                 if not 0 <= t < n:
-                    raise ValueError(f"edge {q} -> {t} leaves the automaton's {n} states")
+                    raise ParameterError(f"edge {q} -> {t} leaves the automaton's {n} states")
                 by_target.setdefault(t, []).extend(g)
             row = []
             for t in sorted(by_target):
@@ -84,10 +85,10 @@ class Buchi:
         self.accepting: frozenset[int] = frozenset(accepting)
         for q in self.initial | self.accepting:
             if not 0 <= q < n:
-                raise ValueError(f"state {q} is not one of the automaton's {n} states")
+                raise ParameterError(f"state {q} is not one of the automaton's {n} states")
         self.names: tuple[str, ...] = tuple(names) if names is not None else tuple(f"q{i}" for i in range(n))
         if len(self.names) != n:
-            raise ValueError(f"{len(self.names)} names for {n} states")
+            raise ParameterError(f"{len(self.names)} names for {n} states")
         self.formula = formula
         self._index = {p: i for i, p in enumerate(self.ap)}
         self._succ_cache: dict[tuple[int, int], frozenset[int]] = {}
@@ -167,7 +168,7 @@ class Buchi:
         accepting state, inside the cycle part, that lies on a cycle.
         """
         if not cycle:
-            raise ValueError("the cycle of a lasso word must not be empty")
+            raise ParameterError("the cycle of a lasso word must not be empty")
         word = [self.label(x) for x in list(prefix) + list(cycle)]
         u, m = len(prefix), len(word)
         n = self.n_states
@@ -304,7 +305,7 @@ class Buchi:
         ``dist = popcount((pos & ~labels) | (neg & labels))``, min over cubes of an edge.
         """
         if len(self.ap) > 63:
-            raise ValueError(
+            raise ParameterError(
                 f"cube_arrays packs letters into int64 and supports at most 63 propositions; this "
                 f"automaton has {len(self.ap)}; use the guards in `edges` (Python ints) instead")
         src, dst, pos, neg = [], [], [], []

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 from typing import Iterable, Sequence
 
+from ..errors import ParameterError
 from .formula import Formula
 
 __all__ = ["evaluate", "evaluate_at"]
@@ -48,7 +49,7 @@ def evaluate_at(formula: Formula | str, prefix: Sequence[Iterable[str]],
     word = [frozenset(x) if not isinstance(x, str) else _bad_letter(x) for x in prefix]
     loop = [frozenset(x) if not isinstance(x, str) else _bad_letter(x) for x in cycle]
     if not loop:
-        raise ValueError("the cycle of a lasso word u·v^ω must not be empty")
+        raise ParameterError("the cycle of a lasso word u·v^ω must not be empty")
     word += loop
     m, start = len(word), len(prefix)
     nxt = list(range(1, m)) + [start]

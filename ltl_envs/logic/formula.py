@@ -15,6 +15,8 @@ from __future__ import annotations
 
 from typing import Iterable, Iterator
 
+from ..errors import ParameterError
+
 __all__ = [
     "Formula",
     "TRUE",
@@ -121,8 +123,6 @@ class Formula:
     def check_depth(self, where: str = "this function", limit: int = MAX_DEPTH) -> "Formula":
         """``self``, or :class:`~ltl_envs.errors.ParameterError` when deeper than ``limit``."""
         if self._depth > limit:
-            from ..errors import ParameterError
-
             raise ParameterError(
                 f"{where}: the formula is nested {self._depth} levels deep, more than the "
                 f"{limit} (ltl_envs.logic.formula.MAX_DEPTH = {MAX_DEPTH}) that ltl-envs walks; build it "
@@ -233,7 +233,7 @@ class Formula:
         if syntax in ("spin", "ltl2ba"):
             self.check_depth("Formula.to_str()", _WALK_DEPTH)
             return _guarded(self, "Formula.to_str()", _to_str, self, "spin")
-        raise ValueError(f"unknown syntax {syntax!r}; expected 'spot', 'spin' or 'ltl2ba'")
+        raise ParameterError(f"unknown syntax {syntax!r}; expected 'spot', 'spin' or 'ltl2ba'")
 
     def __repr__(self) -> str:
         if self._depth > _WALK_DEPTH:
@@ -253,8 +253,6 @@ def _guarded(f: Formula, where: str, fn, *args):
     try:
         return fn(*args)
     except RecursionError:
-        from ..errors import ParameterError
-
         raise ParameterError(
             f"{where}: the formula (nested {f.depth} levels) is too deep to walk from this call "
             f"stack; keep formulas within ltl_envs.logic.formula.MAX_DEPTH = {MAX_DEPTH}") from None
@@ -290,7 +288,7 @@ FALSE = _make("false")
 def Ap(name: str) -> Formula:
     """An atomic proposition."""
     if not isinstance(name, str) or not name:
-        raise ValueError(f"a proposition name must be a non-empty string, got {name!r}")
+        raise ParameterError(f"a proposition name must be a non-empty string, got {name!r}")
     if name in ("true", "false"):
         return TRUE if name == "true" else FALSE
     return _make("ap", (), name)
@@ -540,8 +538,6 @@ def _to_str(f: Formula, syntax: str) -> str:
         if s is None:
             s = memo[g] = step(g)
             if len(s) > MAX_TEXT:
-                from ..errors import ParameterError
-
                 raise ParameterError(
                     f"printing the formula needs more than {MAX_TEXT} characters (it shares "
                     f"subformulas that the text repeats); keep it as a Formula, or write its "

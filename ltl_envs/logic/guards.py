@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from typing import Iterable, Sequence
 
+from ..errors import ResourceLimitError
 from ._budget import current as _budget
 
 __all__ = [
@@ -242,8 +243,6 @@ def is_tautology(guard: Guard) -> bool:
 def _cap(cubes: set, where: str, reached: int | None = None) -> Guard:
     n = len(cubes) if reached is None else reached
     if n > MAX_GUARD_CUBES:
-        from ..errors import ResourceLimitError
-
         raise ResourceLimitError(
             f"{where}: a guard needs {n} cubes in disjunctive normal form, more than "
             f"{MAX_GUARD_CUBES} (ltl_envs.logic.guards.MAX_GUARD_CUBES); write it as a smaller "

@@ -17,7 +17,7 @@ from __future__ import annotations
 import re
 from collections import deque
 
-from ..errors import AutomatonFormatError, ResourceLimitError
+from ..errors import AutomatonFormatError
 from ._budget import budget as _budget, current as _current
 from .buchi import Buchi
 from .guards import FALSE_GUARD, TRUE_GUARD, Guard, bounded_and, bounded_not, bounded_or, guard_to_str
