@@ -44,3 +44,35 @@ def test_planners_plan_is_the_function_and_scenario_fts_the_module_in_any_import
     """No submodule shadows ``planners.plan``; ``planners.scenario_fts`` (README) needs no prior import."""
     out = subprocess.run([sys.executable, "-c", _NAMES_CODE, order], capture_output=True, text=True)
     assert out.returncode == 0, out.stderr
+
+
+def _bad_inputs():
+    from ltl_envs.logic import parse
+    from ltl_envs.logic.buchi import Buchi
+    from ltl_envs.logic.evaluate import evaluate
+    from ltl_envs.logic.formula import Ap
+    from ltl_envs.scenarios import load_scenario
+    from ltl_envs.world.geometry import Circle, Polygon, Rect
+
+    ws = load_scenario("OfficeDeliver").workspace
+    return [
+        ("Polygon with 2 points", lambda: Polygon(((0, 0), (1, 1))), ltl_envs.ParameterError),
+        ("Rect upside down", lambda: Rect(1, 1, 0, 0), ltl_envs.ParameterError),
+        ("Circle radius 0", lambda: Circle((0, 0), 0), ltl_envs.ParameterError),
+        ("unknown region", lambda: ws.region_index("nowhere"), ltl_envs.UnknownNameError),
+        ("negative robot radius", lambda: ws.region_graph(-1.0), ltl_envs.ParameterError),
+        ("unknown print syntax", lambda: parse("F a").to_str("latex"), ltl_envs.ParameterError),
+        ("empty proposition", lambda: Ap(""), ltl_envs.ParameterError),
+        ("empty lasso cycle", lambda: evaluate("F a", [{"a"}], []), ltl_envs.ParameterError),
+        ("edge out of the automaton", lambda: Buchi(("a",), [((3, ((0, 0),)),)], [0], [0]),
+         ltl_envs.ParameterError),
+    ]
+
+
+@pytest.mark.parametrize("case", range(9))
+def test_bad_arguments_raise_family_errors_that_are_still_builtin_lookups_or_values(case):
+    what, call, expected = _bad_inputs()[case]
+    with pytest.raises(expected) as err:
+        call()
+    assert isinstance(err.value, (ValueError, KeyError)), what
+    assert str(err.value), what
