@@ -221,7 +221,7 @@ def test_soft_violated_only_when_needed(hard_text, soft_text, seed):
     u, v = lasso_word(fts, p)
     assert evaluate(hard_text, u, v)
     try:
-        exact = plan_exact(fts, f"({hard_text}) & ({soft_text})", initial=init)
+        plan_exact(fts, f"({hard_text}) & ({soft_text})", initial=init)  # feasible?
     except InfeasibleTaskError:  # the conjunction is infeasible: the soft part is violated, least
         assert p.dist_phi > 0      # (the exact distance is the reference product's optimum)
         assert p.cost == pytest.approx(reference_safety(fts, init, hard, soft, 1000.0, 1.0))
