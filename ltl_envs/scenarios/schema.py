@@ -137,6 +137,7 @@ import dataclasses
 import difflib
 from dataclasses import dataclass, field
 
+from ltl_envs.errors import UnknownNameError
 from ltl_envs.world.robot import RobotSpec
 from ltl_envs.world.workspace import Workspace
 
@@ -263,8 +264,6 @@ class Scenario:
         for a in self.actions:
             if a.name == name:
                 return a
-        from ltl_envs.errors import UnknownNameError
-
         names = [a.name for a in self.actions]
         close = difflib.get_close_matches(name, names, n=1) if isinstance(name, str) else []
         hint = f"; did you mean {close[0]!r}?" if close else ""

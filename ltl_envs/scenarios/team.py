@@ -43,14 +43,14 @@ and ``internal`` state are not supported in team files yet.
 
 from __future__ import annotations
 
-import difflib
 import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterable
+from typing import Any
 
-from ltl_envs.errors import LtlSyntaxError, ScenarioError, ScenarioPropositionError
+from ltl_envs.errors import LtlSyntaxError, ScenarioError, ScenarioPropositionError, UnknownNameError
+from ltl_envs.scenarios.loader import _suggest
 from ltl_envs.scenarios.schema import Scenario, TaskSpec
 from ltl_envs.world.robot import RobotSpec
 from ltl_envs.world.workspace import Workspace
@@ -128,8 +128,6 @@ class TeamScenario:
         for r in self.robots:
             if r.name == name:
                 return r
-        from ltl_envs.errors import UnknownNameError
-
         raise UnknownNameError(f"team scenario {self.name!r} has no robot {name!r}"
                                f"{_suggest(name, self.agents)} (robots: {', '.join(self.agents)})")
 
@@ -165,13 +163,6 @@ class TeamScenario:
 def qualify(robot: str, prop: str) -> str:
     """The robot-qualified proposition ``robot.prop`` (eq. 4.1)."""
     return f"{robot}.{prop}"
-
-
-def _suggest(word: Any, options: Iterable[str]) -> str:
-    if not isinstance(word, str):
-        return ""
-    close = difflib.get_close_matches(word, list(options), n=1, cutoff=0.6)
-    return f"; did you mean {close[0]!r}?" if close else ""
 
 
 # ---------------------------------------------------------------------- detection / loader hook
