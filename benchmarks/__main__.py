@@ -38,11 +38,10 @@ def main(argv: list[str] | None = None) -> int:
         return 0
     name, rest = argv[0], argv[1:]
     if name not in available:
-        import difflib
+        from ltl_envs.errors import did_you_mean
 
-        hint = difflib.get_close_matches(name, available, n=1)
-        extra = f"; did you mean {hint[0]!r}?" if hint else ""
-        print(f"unknown suite {name!r}{extra} (available: {', '.join(sorted(available))})", file=sys.stderr)
+        print(f"unknown suite {name!r}{did_you_mean(name, available)} "
+              f"(available: {', '.join(sorted(available))})", file=sys.stderr)
         return 2
     from ltl_envs.cli import run_command
 

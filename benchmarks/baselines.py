@@ -39,7 +39,7 @@ from pathlib import Path
 import numpy as np
 
 from benchmarks._harness import Table, add_common_args, header
-from ltl_envs.errors import MissingDependencyError, ParameterError, UnknownNameError
+from ltl_envs.errors import MissingDependencyError, ParameterError, UnknownNameError, did_you_mean
 
 __all__ = ["main", "run_episode", "env_ids", "task_class", "validate_args"]
 
@@ -197,11 +197,8 @@ def _resolve_ids(names: list[str] | None) -> list[str]:
         if full not in ids and "-v" not in full:
             full = f"{full}-v0"
         if full not in ids:
-            import difflib
-
-            hint = difflib.get_close_matches(full, ids, n=1)
-            extra = f"; did you mean {hint[0]!r}?" if hint else ""
-            raise UnknownNameError(f"--ids: unknown env id {name!r}{extra} (registered: {', '.join(ids)})")
+            raise UnknownNameError(f"--ids: unknown env id {name!r}{did_you_mean(full, ids)} "
+                                   f"(registered: {', '.join(ids)})")
         chosen.append(full)
     return chosen
 

@@ -32,12 +32,11 @@ write — reported as one line ``ltl-envs COMMAND: message`` on stderr, never a 
 from __future__ import annotations
 
 import argparse
-import difflib
 import sys
 import time
 from typing import Callable, Sequence
 
-from .errors import LtlEnvsError, LtlSyntaxError
+from .errors import LtlEnvsError, LtlSyntaxError, did_you_mean
 
 __all__ = ["main", "commands", "run_command", "command_parser", "EXIT_STATUS", "ENTRY_POINT_GROUP"]
 
@@ -192,9 +191,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     name = args[0]
     if name not in cmds:
-        hint = difflib.get_close_matches(name, cmds, n=1)
-        more = f"; did you mean {hint[0]!r}?" if hint else ""
-        print(f"{_USAGE}\nltl-envs: unknown command {name!r}{more} (commands: {', '.join(sorted(cmds))}; "
+        print(f"{_USAGE}\nltl-envs: unknown command {name!r}{did_you_mean(name, cmds)} "
+              f"(commands: {', '.join(sorted(cmds))}; "
               f"plan, export-fts and bench are registered by the installed planners and benchmarks "
               f"packages: pip install -e .)", file=sys.stderr)
         return 2

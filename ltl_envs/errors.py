@@ -7,6 +7,8 @@ Messages say what went wrong, where, what was expected, and how to fix it.
 
 from __future__ import annotations
 
+from typing import Iterable
+
 __all__ = [
     "LtlEnvsError",
     "LtlSyntaxError",
@@ -103,3 +105,16 @@ class ResourceLimitError(LtlEnvsError, RuntimeError):
 
 class MissingDependencyError(LtlEnvsError, ImportError):
     """An optional dependency is not installed; the message names the extra that installs it."""
+
+
+def did_you_mean(word: object, options: "Iterable[str]") -> str:
+    """``"; did you mean 'x'?"`` for the option closest to ``word`` (difflib, cutoff 0.6), else ``""``.
+
+    The one hint every "unknown name" message of ltl-envs, ``planners`` and ``benchmarks`` appends.
+    """
+    if not isinstance(word, str):  # e.g. a non-string key of a dict given to scenario_from_dict
+        return ""
+    import difflib
+
+    close = difflib.get_close_matches(word, list(options), n=1, cutoff=0.6)
+    return f"; did you mean {close[0]!r}?" if close else ""

@@ -12,7 +12,6 @@ after it, up to and including it again. The automaton reads each node's label wh
 
 from __future__ import annotations
 
-import difflib
 import math
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any, Callable, Hashable, Iterable, Sequence, Union
@@ -20,7 +19,7 @@ from typing import TYPE_CHECKING, Any, Callable, Hashable, Iterable, Sequence, U
 import networkx as nx
 import numpy as np
 
-from ltl_envs.errors import ParameterError
+from ltl_envs.errors import ParameterError, did_you_mean
 from ltl_envs.logic.buchi import Buchi
 from ltl_envs.logic.formula import Formula
 
@@ -116,9 +115,8 @@ def _check_method(method: Any) -> str:
     """``"full"`` (Alg. 1) or ``"on-the-fly"`` (Alg. 4)."""
     if method in METHODS:
         return method
-    hint = difflib.get_close_matches(str(method), METHODS, n=1)
     raise ParameterError(f"method must be 'full' or 'on-the-fly', got {method!r}"
-                         + (f"; did you mean {hint[0]!r}?" if hint else ""))
+                         + did_you_mean(str(method), METHODS))
 
 
 def _to_buchi(task: TaskLike, *, max_states: int | None = None, timeout: float | None = None) -> Buchi:

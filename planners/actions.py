@@ -29,7 +29,6 @@ References
 
 from __future__ import annotations
 
-import difflib
 import math
 import re
 from collections import deque
@@ -38,7 +37,7 @@ from typing import Any, Hashable, Iterable, Mapping, NamedTuple, Sequence
 
 import networkx as nx
 
-from ltl_envs.errors import ParameterError, UnknownNameError, UnknownPropositionError
+from ltl_envs.errors import ParameterError, UnknownNameError, UnknownPropositionError, did_you_mean
 
 __all__ = ["Action", "ActionModel", "Step", "compose", "actions_of"]
 
@@ -231,8 +230,8 @@ class ActionModel:
 
 def _did_you_mean(word: str, choices: Iterable[str]) -> str:
     choices = sorted(choices)
-    close = [c for c in choices if c.lower() == word.lower()] or difflib.get_close_matches(word, choices, n=1)
-    return f"; did you mean {close[0]!r}?" if close else ""
+    same = [c for c in choices if c.lower() == word.lower()]
+    return f"; did you mean {same[0]!r}?" if same else did_you_mean(word, choices)
 
 
 def _label(value: Any) -> frozenset[str]:

@@ -76,3 +76,11 @@ def test_bad_arguments_raise_family_errors_that_are_still_builtin_lookups_or_val
         call()
     assert isinstance(err.value, (ValueError, KeyError)), what
     assert str(err.value), what
+
+
+def test_did_you_mean_hint():
+    from ltl_envs.errors import did_you_mean
+
+    assert did_you_mean("OfficeDelivr", ["Grid", "OfficeDeliver"]) == "; did you mean 'OfficeDeliver'?"
+    assert did_you_mean("zzz", ["Grid", "OfficeDeliver"]) == ""
+    assert did_you_mean(3, ["3"]) == ""  # not a name at all

@@ -13,7 +13,6 @@ Unknown propositions raise :class:`ScenarioPropositionError`, which is both a Sc
 
 from __future__ import annotations
 
-import difflib
 import json
 import math
 import os
@@ -28,6 +27,7 @@ from ltl_envs.errors import (
     ScenarioPropositionError,
     UnknownPropositionError,
     WorkspaceError,
+    did_you_mean,
 )
 from ltl_envs.scenarios.schema import ActionSpec, Scenario, StartSpec, TaskSpec
 from ltl_envs.world.geometry import Circle, Obstacle, Polygon, Rect, Region, Wall
@@ -80,13 +80,6 @@ def builtin_names() -> tuple[str, ...]:
     return tuple(sorted(p.stem for p in BUILTIN_DIR.glob("*.toml") if not p.stem.startswith("_")))
 
 
-def _suggest(word: Any, options: Iterable[str]) -> str:
-    if not isinstance(word, str):  # e.g. a non-string key of a dict given to scenario_from_dict
-        return ""
-    close = difflib.get_close_matches(word, list(options), n=1, cutoff=0.6)
-    return f"; did you mean {close[0]!r}?" if close else ""
-
-
 def _fmt(v: Any, depth: int = 0) -> str:
     if isinstance(v, (list, tuple)):
         if depth > 3 or len(v) > 8:
@@ -124,7 +117,7 @@ class _Ctx:
             if key not in allowed:
                 raise self.error(
                     f"{prefix}{key}",
-                    f"unknown key {key!r}{_suggest(key, allowed)} (allowed: {', '.join(allowed)})",
+                    f"unknown key {key!r}{did_you_mean(key, allowed)} (allowed: {', '.join(allowed)})",
                 )
         for key in required:
             if key not in table:
@@ -267,7 +260,7 @@ def _parent_path(path: Path, parent: str, root: Path, ctx: "_Ctx") -> Path:
                                    f"extends may only name files inside that folder (or a built-in by name)")
     if bare and parent and not ppath.exists():
         known = sorted(p.stem for p in BUILTIN_DIR.glob("*.toml"))
-        raise ctx.error("extends", f"no file or built-in scenario named {parent!r}{_suggest(parent, known)} "
+        raise ctx.error("extends", f"no file or built-in scenario named {parent!r}{did_you_mean(parent, known)} "
                                    f"(built-ins: {', '.join(known)}); to extend a file, give its relative "
                                    f"path with the .toml or .json suffix")
     return ppath
@@ -333,7 +326,7 @@ def _resolve(name_or_path: str | os.PathLike) -> tuple[Path, str]:
             return BUILTIN_DIR / f"{name_or_path}.toml", f"builtin/{name_or_path}.toml"
         if not Path(name_or_path).exists():
             raise ScenarioError(
-                f"no built-in scenario or file named {name_or_path!r}{_suggest(name_or_path, names)} "
+                f"no built-in scenario or file named {name_or_path!r}{did_you_mean(name_or_path, names)} "
                 f"(built-ins: {', '.join(names)})"
             )
     p = Path(name_or_path)
@@ -387,7 +380,7 @@ def check_task(task: TaskSpec, known: Iterable[str], *, scenario: str | None = N
             raise ctx.error(field, f"malformed formula: {exc}") from None
         for p in sorted(props - known):
             msg = (f"uses {p!r}, which no region, internal state or action defines"
-                   f"{_suggest(p, known)}")
+                   f"{did_you_mean(p, known)}")
             if ctx is not None:
                 raise ctx.error(field, msg, ScenarioPropositionError)
             where = f"task of scenario {scenario!r}" if scenario else "task"
@@ -430,7 +423,7 @@ def scenario_from_dict(data: dict, *, path: str | None = None) -> Scenario:
         for k, p in enumerate(initial):
             if p not in internal_props:
                 raise ctx.error(f"internal.initial[{k}]", f"{p!r} is not one of internal.props"
-                                f"{_suggest(p, internal_props)}", ScenarioPropositionError)
+                                f"{did_you_mean(p, internal_props)}", ScenarioPropositionError)
 
     actions = _actions(ctx, data.get("actions", []), region_props, internal_props)
     robots, starts = _robots(ctx, data["robots"], workspace)
@@ -550,7 +543,7 @@ def _actions(ctx: _Ctx, raw: Any, region_props: set[str], internal: list[str]) -
             ctx.prop(p, lf)
             if p not in literal_props:
                 raise ctx.error(lf, f"uses {p!r}, which no region or internal state defines"
-                                    f"{_suggest(p, literal_props)}", ScenarioPropositionError)
+                                    f"{did_you_mean(p, literal_props)}", ScenarioPropositionError)
             requires.append(("!" if neg else "") + p)
         effects = {}
         et = ctx.table(a.get("effects", {}), f"{f}.effects")
@@ -558,7 +551,7 @@ def _actions(ctx: _Ctx, raw: Any, region_props: set[str], internal: list[str]) -
             ef = f"{f}.effects.{p}"
             if p not in internal:
                 raise ctx.error(ef, f"{p!r} is not an internal proposition (internal.props: "
-                                    f"{', '.join(internal) or 'none'}){_suggest(p, internal)}",
+                                    f"{', '.join(internal) or 'none'}){did_you_mean(p, internal)}",
                                 ScenarioPropositionError)
             effects[p] = ctx.boolean(v, ef)
         out.append(ActionSpec(name, cost, tuple(requires), effects))
@@ -582,7 +575,7 @@ def _robots(ctx: _Ctx, raw: Any, ws: Workspace) -> tuple[tuple[RobotSpec, ...], 
             raise ctx.error(f"{f}.name", f"robot name {name!r} is used twice")
         dyn = ctx.string(r.get("dynamics", "single_integrator"), f"{f}.dynamics")
         if dyn not in DYNAMICS:
-            raise ctx.error(f"{f}.dynamics", f"unknown dynamics {dyn!r}{_suggest(dyn, DYNAMICS)} "
+            raise ctx.error(f"{f}.dynamics", f"unknown dynamics {dyn!r}{did_you_mean(dyn, DYNAMICS)} "
                                              f"(one of {', '.join(DYNAMICS)})")
         kw = {}
         for key, check in (("heading", {}), ("radius", {"positive": True}), ("max_speed", {"positive": True}),
@@ -622,7 +615,7 @@ def _start(ctx: _Ctx, value: Any, field: str, ws: Workspace) -> tuple[float, flo
         for j, v in enumerate(names):
             vf = field if isinstance(value, str) else f"{field}[{j}]"
             if v not in ws.region_names:
-                raise ctx.error(vf, f"no region named {v!r}{_suggest(v, ws.region_names)}")
+                raise ctx.error(vf, f"no region named {v!r}{did_you_mean(v, ws.region_names)}")
             if v in names[:j]:
                 raise ctx.error(vf, f"region {v!r} is listed twice")
         return tuple(names)

@@ -134,10 +134,9 @@ other robots have is an ambiguity error. :func:`load_scenario` rejects team file
 from __future__ import annotations
 
 import dataclasses
-import difflib
 from dataclasses import dataclass, field
 
-from ltl_envs.errors import UnknownNameError
+from ltl_envs.errors import UnknownNameError, did_you_mean
 from ltl_envs.world.robot import RobotSpec
 from ltl_envs.world.workspace import Workspace
 
@@ -265,9 +264,7 @@ class Scenario:
             if a.name == name:
                 return a
         names = [a.name for a in self.actions]
-        close = difflib.get_close_matches(name, names, n=1) if isinstance(name, str) else []
-        hint = f"; did you mean {close[0]!r}?" if close else ""
-        raise UnknownNameError(f"scenario {self.name!r} has no action {name!r}{hint} "
+        raise UnknownNameError(f"scenario {self.name!r} has no action {name!r}{did_you_mean(name, names)} "
                                f"(actions: {', '.join(names) or 'none'})")
 
     def with_task(self, formula: str | TaskSpec) -> "Scenario":

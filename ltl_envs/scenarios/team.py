@@ -49,8 +49,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from ltl_envs.errors import LtlSyntaxError, ScenarioError, ScenarioPropositionError, UnknownNameError
-from ltl_envs.scenarios.loader import _suggest
+from ltl_envs.errors import LtlSyntaxError, ScenarioError, ScenarioPropositionError, UnknownNameError, did_you_mean
 from ltl_envs.scenarios.schema import Scenario, TaskSpec
 from ltl_envs.world.robot import RobotSpec
 from ltl_envs.world.workspace import Workspace
@@ -129,7 +128,7 @@ class TeamScenario:
             if r.name == name:
                 return r
         raise UnknownNameError(f"team scenario {self.name!r} has no robot {name!r}"
-                               f"{_suggest(name, self.agents)} (robots: {', '.join(self.agents)})")
+                               f"{did_you_mean(name, self.agents)} (robots: {', '.join(self.agents)})")
 
     def region_graph(self, name: str, robot_radius: float | None = None):
         """Robot ``name``'s FTS (Def. 2.3) with qualified labels, as a ``networkx.DiGraph``.
@@ -198,8 +197,8 @@ def load_team_scenario(name_or_path: str | os.PathLike) -> TeamScenario:
             and "/" not in name_or_path and os.sep not in name_or_path:
         names = team_builtin_names()
         if name_or_path not in names:
-            raise ScenarioError(f"no built-in team scenario named {name_or_path!r}{_suggest(name_or_path, names)} "
-                                f"(built-ins: {', '.join(names)})")
+            raise ScenarioError(f"no built-in team scenario named {name_or_path!r}"
+                                f"{did_you_mean(name_or_path, names)} (built-ins: {', '.join(names)})")
         path, shown = TEAM_DIR / f"{name_or_path}.toml", f"builtin/team/{name_or_path}.toml"
     else:
         path = Path(name_or_path)
@@ -258,7 +257,8 @@ def team_from_dict(data: dict, *, path: str | None = None) -> TeamScenario:
             for j, rn in enumerate(ctx.array(r["workspace"], f"{f}.workspace")):
                 rn = ctx.string(rn, f"{f}.workspace[{j}]")
                 if rn not in ws.region_names:
-                    raise ctx.error(f"{f}.workspace[{j}]", f"no region named {rn!r}{_suggest(rn, ws.region_names)}")
+                    raise ctx.error(f"{f}.workspace[{j}]",
+                                    f"no region named {rn!r}{did_you_mean(rn, ws.region_names)}")
                 k = ws.region_index(rn)
                 if k in regs:
                     raise ctx.error(f"{f}.workspace[{j}]", f"region {rn!r} is listed twice")
@@ -277,7 +277,7 @@ def team_from_dict(data: dict, *, path: str | None = None) -> TeamScenario:
         for j, p in enumerate(blind):
             if p not in all_props:
                 raise ctx.error(f"{f}.blind_to[{j}]", f"{p!r} is not a proposition of the workspace"
-                                f"{_suggest(p, all_props)}", ScenarioPropositionError)
+                                f"{did_you_mean(p, all_props)}", ScenarioPropositionError)
         blinds.append(frozenset(blind))
 
     own: dict[str, frozenset[str]] = {}
@@ -329,11 +329,11 @@ def _resolve(ctx, text: str, robot: str, own: dict[str, frozenset[str]], field: 
         if "." in p:
             head, tail = p.split(".", 1)
             if head not in own:
-                raise ctx.error(field, f"uses {p!r}, but there is no robot {head!r}{_suggest(head, own)} "
+                raise ctx.error(field, f"uses {p!r}, but there is no robot {head!r}{did_you_mean(head, own)} "
                                        f"(robots: {', '.join(own)})", ScenarioPropositionError)
             if tail not in own[head]:
                 raise ctx.error(field, f"uses {p!r}, but no region of robot {head!r} carries {tail!r} for it"
-                                       f"{_suggest(p, qualified)}", ScenarioPropositionError)
+                                       f"{did_you_mean(p, qualified)}", ScenarioPropositionError)
             mapping[p] = p
         elif p in own[robot]:
             mapping[p] = qualify(robot, p)
@@ -346,7 +346,7 @@ def _resolve(ctx, text: str, robot: str, own: dict[str, frozenset[str]], field: 
                                 ScenarioPropositionError)
             options = sorted(own[robot]) + qualified
             raise ctx.error(field, f"uses {p!r}, which no region of robot {robot!r} (nor any robot) carries"
-                                   f"{_suggest(p, options)}", ScenarioPropositionError)
+                                   f"{did_you_mean(p, options)}", ScenarioPropositionError)
     return str(_rename(formula, mapping))
 
 

@@ -24,7 +24,7 @@ from typing import Iterable, Sequence
 
 import numpy as np
 
-from ltl_envs.errors import ParameterError, UnknownNameError, WorkspaceError
+from ltl_envs.errors import ParameterError, UnknownNameError, WorkspaceError, did_you_mean
 from ltl_envs.world.geometry import Circle, Obstacle, Polygon, Rect, Region, Shape, Wall, is_convex
 
 __all__ = ["Workspace", "Opening"]
@@ -350,11 +350,7 @@ class Workspace:
         try:
             return self._index[name]
         except KeyError:
-            import difflib
-
-            close = difflib.get_close_matches(name, self.region_names, n=1)
-            hint = f"; did you mean {close[0]!r}?" if close else ""
-            raise UnknownNameError(f"no region named {name!r}{hint}") from None
+            raise UnknownNameError(f"no region named {name!r}{did_you_mean(name, self.region_names)}") from None
 
     def center(self, name_or_index: str | int) -> tuple[float, float]:
         i = name_or_index if isinstance(name_or_index, int) else self.region_index(name_or_index)
