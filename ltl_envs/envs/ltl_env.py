@@ -339,7 +339,7 @@ class LtlEnv(gymnasium.Env):
                              else f"{self.n_robots} integers in 0..{len(self._actions)}")
 
         self.sim = None  # built on reset: no pymunk objects before that
-        self._window = None
+        self._renderer = None  # an EnvRenderer on the first render()
         self._trail: deque | None = None
         self._verdict: Verdict | None = None
         self._letter = 0
@@ -594,28 +594,18 @@ class LtlEnv(gymnasium.Env):
             gymnasium.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' "
                                   "or 'human' to the constructor (or gymnasium.make)")
             return None
-        try:
-            import pygame  # noqa: F401
-        except ImportError as exc:
-            raise gymnasium.error.DependencyNotInstalled(
-                'pygame is needed for rendering: pip install "ltl-envs[render]"') from exc
-        from ltl_envs.world.render import HumanWindow, render_rgb
+        if self._renderer is None:
+            from ltl_envs.world.render import EnvRenderer
 
+            self._renderer = EnvRenderer(self.render_mode, title=f"ltl_envs {self.scenario.name}",
+                                         fps=self.metadata["render_fps"], size=self.render_size)
         if self.sim is None:
             raise RuntimeError("call reset() before render()")
-        trail = np.array(self._trail) if self._trail is not None and len(self._trail) > 1 else None
-        frame = render_rgb(self.scenario.workspace, self.sim.states(), self.scenario.robots,
-                           size=self.render_size, trail=trail)
-        if self.render_mode == "rgb_array":
-            return frame
-        if self._window is None:
-            self._window = HumanWindow(title=f"ltl_envs {self.scenario.name}", fps=self.metadata["render_fps"])
-        self._window.show(frame)
-        return None
+        return self._renderer.render(self.scenario.workspace, self.sim.states(), self.scenario.robots,
+                                     self._trail)
 
     def close(self) -> None:
         """Close the window, if any; safe to call more than once."""
-        if self._window is not None:
-            self._window.close()
-            self._window = None
+        if self._renderer is not None:
+            self._renderer.close()
         self.sim = None

@@ -19,7 +19,7 @@ from ltl_envs.world.geometry import Circle, Polygon, Rect
 from ltl_envs.world.robot import RobotSpec
 from ltl_envs.world.workspace import Workspace
 
-__all__ = ["render_rgb", "HumanWindow", "region_colors"]
+__all__ = ["render_rgb", "HumanWindow", "EnvRenderer", "region_colors"]
 
 _MISSING = 'pygame is needed for rendering: pip install "ltl-envs[render]"'
 WALL_COLOR = (40, 40, 48)
@@ -169,3 +169,35 @@ class HumanWindow:
             pygame.display.quit()
             self._screen = None
             self._clock = None
+
+
+class EnvRenderer:
+    """An env's ``render()`` for ``render_mode`` ``"rgb_array"`` (returns the frame) or ``"human"``
+    (shows it in a lazily opened :class:`HumanWindow`, returns None); one for the Gymnasium and the
+    PettingZoo envs. Raises ``gymnasium.error.DependencyNotInstalled`` without pygame."""
+
+    def __init__(self, mode: str, *, title: str, fps: int, size: tuple[int, int]) -> None:
+        self.mode = mode
+        self.title = title
+        self.fps = fps
+        self.size = size
+        self._window: HumanWindow | None = None
+        _import_pygame()  # fail here, before any other check of the caller's
+
+    def render(self, workspace: Workspace, states: np.ndarray, robots: Sequence[RobotSpec],
+               trail: Sequence[np.ndarray] | None = None) -> np.ndarray | None:
+        """Draw ``states``; ``trail`` (past positions, oldest first) is drawn when it has two or more."""
+        track = np.array(trail) if trail is not None and len(trail) > 1 else None
+        frame = render_rgb(workspace, states, robots, size=self.size, trail=track)
+        if self.mode == "rgb_array":
+            return frame
+        if self._window is None:
+            self._window = HumanWindow(title=self.title, fps=self.fps)
+        self._window.show(frame)
+        return None
+
+    def close(self) -> None:
+        """Close the window, if any; safe to call more than once."""
+        if self._window is not None:
+            self._window.close()
+            self._window = None
