@@ -6,7 +6,7 @@ import dataclasses
 import math
 import os
 from collections import deque
-from typing import Any, Mapping
+from typing import TYPE_CHECKING, Any, Mapping
 
 import gymnasium
 import numpy as np
@@ -15,6 +15,9 @@ from gymnasium import spaces
 from ltl_envs.envs.monitor import TRACKINGS, Monitor, Verdict
 from ltl_envs.errors import InvalidActionError, ParameterError
 from ltl_envs.logic.buchi import Buchi
+
+if TYPE_CHECKING:
+    from ltl_envs.scenarios.schema import Scenario
 
 __all__ = ["LtlEnv", "load_env_scenario", "GENERATORS"]
 
@@ -78,7 +81,7 @@ def _call_factory(factory, kwargs: dict, what: str):
     return sc
 
 
-def load_env_scenario(scenario: Any, scenario_kwargs: Mapping[str, Any] | None = None):
+def load_env_scenario(scenario: Any, scenario_kwargs: Mapping[str, Any] | None = None) -> Scenario:
     """A Scenario from a built-in name, a generator name (``"grid"``, ``"random_partition"``), a file
     path, a Scenario, or a factory (a callable returning a Scenario, given ``scenario_kwargs``)."""
     from ltl_envs.scenarios import Scenario, load_scenario

@@ -47,12 +47,15 @@ import os
 import re
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from ltl_envs.errors import LtlSyntaxError, ScenarioError, ScenarioPropositionError, UnknownNameError, did_you_mean
 from ltl_envs.scenarios.schema import Scenario, TaskSpec
 from ltl_envs.world.robot import RobotSpec
 from ltl_envs.world.workspace import Workspace
+
+if TYPE_CHECKING:
+    import networkx as nx
 
 __all__ = ["TeamRobot", "TeamScenario", "load_team_scenario", "team_from_dict", "team_builtin_names",
            "is_team_data", "reject_team_data", "qualify", "TEAM_DIR"]
@@ -130,7 +133,7 @@ class TeamScenario:
         raise UnknownNameError(f"team scenario {self.name!r} has no robot {name!r}"
                                f"{did_you_mean(name, self.agents)} (robots: {', '.join(self.agents)})")
 
-    def region_graph(self, name: str, robot_radius: float | None = None):
+    def region_graph(self, name: str, robot_radius: float | None = None) -> nx.DiGraph:
         """Robot ``name``'s FTS (Def. 2.3) with qualified labels, as a ``networkx.DiGraph``.
 
         Nodes are the names of the regions it may occupy, with ``label`` (frozenset of its

@@ -16,12 +16,16 @@ free parts so small that this bound could be reached.
 from __future__ import annotations
 
 import math
-from typing import Sequence
+from typing import TYPE_CHECKING, Sequence
 
 import numpy as np
 
 from ltl_envs.errors import WorkspaceError
 from ltl_envs.world.geometry import Circle, Polygon, Rect, Shape
+
+if TYPE_CHECKING:
+    from ltl_envs.world.robot import RobotSpec
+    from ltl_envs.world.workspace import Workspace
 
 __all__ = ["sample_start", "sample_starts", "check_start_regions", "footprint_inside_many", "MAX_TRIES",
            "MIN_FREE_FRACTION"]
@@ -101,7 +105,7 @@ def _accepted(workspace, shapes, pts, meta, radius, occupied) -> np.ndarray:
     return mine & (meta[:, 1] * np.maximum(m, 1) < 1.0)
 
 
-def sample_start(workspace, robot, regions: Sequence[str], rng: np.random.Generator,
+def sample_start(workspace: Workspace, robot: RobotSpec, regions: Sequence[str], rng: np.random.Generator,
                  occupied: Sequence[Disk] = (), *, heading: float | None = None,
                  max_tries: int = MAX_TRIES) -> tuple[float, float, float]:
     """A start pose ``(x, y, heading)`` uniform in the free part of ``regions`` for ``robot``.

@@ -20,12 +20,15 @@ from __future__ import annotations
 
 import math
 from collections import defaultdict
-from typing import Iterable, Sequence
+from typing import TYPE_CHECKING, Iterable, Sequence
 
 import numpy as np
 
 from ltl_envs.errors import ParameterError, UnknownNameError, WorkspaceError, did_you_mean
 from ltl_envs.world.geometry import Circle, Obstacle, Polygon, Rect, Region, Shape, Wall, is_convex
+
+if TYPE_CHECKING:
+    import networkx as nx
 
 __all__ = ["Workspace", "Opening"]
 
@@ -543,7 +546,7 @@ class Workspace:
                     pairs.append((i, j))
         return pairs
 
-    def region_graph(self, robot_radius: float = 0.0, self_loop_weight: float = 0.0):
+    def region_graph(self, robot_radius: float = 0.0, self_loop_weight: float = 0.0) -> nx.DiGraph:
         """The region graph (FTS) of the workspace for a robot of radius ``robot_radius`` (Def. 2.3).
 
         Returns a fresh ``networkx.DiGraph``: nodes are region names with attributes ``label``
