@@ -81,9 +81,8 @@ def plan(fts: nx.DiGraph | CompiledFTS, task: TaskLike | TaskSpec | None = None,
     ParameterError
         Bad ``gamma``, ``alpha`` or ``method``, both or neither of ``task`` and ``hard``/``soft``,
         or FTS weights whose cost sums cannot be held in float64 (costs are otherwise computed
-        exactly, in a power-of-two scaled space when the weights are huge).
-    ValueError
-        A bad FTS or initial node.
+        exactly, in a power-of-two scaled space when the weights are huge); a bad FTS or
+        initial node (see :func:`planners.compile_fts`).
 
     Examples
     --------

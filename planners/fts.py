@@ -129,7 +129,7 @@ def compile_fts(fts: nx.DiGraph, initial: Any = None) -> CompiledFTS:
 
     Raises
     ------
-    ValueError
+    ParameterError
         An edge without a finite non-negative ``weight``, a malformed label, or an
         unknown / missing initial node; the message names it.
 

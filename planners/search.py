@@ -102,8 +102,8 @@ def optimal_lasso(product: Product, *, gamma: float = 1.0) -> LassoResult:
     ------
     InfeasibleTaskError
         No accepting product state is reachable, or none of the reachable ones lies on a cycle.
-    ValueError
-        ``gamma <= 0``.
+    ParameterError
+        ``gamma`` not finite and > 0.
 
     Notes
     -----
