@@ -46,6 +46,19 @@ def _finite_number(value: Any, name: str) -> float:
     return out
 
 
+def _check_render_size(render_size: Any) -> tuple[int, int]:
+    """``(width, height)`` in pixels, each an integer in 1.._MAX_RENDER_SIDE, or ParameterError."""
+    try:
+        width, height = render_size
+    except (TypeError, ValueError):
+        raise ParameterError(f"render_size must be (width, height) in pixels, got {render_size!r}") from None
+    for side in (width, height):
+        if isinstance(side, bool) or not isinstance(side, (int, np.integer)) or not 1 <= side <= _MAX_RENDER_SIDE:
+            raise ParameterError(f"render_size must be two integers in 1..{_MAX_RENDER_SIDE} (pixels), "
+                                 f"got {render_size!r}")
+    return int(width), int(height)
+
+
 def _discrete(value: Any, n: int, what: str) -> int:
     """``value`` as an integer in [0, n), or InvalidActionError (no truncation of 1.7 to 1)."""
     if value.__class__ is int or isinstance(value, (int, np.integer)) or (
@@ -60,8 +73,6 @@ def _discrete(value: Any, n: int, what: str) -> int:
 def _call_factory(factory, kwargs: dict, what: str):
     """``factory(**kwargs)``, with unknown keywords reported as a ParameterError naming the allowed ones."""
     import inspect
-
-    from ltl_envs.errors import ParameterError
 
     try:
         params = inspect.signature(factory).parameters
@@ -247,14 +258,7 @@ class LtlEnv(gymnasium.Env):
         rewards = {name: _finite_number(value, name) for name, value in (
             ("violation_reward", violation_reward), ("success_reward", success_reward),
             ("accept_reward", accept_reward), ("step_reward", step_reward))}
-        try:
-            width, height = render_size
-        except (TypeError, ValueError):
-            raise ParameterError(f"render_size must be (width, height) in pixels, got {render_size!r}") from None
-        for side in (width, height):
-            if isinstance(side, bool) or not isinstance(side, (int, np.integer)) or not 1 <= side <= _MAX_RENDER_SIDE:
-                raise ParameterError(f"render_size must be two integers in 1..{_MAX_RENDER_SIDE} (pixels), "
-                                     f"got {render_size!r}")
+        size = _check_render_size(render_size)
         if automaton_size is not None and (isinstance(automaton_size, bool)
                                            or not isinstance(automaton_size, (int, np.integer))):
             raise ParameterError(f"automaton_size must be an integer or None, got {automaton_size!r}")
@@ -275,7 +279,7 @@ class LtlEnv(gymnasium.Env):
         self.success_reward = rewards["success_reward"]
         self.accept_reward = rewards["accept_reward"]
         self.step_reward = rewards["step_reward"]
-        self.render_size = (int(width), int(height))
+        self.render_size = size
         self.metadata = dict(self.metadata, render_fps=max(1, int(round(1.0 / self.dt))))
 
         self.propositions: tuple[str, ...] = sc.propositions
