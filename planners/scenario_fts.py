@@ -16,17 +16,24 @@ One place builds it, for :class:`planners.agents.PlannerAgent` and for ``ltl-env
 from __future__ import annotations
 
 import math
-from typing import Any, Hashable
+from typing import TYPE_CHECKING, Hashable, Sequence
 
 import networkx as nx
 import numpy as np
 
 from ltl_envs.errors import InfeasibleTaskError, UnknownNameError
+from ltl_envs.scenarios.schema import TaskSpec
+
+from ._plan import Plan, TaskLike
+
+if TYPE_CHECKING:
+    from ltl_envs.scenarios.schema import Scenario
+    from ltl_envs.world.workspace import Workspace
 
 __all__ = ["scenario_fts", "start_region", "initial_node", "plan_or_relax"]
 
 
-def scenario_fts(scenario: Any, robot_radius: float) -> nx.DiGraph:
+def scenario_fts(scenario: Scenario, robot_radius: float) -> nx.DiGraph:
     """Region graph of ``scenario.workspace`` for ``robot_radius``, composed with ``scenario.actions``.
 
     Returns
@@ -47,7 +54,7 @@ def scenario_fts(scenario: Any, robot_radius: float) -> nx.DiGraph:
     return fts
 
 
-def start_region(workspace: Any, xy: Any) -> int:
+def start_region(workspace: Workspace, xy: Sequence[float] | np.ndarray) -> int:
     """Index of the region containing ``xy``; in free space, the region nearest to it (distance to its shape)."""
     k = workspace.region_at(float(xy[0]), float(xy[1]))
     if k >= 0:
@@ -63,7 +70,7 @@ def start_region(workspace: Any, xy: Any) -> int:
     return best
 
 
-def initial_node(fts: nx.DiGraph, scenario: Any, region: str) -> Hashable:
+def initial_node(fts: nx.DiGraph, scenario: Scenario, region: str) -> Hashable:
     """The FTS node the plan starts from when the robot stands in ``region``.
 
     Raises
@@ -86,8 +93,8 @@ def initial_node(fts: nx.DiGraph, scenario: Any, region: str) -> Hashable:
                            f"state {sorted(internal)}; check the scenario's initial_internal")
 
 
-def plan_or_relax(fts: nx.DiGraph, initial: Hashable, task: Any, *, gamma: float = 1.0, alpha: float = 100.0,
-                  method: str = "full") -> tuple[Any, bool]:
+def plan_or_relax(fts: nx.DiGraph, initial: Hashable, task: TaskLike | TaskSpec, *, gamma: float = 1.0,
+                  alpha: float = 100.0, method: str = "full") -> tuple[Plan, bool]:
     """``(plan, relaxed)``: the exact optimum if one exists, else the least-violating plan.
 
     ``task`` is what :func:`planners.plan` accepts (text, Formula, Buchi or TaskSpec). A hard/soft
@@ -97,7 +104,7 @@ def plan_or_relax(fts: nx.DiGraph, initial: Hashable, task: Any, *, gamma: float
     """
     from ._entry import plan
 
-    kw: dict[str, Any] = dict(gamma=gamma, initial=initial, method=method)
+    kw: dict = dict(gamma=gamma, initial=initial, method=method)
     try:
         return plan(fts, task, **kw), False
     except InfeasibleTaskError:
