@@ -38,6 +38,7 @@ import numpy as np
 from ltl_envs.errors import InfeasibleTaskError, ParameterError, UnknownNameError
 from ltl_envs.logic.buchi import Buchi
 
+from ._plan import _check_alpha, _check_gamma, _check_method
 from ._team_compose import JointFTS, compose_fts
 from ._team_deps import _Task, _task, dependency_clusters, dependency_graph
 from ._team_product import member_automaton, team_intersection, team_product
@@ -46,8 +47,6 @@ from .search import optimal_lasso
 
 __all__ = ["dependency_graph", "dependency_clusters", "plan_team", "TeamPlan", "AgentPlan", "ParetoRow",
            "pareto"]
-
-_METHODS = ("full", "on-the-fly")
 
 
 # ---- results ---------------------------------------------------------------------------------------
@@ -107,14 +106,14 @@ class TeamPlan:
 
 
 # ---- validation ----------------------------------------------------------------------------------
-def _number(name: str, x: Any, *, positive: bool = False) -> float:
+def _number(name: str, x: Any) -> float:
+    """β_i of eq. 4.5: a finite number >= 0 (α and γ use the planners' one _check_alpha/_check_gamma)."""
     try:
         v = float(x)
     except (TypeError, ValueError):
         raise ParameterError(f"{name} must be a number, got {x!r}") from None
-    ok = math.isfinite(v) and (v > 0 if positive else v >= 0)
-    if not ok:
-        raise ParameterError(f"{name} must be finite and {'> 0' if positive else '>= 0'}, got {x!r}")
+    if not (math.isfinite(v) and v >= 0):
+        raise ParameterError(f"{name} must be finite and >= 0, got {x!r}")
     return v
 
 
@@ -167,10 +166,9 @@ def _validate(ftss, tasks, alpha, beta, gamma, initial, method) -> _Inputs:
     if missing:
         raise ParameterError(f"agent(s) {missing!r} have an FTS but no task; give every agent a task "
                              f"(e.g. 'true' for none)")
-    if method not in _METHODS:
-        raise ParameterError(f"method must be 'full' or 'on-the-fly', got {method!r}")
-    a = _number("alpha", alpha)
-    g = _number("gamma", gamma, positive=True)
+    method = _check_method(method)
+    a = _check_alpha(alpha)
+    g = _check_gamma(gamma)
     b = {x: _number(f"beta[{x!r}]", (beta or {}).get(x, 1.0)) for x in agents}
     cfts = {x: _compile_agent(x, ftss[x], (initial or {}).get(x)) for x in agents}
     ts = {x: _task(x, tasks[x]) for x in agents}
@@ -399,7 +397,7 @@ def pareto(ftss: Mapping[Any, nx.DiGraph], tasks: Mapping[Any, Any], *, alphas: 
         In sweep order (α increasing, then ``betas`` in the given order).
     """
     rows, seen = [], set()
-    alphas = sorted(_number("alpha", a) for a in alphas)
+    alphas = sorted(_check_alpha(a) for a in alphas)
     if not alphas:
         raise ParameterError("alphas is empty; give at least one violation weight")
     for a in alphas:
