@@ -19,7 +19,7 @@ guard holds on L_Θ). The product kernel and the lasso search are the single-rob
 composed FTS and Ã_Θ are built with numpy in :mod:`planners._team_compose` and
 :mod:`planners._team_product`.
 
-Plans follow :mod:`planners.plan`: ``prefix`` runs from the initial node to the node of the
+Plans follow :func:`planners.plan`: ``prefix`` runs from the initial node to the node of the
 accepting product state, ``suffix`` holds the nodes after it up to and including it again; for
 the members of a cluster they are the projections of the joint run, so index ``k`` is joint
 step ``k`` (an agent that stays repeats its node).
@@ -38,6 +38,7 @@ import numpy as np
 from ltl_envs.errors import InfeasibleTaskError, ParameterError, UnknownNameError
 from ltl_envs.logic.buchi import Buchi
 
+from ._plan import _check_alpha, _check_gamma, _check_method
 from ._team_compose import JointFTS, compose_fts
 from ._team_deps import _Task, _task, dependency_clusters, dependency_graph
 from ._team_product import member_automaton, team_intersection, team_product
@@ -46,8 +47,6 @@ from .search import optimal_lasso
 
 __all__ = ["dependency_graph", "dependency_clusters", "plan_team", "TeamPlan", "AgentPlan", "ParetoRow",
            "pareto"]
-
-_METHODS = ("full", "on-the-fly")
 
 
 # ---- results ---------------------------------------------------------------------------------------
@@ -58,7 +57,7 @@ class AgentPlan:
     Attributes
     ----------
     prefix, suffix : list
-        FTS nodes of this agent (conventions of :mod:`planners.plan`).
+        FTS nodes of this agent (conventions of :func:`planners.plan`).
     cost : float
         ``cost_tau + α·β_i·dist_phi`` in a cluster (the members' costs sum to the balanced run's
         cost); the single-robot plan's cost for an independent agent.
@@ -70,7 +69,7 @@ class AgentPlan:
         Index into ``TeamPlan.clusters``.
     relaxed_buchi : Buchi or None
         A′_φi (Alg. 8) restricted to the run: accepts the trace the run makes φ_i read.
-    plan : planners.plan.Plan or None
+    plan : planners.Plan or None
         The single-robot plan of an independent agent.
     """
 
@@ -107,14 +106,14 @@ class TeamPlan:
 
 
 # ---- validation ----------------------------------------------------------------------------------
-def _number(name: str, x: Any, *, positive: bool = False) -> float:
+def _number(name: str, x: Any) -> float:
+    """β_i of eq. 4.5: a finite number >= 0 (α and γ use the planners' one _check_alpha/_check_gamma)."""
     try:
         v = float(x)
     except (TypeError, ValueError):
         raise ParameterError(f"{name} must be a number, got {x!r}") from None
-    ok = math.isfinite(v) and (v > 0 if positive else v >= 0)
-    if not ok:
-        raise ParameterError(f"{name} must be finite and {'> 0' if positive else '>= 0'}, got {x!r}")
+    if not (math.isfinite(v) and v >= 0):
+        raise ParameterError(f"{name} must be finite and >= 0, got {x!r}")
     return v
 
 
@@ -167,10 +166,9 @@ def _validate(ftss, tasks, alpha, beta, gamma, initial, method) -> _Inputs:
     if missing:
         raise ParameterError(f"agent(s) {missing!r} have an FTS but no task; give every agent a task "
                              f"(e.g. 'true' for none)")
-    if method not in _METHODS:
-        raise ParameterError(f"method must be 'full' or 'on-the-fly', got {method!r}")
-    a = _number("alpha", alpha)
-    g = _number("gamma", gamma, positive=True)
+    method = _check_method(method)
+    a = _check_alpha(alpha)
+    g = _check_gamma(gamma)
     b = {x: _number(f"beta[{x!r}]", (beta or {}).get(x, 1.0)) for x in agents}
     cfts = {x: _compile_agent(x, ftss[x], (initial or {}).get(x)) for x in agents}
     ts = {x: _task(x, tasks[x]) for x in agents}
@@ -191,7 +189,7 @@ def _buchi(x: Any) -> Buchi | None:
 def _plan_alone(cfts: CompiledFTS, task: _Task, alpha: float, gamma: float, method: str):
     """An independent agent (Sec. 3.2-3.3): exact if feasible, else least-violating; hard/soft as given."""
     from .hardsoft import plan_hard_soft
-    from .plan import plan
+    from ._entry import plan
     from .relaxed import plan_relaxed
 
     if task.formula is None:
@@ -399,7 +397,7 @@ def pareto(ftss: Mapping[Any, nx.DiGraph], tasks: Mapping[Any, Any], *, alphas: 
         In sweep order (α increasing, then ``betas`` in the given order).
     """
     rows, seen = [], set()
-    alphas = sorted(_number("alpha", a) for a in alphas)
+    alphas = sorted(_check_alpha(a) for a in alphas)
     if not alphas:
         raise ParameterError("alphas is empty; give at least one violation weight")
     for a in alphas:

@@ -6,7 +6,7 @@ import dataclasses
 import math
 import os
 from collections import deque
-from typing import Any, Mapping
+from typing import TYPE_CHECKING, Any, Mapping
 
 import gymnasium
 import numpy as np
@@ -15,6 +15,9 @@ from gymnasium import spaces
 from ltl_envs.envs.monitor import TRACKINGS, Monitor, Verdict
 from ltl_envs.errors import InvalidActionError, ParameterError
 from ltl_envs.logic.buchi import Buchi
+
+if TYPE_CHECKING:
+    from ltl_envs.scenarios.schema import Scenario
 
 __all__ = ["LtlEnv", "load_env_scenario", "GENERATORS"]
 
@@ -52,6 +55,19 @@ def _budget(value: Mapping[str, Any] | None, name: str, keys: tuple[str, ...]) -
     return dict(value)
 
 
+def _check_render_size(render_size: Any) -> tuple[int, int]:
+    """``(width, height)`` in pixels, each an integer in 1.._MAX_RENDER_SIDE, or ParameterError."""
+    try:
+        width, height = render_size
+    except (TypeError, ValueError):
+        raise ParameterError(f"render_size must be (width, height) in pixels, got {render_size!r}") from None
+    for side in (width, height):
+        if isinstance(side, bool) or not isinstance(side, (int, np.integer)) or not 1 <= side <= _MAX_RENDER_SIDE:
+            raise ParameterError(f"render_size must be two integers in 1..{_MAX_RENDER_SIDE} (pixels), "
+                                 f"got {render_size!r}")
+    return int(width), int(height)
+
+
 def _discrete(value: Any, n: int, what: str) -> int:
     """``value`` as an integer in [0, n), or InvalidActionError (no truncation of 1.7 to 1)."""
     if value.__class__ is int or isinstance(value, (int, np.integer)) or (
@@ -66,8 +82,6 @@ def _discrete(value: Any, n: int, what: str) -> int:
 def _call_factory(factory, kwargs: dict, what: str):
     """``factory(**kwargs)``, with unknown keywords reported as a ParameterError naming the allowed ones."""
     import inspect
-
-    from ltl_envs.errors import ParameterError
 
     try:
         params = inspect.signature(factory).parameters
@@ -87,7 +101,7 @@ def _call_factory(factory, kwargs: dict, what: str):
     return sc
 
 
-def load_env_scenario(scenario: Any, scenario_kwargs: Mapping[str, Any] | None = None):
+def load_env_scenario(scenario: Any, scenario_kwargs: Mapping[str, Any] | None = None) -> Scenario:
     """A Scenario from a built-in name, a generator name (``"grid"``, ``"random_partition"``), a file
     path, a Scenario, or a factory (a callable returning a Scenario, given ``scenario_kwargs``)."""
     from ltl_envs.scenarios import Scenario, load_scenario
@@ -257,14 +271,7 @@ class LtlEnv(gymnasium.Env):
         rewards = {name: _finite_number(value, name) for name, value in (
             ("violation_reward", violation_reward), ("success_reward", success_reward),
             ("accept_reward", accept_reward), ("step_reward", step_reward))}
-        try:
-            width, height = render_size
-        except (TypeError, ValueError):
-            raise ParameterError(f"render_size must be (width, height) in pixels, got {render_size!r}") from None
-        for side in (width, height):
-            if isinstance(side, bool) or not isinstance(side, (int, np.integer)) or not 1 <= side <= _MAX_RENDER_SIDE:
-                raise ParameterError(f"render_size must be two integers in 1..{_MAX_RENDER_SIDE} (pixels), "
-                                     f"got {render_size!r}")
+        size = _check_render_size(render_size)
         if automaton_size is not None and (isinstance(automaton_size, bool)
                                            or not isinstance(automaton_size, (int, np.integer))):
             raise ParameterError(f"automaton_size must be an integer or None, got {automaton_size!r}")
@@ -285,7 +292,7 @@ class LtlEnv(gymnasium.Env):
         self.success_reward = rewards["success_reward"]
         self.accept_reward = rewards["accept_reward"]
         self.step_reward = rewards["step_reward"]
-        self.render_size = (int(width), int(height))
+        self.render_size = size
         self.metadata = dict(self.metadata, render_fps=max(1, int(round(1.0 / self.dt))))
 
         self.propositions: tuple[str, ...] = sc.propositions
@@ -354,7 +361,7 @@ class LtlEnv(gymnasium.Env):
                              else f"{self.n_robots} integers in 0..{len(self._actions)}")
 
         self.sim = None  # built on reset: no pymunk objects before that
-        self._window = None
+        self._renderer = None  # an EnvRenderer on the first render()
         self._trail: deque | None = None
         self._verdict: Verdict | None = None
         self._letter = 0
@@ -610,28 +617,18 @@ class LtlEnv(gymnasium.Env):
             gymnasium.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' "
                                   "or 'human' to the constructor (or gymnasium.make)")
             return None
-        try:
-            import pygame  # noqa: F401
-        except ImportError as exc:
-            raise gymnasium.error.DependencyNotInstalled(
-                'pygame is needed for rendering: pip install "ltl-envs[render]"') from exc
-        from ltl_envs.world.render import HumanWindow, render_rgb
+        if self._renderer is None:
+            from ltl_envs.world.render import EnvRenderer
 
+            self._renderer = EnvRenderer(self.render_mode, title=f"ltl_envs {self.scenario.name}",
+                                         fps=self.metadata["render_fps"], size=self.render_size)
         if self.sim is None:
             raise RuntimeError("call reset() before render()")
-        trail = np.array(self._trail) if self._trail is not None and len(self._trail) > 1 else None
-        frame = render_rgb(self.scenario.workspace, self.sim.states(), self.scenario.robots,
-                           size=self.render_size, trail=trail)
-        if self.render_mode == "rgb_array":
-            return frame
-        if self._window is None:
-            self._window = HumanWindow(title=f"ltl_envs {self.scenario.name}", fps=self.metadata["render_fps"])
-        self._window.show(frame)
-        return None
+        return self._renderer.render(self.scenario.workspace, self.sim.states(), self.scenario.robots,
+                                     self._trail)
 
     def close(self) -> None:
         """Close the window, if any; safe to call more than once."""
-        if self._window is not None:
-            self._window.close()
-            self._window = None
+        if self._renderer is not None:
+            self._renderer.close()
         self.sim = None

@@ -134,9 +134,9 @@ other robots have is an ambiguity error. :func:`load_scenario` rejects team file
 from __future__ import annotations
 
 import dataclasses
-import difflib
 from dataclasses import dataclass, field
 
+from ltl_envs.errors import UnknownNameError, did_you_mean
 from ltl_envs.world.robot import RobotSpec
 from ltl_envs.world.workspace import Workspace
 
@@ -263,12 +263,8 @@ class Scenario:
         for a in self.actions:
             if a.name == name:
                 return a
-        from ltl_envs.errors import UnknownNameError
-
         names = [a.name for a in self.actions]
-        close = difflib.get_close_matches(name, names, n=1) if isinstance(name, str) else []
-        hint = f"; did you mean {close[0]!r}?" if close else ""
-        raise UnknownNameError(f"scenario {self.name!r} has no action {name!r}{hint} "
+        raise UnknownNameError(f"scenario {self.name!r} has no action {name!r}{did_you_mean(name, names)} "
                                f"(actions: {', '.join(names) or 'none'})")
 
     def with_task(self, formula: str | TaskSpec) -> "Scenario":

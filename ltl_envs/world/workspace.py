@@ -20,12 +20,15 @@ from __future__ import annotations
 
 import math
 from collections import defaultdict
-from typing import Iterable, Sequence
+from typing import TYPE_CHECKING, Iterable, Sequence
 
 import numpy as np
 
-from ltl_envs.errors import WorkspaceError
+from ltl_envs.errors import ParameterError, UnknownNameError, WorkspaceError, did_you_mean
 from ltl_envs.world.geometry import Circle, Obstacle, Polygon, Rect, Region, Shape, Wall, is_convex
+
+if TYPE_CHECKING:
+    import networkx as nx
 
 __all__ = ["Workspace", "Opening"]
 
@@ -346,15 +349,11 @@ class Workspace:
         return out
 
     def region_index(self, name: str) -> int:
-        """Index of the region called ``name``; KeyError with a suggestion otherwise."""
+        """Index of the region called ``name``; UnknownNameError (a KeyError) with a suggestion otherwise."""
         try:
             return self._index[name]
         except KeyError:
-            import difflib
-
-            close = difflib.get_close_matches(name, self.region_names, n=1)
-            hint = f"; did you mean {close[0]!r}?" if close else ""
-            raise KeyError(f"no region named {name!r}{hint}") from None
+            raise UnknownNameError(f"no region named {name!r}{did_you_mean(name, self.region_names)}") from None
 
     def center(self, name_or_index: str | int) -> tuple[float, float]:
         i = name_or_index if isinstance(name_or_index, int) else self.region_index(name_or_index)
@@ -547,7 +546,7 @@ class Workspace:
                     pairs.append((i, j))
         return pairs
 
-    def region_graph(self, robot_radius: float = 0.0, self_loop_weight: float = 0.0):
+    def region_graph(self, robot_radius: float = 0.0, self_loop_weight: float = 0.0) -> nx.DiGraph:
         """The region graph (FTS) of the workspace for a robot of radius ``robot_radius`` (Def. 2.3).
 
         Returns a fresh ``networkx.DiGraph``: nodes are region names with attributes ``label``
@@ -558,7 +557,7 @@ class Workspace:
         import networkx as nx
 
         if robot_radius < 0:
-            raise ValueError(f"robot_radius must be non-negative, got {robot_radius}")
+            raise ParameterError(f"robot_radius must be non-negative, got {robot_radius}")
         g = nx.DiGraph()
         for r, c in zip(self.regions, self.centers):
             g.add_node(r.name, label=r.props, center=c)

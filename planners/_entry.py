@@ -1,5 +1,8 @@
 """The planner entry point: FTS + LTL task -> optimal prefix-suffix plan (thesis Alg. 1, Alg. 4).
 
+Reached as :func:`planners.plan`; the module is private so that ``planners.plan`` is always the
+function (a public ``planners/plan.py`` made the name resolve to either, by import order).
+
 ``plan(fts, task)`` translates the task (LTL text, a Formula or a ready Büchi automaton),
 builds the product with the FTS (Def. 2.9) and returns the exact optimum of eq. 2.10 as a
 :class:`Plan`. With ``alpha=`` it plans in the relaxed product (Sec. 3.2,
@@ -78,9 +81,8 @@ def plan(fts: nx.DiGraph | CompiledFTS, task: TaskLike | TaskSpec | None = None,
     ParameterError
         Bad ``gamma``, ``alpha`` or ``method``, both or neither of ``task`` and ``hard``/``soft``,
         or FTS weights whose cost sums cannot be held in float64 (costs are otherwise computed
-        exactly, in a power-of-two scaled space when the weights are huge).
-    ValueError
-        A bad FTS or initial node.
+        exactly, in a power-of-two scaled space when the weights are huge); a bad FTS or
+        initial node (see :func:`planners.compile_fts`).
 
     Examples
     --------
