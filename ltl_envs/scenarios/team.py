@@ -316,7 +316,7 @@ def team_from_dict(data: dict, *, path: str | None = None) -> TeamScenario:
 def _task_spec(ctx, raw: Any, field: str) -> TaskSpec:
     tt = ctx.table(raw, field)
     ctx.keys(tt, ("formula", "hard", "soft"), field)
-    texts = {k: ctx.string(tt[k], f"{field}.{k}") for k in ("formula", "hard", "soft") if k in tt}
+    texts = {k: ctx.formula_text(tt[k], f"{field}.{k}") for k in ("formula", "hard", "soft") if k in tt}
     if not texts:
         raise ctx.error(field, "give formula, or hard and/or soft")
     if "formula" in texts and len(texts) > 1:
@@ -332,7 +332,9 @@ def _resolve(ctx, text: str, robot: str, own: dict[str, frozenset[str]], field: 
         formula = parse(text)
     except LtlSyntaxError as exc:
         raise ctx.error(field, f"malformed formula: {exc}") from None
-    qualified = sorted(qualify(j, p) for j, ps in own.items() for p in ps)
+    def qualified() -> list[str]:  # for suggestions only: built on an error, not per robot (n² otherwise)
+        return sorted(qualify(j, p) for j, ps in own.items() for p in ps)
+
     mapping = {}
     for p in sorted(formula.props):
         if "." in p:
@@ -342,7 +344,7 @@ def _resolve(ctx, text: str, robot: str, own: dict[str, frozenset[str]], field: 
                                        f"(robots: {', '.join(own)})", ScenarioPropositionError)
             if tail not in own[head]:
                 raise ctx.error(field, f"uses {p!r}, but no region of robot {head!r} carries {tail!r} for it"
-                                       f"{_suggest(p, qualified)}", ScenarioPropositionError)
+                                       f"{_suggest(p, qualified())}", ScenarioPropositionError)
             mapping[p] = p
         elif p in own[robot]:
             mapping[p] = qualify(robot, p)
@@ -353,7 +355,7 @@ def _resolve(ctx, text: str, robot: str, own: dict[str, frozenset[str]], field: 
                                        f"of {', '.join(map(repr, owners))}; write "
                                        f"{' or '.join(repr(qualify(j, p)) for j in owners)}",
                                 ScenarioPropositionError)
-            options = sorted(own[robot]) + qualified
+            options = sorted(own[robot]) + qualified()
             raise ctx.error(field, f"uses {p!r}, which no region of robot {robot!r} (nor any robot) carries"
                                    f"{_suggest(p, options)}", ScenarioPropositionError)
     return str(_rename(formula, mapping))

@@ -83,6 +83,8 @@ def test_a_name_only_others_have_is_ambiguous():
     (["robots", 0, "name"], "a.b", "robots[0].name", "not a valid robot name"),
     (["team"], {"colisions": False}, "team.colisions", "did you mean 'collisions'"),
     (["task"], {"formula": "<>home"}, "task", "its own task"),
+    (["robots", 0, "task"], {"formula": ""}, "robots[0].task.formula", "is empty"),  # not "no task"
+    (["robots", 1, "task"], {"hard": "[]!obs", "soft": "  "}, "robots[1].task.soft", "is empty"),
 ])
 def test_schema_errors_name_the_field(path, value, field, message):
     err = _error(_with(path, value))
