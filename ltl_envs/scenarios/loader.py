@@ -574,12 +574,15 @@ def _robots(ctx: _Ctx, raw: Any, ws: Workspace) -> tuple[tuple[RobotSpec, ...], 
         raise ctx.error("robots", "a scenario needs at least one robot")
     out: list[RobotSpec] = []
     starts: list[StartSpec] = []
+    names: set[str] = set()
+    grid = _StartGrid()  # fixed starts by 1 m cell: the overlap test is not quadratic in the robots
     for k, r in enumerate(items):
         f = f"robots[{k}]"
         ctx.keys(ctx.table(r, f), _ROBOT, f, required=("start",))
         name = ctx.string(r.get("name", "robot" if k == 0 else f"robot{k}"), f"{f}.name")
-        if any(o.name == name for o in out):
+        if name in names:
             raise ctx.error(f"{f}.name", f"robot name {name!r} is used twice")
+        names.add(name)
         dyn = ctx.string(r.get("dynamics", "single_integrator"), f"{f}.dynamics")
         if dyn not in DYNAMICS:
             raise ctx.error(f"{f}.dynamics", f"unknown dynamics {dyn!r}{_suggest(dyn, DYNAMICS)} "
@@ -594,10 +597,12 @@ def _robots(ctx: _Ctx, raw: Any, ws: Workspace) -> tuple[tuple[RobotSpec, ...], 
         if isinstance(regions, tuple) and isinstance(regions[0], float):
             spec = RobotSpec(name=name, start=regions, dynamics=dyn, **kw)
             _check_start(ctx, spec, f"{f}.start", ws, r["start"])
-            for j, o in enumerate(out):
-                if not starts[j].regions and math.dist(o.start, spec.start) < o.radius + spec.radius:
-                    raise ctx.error(f"{f}.start", f"robot {name!r} at {_fmt(list(spec.start))} overlaps "
-                                                  f"robots[{j}] ({o.name!r}) at {_fmt(list(o.start))}")
+            j = grid.first_overlap(spec.start, spec.radius, out)
+            if j is not None:
+                o = out[j]
+                raise ctx.error(f"{f}.start", f"robot {name!r} at {_fmt(list(spec.start))} overlaps "
+                                              f"robots[{j}] ({o.name!r}) at {_fmt(list(o.start))}")
+            grid.add(len(out), spec.start, spec.radius)
             starts.append(StartSpec())
         else:
             # nominal pose (RobotSpec.start): the first region's centre (the point planners and
@@ -613,6 +618,33 @@ def _robots(ctx: _Ctx, raw: Any, ws: Workspace) -> tuple[tuple[RobotSpec, ...], 
             except WorkspaceError as exc:
                 raise ctx.error(f"robots[{k}].start", str(exc)) from None
     return tuple(out), tuple(starts)
+
+
+class _StartGrid:
+    """Fixed robot starts hashed by 1 m cell: :meth:`first_overlap` looks only at the cells a
+    disk of the new radius plus the largest radius so far can reach (all starts if that is more)."""
+
+    def __init__(self) -> None:
+        self.cells: dict[tuple[int, int], list[int]] = {}
+        self.count = 0
+        self.rmax = 0.0
+
+    def add(self, j: int, p: tuple[float, float], radius: float) -> None:
+        self.cells.setdefault((math.floor(p[0]), math.floor(p[1])), []).append(j)
+        self.count += 1
+        self.rmax = max(self.rmax, radius)
+
+    def first_overlap(self, p: tuple[float, float], radius: float, robots: list[RobotSpec]) -> int | None:
+        """The smallest index of a stored start whose disk overlaps the disk (p, radius)."""
+        reach = math.ceil(radius + self.rmax)
+        cx, cy = math.floor(p[0]), math.floor(p[1])
+        if (2 * reach + 1) ** 2 >= self.count:
+            candidates = (j for js in self.cells.values() for j in js)
+        else:
+            candidates = (j for dx in range(-reach, reach + 1) for dy in range(-reach, reach + 1)
+                          for j in self.cells.get((cx + dx, cy + dy), ()))
+        hits = [j for j in candidates if math.dist(robots[j].start, p) < robots[j].radius + radius]
+        return min(hits) if hits else None
 
 
 def _start(ctx: _Ctx, value: Any, field: str, ws: Workspace) -> tuple[float, float] | tuple[str, ...]:

@@ -273,3 +273,35 @@ def test_box_in_interior_matches_the_all_edges_test():
             assert poly.box_in_interior(x0, y0, x0 + w, y0 + h) == ref
             checked += ref
     assert checked > 100  # the interior case is exercised, not only rejections
+
+
+def test_start_overlaps_match_brute_force():
+    """The hashed overlap test of fixed starts reports the pair the all-pairs scan finds first."""
+    rng = np.random.default_rng(11)
+    for trial in range(60):
+        n = int(rng.integers(2, 40))
+        pts = rng.uniform(0.5, 9.5, size=(n, 2)).round(3)
+        radii = rng.choice([0.05, 0.2, 0.6, 1.4], size=n)  # > 1 m reaches past the neighbour cells
+        robots = [{"name": f"r{k}", "start": list(map(float, pts[k])), "radius": float(radii[k])} for k in range(n)]
+        want = next(((k, j) for k in range(n) for j in range(k)
+                     if math.dist(pts[k], pts[j]) < radii[k] + radii[j]), None)
+        data = {"name": "O", "workspace": {"bounds": [-1, -1, 11, 11], "regions": [
+            {"name": "a", "rect": [-1, -1, 11, 11]}]}, "robots": robots, "task": {"formula": "<>a"}}
+        if want is None:
+            assert len(scenario_from_dict(data).robots) == n
+            continue
+        with pytest.raises(ScenarioError, match=rf"overlaps robots\[{want[1]}\] \('r{want[1]}'\)") as info:
+            scenario_from_dict(data)
+        assert info.value.field == f"robots[{want[0]}].start"
+
+
+def test_many_robots_load():
+    """5,000 fixed starts (each robot checked against its neighbours only, not all before it)."""
+    robots = [{"name": f"r{k}", "start": [0.05 + (k % 99) * 0.1, 0.05 + (k // 99) * 0.1], "radius": 0.02}
+              for k in range(5000)]
+    data = {"name": "M", "workspace": {"bounds": [0, 0, 10, 10], "regions": [{"name": "a", "rect": [0, 0, 10, 10]}]},
+            "robots": robots, "task": {"formula": "<>a"}}
+    assert len(scenario_from_dict(data).robots) == 5000
+    robots[4321]["name"] = "r7"
+    with pytest.raises(ScenarioError, match="'r7' is used twice"):
+        scenario_from_dict(data)
