@@ -117,8 +117,11 @@ def c_bare_import(tmp):
     import numpy  # noqa: F401
     import pymunk  # noqa: F401
 
-    import ltl_envs  # noqa: F401
-    return "imported ltl_envs, numpy, pymunk, gymnasium, networkx"
+    import ltl_envs.envs  # noqa: F401
+    import planners  # noqa: F401
+    status = dict(line.split(":", 1) for line in Path("/proc/self/status").read_text().splitlines() if ":" in line)
+    vm = int(status.get("VmSize", "0 kB").split()[0]) / 1024
+    return f"ltl_envs(.envs), planners, numpy, pymunk, gymnasium, networkx: address space {vm:.0f} MB of the limit"
 
 
 def c_translate_f14(tmp):
