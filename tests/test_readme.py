@@ -110,9 +110,11 @@ def test_benchmark_suites_exist():
     from benchmarks.__main__ import suites
 
     listed = re.findall(r"^\| `(\w+)` \|", _section("Benchmarks"), re.M)
-    assert set(listed) == {"translate", "scaling", "envs", "baselines", "world_step", "team", "team_envs"}
+    assert len(listed) == len(set(listed)) >= 9
     missing = sorted(set(listed) - set(suites()))
     assert not missing, f"README lists benchmark suites that do not exist: {missing}"
+    unlisted = sorted(set(suites()) - set(listed))
+    assert not unlisted, f"README's Benchmarks table does not list the suites {unlisted}"
 
 
 @pytest.mark.parametrize("suite", ["baselines", "translate", "scaling", "envs", "team"])
