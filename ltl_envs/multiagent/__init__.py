@@ -21,7 +21,7 @@ from __future__ import annotations
 import importlib
 from typing import Any
 
-from ltl_envs.errors import UnknownNameError
+from ltl_envs.errors import UnknownNameError, did_you_mean
 
 __all__ = ["NAMES", "parallel_env", "env", "TeamEnv", "check_parallel_determinism"]
 
@@ -30,11 +30,8 @@ NAMES: tuple[str, ...] = ("four_robots_v0", "team_grid_v0", "two_agents_v0")
 
 def _module(name: str):
     if name not in NAMES:
-        import difflib
-
-        hint = difflib.get_close_matches(str(name), NAMES, n=1)
-        extra = f"; did you mean {hint[0]!r}?" if hint else ""
-        raise UnknownNameError(f"no multi-robot env named {name!r}{extra} (one of {', '.join(NAMES)})")
+        raise UnknownNameError(f"no multi-robot env named {name!r}{did_you_mean(name, NAMES)} "
+                               f"(one of {', '.join(NAMES)})")
     return importlib.import_module(f"ltl_envs.multiagent.{name}")
 
 
