@@ -71,7 +71,7 @@ from typing import Iterable, NamedTuple, Sequence
 
 import numpy as np
 
-from ltl_envs.errors import ParameterError, ResourceLimitError, UnknownPropositionError
+from ltl_envs.errors import ParameterError, ResourceLimitError, UnknownPropositionError, did_you_mean
 from ltl_envs.logic.buchi import Buchi
 from ltl_envs.logic.formula import Formula
 from ltl_envs.logic.ops import (MAX_CLASSES, MAX_PRODUCT, alphabet, guard_holds, has_fair_cycle, joint_alphabet, moves,
@@ -126,7 +126,7 @@ class _Tracker:
 
     def __init__(self, buchi: Buchi, tracking: str, deadline: float | None = None) -> None:
         if tracking not in TRACKINGS:
-            raise ValueError(f"tracking must be one of {TRACKINGS}, got {tracking!r}")
+            raise ParameterError(f"tracking must be one of {TRACKINGS}, got {tracking!r}")
         self.buchi = buchi
         self.tracking = tracking
         self.live = buchi.live
@@ -306,15 +306,11 @@ class Monitor:
         self._index = index
         missing = [p for p in buchi.ap if p not in index]
         if missing:
-            import difflib
-
-            hint = difflib.get_close_matches(missing[0], self.propositions, n=1)
-            extra = f"; did you mean {hint[0]!r}?" if hint else ""
             raise UnknownPropositionError(
                 f"the automaton uses {missing[0]!r}, which is not one of the propositions "
-                f"{self.propositions}{extra}")
+                f"{self.propositions}{did_you_mean(missing[0], self.propositions)}")
         if tracking not in ("auto",) + TRACKINGS:
-            raise ValueError(f"tracking must be 'auto' or one of {TRACKINGS}, got {tracking!r}")
+            raise ParameterError(f"tracking must be 'auto' or one of {TRACKINGS}, got {tracking!r}")
         if timeout is not None and not (isinstance(timeout, (int, float)) and timeout >= 0):
             raise ParameterError(f"timeout must be a number of seconds >= 0 or None, got {timeout!r}")
         self.exact_reason: str | None = None
@@ -381,7 +377,8 @@ class Monitor:
         if isinstance(label, (int, np.integer)):
             return int(label)
         if isinstance(label, str):
-            raise TypeError(f"a label is a set of propositions, not the string {label!r}")
+            raise ParameterError(f"a label is a set of propositions (or a bitmask), not the string {label!r}; "
+                                 f"pass {{{label!r}}} for one proposition")
         mask = 0
         for p in label:
             i = self._index.get(p)

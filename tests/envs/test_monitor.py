@@ -377,6 +377,26 @@ def test_unknown_propositions():
         m.advance({"kitchen"})
 
 
+def test_bad_arguments_raise_family_errors():
+    """A bad ``tracking`` and a string label are ParameterErrors (still ValueErrors); an automaton
+    proposition missing from the monitor's gets the did-you-mean hint."""
+    b = translate("F a")
+    for bad in ("subst", None, 3):
+        with pytest.raises(ParameterError, match="tracking must be 'auto' or one of"):
+            Monitor(b, AP, tracking=bad)
+        with pytest.raises(ParameterError, match="tracking must be one of"):
+            tracker_table(b, bad)
+    m = Monitor(b, AP)
+    m.reset(0)
+    for call in (m.letter, m.advance, m.reset):
+        with pytest.raises(ParameterError, match="not the string 'a'"):
+            call("a")
+    assert issubclass(ParameterError, ValueError)
+    with pytest.raises(UnknownPropositionError, match="did you mean 'a'") as e:
+        Monitor(translate("F aa"), ("a", "c"))
+    assert "'aa'" in str(e.value)
+
+
 def test_verdict_fields():
     b = Buchi(("goal",), [[(0, ((0, 1),)), (1, ((1, 0),))], [(1, TRUE_GUARD)]], [0], [1])
     m = Monitor(b)
