@@ -170,6 +170,11 @@ def test_each_agent_reads_the_letters_its_task_mentions(name):
 
     _, infos = env.reset(seed=5)
     verdicts = {a: refs[a].reset(letter_for(a)) for a in env.agents}
+    assert set(infos) == set(verdicts) == set(env.possible_agents)
+    for a, v in verdicts.items():  # σ_0: the reset infos already read the start letter
+        assert infos[a]["violation"] == v.violation and infos[a]["satisfied"] == v.satisfied, a
+        assert infos[a]["accepting"] == v.accepting, a
+        assert set(infos[a]["automaton_states"]) == set(v.states), a
     rng = np.random.default_rng(5)
     steps = 0
     while env.agents and steps < 400:
