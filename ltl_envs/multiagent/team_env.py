@@ -207,7 +207,7 @@ class TeamEnv(ParallelEnv):
         self.agents: list[str] = []
         self.sim = None
         self._np_random = None
-        self._window = None
+        self._renderer = None  # an EnvRenderer on the first render()
         self._trail: deque | None = None
 
     # ------------------------------------------------------------------ PettingZoo API
@@ -416,22 +416,16 @@ class TeamEnv(ParallelEnv):
 
             gymnasium.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
             return None
-        from ltl_envs.world.render import HumanWindow, render_rgb
+        if self._renderer is None:
+            from ltl_envs.world.render import EnvRenderer
 
+            self._renderer = EnvRenderer(self.render_mode, title=f"ltl_envs {self.scenario.name}",
+                                         fps=self.metadata["render_fps"], size=self.render_size)
         if self.sim is None:
             raise RuntimeError("call reset() before render()")
-        trail = np.array(self._trail) if self._trail is not None and len(self._trail) > 1 else None
-        frame = render_rgb(self.scenario.workspace, self.sim.states(), self.scenario.specs,
-                           size=self.render_size, trail=trail)
-        if self.render_mode == "rgb_array":
-            return frame
-        if self._window is None:
-            self._window = HumanWindow(title=f"ltl_envs {self.scenario.name}", fps=self.metadata["render_fps"])
-        self._window.show(frame)
-        return None
+        return self._renderer.render(self.scenario.workspace, self.sim.states(), self.scenario.specs, self._trail)
 
     def close(self) -> None:
-        if self._window is not None:
-            self._window.close()
-            self._window = None
-
+        """Close the window, if any; safe to call more than once."""
+        if self._renderer is not None:
+            self._renderer.close()

@@ -216,3 +216,25 @@ def test_region_starts_are_sampled_from_the_seed(name):
     again, _ = env.reset(seed=2)
     assert np.array_equal(env.sim.states()[:, :2], poses[2])
     assert not np.allclose(poses[0], poses[1])
+
+
+def test_render_checks_pygame_first_and_closes_twice(monkeypatch):
+    """render() goes through EnvRenderer as LtlEnv's: a missing pygame is reported (naming the
+    extra) before anything else, even before reset; with pygame, a frame of render_size."""
+    import sys
+
+    import gymnasium
+
+    env = TeamEnv(_team("[]<>g", "[]<>g"), render_mode="rgb_array", render_size=(90, 60))
+    with monkeypatch.context() as m:
+        m.setitem(sys.modules, "pygame", None)
+        with pytest.raises(gymnasium.error.DependencyNotInstalled, match=r"ltl-envs\[render\]"):
+            env.render()
+    with pytest.raises(RuntimeError, match="reset"):
+        env.render()
+    env.reset(seed=0)
+    env.step({"a": EAST, "b": STOP})
+    frame = env.render()
+    assert frame.dtype == np.uint8 and frame.shape == (60, 90, 3)
+    env.close()
+    env.close()
