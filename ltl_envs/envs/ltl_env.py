@@ -12,7 +12,8 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from ltl_envs.envs.monitor import TRACKINGS, Monitor, Verdict
+from ltl_envs.envs._checks import check_move, check_render_size, check_substeps_needed, check_tracking, finite_number
+from ltl_envs.envs.monitor import Monitor, Verdict
 from ltl_envs.errors import InvalidActionError, ParameterError
 from ltl_envs.logic.buchi import Buchi
 
@@ -32,18 +33,7 @@ GENERATORS = {
 _TWO_PI = 2.0 * math.pi
 #: keys ``reset(options=...)`` understands
 RESET_OPTIONS = ("task",)
-#: largest render frame side (pixels)
-_MAX_RENDER_SIDE = 8192
 _INTEGER_KINDS = "iub"  # numpy dtype kinds of integers (and booleans)
-
-
-def _finite_number(value: Any, name: str) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-        raise ParameterError(f"{name} must be a finite number, got {type(value).__name__} {value!r}")
-    out = float(value)
-    if not math.isfinite(out):
-        raise ParameterError(f"{name} must be a finite number, got {value!r}")
-    return out
 
 
 def _budget(value: Mapping[str, Any] | None, name: str, keys: tuple[str, ...]) -> dict[str, Any]:
@@ -53,19 +43,6 @@ def _budget(value: Mapping[str, Any] | None, name: str, keys: tuple[str, ...]) -
     if not isinstance(value, Mapping) or set(value) - set(keys):
         raise ParameterError(f"{name} takes a dict with the keys {', '.join(keys)}; got {value!r:.80}")
     return dict(value)
-
-
-def _check_render_size(render_size: Any) -> tuple[int, int]:
-    """``(width, height)`` in pixels, each an integer in 1.._MAX_RENDER_SIDE, or ParameterError."""
-    try:
-        width, height = render_size
-    except (TypeError, ValueError):
-        raise ParameterError(f"render_size must be (width, height) in pixels, got {render_size!r}") from None
-    for side in (width, height):
-        if isinstance(side, bool) or not isinstance(side, (int, np.integer)) or not 1 <= side <= _MAX_RENDER_SIDE:
-            raise ParameterError(f"render_size must be two integers in 1..{_MAX_RENDER_SIDE} (pixels), "
-                                 f"got {render_size!r}")
-    return int(width), int(height)
 
 
 def _discrete(value: Any, n: int, what: str) -> int:
@@ -259,31 +236,27 @@ class LtlEnv(gymnasium.Env):
         translate_budget: Mapping[str, Any] | None = None,
     ) -> None:
         from ltl_envs.world.robot import DYNAMICS
-        from ltl_envs.world.sim import MAX_SUBSTEPS, _check_dt, _check_substeps, required_substeps
+        from ltl_envs.world.sim import check_dt, check_substeps
 
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ParameterError(f"render_mode must be one of {self.metadata['render_modes']} or None, "
                                  f"got {render_mode!r}")
         if dynamics is not None and dynamics not in DYNAMICS:
             raise ParameterError(f"dynamics must be one of {DYNAMICS} or None, got {dynamics!r}")
-        if not (isinstance(tracking, str) and tracking in ("auto",) + TRACKINGS):
-            raise ParameterError(f"tracking must be 'auto' or one of {TRACKINGS}, got {tracking!r}")
-        rewards = {name: _finite_number(value, name) for name, value in (
+        check_tracking(tracking)
+        rewards = {name: finite_number(value, name) for name, value in (
             ("violation_reward", violation_reward), ("success_reward", success_reward),
             ("accept_reward", accept_reward), ("step_reward", step_reward))}
-        size = _check_render_size(render_size)
+        size = check_render_size(render_size)
         if automaton_size is not None and (isinstance(automaton_size, bool)
                                            or not isinstance(automaton_size, (int, np.integer))):
             raise ParameterError(f"automaton_size must be an integer or None, got {automaton_size!r}")
-        self.substeps = _check_substeps(substeps)
+        self.substeps = check_substeps(substeps)
         sc = load_env_scenario(scenario, scenario_kwargs)
-        self.dt = _check_dt(sc.dt if dt is None else dt)  # s per step
+        self.dt = check_dt(sc.dt if dt is None else dt)  # s per step
         if dynamics is not None:
             sc = dataclasses.replace(sc, robots=tuple(dataclasses.replace(r, dynamics=dynamics) for r in sc.robots))
-        needed = required_substeps(sc.robots, self.dt)
-        if needed > MAX_SUBSTEPS:
-            raise ParameterError(f"dt={self.dt:g} s needs {needed} physics substeps (more than {MAX_SUBSTEPS}) "
-                                 f"for the robots of {sc.name!r} not to tunnel; use a smaller dt")
+        check_substeps_needed(sc.robots, self.dt, sc.name)
         if task is not None:
             sc = sc.with_task(task)  # UnknownPropositionError (with did-you-mean) for unknown props
         self.scenario = sc
@@ -512,23 +485,7 @@ class LtlEnv(gymnasium.Env):
 
     def _coerce_move(self, move: Any) -> np.ndarray:
         """The slow path of an action's motion part: a float array of the move shape, or InvalidActionError."""
-        shape = self._move_shape
-        if isinstance(move, (str, bytes, Mapping)) or move is None:
-            raise InvalidActionError(f"expected the motion as a float array of shape {shape}, got "
-                                     f"{type(move).__name__} {move!r:.60}")
-        try:
-            arr = np.asarray(move)
-            if arr.dtype.kind not in "fiub" and arr.dtype != object:
-                raise TypeError(arr.dtype)
-            arr = arr.astype(np.float64)
-        except (TypeError, ValueError, OverflowError):
-            raise InvalidActionError(f"expected the motion as real numbers of shape {shape}, got "
-                                     f"{type(move).__name__} {move!r:.60}") from None
-        if arr.shape != shape:
-            raise InvalidActionError(f"expected the motion of shape {shape}, got shape {arr.shape}")
-        if not np.isfinite(arr).all():
-            raise InvalidActionError(f"the motion must be finite, got {arr.tolist()}")
-        return arr
+        return check_move(move, self._move_shape)
 
     def _coerce_choices(self, choice: Any) -> list[int]:
         """The per-robot discrete choices (MultiDiscrete) as a list of ints, or InvalidActionError."""

@@ -79,7 +79,7 @@ def required_substeps(robots: Sequence[RobotSpec], dt: float) -> int:
     return max(1, math.ceil(reach * dt / limit * (1.0 - 1e-12)))
 
 
-def _check_dt(dt) -> float:
+def check_dt(dt) -> float:
     if isinstance(dt, bool) or not isinstance(dt, (int, float, np.integer, np.floating)):
         raise ParameterError(f"dt must be a number of seconds in [{MIN_DT:g}, {MAX_DT:g}], got {type(dt).__name__} {dt!r}")
     value = float(dt)
@@ -90,7 +90,7 @@ def _check_dt(dt) -> float:
     return value
 
 
-def _check_substeps(substeps) -> int:
+def check_substeps(substeps) -> int:
     if isinstance(substeps, bool) or not isinstance(substeps, (int, np.integer)):
         raise ParameterError(f"substeps must be an integer in [1, {MAX_SUBSTEPS}], got "
                              f"{type(substeps).__name__} {substeps!r}")
@@ -151,8 +151,8 @@ class Simulation:
     ) -> None:
         import pymunk
 
-        self.dt = _check_dt(dt)
-        given = _check_substeps(substeps)
+        self.dt = check_dt(dt)
+        given = check_substeps(substeps)
         self.workspace = workspace
         self.robots: tuple[RobotSpec, ...] = tuple(robots)
         if not self.robots:

@@ -1,0 +1,82 @@
+"""Argument and action checks shared by the Gymnasium env (:class:`~ltl_envs.envs.ltl_env.LtlEnv`) and
+the PettingZoo env (:class:`~ltl_envs.multiagent.team_env.TeamEnv`), so both raise the same
+:class:`~ltl_envs.errors.ParameterError` / :class:`~ltl_envs.errors.InvalidActionError` messages."""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping, Sequence
+
+import numpy as np
+
+from ltl_envs.errors import InvalidActionError, ParameterError
+
+__all__ = ["MAX_RENDER_SIDE", "finite_number", "check_render_size", "check_tracking", "check_substeps_needed",
+           "check_move"]
+
+#: largest render frame side (pixels)
+MAX_RENDER_SIDE = 8192
+
+
+def finite_number(value: Any, name: str) -> float:
+    """``value`` as a float if it is a finite real number (not a bool), else ParameterError naming ``name``."""
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+        raise ParameterError(f"{name} must be a finite number, got {type(value).__name__} {value!r}")
+    out = float(value)
+    if not math.isfinite(out):
+        raise ParameterError(f"{name} must be a finite number, got {value!r}")
+    return out
+
+
+def check_render_size(render_size: Any) -> tuple[int, int]:
+    """``(width, height)`` in pixels, each an integer in 1..MAX_RENDER_SIDE, or ParameterError."""
+    try:
+        width, height = render_size
+    except (TypeError, ValueError):
+        raise ParameterError(f"render_size must be (width, height) in pixels, got {render_size!r}") from None
+    for side in (width, height):
+        if isinstance(side, bool) or not isinstance(side, (int, np.integer)) or not 1 <= side <= MAX_RENDER_SIDE:
+            raise ParameterError(f"render_size must be two integers in 1..{MAX_RENDER_SIDE} (pixels), "
+                                 f"got {render_size!r}")
+    return int(width), int(height)
+
+
+def check_tracking(tracking: Any) -> str:
+    """``"auto"`` or one of :data:`~ltl_envs.envs.monitor.TRACKINGS`, else ParameterError."""
+    from ltl_envs.envs.monitor import TRACKINGS
+
+    if not (isinstance(tracking, str) and tracking in ("auto",) + TRACKINGS):
+        raise ParameterError(f"tracking must be 'auto' or one of {TRACKINGS}, got {tracking!r}")
+    return tracking
+
+
+def check_substeps_needed(robots: Sequence, dt: float, scenario_name: str) -> None:
+    """ParameterError when the robots need more than ``MAX_SUBSTEPS`` physics substeps at ``dt``
+    not to tunnel (:func:`~ltl_envs.world.sim.required_substeps`)."""
+    from ltl_envs.world.sim import MAX_SUBSTEPS, required_substeps
+
+    needed = required_substeps(robots, dt)
+    if needed > MAX_SUBSTEPS:
+        raise ParameterError(f"dt={dt:g} s needs {needed} physics substeps (more than {MAX_SUBSTEPS}) "
+                             f"for the robots of {scenario_name!r} not to tunnel; use a smaller dt")
+
+
+def check_move(move: Any, shape: tuple[int, ...], what: str = "the motion") -> np.ndarray:
+    """The slow path of a motion action: a finite float array of ``shape``, or InvalidActionError
+    (``what`` names it in the message, e.g. ``"the action of 'r1'"``)."""
+    if isinstance(move, (str, bytes, Mapping)) or move is None:
+        raise InvalidActionError(f"expected {what} as a float array of shape {shape}, got "
+                                 f"{type(move).__name__} {move!r:.60}")
+    try:
+        arr = np.asarray(move)
+        if arr.dtype.kind not in "fiub" and arr.dtype != object:
+            raise TypeError(arr.dtype)
+        arr = arr.astype(np.float64)
+    except (TypeError, ValueError, OverflowError):
+        raise InvalidActionError(f"expected {what} as real numbers of shape {shape}, got "
+                                 f"{type(move).__name__} {move!r:.60}") from None
+    if arr.shape != shape:
+        raise InvalidActionError(f"expected {what} of shape {shape}, got shape {arr.shape}")
+    if not np.isfinite(arr).all():
+        raise InvalidActionError(f"{what} must be finite, got {arr.tolist()}")
+    return arr
