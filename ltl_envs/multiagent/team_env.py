@@ -12,21 +12,23 @@ import dataclasses
 import functools
 import math
 from collections import deque
-from typing import Any
+from typing import Any, Mapping
 
 import numpy as np
 from gymnasium import spaces
 from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 
+from ltl_envs.envs._checks import check_move, check_render_size, check_substeps_needed, check_tracking, finite_number
 from ltl_envs.envs.monitor import Monitor
-from ltl_envs.errors import InvalidActionError, ParameterError
+from ltl_envs.errors import InvalidActionError, ParameterError, did_you_mean
 from ltl_envs.scenarios.team import TeamScenario
 
 __all__ = ["TeamEnv", "start_poses"]
 
 _TWO_PI = 2.0 * math.pi
 _EMPTY = frozenset()
+_MOVE_SHAPE = (2,)
 
 
 def start_poses(scenario: TeamScenario, rng: np.random.Generator) -> list[tuple[float, float, float]]:
@@ -84,7 +86,10 @@ class TeamEnv(ParallelEnv):
     ## Action space (per agent)
 
     ``Box(low, high, (2,), float32)`` of its robot: (vx, vy) for a single integrator, (v, ω)
-    for a unicycle; clipped to the bounds.
+    for a unicycle; clipped to the bounds. ``step(actions)`` takes a dict with an action for
+    every agent in ``agents`` and no other key (a missing live agent is an error, not a no-op:
+    a zero array stops its robot); a key that is not a live agent, a non-dict, a wrong shape or a
+    non-finite value raise :class:`~ltl_envs.errors.InvalidActionError` and leave the env unchanged.
 
     ## Rewards, termination, infos
 
@@ -131,19 +136,27 @@ class TeamEnv(ParallelEnv):
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ParameterError(f"render_mode must be one of {self.metadata['render_modes']} or None, "
                                  f"got {render_mode!r}")
+        from ltl_envs.world.sim import check_dt, check_substeps
+
+        check_tracking(tracking)
+        self.rewards_of = tuple(finite_number(value, name) for name, value in (
+            ("violation_reward", violation_reward), ("success_reward", success_reward),
+            ("accept_reward", accept_reward), ("step_reward", step_reward)))
+        self.render_size = check_render_size(render_size)
+        self.substeps = check_substeps(substeps)
         sc = scenario
         self.scenario = sc
         self.render_mode = render_mode
-        self.max_cycles = int(sc.max_episode_steps if max_cycles is None else max_cycles)
+        cycles = sc.max_episode_steps if max_cycles is None else max_cycles
+        if isinstance(cycles, bool) or not isinstance(cycles, (int, np.integer)):
+            raise ParameterError(f"max_cycles must be an integer of at least 1 or None, got "
+                                 f"{type(cycles).__name__} {cycles!r}")
+        self.max_cycles = int(cycles)
         if self.max_cycles < 1:
             raise ParameterError(f"max_cycles must be at least 1, got {max_cycles}")
         self.collisions = sc.collisions if collisions is None else bool(collisions)
-        self.rewards_of = (float(violation_reward), float(success_reward), float(accept_reward), float(step_reward))
-        self.dt = float(sc.dt if dt is None else dt)
-        if not self.dt > 0:
-            raise ParameterError(f"dt must be positive, got {dt}")
-        self.substeps = int(substeps)
-        self.render_size = (int(render_size[0]), int(render_size[1]))
+        self.dt = check_dt(sc.dt if dt is None else dt)
+        check_substeps_needed(sc.specs, self.dt, sc.name)
         self.metadata = dict(self.metadata, render_fps=max(1, int(round(1.0 / self.dt))))
 
         self.possible_agents = list(sc.agents)
@@ -260,16 +273,31 @@ class TeamEnv(ParallelEnv):
         if not agents:
             return {}, {}, {}, {}, {}
         index, live = self._index, self._live
+        if actions.__class__ is not dict and not isinstance(actions, Mapping):
+            raise InvalidActionError(f"expected a dict {{agent: action}} over the live agents {agents}, got "
+                                     f"{type(actions).__name__} {actions!r:.80}")
         moves = self._moves
         moves.fill(0.0)
         for agent, a in actions.items():
             i = index.get(agent)
             if i is None or not live[i]:
-                raise InvalidActionError(f"action for {agent!r}, which is not a live agent (agents: {agents})")
-            if a is not None:
-                moves[i] = a
+                hint = did_you_mean(agent, agents) if i is None else ""
+                raise InvalidActionError(f"action for {agent!r}, which is not a live agent{hint} (agents: {agents})")
+            if not (a.__class__ is np.ndarray and a.shape == _MOVE_SHAPE and a.dtype.kind == "f"):
+                a = check_move(a, _MOVE_SHAPE, f"the action of {agent!r}")
+            moves[i] = a
+        if len(actions) != len(agents):  # every key is a distinct live agent: some are missing
+            missing = [a for a in agents if a not in actions]
+            raise InvalidActionError(f"no action for the live agent(s) {missing}; step() needs one for every "
+                                     f"agent in env.agents (a zero array stops its robot)")
         before = self._poses
-        sim.step(moves)
+        try:
+            sim.step(moves)
+        except InvalidActionError:  # a non-finite float array (the fast path above does not look)
+            bad = next((a for a in agents if not np.isfinite(moves[index[a]]).all()), None)
+            if bad is None:
+                raise
+            raise InvalidActionError(f"the action of {bad!r} must be finite, got {moves[index[bad]].tolist()}") from None
         self._read_world()
         if self._bounds_any_confined:
             regions, allowed = self._regions, self._allowed

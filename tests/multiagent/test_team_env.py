@@ -238,3 +238,95 @@ def test_render_checks_pygame_first_and_closes_twice(monkeypatch):
     assert frame.dtype == np.uint8 and frame.shape == (60, 90, 3)
     env.close()
     env.close()
+
+
+_BAD_ARGUMENTS = [
+    {"violation_reward": float("nan")}, {"success_reward": float("inf")}, {"accept_reward": "x"},
+    {"step_reward": True}, {"dt": 0.0}, {"dt": -1.0}, {"dt": 1e-9}, {"dt": 11.0}, {"dt": float("nan")}, {"dt": "0.1"},
+    {"substeps": 1.7}, {"substeps": 0}, {"substeps": 10**6}, {"substeps": True}, {"render_size": (0, 10)},
+    {"render_size": (10.5, 10)}, {"render_size": 100}, {"render_size": (10, 10**5)}, {"tracking": "subst"},
+    {"tracking": ["subset"]},
+]
+
+
+@pytest.mark.parametrize("kwargs", _BAD_ARGUMENTS, ids=lambda kw: repr(kw)[:40])
+def test_constructor_rejects_what_ltl_env_rejects_with_the_same_message(kwargs):
+    """The team env checks rewards, dt, substeps, render_size and tracking as LtlEnv does: the same
+    ParameterError text (checked against LtlEnv, which has its own tests of these bounds)."""
+    from ltl_envs.envs.ltl_env import LtlEnv
+    from ltl_envs.errors import ParameterError
+
+    with pytest.raises(ParameterError) as single:
+        LtlEnv("OfficeDeliver", **kwargs)
+    with pytest.raises(ParameterError) as team:
+        TeamEnv(_team("[]<>g", "[]<>g"), **kwargs)
+    assert str(team.value) == str(single.value)
+
+
+@pytest.mark.parametrize("max_cycles", [0, 1.7, "5", True])
+def test_max_cycles_must_be_a_positive_integer(max_cycles):
+    from ltl_envs.errors import ParameterError
+
+    with pytest.raises(ParameterError, match="max_cycles"):
+        TeamEnv(_team("[]<>g", "[]<>g"), max_cycles=max_cycles)
+
+
+@pytest.mark.parametrize("actions, match", [
+    ([EAST, STOP], "expected a dict"),
+    (None, "expected a dict"),
+    ({"a": EAST}, r"no action for the live agent\(s\) \['b'\]"),
+    ({"a": EAST, "b": None}, "the action of 'b'"),
+    ({"a": EAST, "bb": STOP}, "did you mean 'b'"),
+    ({"a": EAST, "b": np.zeros(3, np.float32)}, r"'b' of shape \(2,\), got shape \(3,\)"),
+    ({"a": EAST, "b": 0.5}, r"got shape \(\)"),
+    ({"a": EAST, "b": "go"}, "the action of 'b'"),
+    ({"a": np.array([np.nan, 0.0], np.float32), "b": STOP}, "the action of 'a' must be finite"),
+    ({"a": [np.inf, 0.0], "b": STOP}, "the action of 'a' must be finite"),
+])
+def test_bad_joint_actions_raise_invalid_action_and_leave_the_env_unchanged(actions, match):
+    env = TeamEnv(_team("[]<>g", "[]<>g"))
+    env.reset(seed=0)
+    before = env.sim.states().copy()
+    with pytest.raises(InvalidActionError, match=match):
+        env.step(actions)
+    assert np.array_equal(env.sim.states(), before) and env.agents == ["a", "b"]
+    _, rewards, *_ = env.step({"a": [1, 0], "b": STOP})  # lists and integer arrays are fine
+    assert set(rewards) == {"a", "b"}
+
+
+def test_fuzz_joint_actions_only_family_errors():
+    """Arbitrary joint actions on two_agents_v0 (values of the single-robot fuzz test, dicts over
+    right and wrong keys, partial dicts): a step works (observations in their spaces) or raises an
+    LtlEnvsError subclass, never anything else."""
+    from hypothesis import given, settings
+    from hypothesis import strategies as st
+
+    from ltl_envs import multiagent
+    from ltl_envs.errors import LtlEnvsError
+    from tests.envs.test_ltl_env import _values
+
+    env = multiagent.parallel_env("two_agents_v0", max_cycles=50)
+    agents = list(env.possible_agents)
+    valid = st.tuples(st.floats(-2, 2), st.floats(-2, 2)).map(lambda v: np.array(v, np.float32))
+    per_agent = st.one_of(valid, _values())
+    joint = st.one_of(
+        _values(),
+        st.dictionaries(st.sampled_from(agents + ["agent3", "agent", 0]), per_agent, max_size=3),
+        st.fixed_dictionaries({a: per_agent for a in agents}),
+        st.fixed_dictionaries({a: valid for a in agents}))
+
+    @settings(max_examples=300, deadline=None)
+    @given(actions=joint)
+    def check(actions):
+        if not env.agents:
+            env.reset(seed=0)
+        try:
+            obs, rewards, terms, truncs, infos = env.step(actions)
+        except LtlEnvsError:
+            return
+        for a, o in obs.items():
+            assert o in env.observation_space(a)
+        assert all(math.isfinite(r) for r in rewards.values())
+
+    env.reset(seed=0)
+    check()
