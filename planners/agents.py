@@ -7,7 +7,8 @@ controller of :mod:`ltl_envs.world.control` (eq. 2.12 for unicycles) executes it
 
 - the robot drives toward the next region of the plan, through the door between the regions
   (:func:`~ltl_envs.world.control.waypoints_between`);
-- it switches to the following step as soon as it *enters* that region (the region-graph edge is
+- it switches to the following step as soon as the env labels it in that region (with footprint
+  membership, once its whole disk is inside; the region-graph edge is
   realised, Def. 2.3);
 - when the next step is an action at the current region, it performs the action;
 - after the prefix it loops the suffix forever.
@@ -268,8 +269,13 @@ class PlannerAgent:
         self._hold_ok = False
         self._pending_action = None
         self._retries = 0
+        # the env's region membership rule (footprint hysteresis, issue 10), tracked from the observations
+        from ltl_envs.world.membership import RegionMembership
+
+        rule = getattr(getattr(self._u, "membership", None), "rule", "center")
+        self._membership = RegionMembership(self.workspace, [float(self.robot.radius)], rule=rule)
         # in free space the plan starts at the nearest region: drive into it first
-        inside = self.workspace.region_at(float(state[0]), float(state[1])) >= 0
+        inside = self._membership.reset([state[:2]])[0] >= 0
         self._enter_first = None if inside else k0
 
     # ------------------------------------------------------------------ run of the plan
@@ -380,7 +386,7 @@ class PlannerAgent:
             else:
                 self._retries = 0
             self._pending_action = None
-        here = ws.region_at(float(state[0]), float(state[1]))
+        here = self._membership.update([state[:2]])[0]  # the region the env labels (issue 10)
         if self._enter_first is not None:
             if here != self._enter_first:
                 from ltl_envs.world.control import navigate

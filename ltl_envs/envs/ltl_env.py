@@ -51,7 +51,14 @@ class LtlEnv(gymnasium.Env):
     A disk robot simulated with pymunk moves in a workspace of labelled regions (thesis Sec. 2.2)
     and must satisfy an LTL task (Def. 2.4). Its trace is one letter per step: the propositions of
     the region it stands in, the internal propositions that hold (e.g. ``has_a``) and the action
-    just performed (e.g. ``drop_a``), Sec. 3.4. The trace is read by the task's Büchi automaton
+    just performed (e.g. ``drop_a``), Sec. 3.4.
+
+    The region it stands in is read with hysteresis (``labels="footprint"``, default;
+    :mod:`ltl_envs.world.membership`): a region's propositions start to hold when the robot's whole
+    disk is inside the region and stop when the disk is wholly outside it; in between the previous
+    region holds (so jittering across a border earns nothing). Once wholly outside, the robot is in
+    the region containing its centre (a partition) or in free space (regions in free space).
+    ``labels="center"`` reads the region containing the centre point instead. The trace is read by the task's Büchi automaton
     (Def. 2.6) through :class:`~ltl_envs.envs.monitor.Monitor`, which tracks the set S_t of live
     automaton states the trace can be in; reward and termination follow S_t.
 
@@ -106,6 +113,12 @@ class LtlEnv(gymnasium.Env):
 
     ## Episode End
 
+    At the last step of every episode ``info["episode_task"]`` holds the task score of
+    :class:`~ltl_envs.envs.score.TaskScore` (prefix, suffix, ``task_cost`` = prefix + γ·suffix in
+    steps and metres, violation, ``is_success``) and ``info["is_success"]`` its success flag
+    (co-safe task: satisfied; other tasks: an accepting visit and no violation). On truncation the
+    registered ``EpisodeTaskInfo`` wrapper adds them.
+
     - Termination: violation (S_t = ∅) or satisfaction (S_t holds a universal state).
     - Truncation: only by the ``TimeLimit`` wrapper of registration (the scenario's
       ``max_episode_steps``); the env itself always returns ``truncated=False``.
@@ -128,6 +141,8 @@ class LtlEnv(gymnasium.Env):
     | `tracking`         | `"auto"`         | accepting visits by `"subset"` or `"breakpoint"` tracking; `"auto"` picks an exact one |
     | `automaton_size`   | `|Q|`            | length of the `automaton` observation (room for other tasks given in `reset(options={"task": ...})`) |
     | `render_size`      | `(480, 480)`     | frame size in pixels                                        |
+    | `labels`           | `"footprint"`    | region membership: `"footprint"` (whole disk, hysteresis) or `"center"` (centre point) |
+    | `task_gamma`       | `1.0`            | γ of `info["episode_task"]["task_cost_*"]` = prefix + γ·suffix (eq. 2.10) |
 
     ``reset(options={"task": "F r3"})`` changes the task for that episode (translation cached); the
     task may be LTL text, a Formula or a TaskSpec, as for the constructor.
@@ -167,6 +182,8 @@ class LtlEnv(gymnasium.Env):
         tracking: str = "auto",
         automaton_size: int | None = None,
         render_size: tuple[int, int] = (480, 480),
+        labels: str = "footprint",
+        task_gamma: float = 1.0,
     ) -> None:
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, "
@@ -208,6 +225,12 @@ class LtlEnv(gymnasium.Env):
             for a in self._actions)
 
         self.n_robots = len(sc.robots)
+        from ltl_envs.envs.score import TaskScore  # issue 10: task score and region membership
+        from ltl_envs.world.membership import RegionMembership
+
+        self.membership = RegionMembership(ws, [r.radius for r in sc.robots], rule=labels)
+        self.task_score = TaskScore(task_gamma)
+        self._cosafe: dict[int, bool] = {}
         self.tracking = tracking
         self._task_cache: dict[str, tuple[Buchi, Monitor]] = {}
         self._default_task = sc.task.combined
@@ -310,11 +333,13 @@ class LtlEnv(gymnasium.Env):
         self.sim = Simulation(self.scenario.workspace, self.scenario.robots, dt=self.dt,
                               substeps=self.substeps, rng=self.np_random)
         self._internal = self._initial_internal
-        self._region = self._region_letter()
+        self.membership.reset(self._positions())
+        self._region = self._region_letter(update=False)
         self._letter = self._region | self._internal
         self._verdict = monitor.reset(self._letter)
         self._accepting_visits = 0
         self._action_failed = False
+        self.task_score.reset(self._positions(), cosafe=self._is_cosafe(buchi))
         if self.render_mode is not None:
             self._trail = deque(maxlen=1000)
             self._trail.append(self.sim.states()[:, :2].copy())
@@ -376,27 +401,49 @@ class LtlEnv(gymnasium.Env):
             self._trail.append(sim.states()[:, :2].copy())
         if self.render_mode == "human":
             self.render()
-        return self._get_obs(), reward, terminated, False, self._get_info()
+        info = self._get_info()
+        self.task_score.record(info, self._positions())  # issue 10: the episode's task score
+        if terminated:
+            info["episode_task"] = summary = self.task_score.summary()
+            info["is_success"] = summary["is_success"]
+        return self._get_obs(), reward, terminated, False, info
 
     def _perform(self, k: int, robot: int = 0) -> tuple[int, bool]:
         """Try action k (1-based) where ``robot`` stands; returns (action bit or 0, failed)."""
         if not 1 <= k <= len(self._actions):
             raise ValueError(f"action index must be in 0..{len(self._actions)}, got {k}")
         pos, neg, set_, clear, abit = self._action_masks[k - 1]
-        cur = self._region_masks[self.sim.region(robot)] | self._internal  # where it stands now
+        here = self.membership.update(self._positions())[robot]  # where it stands now (issue 10 membership)
+        cur = self._region_masks[here] | self._internal
         if cur & pos != pos or cur & neg:
             return 0, True
         self._internal = (self._internal & ~clear) | set_
         return abit, False
 
-    def _region_letter(self) -> int:
-        sim, masks = self.sim, self._region_masks
+    def _region_letter(self, update: bool = True) -> int:
+        """The region part of the letter; the one hook of region membership (``labels``)."""
+        masks = self._region_masks
+        regions = self.membership.update(self._positions()) if update else self.membership.current
         if self.n_robots == 1:
-            return masks[sim.region(0)]
+            return masks[regions[0]]
         out = 0
-        for i in range(self.n_robots):
-            out |= masks[sim.region(i)]
+        for k in regions:
+            out |= masks[k]
         return out
+
+    def _positions(self) -> list[tuple[float, float]]:
+        sim = self.sim
+        return [sim.position(i) for i in range(self.n_robots)]
+
+    def _is_cosafe(self, buchi: Buchi) -> bool:
+        """Whether the task is co-safe (syntactic class), for ``is_success``; cached per automaton."""
+        hit = self._cosafe.get(id(buchi))
+        if hit is None:
+            from ltl_envs.logic import parse
+
+            hit = bool(buchi.formula) and parse(buchi.formula).syntactic_class == "co-safety"
+            self._cosafe[id(buchi)] = hit
+        return hit
 
     # ------------------------------------------------------------------ observation / info
     def _get_obs(self) -> dict[str, np.ndarray]:

@@ -12,6 +12,9 @@ import gymnasium
 __all__ = ["ENTRY_POINT", "BUILTIN_ENVS", "register_envs", "env_ids"]
 
 ENTRY_POINT = "ltl_envs.envs.ltl_env:LtlEnv"
+#: applied after TimeLimit, so truncated episodes end with info["episode_task"] (:mod:`.score`)
+EPISODE_TASK_WRAPPER = gymnasium.envs.registration.WrapperSpec(
+    "EpisodeTaskInfo", "ltl_envs.envs.score:EpisodeTaskInfo", {})
 
 #: name -> (default LtlEnv kwargs, max_episode_steps = the scenario's ``max_episode_steps``)
 BUILTIN_ENVS: dict[str, tuple[dict, int]] = {
@@ -39,7 +42,8 @@ def register_envs() -> None:
         env_id = f"ltl_envs/{name}-v0"
         if env_id in registry:
             continue
-        gymnasium.register(id=env_id, entry_point=ENTRY_POINT, kwargs=dict(kwargs), max_episode_steps=steps)
+        gymnasium.register(id=env_id, entry_point=ENTRY_POINT, kwargs=dict(kwargs), max_episode_steps=steps,
+                           additional_wrappers=(EPISODE_TASK_WRAPPER,))  # info["episode_task"] on truncation
 
 
 register_envs()

@@ -1,0 +1,151 @@
+"""Region membership of a disk robot with hysteresis: the labelling a learner cannot farm.
+
+The labelling function L(x) of thesis Def. 2.2 reads a point. Read at the robot's centre, a
+policy jittering ±0.05 m across the border of a ``p0`` cell and a ``p1`` cell switches region every
+other step and so earns an accepting visit of ``[]<>p0 && []<>p1`` every two steps. The
+*footprint* rule reads the robot's disk D(x, r) instead and keeps the previous region in between:
+
+1. **enter** region k when the footprint lies wholly inside it: depth_k(x) ≥ r_k, where depth_k
+   is the distance from x to the boundary of k (negative outside) and r_k = min(r, ρ_k / 2), with
+   ρ_k the inradius of k (so a region thinner than the robot — a thin gap or a doorway strip —
+   is entered with the centre in its inner half instead of never);
+2. **leave** the current region k when the footprint lies wholly outside it: depth_k(x) ≤ −r;
+   the robot is then in the region containing its centre if the workspace is a partition, in
+   free space (-1) if the regions lie in free space (``partition=False``);
+3. otherwise the previous region holds.
+
+Entering is checked first, for the region containing the centre (:meth:`Workspace.region_at`;
+in a partition only it can contain the whole footprint). Every change into a region happens with
+the centre inside it, so the regions a run of memberships shows are among those its centre
+visited: a region-graph edge that the navigation controller realises under the centre rule
+without visiting a third region (:func:`~ltl_envs.world.verify_abstraction`) is realised under
+this rule too. In a partition two changes are at least ``min_k r_k`` apart (the centre must leave
+the new region's depth-r_k core, or travel r out of the old one); in free space a region is left
+only after the centre moved at least r + r_k from where it was entered. So a jitter of
+amplitude below half that distance changes the region at most once.
+
+``rule="center"`` is today's centre-point labelling (the region containing the centre, or -1).
+
+Examples
+--------
+>>> from ltl_envs.world import Rect, Region, Workspace
+>>> ws = Workspace((0, 0, 2, 1), [Region("a", Rect(0, 0, 1, 1)), Region("b", Rect(1, 0, 2, 1))],
+...                partition=True)
+>>> m = RegionMembership(ws, [0.2])
+>>> m.reset([(0.5, 0.5)])
+[0]
+>>> [m.update([(x, 0.5)])[0] for x in (1.05, 0.95, 1.05, 1.19, 1.21, 0.9, 0.79)]
+[0, 0, 0, 0, 1, 1, 0]
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Sequence
+
+import numpy as np
+
+from ltl_envs.errors import ParameterError
+from ltl_envs.world.geometry import Circle, Rect, segment_distance_many
+from ltl_envs.world.workspace import Workspace
+
+__all__ = ["RegionMembership", "RULES", "region_depth", "inradius"]
+
+#: membership rules (module docstring)
+RULES = ("footprint", "center")
+_SAMPLES = 64  # per axis, for the inradius of a polygon
+
+
+def region_depth(shape, x: float, y: float) -> float:
+    """Signed distance from (x, y) to the boundary of ``shape``: positive inside, negative outside."""
+    if isinstance(shape, Rect):
+        inner = min(x - shape.xmin, shape.xmax - x, y - shape.ymin, shape.ymax - y)
+        if inner >= 0.0:
+            return inner
+        dx = max(shape.xmin - x, x - shape.xmax, 0.0)
+        dy = max(shape.ymin - y, y - shape.ymax, 0.0)
+        return -math.hypot(dx, dy)
+    if isinstance(shape, Circle):
+        return shape.radius - math.hypot(x - shape.center[0], y - shape.center[1])
+    p = np.array([[x, y]])
+    edge = min(float(segment_distance_many(p, a, b)[0]) for a, b in shape.edges())
+    return edge if shape.contains(x, y) else -edge
+
+
+def inradius(shape) -> float:
+    """Radius of the largest disk inside ``shape`` (exact for rectangles and disks, sampled for polygons)."""
+    if isinstance(shape, Rect):
+        return min(shape.xmax - shape.xmin, shape.ymax - shape.ymin) / 2
+    if isinstance(shape, Circle):
+        return shape.radius
+    x0, y0, x1, y1 = shape.bounds
+    xs = np.linspace(x0, x1, _SAMPLES)
+    ys = np.linspace(y0, y1, _SAMPLES)
+    return max(0.0, max(region_depth(shape, float(x), float(y)) for x in xs for y in ys))
+
+
+class RegionMembership:
+    """The region each robot is in, by the footprint rule with hysteresis (module docstring).
+
+    Parameters
+    ----------
+    workspace : Workspace
+    radii : sequence of float
+        The robots' radii (m), one per robot.
+    rule : {"footprint", "center"}
+
+    Attributes
+    ----------
+    current : list of int
+        The region index of each robot (-1 = free space), as of the last :meth:`reset` / :meth:`update`.
+    enter_radius : tuple of tuple of float
+        r_k per robot and region: the depth at which the footprint counts as inside.
+    """
+
+    def __init__(self, workspace: Workspace, radii: Sequence[float], rule: str = "footprint") -> None:
+        if rule not in RULES:
+            raise ParameterError(f"labels must be one of {RULES}, got {rule!r}: 'footprint' reads the "
+                                 f"robot's disk with hysteresis, 'center' the centre point")
+        self.workspace = workspace
+        self.rule = rule
+        self.radii = tuple(float(r) for r in radii)
+        half_in = [inradius(reg.shape) / 2 for reg in workspace.regions]
+        self.enter_radius = tuple(tuple(min(r, h) for h in half_in) for r in self.radii)
+        self._shapes = [reg.shape for reg in workspace.regions]
+        self._partition = workspace.partition
+        self.current: list[int] = [-1] * len(self.radii)
+
+    def _fresh(self, i: int, x: float, y: float) -> int:
+        """Membership without history: the region wholly containing the footprint, else the fallback."""
+        c = self.workspace.region_at(x, y)
+        if c >= 0 and (self._partition or region_depth(self._shapes[c], x, y) >= self.enter_radius[i][c]):
+            return c
+        return -1
+
+    def reset(self, positions) -> list[int]:
+        """Start afresh at ``positions`` ((x, y) per robot)."""
+        at = self.workspace.region_at
+        if self.rule == "center":
+            self.current = [at(float(p[0]), float(p[1])) for p in positions]
+        else:
+            self.current = [self._fresh(i, float(p[0]), float(p[1])) for i, p in enumerate(positions)]
+        return self.current
+
+    def update(self, positions) -> list[int]:
+        """Advance every robot to its new position; returns :attr:`current` (updated in place)."""
+        at = self.workspace.region_at
+        cur = self.current
+        if self.rule == "center":
+            for i, p in enumerate(positions):
+                cur[i] = at(float(p[0]), float(p[1]))
+            return cur
+        shapes = self._shapes
+        for i, p in enumerate(positions):
+            x, y = float(p[0]), float(p[1])
+            k = cur[i]
+            c = at(x, y)
+            if c >= 0 and c != k and region_depth(shapes[c], x, y) >= self.enter_radius[i][c]:
+                cur[i] = c  # rule 1: the footprint is wholly inside c
+            elif k < 0 or region_depth(shapes[k], x, y) <= -self.radii[i]:
+                cur[i] = c if self._partition else -1  # rule 2: wholly outside k (or in free space)
+        return cur
