@@ -24,6 +24,7 @@ def verify_abstraction(
     max_steps: int = 2000,
     dt: float = 0.1,
     tolerance: float = 0.05,
+    labels: str = "footprint",
 ) -> list[tuple[str, str]]:
     """The edges of ``region_graph(robot.radius)`` that the navigation controller cannot realise.
 
@@ -31,7 +32,12 @@ def verify_abstraction(
     (with ``robot.heading``) and follows :func:`waypoints_between`. The edge fails if the robot does
     not reach v's center within ``max_steps`` steps, or if it ever stands in a region other than
     u and v (free space between regions is allowed). Returns the failed edges, in graph order.
+
+    The region the robot stands in is read as the env reads it: by ``labels="footprint"``
+    (:mod:`ltl_envs.world.membership`, hysteresis) or ``"center"`` (the centre point).
     """
+    from ltl_envs.world.membership import RegionMembership
+
     graph = workspace.region_graph(robot.radius)
     failed: list[tuple[str, str]] = []
     for u, v in graph.edges():
@@ -42,15 +48,17 @@ def verify_abstraction(
         sim = Simulation(workspace, [spec], dt=dt)
         follower = WaypointFollower(spec, waypoints_between(workspace, i, j, robot_radius=robot.radius),
                                     tolerance=tolerance)
+        member = RegionMembership(workspace, [robot.radius], rule=labels)
+        member.reset([sim.position(0)])
         ok = False
         for _ in range(max_steps):
             state = sim.state(0)
             action = follower(state)
             if follower.done:
-                ok = sim.region(0) == j
+                ok = member.current[0] == j
                 break
             sim.step(action[None, :])
-            k = sim.region(0)
+            k = member.update([sim.position(0)])[0]
             if k not in (i, j, -1):
                 break
         if not ok:
