@@ -6,6 +6,8 @@ LtlEnv                     the single-agent env, ``gymnasium.make("ltl_envs/<Sce
 Monitor, Verdict           run tracking of a trace through a Büchi automaton (:mod:`.monitor`)
 FlatActionWrapper          a flat ``Box`` action for Box-only learners (:mod:`.wrappers`)
 DiscreteActionWrapper      a ``Discrete`` action: stop, n headings, each scenario action (:mod:`.wrappers`)
+AutomatonShaping           potential-based shaping by automaton progress (:mod:`.shaping`)
+TaskScore                  per-episode task score, ``info["episode_task"]`` (:mod:`.score`)
 check_determinism          same seed, same actions => same everything, every step (:mod:`.checks`)
 env_ids()                  the registered ids (:mod:`.registration`)
 
@@ -17,7 +19,7 @@ from __future__ import annotations
 import importlib
 
 __all__ = ["LtlEnv", "Monitor", "Verdict", "FlatActionWrapper", "DiscreteActionWrapper",
-           "check_determinism", "env_ids"]
+           "AutomatonShaping", "TaskScore", "check_determinism", "env_ids"]
 
 _LAZY = {
     "LtlEnv": ".ltl_env",
@@ -25,6 +27,8 @@ _LAZY = {
     "Verdict": ".monitor",
     "FlatActionWrapper": ".wrappers",
     "DiscreteActionWrapper": ".wrappers",
+    "AutomatonShaping": ".shaping",
+    "TaskScore": ".score",
     "check_determinism": ".checks",
     "env_ids": ".registration",
 }
