@@ -1,0 +1,150 @@
+"""ProductShaping: potential-based shaping by the planner's cost-to-go in the product (issue 10, 3b).
+
+Φ(x, i, S) = −min over q ∈ S and next regions j of [ d(x, j) + V(⟨π_j, q⟩) ], where
+
+- V is the cost-to-go in the product automaton (thesis Def. 2.9) to the accepting state s* of
+  the optimal lasso (eq. 2.10) from the episode's start region: one reverse Dijkstra from s*
+  (``scipy.sparse.csgraph.dijkstra`` on the transposed product), per task and start region;
+- i is the region the env labels (its membership, :mod:`ltl_envs.world.membership`), S the tracked
+  automaton states S_t. S_t has already read L(π_i), so the product states it stands for are
+  ⟨π_j, q⟩ for the regions j the robot goes to next: j ranges over i's successors in the region
+  graph and i itself (staying reads L(π_i) again);
+- d(x, j) is the continuous distance from the robot's position x to the centre of j on that
+  path: straight to c_i for j = i, through the midpoint m of the opening for a partition
+  (‖x − m‖ + ‖m − c_j‖), straight for regions in free space. In free space (no region) j ranges
+  over every region.
+
+Product states from which s* is unreachable get V = (largest finite V) + (diameter of the
+workspace bounds), so Φ stays finite. Terminal handling and the telescoping identity are those of
+:class:`ltl_envs.envs.shaping.PotentialShaping`. Single-robot scenarios without an action model
+(the product is over the region graph); the task must be feasible.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium
+import numpy as np
+
+from ltl_envs.envs.shaping import PotentialShaping
+from ltl_envs.errors import ParameterError
+
+from .fts import compile_fts
+from .product import Product, build_product
+from .search import optimal_lasso
+
+__all__ = ["ProductShaping", "cost_to_go"]
+
+
+def cost_to_go(product: Product, target: int) -> np.ndarray:
+    """Shortest-path cost from every product state to ``target`` (one reverse Dijkstra); inf if none."""
+    from scipy.sparse.csgraph import dijkstra
+
+    rev = product.csr().T.tocsr()
+    return dijkstra(rev, directed=True, indices=int(target))
+
+
+class _Table:
+    """Per task and start region: V per (region, q) and the next-region geometry per region."""
+
+    def __init__(self, env, buchi, start: int, plan_gamma: float) -> None:
+        u = env.unwrapped
+        ws = u.scenario.workspace
+        radius = float(u.scenario.robots[0].radius)
+        graph = ws.region_graph(radius)
+        cfts = compile_fts(graph, initial=ws.region_names[start])
+        product = build_product(cfts, buchi)
+        lasso = optimal_lasso(product, gamma=plan_gamma)  # InfeasibleTaskError if none
+        v = cost_to_go(product, lasso.accepting_state)
+        finite = v[np.isfinite(v)]
+        x0, y0, x1, y1 = ws.bounds
+        cap = float(finite.max()) + math.hypot(x1 - x0, y1 - y0)
+        v = np.where(np.isfinite(v), v, cap)
+        order = [cfts.index[name] for name in ws.region_names]  # region index -> FTS index
+        self.values = v.reshape(cfts.n_nodes, product.n_q)[order]  # (n_regions, n_q)
+        self.target = lasso.accepting_state
+        self.lasso = lasso
+        centers = np.asarray(ws.centers, dtype=float)
+        openings = ws.openings(radius) if ws.partition else {}
+        self.next: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
+        for i, name in enumerate(ws.region_names):
+            js, pts, tails = [i], [centers[i]], [0.0]
+            for nb in graph.successors(name):
+                j = ws.region_index(nb)
+                if j == i:
+                    continue
+                m = np.asarray(openings[(i, j)].midpoint) if ws.partition else centers[j]
+                js.append(j)
+                pts.append(m)
+                tails.append(float(np.hypot(*(centers[j] - m))))
+            self.next.append((np.array(js), np.array(pts), np.array(tails)))
+        everywhere = np.arange(len(ws.regions))
+        self.free = (everywhere, centers, np.zeros(len(ws.regions)))
+
+    def value(self, x: float, y: float, region: int, states) -> float:
+        js, pts, tails = self.next[region] if region >= 0 else self.free
+        d = np.hypot(pts[:, 0] - x, pts[:, 1] - y) + tails
+        vals = self.values[np.ix_(js, list(states))]
+        return float((d[:, None] + vals).min())
+
+
+class ProductShaping(PotentialShaping):
+    """Φ = −(product cost-to-go to the optimal accepting cycle + distance to the next region).
+
+    See the module docstring. ``plan_gamma`` is the suffix weight γ of the lasso cost (eq. 2.10)
+    that picks s*; ``gamma`` the shaping discount (use the learner's); Φ is in metres times
+    ``scale``.
+
+    Examples
+    --------
+    >>> import gymnasium, ltl_envs
+    >>> env = ProductShaping(gymnasium.make("ltl_envs/OfficeDeliver-v0"), gamma=0.99)
+    >>> obs, info = env.reset(seed=0)
+    >>> round(-info["potential"], 1)  # metres to the end of the delivery, r1 -> r5 -> basket -> r1
+    21.5
+    >>> env.close()
+    """
+
+    def __init__(self, env: gymnasium.Env, gamma: float = 0.99, scale: float = 1.0,
+                 plan_gamma: float = 1.0) -> None:
+        super().__init__(env, gamma=gamma, scale=scale, plan_gamma=plan_gamma)
+        u = env.unwrapped
+        if len(u.scenario.robots) != 1 or u.scenario.actions:
+            raise ParameterError(
+                f"ProductShaping needs a single robot and no action model; scenario {u.scenario.name!r} has "
+                f"{len(u.scenario.robots)} robot(s) and {len(u.scenario.actions)} action(s) "
+                f"(use AutomatonShaping there)")
+        if not (isinstance(plan_gamma, (int, float)) and plan_gamma > 0):
+            raise ParameterError(f"plan_gamma must be positive, got {plan_gamma!r}")
+        self.plan_gamma = float(plan_gamma)
+        self._tables: dict[tuple[int, int], tuple[Any, _Table]] = {}
+        self.table: _Table | None = None
+
+    def reset(self, **kwargs):
+        obs, info = self.env.reset(**kwargs)
+        u = self.env.unwrapped
+        buchi = u.buchi
+        start = u.membership.current[0]
+        if start < 0:  # free space: the nearest region
+            x, y = u.sim.position(0)
+            start = int(np.argmin([reg.shape.distance_many(np.array([[x, y]]))[0]
+                                   for reg in u.scenario.workspace.regions]))
+        key = (id(buchi), start)
+        hit = self._tables.get(key)
+        if hit is None or hit[0] is not buchi:
+            hit = self._tables[key] = (buchi, _Table(self.env, buchi, start, self.plan_gamma))
+        self.table = hit[1]
+        self._phi = self.scale * self.potential(obs, info)
+        info = dict(info)
+        info["potential"] = self._phi
+        return obs, info
+
+    def potential(self, obs: Any, info: dict) -> float:
+        states = info["automaton_states"]
+        if not states:
+            return 0.0
+        u = self.env.unwrapped
+        x, y = u.sim.position(0)
+        return -self.table.value(x, y, u.membership.current[0], states)
