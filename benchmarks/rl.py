@@ -1,0 +1,276 @@
+"""PPO (stable-baselines3) raw and with each shaping wrapper against the planner, by the task score.
+
+For every id, method (``raw``, ``automaton``, ``product``) and seed, PPO (``MultiInputPolicy``,
+``--n-envs`` envs) trains for ``--budget`` steps; every ``--eval-every`` steps the deterministic
+policy runs ``--eval-episodes`` evaluation episodes on the *unshaped* env with seeds
+``--eval-seed``, ``--eval-seed`` + 1, … and the rows record the episodes' ``info["episode_task"]``
+(:class:`ltl_envs.envs.score.TaskScore`): success rate, task cost (prefix + γ·suffix, steps and
+metres, mean over the episodes where it is defined), accepting visits. The planner agent
+(:class:`planners.agents.PlannerAgent`) runs the same evaluation episodes (same seeds) as the
+reference line. Writes ``<out>/rl.csv`` and one learning-curve PNG per id (``<out>/rl_<id>.png``)
+and prints the final evaluation as a table. Needs the ``rl`` extra:
+``pip install "ltl-envs[rl]"``.
+
+Example (the CI smoke run)::
+
+    python -m benchmarks rl --ids Grid --budget 256 --n-steps 64 --eval-every 128 \\
+        --eval-episodes 1 --max-episode-steps 60 --out /tmp/rl
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import math
+import time
+from pathlib import Path
+from typing import Any, Callable
+
+import gymnasium
+import numpy as np
+
+from benchmarks._harness import Table, header
+
+__all__ = ["main", "make_env", "evaluate", "METHODS"]
+
+#: training methods: the wrapper applied to the training envs
+METHODS = ("raw", "automaton", "product")
+_COLUMNS = ["env_id", "method", "seed", "timesteps", "wall_s", "episodes", "success_rate", "task_cost_steps",
+            "task_cost_m", "cost_defined", "accepting_visits", "violation_rate"]
+
+
+def _require_sb3():
+    try:
+        import stable_baselines3  # noqa: F401
+        import tqdm  # noqa: F401
+    except ImportError as exc:
+        from ltl_envs.errors import MissingDependencyError
+
+        raise MissingDependencyError(
+            f"benchmarks rl needs stable-baselines3, torch and tqdm ({exc}); install the extra: "
+            f'pip install "ltl-envs[rl]"') from exc
+
+
+def env_id(name: str) -> str:
+    """``OfficeDeliver`` -> ``ltl_envs/OfficeDeliver-v0`` (full ids pass through)."""
+    return name if "/" in name else f"ltl_envs/{name}-v0"
+
+
+def make_env(name: str, method: str = "raw", *, gamma: float = 0.99, max_episode_steps: int | None = None,
+             letters: str = "scenario") -> gymnasium.Env:
+    """The env of ``name`` with ``method``'s shaping wrapper (and a flat action for Dict actions)."""
+    import ltl_envs  # noqa: F401  (registers the ids)
+    from ltl_envs.envs import FlatActionWrapper
+
+    kw = {} if max_episode_steps is None else {"max_episode_steps": max_episode_steps}
+    env = gymnasium.make(env_id(name), **kw)
+    if method == "automaton":
+        from ltl_envs.envs import AutomatonShaping
+
+        env = AutomatonShaping(env, gamma=gamma, letters=letters)
+    elif method == "product":
+        from planners.shaping import ProductShaping
+
+        env = ProductShaping(env, gamma=gamma)
+    elif method != "raw":
+        from ltl_envs.errors import ParameterError
+
+        raise ParameterError(f"method must be one of {METHODS}, got {method!r}")
+    if isinstance(env.action_space, gymnasium.spaces.Dict):
+        env = FlatActionWrapper(env)
+    return env
+
+
+def evaluate(policy: Callable[[Any, dict], Any] | None, name: str, seeds: list[int], *,
+             max_episode_steps: int | None = None, agent_factory=None) -> list[dict]:
+    """``info["episode_task"]`` of one episode per seed, on the unshaped env.
+
+    ``policy(obs, info) -> action`` (e.g. a PPO model's deterministic prediction), or
+    ``agent_factory(env)`` returning an agent with ``reset(obs, info)`` / ``act(obs, info)``.
+    """
+    env = make_env(name, "raw", max_episode_steps=max_episode_steps)
+    out = []
+    try:
+        agent = agent_factory(env) if agent_factory is not None else None
+        for seed in seeds:
+            obs, info = env.reset(seed=int(seed))
+            if agent is not None:
+                agent.reset(obs, info)
+            while True:
+                action = agent.act(obs, info) if agent is not None else policy(obs, info)
+                obs, _, terminated, truncated, info = env.step(action)
+                if terminated or truncated:
+                    break
+            out.append(info["episode_task"])
+    finally:
+        env.close()
+    return out
+
+
+def _row(env_name: str, method: str, seed: Any, timesteps: int, wall: float, episodes: list[dict]) -> list:
+    def mean(key):
+        vals = [e[key] for e in episodes if e[key] is not None]
+        return float(np.mean(vals)) if vals else math.nan
+
+    n = len(episodes)
+    return [env_name, method, seed, int(timesteps), round(wall, 1), n,
+            float(np.mean([e["is_success"] for e in episodes])) if n else math.nan,
+            mean("task_cost_steps"), mean("task_cost_m"),
+            float(np.mean([e["task_cost_steps"] is not None for e in episodes])) if n else math.nan,
+            mean("accepting_visits"), float(np.mean([e["violation"] for e in episodes])) if n else math.nan]
+
+
+def _train(args, name: str, method: str, seed: int, eval_seeds: list[int], rows: list, position: int) -> None:
+    import torch
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.env_util import make_vec_env
+    from tqdm import tqdm
+
+    torch.set_num_threads(args.threads)
+    venv = make_vec_env(lambda: make_env(name, method, gamma=args.gamma, max_episode_steps=args.max_episode_steps),
+                        n_envs=args.n_envs, seed=seed)
+    model = PPO("MultiInputPolicy", venv, n_steps=args.n_steps, batch_size=args.batch_size, gamma=args.gamma,
+                ent_coef=args.ent_coef, learning_rate=args.lr, seed=seed, device="cpu", verbose=0)
+    t0 = time.perf_counter()
+
+    def policy(obs, info):
+        action, _ = model.predict(obs, deterministic=True)
+        return action
+
+    def record(steps: int) -> None:
+        episodes = evaluate(policy, name, eval_seeds, max_episode_steps=args.max_episode_steps)
+        row = _row(name, method, seed, steps, time.perf_counter() - t0, episodes)
+        rows.append(row)
+        bar.set_postfix(success=f"{row[6]:.2f}", cost=f"{row[7]:.0f}")
+
+    class _Progress(BaseCallback):
+        def __init__(self) -> None:
+            super().__init__()
+            self.next_eval = args.eval_every
+
+        def _on_step(self) -> bool:
+            bar.update(self.training_env.num_envs)
+            if self.num_timesteps >= self.next_eval:
+                self.next_eval += args.eval_every
+                record(self.num_timesteps)
+            return True
+
+    with tqdm(total=args.budget, desc=f"{name} {method} s{seed}", unit="step", position=position,
+              leave=True, dynamic_ncols=True, mininterval=2.0) as bar:
+        record(0)
+        model.learn(total_timesteps=args.budget, callback=_Progress())
+        if rows[-1][3] < model.num_timesteps:
+            record(model.num_timesteps)
+    venv.close()
+
+
+def _plot(rows: list, planner: dict[str, list], out: Path) -> list[Path]:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    paths = []
+    for name in sorted({r[0] for r in rows}):
+        fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
+        for method in METHODS:
+            sel = [r for r in rows if r[0] == name and r[1] == method]
+            if not sel:
+                continue
+            steps = sorted({r[3] for r in sel})
+            for ax, col, label in zip(axes, (7, 6, 10), ("task cost (steps)", "success rate", "accepting visits")):
+                ys = [np.nanmean([r[col] for r in sel if r[3] == s]) if any(not math.isnan(r[col]) for r in sel
+                                                                           if r[3] == s) else np.nan
+                      for s in steps]
+                ax.plot(steps, ys, marker="o", ms=3, label=f"PPO {method}")
+                ax.set_xlabel("timesteps")
+                ax.set_title(label)
+        ref = planner.get(name)
+        if ref:
+            for ax, col in zip(axes, (7, 6, 10)):
+                if not math.isnan(ref[col]):
+                    ax.axhline(ref[col], color="k", ls="--", lw=1, label="planner")
+        axes[0].legend(fontsize=8)
+        fig.suptitle(f"{name}: PPO vs the planner (evaluation on the unshaped env)")
+        fig.tight_layout()
+        path = out / f"rl_{name}.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        paths.append(path)
+    return paths
+
+
+def _parser() -> argparse.ArgumentParser:
+    p = argparse.ArgumentParser(prog="python -m benchmarks rl", description=__doc__.splitlines()[0])
+    p.add_argument("--ids", nargs="+", default=["OfficeDeliver", "Grid", "Surveillance"],
+                   help="scenario names or full ids (default %(default)s)")
+    p.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
+    p.add_argument("--budget", type=int, default=100_000, help="training steps per run (default %(default)s)")
+    p.add_argument("--seeds", type=int, nargs="+", default=[0])
+    p.add_argument("--n-envs", type=int, default=2)
+    p.add_argument("--n-steps", type=int, default=1024, help="PPO rollout length per env")
+    p.add_argument("--batch-size", type=int, default=256)
+    p.add_argument("--lr", type=float, default=3e-4)
+    p.add_argument("--ent-coef", type=float, default=0.0)
+    p.add_argument("--gamma", type=float, default=0.99, help="PPO and shaping discount")
+    p.add_argument("--eval-every", type=int, default=25_000)
+    p.add_argument("--eval-episodes", type=int, default=5)
+    p.add_argument("--eval-seed", type=int, default=1000, help="seed of the first evaluation episode")
+    p.add_argument("--max-episode-steps", type=int, default=None, help="override the registered limit")
+    p.add_argument("--threads", type=int, default=1, help="torch threads")
+    p.add_argument("--out", type=Path, default=Path("results"))
+    p.add_argument("--csv", type=Path, default=None, help="CSV path (default <out>/rl.csv)")
+    return p
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    _require_sb3()
+    print(header("rl", seed=args.seeds[0]))
+    print(f"budget {args.budget} steps, seeds {args.seeds}, {args.n_envs} envs, methods {args.methods}, "
+          f"eval every {args.eval_every} steps on {args.eval_episodes} episodes", flush=True)
+    args.out.mkdir(parents=True, exist_ok=True)
+    eval_seeds = [args.eval_seed + k for k in range(args.eval_episodes)]
+    rows: list = []
+    planner: dict[str, list] = {}
+    t_all = time.perf_counter()
+    from planners.agents import PlannerAgent
+
+    for name in args.ids:
+        t0 = time.perf_counter()
+        episodes = evaluate(None, name, eval_seeds, max_episode_steps=args.max_episode_steps,
+                            agent_factory=PlannerAgent)
+        planner[name] = _row(name, "planner", "-", 0, time.perf_counter() - t0, episodes)
+        rows.append(planner[name])
+        position = 0
+        for method in args.methods:
+            for seed in args.seeds:
+                _train(args, name, method, seed, eval_seeds, rows, position)
+    path = args.csv or args.out / "rl.csv"
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(_COLUMNS)
+        w.writerows(rows)
+    pngs = _plot([r for r in rows if r[1] != "planner"], planner, args.out)
+    table = Table(["env", "method", "seeds", "steps", "success", "cost steps", "cost m", "visits", "wall s"],
+                  widths=[15, 11, 7, 10, 9, 12, 9, 9, 9])
+    print()
+    table.print_header()
+    for name in args.ids:
+        table.add([name, "planner", "-", 0, planner[name][6], planner[name][7], planner[name][8],
+                   planner[name][10], planner[name][4]])
+        for method in args.methods:
+            sel = [r for r in rows if r[0] == name and r[1] == method]
+            last = max(r[3] for r in sel)
+            fin = [r for r in sel if r[3] == last]
+            table.add([name, method, len(fin), last, float(np.mean([r[6] for r in fin])),
+                       float(np.nanmean([r[7] for r in fin])) if any(not math.isnan(r[7]) for r in fin) else math.nan,
+                       float(np.nanmean([r[8] for r in fin])) if any(not math.isnan(r[8]) for r in fin) else math.nan,
+                       float(np.mean([r[10] for r in fin])), float(sum(r[4] for r in fin))])
+    print(f"\nCSV {path}; curves {', '.join(str(p) for p in pngs)}; total {time.perf_counter() - t_all:.0f} s")
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,52 @@
+"""The CI smoke run of ``python -m benchmarks rl`` (tiny budget): CSV, curves, planner reference."""
+
+from __future__ import annotations
+
+import csv
+
+import gymnasium
+
+import ltl_envs  # noqa: F401  (registers the ids)
+from benchmarks import rl
+from planners.agents import PlannerAgent
+
+STEPS = 200
+
+
+def _planner_visits(seed: int) -> tuple[int, bool]:
+    env = gymnasium.make("ltl_envs/Grid-v0", max_episode_steps=STEPS)
+    obs, info = env.reset(seed=seed)
+    agent = PlannerAgent(env)
+    agent.reset(obs, info)
+    visits = 0
+    while True:
+        obs, _, terminated, truncated, info = env.step(agent.act(obs, info))
+        visits += bool(info["accepting"])
+        if terminated or truncated:
+            break
+    env.close()
+    return visits, bool(info["violation"])
+
+
+def test_smoke_run_writes_csv_and_curves(tmp_path, capsys):
+    code = rl.main(["--ids", "Grid", "--budget", "256", "--n-steps", "64", "--batch-size", "64",
+                    "--eval-every", "128", "--eval-episodes", "2", "--eval-seed", "5",
+                    "--max-episode-steps", str(STEPS), "--out", str(tmp_path)])
+    assert code == 0
+    with open(tmp_path / "rl.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    methods = [r["method"] for r in rows]
+    assert methods.count("planner") == 1
+    for m in rl.METHODS:  # evaluations at 0, 128 and 256 steps
+        assert sorted(int(r["timesteps"]) for r in rows if r["method"] == m) == [0, 128, 256]
+    for r in rows:
+        assert 0.0 <= float(r["success_rate"]) <= 1.0 and int(r["episodes"]) == 2
+    # the planner's reference line is what the planner agent does on the same seeds
+    ref = [_planner_visits(s) for s in (5, 6)]
+    planner = next(r for r in rows if r["method"] == "planner")
+    assert float(planner["accepting_visits"]) == sum(v for v, _ in ref) / 2
+    assert float(planner["success_rate"]) == sum(v >= 1 and not bad for v, bad in ref) / 2
+    png = (tmp_path / "rl_Grid.png").read_bytes()
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
+    out = capsys.readouterr().out
+    assert "suite rl" in out and "planner" in out
