@@ -90,7 +90,7 @@ def test_benchmark_suites_exist():
     from benchmarks.__main__ import suites
 
     listed = re.findall(r"^\| `(\w+)` \|", _section("Benchmarks"), re.M)
-    assert set(listed) == {"translate", "scaling", "envs", "baselines", "world_step"}
+    assert set(listed) == {"translate", "scaling", "envs", "baselines", "world_step", "rl"}
     missing = sorted(set(listed) - set(suites()))
     assert not missing, f"README lists benchmark suites that do not exist: {missing}"
 
