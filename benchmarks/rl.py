@@ -125,16 +125,21 @@ def _train(args, name: str, method: str, seed: int, eval_seeds: list[int], rows:
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import BaseCallback
     from stable_baselines3.common.env_util import make_vec_env
+    from stable_baselines3.common.vec_env import VecNormalize
     from tqdm import tqdm
 
     torch.set_num_threads(args.threads)
     venv = make_vec_env(lambda: make_env(name, method, gamma=args.gamma, max_episode_steps=args.max_episode_steps),
                         n_envs=args.n_envs, seed=seed)
+    if args.norm_obs:  # running mean/std of the continuous state (the binary keys stay as they are)
+        venv = VecNormalize(venv, norm_obs=True, norm_reward=False, norm_obs_keys=["state"], gamma=args.gamma)
     model = PPO("MultiInputPolicy", venv, n_steps=args.n_steps, batch_size=args.batch_size, gamma=args.gamma,
                 ent_coef=args.ent_coef, learning_rate=args.lr, seed=seed, device="cpu", verbose=0)
     t0 = time.perf_counter()
 
     def policy(obs, info):
+        if args.norm_obs:
+            obs = venv.normalize_obs(obs)
         action, _ = model.predict(obs, deterministic=True)
         return action
 
@@ -219,6 +224,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--eval-seed", type=int, default=1000, help="seed of the first evaluation episode")
     p.add_argument("--max-episode-steps", type=int, default=None, help="override the registered limit")
     p.add_argument("--threads", type=int, default=1, help="torch threads")
+    p.add_argument("--no-norm-obs", dest="norm_obs", action="store_false",
+                   help="do not normalise the state observation (VecNormalize on 'state')")
     p.add_argument("--out", type=Path, default=Path("results"))
     p.add_argument("--csv", type=Path, default=None, help="CSV path (default <out>/rl.csv)")
     return p

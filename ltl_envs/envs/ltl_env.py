@@ -13,6 +13,7 @@ import numpy as np
 from gymnasium import spaces
 
 from ltl_envs.envs.monitor import Monitor, Verdict
+from ltl_envs.envs.score import TaskScore, is_cosafe
 from ltl_envs.logic.buchi import Buchi
 
 __all__ = ["LtlEnv", "load_env_scenario", "GENERATORS"]
@@ -225,12 +226,10 @@ class LtlEnv(gymnasium.Env):
             for a in self._actions)
 
         self.n_robots = len(sc.robots)
-        from ltl_envs.envs.score import TaskScore  # issue 10: task score and region membership
-        from ltl_envs.world.membership import RegionMembership
+        from ltl_envs.world.membership import RegionMembership  # issue 10: region membership, task score
 
         self.membership = RegionMembership(ws, [r.radius for r in sc.robots], rule=labels)
         self.task_score = TaskScore(task_gamma)
-        self._cosafe: dict[int, bool] = {}
         self.tracking = tracking
         self._task_cache: dict[str, tuple[Buchi, Monitor]] = {}
         self._default_task = sc.task.combined
@@ -339,7 +338,7 @@ class LtlEnv(gymnasium.Env):
         self._verdict = monitor.reset(self._letter)
         self._accepting_visits = 0
         self._action_failed = False
-        self.task_score.reset(self._positions(), cosafe=self._is_cosafe(buchi))
+        self.task_score.reset(self._positions(), cosafe=is_cosafe(buchi))
         if self.render_mode is not None:
             self._trail = deque(maxlen=1000)
             self._trail.append(self.sim.states()[:, :2].copy())
@@ -434,16 +433,6 @@ class LtlEnv(gymnasium.Env):
     def _positions(self) -> list[tuple[float, float]]:
         sim = self.sim
         return [sim.position(i) for i in range(self.n_robots)]
-
-    def _is_cosafe(self, buchi: Buchi) -> bool:
-        """Whether the task is co-safe (syntactic class), for ``is_success``; cached per automaton."""
-        hit = self._cosafe.get(id(buchi))
-        if hit is None:
-            from ltl_envs.logic import parse
-
-            hit = bool(buchi.formula) and parse(buchi.formula).syntactic_class == "co-safety"
-            self._cosafe[id(buchi)] = hit
-        return hit
 
     # ------------------------------------------------------------------ observation / info
     def _get_obs(self) -> dict[str, np.ndarray]:

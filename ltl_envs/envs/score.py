@@ -44,7 +44,23 @@ from typing import Any
 import gymnasium
 import numpy as np
 
-__all__ = ["TaskScore", "EpisodeTaskInfo"]
+__all__ = ["TaskScore", "EpisodeTaskInfo", "is_cosafe"]
+
+_COSAFE: dict[str, bool] = {}
+
+
+def is_cosafe(buchi) -> bool:
+    """Whether the automaton's task is co-safe (syntactic class ``co-safety`` of ``buchi.formula``;
+    False when the formula is unknown), for ``is_success``."""
+    text = getattr(buchi, "formula", None)
+    if not text:
+        return False
+    hit = _COSAFE.get(text)
+    if hit is None:
+        from ltl_envs.logic import parse
+
+        hit = _COSAFE[text] = parse(text).syntactic_class == "co-safety"
+    return hit
 
 
 class TaskScore:
