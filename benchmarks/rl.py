@@ -129,7 +129,8 @@ def _train(args, name: str, method: str, seed: int, eval_seeds: list[int], rows:
     from tqdm import tqdm
 
     torch.set_num_threads(args.threads)
-    venv = make_vec_env(lambda: make_env(name, method, gamma=args.gamma, max_episode_steps=args.max_episode_steps),
+    shaping_gamma = args.gamma if args.shaping_gamma is None else args.shaping_gamma
+    venv = make_vec_env(lambda: make_env(name, method, gamma=shaping_gamma, max_episode_steps=args.max_episode_steps),
                         n_envs=args.n_envs, seed=seed)
     if args.norm_obs:  # running mean/std of the continuous state (the binary keys stay as they are)
         venv = VecNormalize(venv, norm_obs=True, norm_reward=False, norm_obs_keys=["state"], gamma=args.gamma)
@@ -214,11 +215,13 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--budget", type=int, default=100_000, help="training steps per run (default %(default)s)")
     p.add_argument("--seeds", type=int, nargs="+", default=[0])
     p.add_argument("--n-envs", type=int, default=2)
-    p.add_argument("--n-steps", type=int, default=1024, help="PPO rollout length per env")
+    p.add_argument("--n-steps", type=int, default=512, help="PPO rollout length per env")
     p.add_argument("--batch-size", type=int, default=256)
     p.add_argument("--lr", type=float, default=3e-4)
     p.add_argument("--ent-coef", type=float, default=0.0)
-    p.add_argument("--gamma", type=float, default=0.99, help="PPO and shaping discount")
+    p.add_argument("--gamma", type=float, default=0.99, help="PPO discount (default %(default)s)")
+    p.add_argument("--shaping-gamma", type=float, default=None,
+                   help="γ of F = γΦ(s')−Φ(s) (default: --gamma, which keeps PPO's optimal policies)")
     p.add_argument("--eval-every", type=int, default=25_000)
     p.add_argument("--eval-episodes", type=int, default=5)
     p.add_argument("--eval-seed", type=int, default=1000, help="seed of the first evaluation episode")
@@ -236,6 +239,7 @@ def main(argv: list[str] | None = None) -> int:
     _require_sb3()
     print(header("rl", seed=args.seeds[0]))
     print(f"budget {args.budget} steps, seeds {args.seeds}, {args.n_envs} envs, methods {args.methods}, "
+          f"gamma {args.gamma}, shaping gamma {args.shaping_gamma or args.gamma}, "
           f"eval every {args.eval_every} steps on {args.eval_episodes} episodes", flush=True)
     args.out.mkdir(parents=True, exist_ok=True)
     eval_seeds = [args.eval_seed + k for k in range(args.eval_episodes)]

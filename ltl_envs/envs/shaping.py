@@ -14,6 +14,14 @@ minus Φ(s_0), a constant of the start. On truncation (time limit) Φ(s_T) is th
 potential: the learner bootstraps the value of s_T there, as for an unfinished episode.
 ``info["shaping"]`` is F and ``info["potential"]`` is Φ(s′) (0 after termination).
 
+Choosing γ: with γ equal to the learner's discount the learner's optimal policies are provably
+unchanged. But F = (Φ(s′) − Φ(s)) + (1 − γ)·|Φ(s′)| for Φ ≤ 0: every step spent far from the goal
+earns (1 − γ)|Φ|, which with a cost-to-go of ~20 m and γ = 0.99 outweighs the ~0.1 m of progress
+a step can make. ``gamma=1`` shapes the undiscounted return instead (F = Φ(s′) − Φ(s), which
+telescopes to Φ(s_T) − Φ(s_0) over an episode: harmless for the task score, which is
+undiscounted, but no longer exact for a discounted learner). ``python -m benchmarks rl
+--shaping-gamma`` chooses it; the README reports what each choice did for PPO on OfficeDeliver.
+
 :class:`AutomatonShaping`: Φ(S) = −min over q ∈ S of d(q), the fewest automaton transitions
 from q to an accepting state on a cycle, over live states (those with a non-empty language):
 progress through the task's Büchi automaton, no workspace knowledge. S is the env's tracked state
