@@ -186,9 +186,7 @@ def _plot(rows: list, planner: dict[str, list], out: Path) -> list[Path]:
                 continue
             steps = sorted({r[3] for r in sel})
             for ax, col, label in zip(axes, (7, 6, 10), ("task cost (steps)", "success rate", "accepting visits")):
-                ys = [np.nanmean([r[col] for r in sel if r[3] == s]) if any(not math.isnan(r[col]) for r in sel
-                                                                           if r[3] == s) else np.nan
-                      for s in steps]
+                ys = [_mean([r[col] for r in sel if r[3] == s]) for s in steps]
                 ax.plot(steps, ys, marker="o", ms=3, label=f"PPO {method}")
                 ax.set_xlabel("timesteps")
                 ax.set_title(label)
@@ -231,20 +229,73 @@ def _parser() -> argparse.ArgumentParser:
                    help="do not normalise the state observation (VecNormalize on 'state')")
     p.add_argument("--out", type=Path, default=Path("results"))
     p.add_argument("--csv", type=Path, default=None, help="CSV path (default <out>/rl.csv)")
+    p.add_argument("--from-csv", type=Path, nargs="+", default=None,
+                   help="no training: merge the CSVs of earlier runs into one table and set of curves")
     return p
+
+
+def _read_csv(paths: list[Path]) -> list:
+    """Rows of earlier runs (``--from-csv``), typed as :func:`_row` makes them."""
+    rows = []
+    for path in paths:
+        with open(path, newline="") as fh:
+            for rec in csv.DictReader(fh):
+                rows.append([rec["env_id"], rec["method"], rec["seed"], int(rec["timesteps"]), float(rec["wall_s"]),
+                             int(rec["episodes"])] + [float(rec[c]) for c in _COLUMNS[6:]])
+    return rows
+
+
+def _mean(vals) -> float:
+    vals = [v for v in vals if not math.isnan(v)]
+    return float(np.mean(vals)) if vals else math.nan
+
+
+def _report(rows: list, out: Path, csv_path: Path | None) -> None:
+    """Write the CSV, the curves, and print the table: final evaluation (mean over seeds), the best
+    success rate of any evaluation and the first timestep at which it reached 0.9."""
+    if csv_path is not None:
+        with open(csv_path, "w", newline="") as fh:
+            w = csv.writer(fh)
+            w.writerow(_COLUMNS)
+            w.writerows(rows)
+    planner = {r[0]: r for r in rows if r[1] == "planner"}
+    pngs = _plot([r for r in rows if r[1] != "planner"], planner, out)
+    table = Table(["env", "method", "seeds", "steps", "success", "cost steps", "cost m", "visits", "best succ",
+                   "first >=0.9", "wall s"], widths=[15, 11, 7, 11, 9, 12, 9, 9, 11, 13, 9])
+    print()
+    table.print_header()
+    for name in dict.fromkeys(r[0] for r in rows):
+        if name in planner:
+            p = planner[name]
+            table.add([name, "planner", "-", 0, p[6], p[7], p[8], p[10], p[6], None, p[4]])
+        for method in METHODS:
+            sel = [r for r in rows if r[0] == name and r[1] == method]
+            if not sel:
+                continue
+            last = max(r[3] for r in sel)
+            fin = [r for r in sel if r[3] == last]
+            by_step = {s: _mean([r[6] for r in sel if r[3] == s]) for s in sorted({r[3] for r in sel})}
+            reached = [s for s, v in by_step.items() if v >= 0.9]
+            table.add([name, method, len(fin), last, _mean([r[6] for r in fin]), _mean([r[7] for r in fin]),
+                       _mean([r[8] for r in fin]), _mean([r[10] for r in fin]), max(by_step.values()),
+                       reached[0] if reached else None, float(max(r[4] for r in sel))])
+    print(f"\nCSV {csv_path}; curves {', '.join(str(p) for p in pngs)}")
 
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
+    args.out.mkdir(parents=True, exist_ok=True)
+    if args.from_csv:
+        print(header("rl"))
+        _report(_read_csv(args.from_csv), args.out, args.csv)
+        return 0
     _require_sb3()
     print(header("rl", seed=args.seeds[0]))
     print(f"budget {args.budget} steps, seeds {args.seeds}, {args.n_envs} envs, methods {args.methods}, "
           f"gamma {args.gamma}, shaping gamma {args.shaping_gamma or args.gamma}, "
           f"eval every {args.eval_every} steps on {args.eval_episodes} episodes", flush=True)
-    args.out.mkdir(parents=True, exist_ok=True)
     eval_seeds = [args.eval_seed + k for k in range(args.eval_episodes)]
     rows: list = []
-    planner: dict[str, list] = {}
     t_all = time.perf_counter()
     from planners.agents import PlannerAgent
 
@@ -252,34 +303,12 @@ def main(argv: list[str] | None = None) -> int:
         t0 = time.perf_counter()
         episodes = evaluate(None, name, eval_seeds, max_episode_steps=args.max_episode_steps,
                             agent_factory=PlannerAgent)
-        planner[name] = _row(name, "planner", "-", 0, time.perf_counter() - t0, episodes)
-        rows.append(planner[name])
-        position = 0
+        rows.append(_row(name, "planner", "-", 0, time.perf_counter() - t0, episodes))
         for method in args.methods:
             for seed in args.seeds:
-                _train(args, name, method, seed, eval_seeds, rows, position)
-    path = args.csv or args.out / "rl.csv"
-    with open(path, "w", newline="") as fh:
-        w = csv.writer(fh)
-        w.writerow(_COLUMNS)
-        w.writerows(rows)
-    pngs = _plot([r for r in rows if r[1] != "planner"], planner, args.out)
-    table = Table(["env", "method", "seeds", "steps", "success", "cost steps", "cost m", "visits", "wall s"],
-                  widths=[15, 11, 7, 10, 9, 12, 9, 9, 9])
-    print()
-    table.print_header()
-    for name in args.ids:
-        table.add([name, "planner", "-", 0, planner[name][6], planner[name][7], planner[name][8],
-                   planner[name][10], planner[name][4]])
-        for method in args.methods:
-            sel = [r for r in rows if r[0] == name and r[1] == method]
-            last = max(r[3] for r in sel)
-            fin = [r for r in sel if r[3] == last]
-            table.add([name, method, len(fin), last, float(np.mean([r[6] for r in fin])),
-                       float(np.nanmean([r[7] for r in fin])) if any(not math.isnan(r[7]) for r in fin) else math.nan,
-                       float(np.nanmean([r[8] for r in fin])) if any(not math.isnan(r[8]) for r in fin) else math.nan,
-                       float(np.mean([r[10] for r in fin])), float(sum(r[4] for r in fin))])
-    print(f"\nCSV {path}; curves {', '.join(str(p) for p in pngs)}; total {time.perf_counter() - t_all:.0f} s")
+                _train(args, name, method, seed, eval_seeds, rows, 0)
+    _report(rows, args.out, args.csv or args.out / "rl.csv")
+    print(f"total {time.perf_counter() - t_all:.0f} s")
     return 0
 
 
