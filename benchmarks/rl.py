@@ -82,11 +82,12 @@ def make_env(name: str, method: str = "raw", *, gamma: float = 0.99, max_episode
 
 
 def evaluate(policy: Callable[[Any, dict], Any] | None, name: str, seeds: list[int], *,
-             max_episode_steps: int | None = None, agent_factory=None) -> list[dict]:
+             max_episode_steps: int | None = None, agent_factory=None, on_reset=None) -> list[dict]:
     """``info["episode_task"]`` of one episode per seed, on the unshaped env.
 
-    ``policy(obs, info) -> action`` (e.g. a PPO model's deterministic prediction), or
-    ``agent_factory(env)`` returning an agent with ``reset(obs, info)`` / ``act(obs, info)``.
+    ``policy(obs, info) -> action`` (e.g. a PPO model's prediction), or ``agent_factory(env)``
+    returning an agent with ``reset(obs, info)`` / ``act(obs, info)``; ``on_reset(seed)`` runs before
+    each episode (e.g. to seed a stochastic policy).
     """
     env = make_env(name, "raw", max_episode_steps=max_episode_steps)
     out = []
@@ -94,6 +95,8 @@ def evaluate(policy: Callable[[Any, dict], Any] | None, name: str, seeds: list[i
         agent = agent_factory(env) if agent_factory is not None else None
         for seed in seeds:
             obs, info = env.reset(seed=int(seed))
+            if on_reset is not None:
+                on_reset(int(seed))
             if agent is not None:
                 agent.reset(obs, info)
             while True:
@@ -138,14 +141,17 @@ def _train(args, name: str, method: str, seed: int, eval_seeds: list[int], rows:
                 ent_coef=args.ent_coef, learning_rate=args.lr, seed=seed, device="cpu", verbose=0)
     t0 = time.perf_counter()
 
+    deterministic = args.eval_mode == "deterministic"
+
     def policy(obs, info):
         if args.norm_obs:
             obs = venv.normalize_obs(obs)
-        action, _ = model.predict(obs, deterministic=True)
+        action, _ = model.predict(obs, deterministic=deterministic)
         return action
 
     def record(steps: int) -> None:
-        episodes = evaluate(policy, name, eval_seeds, max_episode_steps=args.max_episode_steps)
+        episodes = evaluate(policy, name, eval_seeds, max_episode_steps=args.max_episode_steps,
+                            on_reset=None if deterministic else torch.manual_seed)
         row = _row(name, method, seed, steps, time.perf_counter() - t0, episodes)
         rows.append(row)
         bar.set_postfix(success=f"{row[6]:.2f}", cost=f"{row[7]:.0f}")
@@ -168,6 +174,10 @@ def _train(args, name: str, method: str, seed: int, eval_seeds: list[int], rows:
         model.learn(total_timesteps=args.budget, callback=_Progress())
         if rows[-1][3] < model.num_timesteps:
             record(model.num_timesteps)
+    if args.save:
+        model.save(args.out / f"ppo_{name}_{method}_s{seed}.zip")
+        if args.norm_obs:
+            venv.save(str(args.out / f"vecnormalize_{name}_{method}_s{seed}.pkl"))
     venv.close()
 
 
@@ -223,6 +233,9 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--eval-every", type=int, default=25_000)
     p.add_argument("--eval-episodes", type=int, default=5)
     p.add_argument("--eval-seed", type=int, default=1000, help="seed of the first evaluation episode")
+    p.add_argument("--eval-mode", choices=("deterministic", "stochastic"), default="deterministic",
+                   help="PPO's mean action, or sampled actions (torch seeded with the episode's seed)")
+    p.add_argument("--save", action="store_true", help="save the final models (and VecNormalize) in --out")
     p.add_argument("--max-episode-steps", type=int, default=None, help="override the registered limit")
     p.add_argument("--threads", type=int, default=1, help="torch threads")
     p.add_argument("--no-norm-obs", dest="norm_obs", action="store_false",
@@ -293,7 +306,7 @@ def main(argv: list[str] | None = None) -> int:
     print(header("rl", seed=args.seeds[0]))
     print(f"budget {args.budget} steps, seeds {args.seeds}, {args.n_envs} envs, methods {args.methods}, "
           f"gamma {args.gamma}, shaping gamma {args.shaping_gamma or args.gamma}, "
-          f"eval every {args.eval_every} steps on {args.eval_episodes} episodes", flush=True)
+          f"eval every {args.eval_every} steps on {args.eval_episodes} {args.eval_mode} episodes", flush=True)
     eval_seeds = [args.eval_seed + k for k in range(args.eval_episodes)]
     rows: list = []
     t_all = time.perf_counter()
