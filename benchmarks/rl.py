@@ -1,8 +1,9 @@
 """PPO (stable-baselines3) raw and with each shaping wrapper against the planner, by the task score.
 
 For every id, method (``raw``, ``automaton``, ``product``) and seed, PPO (``MultiInputPolicy``,
-``--n-envs`` envs) trains for ``--budget`` steps; every ``--eval-every`` steps the deterministic
-policy runs ``--eval-episodes`` evaluation episodes on the *unshaped* env with seeds
+``--n-envs`` envs) trains for ``--budget`` steps; every ``--eval-every`` steps the policy (its mean
+action, sampled actions or both: ``--eval-mode``) runs ``--eval-episodes`` evaluation episodes on
+the *unshaped* env with seeds
 ``--eval-seed``, ``--eval-seed`` + 1, … and the rows record the episodes' ``info["episode_task"]``
 (:class:`ltl_envs.envs.score.TaskScore`): success rate, task cost (prefix + γ·suffix, steps and
 metres, mean over the episodes where it is defined), accepting visits. The planner agent
@@ -36,7 +37,9 @@ __all__ = ["main", "make_env", "evaluate", "METHODS"]
 #: training methods: the wrapper applied to the training envs
 METHODS = ("raw", "automaton", "product")
 _COLUMNS = ["env_id", "method", "seed", "timesteps", "wall_s", "episodes", "success_rate", "task_cost_steps",
-            "task_cost_m", "cost_defined", "accepting_visits", "violation_rate"]
+            "task_cost_m", "cost_defined", "accepting_visits", "violation_rate", "eval_mode"]
+#: evaluation modes: PPO's mean action, or sampled actions (torch seeded with the episode's seed)
+EVAL_MODES = ("deterministic", "stochastic")
 
 
 def _require_sb3():
@@ -110,7 +113,8 @@ def evaluate(policy: Callable[[Any, dict], Any] | None, name: str, seeds: list[i
     return out
 
 
-def _row(env_name: str, method: str, seed: Any, timesteps: int, wall: float, episodes: list[dict]) -> list:
+def _row(env_name: str, method: str, seed: Any, timesteps: int, wall: float, episodes: list[dict],
+         mode: str = "-") -> list:
     def mean(key):
         vals = [e[key] for e in episodes if e[key] is not None]
         return float(np.mean(vals)) if vals else math.nan
@@ -120,7 +124,7 @@ def _row(env_name: str, method: str, seed: Any, timesteps: int, wall: float, epi
             float(np.mean([e["is_success"] for e in episodes])) if n else math.nan,
             mean("task_cost_steps"), mean("task_cost_m"),
             float(np.mean([e["task_cost_steps"] is not None for e in episodes])) if n else math.nan,
-            mean("accepting_visits"), float(np.mean([e["violation"] for e in episodes])) if n else math.nan]
+            mean("accepting_visits"), float(np.mean([e["violation"] for e in episodes])) if n else math.nan, mode]
 
 
 def _train(args, name: str, method: str, seed: int, eval_seeds: list[int], rows: list, position: int) -> None:
@@ -141,20 +145,24 @@ def _train(args, name: str, method: str, seed: int, eval_seeds: list[int], rows:
                 ent_coef=args.ent_coef, learning_rate=args.lr, seed=seed, device="cpu", verbose=0)
     t0 = time.perf_counter()
 
-    deterministic = args.eval_mode == "deterministic"
-
-    def policy(obs, info):
-        if args.norm_obs:
-            obs = venv.normalize_obs(obs)
-        action, _ = model.predict(obs, deterministic=deterministic)
-        return action
+    modes = EVAL_MODES if args.eval_mode == "both" else (args.eval_mode,)
 
     def record(steps: int) -> None:
-        episodes = evaluate(policy, name, eval_seeds, max_episode_steps=args.max_episode_steps,
-                            on_reset=None if deterministic else torch.manual_seed)
-        row = _row(name, method, seed, steps, time.perf_counter() - t0, episodes)
-        rows.append(row)
-        bar.set_postfix(success=f"{row[6]:.2f}", cost=f"{row[7]:.0f}")
+        post = {}
+        for mode in modes:
+            det = mode == "deterministic"
+
+            def policy(obs, info):
+                if args.norm_obs:
+                    obs = venv.normalize_obs(obs)
+                return model.predict(obs, deterministic=det)[0]
+
+            episodes = evaluate(policy, name, eval_seeds, max_episode_steps=args.max_episode_steps,
+                                on_reset=None if det else torch.manual_seed)
+            row = _row(name, method, seed, steps, time.perf_counter() - t0, episodes, mode)
+            rows.append(row)
+            post[f"succ_{mode[:3]}"] = f"{row[6]:.2f}"
+        bar.set_postfix(**post)
 
     class _Progress(BaseCallback):
         def __init__(self) -> None:
@@ -190,14 +198,15 @@ def _plot(rows: list, planner: dict[str, list], out: Path) -> list[Path]:
     paths = []
     for name in sorted({r[0] for r in rows}):
         fig, axes = plt.subplots(1, 3, figsize=(13, 3.8))
-        for method in METHODS:
-            sel = [r for r in rows if r[0] == name and r[1] == method]
+        for method, mode in ((m, e) for m in METHODS for e in EVAL_MODES):
+            sel = [r for r in rows if r[0] == name and r[1] == method and r[12] == mode]
             if not sel:
                 continue
             steps = sorted({r[3] for r in sel})
             for ax, col, label in zip(axes, (7, 6, 10), ("task cost (steps)", "success rate", "accepting visits")):
                 ys = [_mean([r[col] for r in sel if r[3] == s]) for s in steps]
-                ax.plot(steps, ys, marker="o", ms=3, label=f"PPO {method}")
+                ax.plot(steps, ys, marker="o" if mode == "deterministic" else "x", ms=3,
+                        ls="-" if mode == "deterministic" else ":", label=f"PPO {method} ({mode[:5]})")
                 ax.set_xlabel("timesteps")
                 ax.set_title(label)
         ref = planner.get(name)
@@ -223,7 +232,7 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--budget", type=int, default=100_000, help="training steps per run (default %(default)s)")
     p.add_argument("--seeds", type=int, nargs="+", default=[0])
     p.add_argument("--n-envs", type=int, default=2)
-    p.add_argument("--n-steps", type=int, default=512, help="PPO rollout length per env")
+    p.add_argument("--n-steps", type=int, default=1024, help="PPO rollout length per env")
     p.add_argument("--batch-size", type=int, default=256)
     p.add_argument("--lr", type=float, default=3e-4)
     p.add_argument("--ent-coef", type=float, default=0.0)
@@ -233,8 +242,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--eval-every", type=int, default=25_000)
     p.add_argument("--eval-episodes", type=int, default=5)
     p.add_argument("--eval-seed", type=int, default=1000, help="seed of the first evaluation episode")
-    p.add_argument("--eval-mode", choices=("deterministic", "stochastic"), default="deterministic",
-                   help="PPO's mean action, or sampled actions (torch seeded with the episode's seed)")
+    p.add_argument("--eval-mode", choices=EVAL_MODES + ("both",), default="deterministic",
+                   help="PPO's mean action, or sampled actions (torch seeded with the episode's seed), or both")
     p.add_argument("--save", action="store_true", help="save the final models (and VecNormalize) in --out")
     p.add_argument("--max-episode-steps", type=int, default=None, help="override the registered limit")
     p.add_argument("--threads", type=int, default=1, help="torch threads")
@@ -254,7 +263,8 @@ def _read_csv(paths: list[Path]) -> list:
         with open(path, newline="") as fh:
             for rec in csv.DictReader(fh):
                 rows.append([rec["env_id"], rec["method"], rec["seed"], int(rec["timesteps"]), float(rec["wall_s"]),
-                             int(rec["episodes"])] + [float(rec[c]) for c in _COLUMNS[6:]])
+                             int(rec["episodes"])] + [float(rec[c]) for c in _COLUMNS[6:12]]
+                            + [rec.get("eval_mode", "deterministic")])
     return rows
 
 
@@ -273,23 +283,23 @@ def _report(rows: list, out: Path, csv_path: Path | None) -> None:
             w.writerows(rows)
     planner = {r[0]: r for r in rows if r[1] == "planner"}
     pngs = _plot([r for r in rows if r[1] != "planner"], planner, out)
-    table = Table(["env", "method", "seeds", "steps", "success", "cost steps", "cost m", "visits", "best succ",
-                   "first >=0.9", "wall s"], widths=[15, 11, 7, 11, 9, 12, 9, 9, 11, 13, 9])
+    table = Table(["env", "method", "eval", "seeds", "steps", "success", "cost steps", "cost m", "visits", "best succ",
+                   "first >=0.9", "wall s"], widths=[15, 11, 7, 7, 11, 9, 12, 9, 9, 11, 13, 9])
     print()
     table.print_header()
     for name in dict.fromkeys(r[0] for r in rows):
         if name in planner:
             p = planner[name]
-            table.add([name, "planner", "-", 0, p[6], p[7], p[8], p[10], p[6], None, p[4]])
-        for method in METHODS:
-            sel = [r for r in rows if r[0] == name and r[1] == method]
+            table.add([name, "planner", "-", "-", 0, p[6], p[7], p[8], p[10], p[6], None, p[4]])
+        for method, mode in ((m, e) for m in METHODS for e in EVAL_MODES):
+            sel = [r for r in rows if r[0] == name and r[1] == method and r[12] == mode]
             if not sel:
                 continue
             last = max(r[3] for r in sel)
             fin = [r for r in sel if r[3] == last]
             by_step = {s: _mean([r[6] for r in sel if r[3] == s]) for s in sorted({r[3] for r in sel})}
             reached = [s for s, v in by_step.items() if v >= 0.9]
-            table.add([name, method, len(fin), last, _mean([r[6] for r in fin]), _mean([r[7] for r in fin]),
+            table.add([name, method, mode[:5], len(fin), last, _mean([r[6] for r in fin]), _mean([r[7] for r in fin]),
                        _mean([r[8] for r in fin]), _mean([r[10] for r in fin]), max(by_step.values()),
                        reached[0] if reached else None, float(max(r[4] for r in sel))])
     print(f"\nCSV {csv_path}; curves {', '.join(str(p) for p in pngs)}")

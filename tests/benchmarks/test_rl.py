@@ -55,15 +55,20 @@ def test_smoke_run_writes_csv_and_curves(tmp_path, capsys):
 def test_from_csv_merges_runs(tmp_path, capsys):
     a, b = tmp_path / "a.csv", tmp_path / "b.csv"
     header = ",".join(rl._COLUMNS)
-    a.write_text(header + "\nGrid,planner,-,0,0.5,2,1.0,30.0,4.0,1.0,20.0,0.0\n"
-                 "Grid,raw,0,0,1.0,2,0.0,nan,nan,0.0,0.0,0.0\nGrid,raw,0,100,2.0,2,0.5,80.0,9.0,0.5,3.0,0.0\n")
-    b.write_text(header + "\nGrid,product,0,0,1.0,2,0.0,nan,nan,0.0,0.0,0.0\n"
-                 "Grid,product,0,100,2.0,2,1.0,40.0,5.0,1.0,9.0,0.0\nGrid,product,0,200,3.0,2,0.5,45.0,5.5,1.0,8.0,0.0\n")
+    a.write_text(header + "\nGrid,planner,-,0,0.5,2,1.0,30.0,4.0,1.0,20.0,0.0,-\n"
+                 "Grid,raw,0,0,1.0,2,0.0,nan,nan,0.0,0.0,0.0,deterministic\n"
+                 "Grid,raw,0,100,2.0,2,0.5,80.0,9.0,0.5,3.0,0.0,deterministic\n")
+    b.write_text(header + "\nGrid,product,0,0,1.0,2,0.0,nan,nan,0.0,0.0,0.0,deterministic\n"
+                 "Grid,product,0,100,2.0,2,1.0,40.0,5.0,1.0,9.0,0.0,deterministic\n"
+                 "Grid,product,0,200,3.0,2,0.5,45.0,5.5,1.0,8.0,0.0,deterministic\n"
+                 "Grid,product,0,200,3.0,2,0.0,nan,nan,0.0,0.0,0.0,stochastic\n")
     assert rl.main(["--from-csv", str(a), str(b), "--out", str(tmp_path), "--csv", str(tmp_path / "all.csv")]) == 0
     lines = (tmp_path / "all.csv").read_text().splitlines()
-    assert len(lines) == 1 + 6
+    assert len(lines) == 1 + 7
     out = capsys.readouterr().out
-    product = next(line for line in out.splitlines() if " product " in line).split()
-    # final evaluation at 200 steps: success 0.5; best 1.0, first reached 0.9 at step 100
-    assert product[3] == "200" and float(product[4]) == 0.5 and float(product[8]) == 1.0 and product[9] == "100"
+    product = next(line for line in out.splitlines() if " product " in line and " deter " in line).split()
+    # final deterministic evaluation at 200 steps: success 0.5; best 1.0, first reached 0.9 at step 100
+    assert product[4] == "200" and float(product[5]) == 0.5 and float(product[9]) == 1.0 and product[10] == "100"
+    stoch = next(line for line in out.splitlines() if " product " in line and " stoch " in line).split()
+    assert float(stoch[5]) == 0.0 and stoch[10] == "-"
     assert (tmp_path / "rl_Grid.png").exists()
