@@ -5,7 +5,11 @@ the door between them (:func:`~ltl_envs.world.control.waypoints_between`), with 
 law of :func:`~ltl_envs.world.control.navigate` (eq. 2.12 for unicycles), or holds it in a
 region. The discrete half — which edge comes next — is the caller's:
 :class:`planners.agents.PlannerAgent` walks one plan, :class:`planners.team_agent.TeamPlannerAgent`
-walks every agent's projection of the joint run in step with its cluster.
+walks every agent's projection of the joint run in step with its cluster. Both switch to the next
+step when the robot is *labelled* in the next region: :meth:`RegionController.region` tracks the
+env's membership rule (:mod:`ltl_envs.world.membership`: ``"footprint"`` hysteresis or
+``"center"``) from the observed positions, so the switch happens at the step the env's letter
+changes.
 """
 
 from __future__ import annotations
@@ -40,10 +44,21 @@ class RegionController:
     drifting to its center keeps the robot inside it).
     """
 
-    def __init__(self, workspace, robot) -> None:
+    def __init__(self, workspace, robot, *, rule: str = "center") -> None:
+        from ltl_envs.world.membership import RegionMembership
+
         self.workspace = workspace
         self.robot = robot
+        self.membership = RegionMembership(workspace, [float(robot.radius)], rule=rule)
         self.reset()
+
+    def start(self, pos) -> int:
+        """Start tracking the labelled region at ``pos`` (x, y); returns it (-1 = free space)."""
+        return self.membership.reset([pos[:2]])[0]
+
+    def region(self, pos) -> int:
+        """The region the env labels the robot in after it moved to ``pos`` (call once per step)."""
+        return self.membership.update([pos[:2]])[0]
 
     def reset(self) -> None:
         self.route: list[tuple[float, float]] | None = None

@@ -22,6 +22,11 @@ scenario_kwargs={"n": 12})`` get their own scenario's limit. ``make(id, max_epis
 overrides it (the wrapper then adds nothing); ``env.spec.max_episode_steps`` is the limit in force.
 To run without a limit pass a very large ``max_episode_steps`` (Gymnasium's ``-1`` cannot be
 told apart from "no argument" here).
+
+Outside the ``TimeLimit`` every id has :class:`~ltl_envs.envs.score.EpisodeTaskInfo` (the last
+additional wrapper), so a truncated episode ends with ``info["episode_task"]`` and
+``info["is_success"]`` as a terminated one does; ``env.spec`` records it, so ``make(env.spec)``
+rebuilds the same stack.
 """
 
 from __future__ import annotations
@@ -39,6 +44,8 @@ __all__ = ["ENTRY_POINT", "BUILTIN_ENVS", "GENERATOR_ENVS", "register_envs", "en
 ENTRY_POINT = "ltl_envs.envs.ltl_env:LtlEnv"
 TIME_LIMIT = WrapperSpec(name="ScenarioTimeLimit", entry_point="ltl_envs.envs.registration:scenario_time_limit",
                          kwargs={})
+#: outside the TimeLimit, so truncated episodes end with info["episode_task"] too (:mod:`.score`)
+EPISODE_TASK = WrapperSpec(name="EpisodeTaskInfo", entry_point="ltl_envs.envs.score:EpisodeTaskInfo", kwargs={})
 
 #: built-in scenario name -> default LtlEnv kwargs
 BUILTIN_ENVS: dict[str, dict] = {
@@ -74,7 +81,7 @@ def scenario_time_limit(env: gymnasium.Env) -> gymnasium.Env:
 def _register(name: str, kwargs: dict, max_episode_steps: int | None = None) -> None:
     gymnasium.register(id=f"ltl_envs/{name}-v0", entry_point=ENTRY_POINT, kwargs=kwargs,
                        max_episode_steps=max_episode_steps,
-                       additional_wrappers=() if max_episode_steps else (TIME_LIMIT,))
+                       additional_wrappers=(EPISODE_TASK,) if max_episode_steps else (TIME_LIMIT, EPISODE_TASK))
 
 
 def env_ids() -> tuple[str, ...]:

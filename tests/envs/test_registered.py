@@ -42,6 +42,15 @@ def test_every_builtin_scenario_and_generator_is_registered():
         assert spec.entry_point == ENTRY_POINT  # a string: importing ltl_envs stays light
 
 
+def _wrapper_names(env) -> list[str]:
+    """The wrapper stack of ``env``, outermost first."""
+    names = []
+    while isinstance(env, gymnasium.Wrapper):
+        names.append(type(env).__name__)
+        env = env.env
+    return names
+
+
 def _expected_scenario(spec):
     kwargs = dict(spec.kwargs)
     if spec.id == "ltl_envs/Grid-v0":
@@ -57,7 +66,8 @@ def test_time_limit_is_the_scenarios(spec):
     env = gymnasium.make(spec.id)
     try:
         assert env.spec.max_episode_steps == expected
-        assert isinstance(env, gymnasium.wrappers.TimeLimit) and env._max_episode_steps == expected
+        assert _wrapper_names(env) == ["EpisodeTaskInfo", "TimeLimit", "OrderEnforcing", "PassiveEnvChecker"]
+        assert isinstance(env.env, gymnasium.wrappers.TimeLimit) and env.env._max_episode_steps == expected
     finally:
         env.close()
 
@@ -84,12 +94,29 @@ def test_time_limit_follows_another_scenario_and_grid_size(tmp_path):
     assert env.spec.max_episode_steps == 7
     again = gymnasium.make(env.spec)
     assert again.spec.max_episode_steps == 7 and again.unwrapped.scenario.name == "Longer"
-    wrappers = []
-    e = again
-    while isinstance(e, gymnasium.Wrapper):
-        wrappers.append(type(e).__name__)
-        e = e.env
-    assert wrappers.count("TimeLimit") == 1
+    assert _wrapper_names(again) == _wrapper_names(env)
+    assert _wrapper_names(again) == ["EpisodeTaskInfo", "TimeLimit", "OrderEnforcing", "PassiveEnvChecker"]
+
+
+@pytest.mark.parametrize("max_episode_steps", [None, 9])
+def test_truncated_episodes_end_with_the_task_score(tmp_path, max_episode_steps):
+    """EpisodeTaskInfo sits outside the TimeLimit, whichever sets the limit (the scenario's or the
+    caller's), so the truncating step carries info["episode_task"]; a rebuilt spec does too."""
+    path = tmp_path / "short.toml"
+    path.write_text(OFFICE.replace("3210", "6"))
+    kwargs = {} if max_episode_steps is None else {"max_episode_steps": max_episode_steps}
+    limit = max_episode_steps or 6
+    env = gymnasium.make("ltl_envs/Scenario-v0", scenario=str(path), **kwargs)
+    zero = np.zeros(2, np.float32)
+    for e in (env, gymnasium.make(env.spec)):
+        e.reset(seed=0)
+        for t in range(1, limit + 1):
+            _, _, terminated, truncated, info = e.step(zero)
+            assert not terminated and truncated == (t == limit)
+            assert ("episode_task" in info) == (t == limit)
+        assert info["episode_task"]["steps"] == limit
+        assert info["is_success"] is False and info["episode_task"]["first_accept_step"] is None
+        e.close()
 
 
 @pytest.mark.parametrize("spec", SPECS, ids=[s.id for s in SPECS])
