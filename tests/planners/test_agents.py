@@ -304,3 +304,24 @@ def test_planner_agent_repeats_an_action_every_step():
         assert not terminated
     assert all("photo" in x for x in labels[-100:])
     env.close()
+
+
+@pytest.mark.parametrize("labels", ["footprint", "center"])
+def test_planner_agent_switches_on_the_envs_membership_rule(labels):
+    """The controller tracks the region the env labels (its ``labels`` rule), step by step, and
+    the plan still earns accepting visits under either rule."""
+    env = gymnasium.make("ltl_envs/Grid-v0", labels=labels)
+    obs, info = env.reset(seed=0)
+    agent = PlannerAgent(env)
+    agent.reset(obs, info)
+    ctl, env_member = agent._ctl, env.unwrapped.membership
+    assert ctl.membership.rule == labels
+    for _ in range(400):
+        action = agent.act(obs, info)  # reads the region of obs, as the env labelled it
+        assert ctl.membership.current == env_member.current
+        obs, _, terminated, truncated, info = env.step(action)
+        assert not info["violation"]
+        if terminated or truncated or info["accepting_visits"] >= VISITS:
+            break
+    assert info["accepting_visits"] >= 1
+    env.close()
