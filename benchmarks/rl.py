@@ -214,6 +214,10 @@ def _plot(rows: list, planner: dict[str, list], out: Path) -> list[Path]:
             for ax, col in zip(axes, (7, 6, 10)):
                 if not math.isnan(ref[col]):
                     ax.axhline(ref[col], color="k", ls="--", lw=1, label="planner")
+        from matplotlib.ticker import EngFormatter
+
+        for ax in axes:
+            ax.xaxis.set_major_formatter(EngFormatter())  # 150k, 1M
         axes[0].legend(fontsize=8)
         fig.suptitle(f"{name}: PPO vs the planner (evaluation on the unshaped env)")
         fig.tight_layout()
