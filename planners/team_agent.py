@@ -127,8 +127,10 @@ class TeamPlannerAgent:
                 prefix.insert(0, initial[a])
             self._runs[a] = (prefix, suffix)
         self._specs = {r.name: r.spec for r in u.scenario.robots}
-        self._ctl = {a: RegionController(ws, self._specs[a]) for a in agents}
-        inside = {a: ws.region_at(float(states[a][0]), float(states[a][1])) >= 0 for a in agents}
+        # the switch follows the env's region membership rule (team envs: the centre point)
+        rule = getattr(getattr(u, "membership", None), "rule", "center")
+        self._ctl = {a: RegionController(ws, self._specs[a], rule=rule) for a in agents}
+        inside = {a: self._ctl[a].start(states[a]) >= 0 for a in agents}
         self._reached = {a: (0 if inside[a] else -1) for a in agents}  # -1: drive into the first region
         self._target = [0] * len(self._members)
 
@@ -159,7 +161,7 @@ class TeamPlannerAgent:
         ws = u.scenario.workspace
         live = [a for a in u.agents if a in observations]
         states = {a: np.asarray(observations[a]["state"], dtype=float).reshape(-1)[:3] for a in live}
-        here = {a: ws.region_at(float(states[a][0]), float(states[a][1])) for a in live}
+        here = {a: self._ctl[a].region(states[a]) for a in live}
         target, reached = self._target, self._reached
         for a in live:  # arrivals: entering the target step's region
             t = target[self._cluster_of[a]]

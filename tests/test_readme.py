@@ -110,7 +110,7 @@ def test_benchmark_suites_exist():
     from benchmarks.__main__ import suites
 
     listed = re.findall(r"^\| `(\w+)` \|", _section("Benchmarks"), re.M)
-    assert len(listed) == len(set(listed)) >= 9
+    assert len(listed) == len(set(listed)) >= 10
     missing = sorted(set(listed) - set(suites()))
     assert not missing, f"README lists benchmark suites that do not exist: {missing}"
     unlisted = sorted(set(suites()) - set(listed))

@@ -14,6 +14,7 @@ from gymnasium import spaces
 
 from ltl_envs.envs._checks import check_move, check_render_size, check_substeps_needed, check_tracking, finite_number
 from ltl_envs.envs.monitor import Monitor, Verdict
+from ltl_envs.envs.score import TaskScore, is_cosafe
 from ltl_envs.errors import InvalidActionError, ParameterError
 from ltl_envs.logic.buchi import Buchi
 
@@ -110,9 +111,18 @@ class LtlEnv(gymnasium.Env):
     A disk robot simulated with pymunk moves in a workspace of labelled regions (thesis Sec. 2.2)
     and must satisfy an LTL task (Def. 2.4). Its trace is one letter per step: the propositions of
     the region it stands in, the internal propositions that hold (e.g. ``has_a``) and the action
-    just performed (e.g. ``drop_a``), Sec. 3.4. The trace is read by the task's Büchi automaton
-    (Def. 2.6) through :class:`~ltl_envs.envs.monitor.Monitor`, which tracks the set S_t of live
-    automaton states the trace can be in; reward and termination follow S_t.
+    just performed (e.g. ``drop_a``), Sec. 3.4.
+
+    The region it stands in is read with hysteresis (``labels="footprint"``, default;
+    :mod:`ltl_envs.world.membership`): a region's propositions start to hold when the robot's whole
+    disk is inside the region and stop when the disk is wholly outside it; in between the previous
+    region holds (so jittering across a border earns nothing). Once wholly outside, the robot is in
+    the region containing its centre (a partition) or in free space (regions in free space).
+    ``labels="center"`` reads the region containing the centre point instead.
+
+    The trace is read by the task's Büchi automaton (Def. 2.6) through
+    :class:`~ltl_envs.envs.monitor.Monitor`, which tracks the set S_t of live automaton states the
+    trace can be in; reward and termination follow S_t.
 
     ## Task
 
@@ -167,6 +177,12 @@ class LtlEnv(gymnasium.Env):
 
     ## Episode End
 
+    At the last step of every episode ``info["episode_task"]`` holds the task score of
+    :class:`~ltl_envs.envs.score.TaskScore` (prefix, suffix, ``task_cost`` = prefix + γ·suffix in
+    steps and metres, violation, ``is_success``) and ``info["is_success"]`` its success flag
+    (co-safe task: satisfied; other tasks: an accepting visit and no violation). On truncation the
+    registered ``EpisodeTaskInfo`` wrapper adds them.
+
     - Termination: violation (S_t = ∅) or satisfaction (S_t holds a universal state).
     - Truncation: only by the ``TimeLimit`` wrapper of registration (the scenario's
       ``max_episode_steps``); the env itself always returns ``truncated=False``.
@@ -191,6 +207,8 @@ class LtlEnv(gymnasium.Env):
     | `render_size`      | `(480, 480)`     | frame size in pixels                                        |
     | `translate_budget` | `None`           | budgets of the task's LTL → Büchi translation, a dict with any of `max_states` (`DEFAULT_MAX_STATES`, 20,000) and `timeout` (`DEFAULT_TIMEOUT`, 10 s) of :func:`~ltl_envs.logic.translate`; past them `ResourceLimitError` |
     | `monitor_budget`   | `None`           | budgets of the monitor's exactness test, a dict with any of `max_states` (50,000), `max_product` (200,000), `timeout` (10 s; past it `info["exact"]` is None, undecided, with a warning; `monitor.exact_reason`), see :class:`~ltl_envs.envs.monitor.Monitor` |
+    | `labels`           | `"footprint"`    | region membership: `"footprint"` (whole disk, hysteresis) or `"center"` (centre point) |
+    | `task_gamma`       | `1.0`            | γ of `info["episode_task"]["task_cost_*"]` = prefix + γ·suffix (eq. 2.10) |
 
     ``reset(options={"task": "F r3"})`` changes the task for that episode (translation cached); the
     task may be LTL text, a Formula or a TaskSpec, as for the constructor. ``options`` must be a
@@ -234,6 +252,8 @@ class LtlEnv(gymnasium.Env):
         render_size: tuple[int, int] = (480, 480),
         monitor_budget: Mapping[str, Any] | None = None,
         translate_budget: Mapping[str, Any] | None = None,
+        labels: str = "footprint",
+        task_gamma: float = 1.0,
     ) -> None:
         from ltl_envs.world.robot import DYNAMICS
         from ltl_envs.world.sim import check_dt, check_substeps
@@ -283,6 +303,10 @@ class LtlEnv(gymnasium.Env):
             for a in self._actions)
 
         self.n_robots = len(sc.robots)
+        from ltl_envs.world.membership import RegionMembership  # issue 10: region membership, task score
+
+        self.membership = RegionMembership(ws, [r.radius for r in sc.robots], rule=labels)
+        self.task_score = TaskScore(finite_number(task_gamma, "task_gamma"))
         self.tracking = tracking
         self._translate_budget = _budget(translate_budget, "translate_budget", ("max_states", "timeout"))
         self._monitor_budget = _budget(monitor_budget, "monitor_budget", ("max_states", "max_product", "timeout"))
@@ -403,11 +427,13 @@ class LtlEnv(gymnasium.Env):
         self.sim = Simulation(self.scenario.workspace, robots, dt=self.dt,
                               substeps=self.substeps)
         self._internal = self._initial_internal
-        self._region = self._region_letter()
+        self.membership.reset(self._positions())
+        self._region = self._region_letter(update=False)
         self._letter = self._region | self._internal
         self._verdict = monitor.reset(self._letter)
         self._accepting_visits = 0
         self._action_failed = False
+        self.task_score.reset(self._positions(), cosafe=is_cosafe(buchi))
         if self.render_mode is not None:
             self._trail = deque(maxlen=1000)
             self._trail.append(self.sim.states()[:, :2].copy())
@@ -481,7 +507,12 @@ class LtlEnv(gymnasium.Env):
             self._trail.append(sim.states()[:, :2].copy())
         if self.render_mode == "human":
             self.render()
-        return self._get_obs(), reward, terminated, False, self._get_info()
+        info = self._get_info()
+        self.task_score.record(info, self._positions())  # issue 10: the episode's task score
+        if terminated:
+            info["episode_task"] = summary = self.task_score.summary()
+            info["is_success"] = summary["is_success"]
+        return self._get_obs(), reward, terminated, False, info
 
     def _coerce_move(self, move: Any) -> np.ndarray:
         """The slow path of an action's motion part: a float array of the move shape, or InvalidActionError."""
@@ -502,20 +533,27 @@ class LtlEnv(gymnasium.Env):
         if not 1 <= k <= len(self._actions):
             raise InvalidActionError(f"action index must be in 0..{len(self._actions)}, got {k}")
         pos, neg, set_, clear, abit = self._action_masks[k - 1]
-        cur = self._region_masks[self.sim.region(robot)] | self._internal  # where it stands now
+        here = self.membership.update(self._positions())[robot]  # where it stands now (issue 10 membership)
+        cur = self._region_masks[here] | self._internal
         if cur & pos != pos or cur & neg:
             return 0, True
         self._internal = (self._internal & ~clear) | set_
         return abit, False
 
-    def _region_letter(self) -> int:
-        sim, masks = self.sim, self._region_masks
+    def _region_letter(self, update: bool = True) -> int:
+        """The region part of the letter; the one hook of region membership (``labels``)."""
+        masks = self._region_masks
+        regions = self.membership.update(self._positions()) if update else self.membership.current
         if self.n_robots == 1:
-            return masks[sim.region(0)]
+            return masks[regions[0]]
         out = 0
-        for i in range(self.n_robots):
-            out |= masks[sim.region(i)]
+        for k in regions:
+            out |= masks[k]
         return out
+
+    def _positions(self) -> list[tuple[float, float]]:
+        sim = self.sim
+        return [sim.position(i) for i in range(self.n_robots)]
 
     # ------------------------------------------------------------------ observation / info
     def _get_obs(self) -> dict[str, np.ndarray]:
