@@ -483,8 +483,9 @@ class LtlEnv(gymnasium.Env):
                 move = self._coerce_move(move)
         # ---- dynamics (the Simulation clips to each robot's bounds)
         sim.step(move)
+        positions = self._positions()  # read once: membership and the task score use them
         # ---- the trace letter and the automaton
-        region = self._region_letter()
+        region = self._region_letter(positions=positions)
         self._region = region
         letter = region | self._internal | performed
         self._letter = letter
@@ -508,7 +509,7 @@ class LtlEnv(gymnasium.Env):
         if self.render_mode == "human":
             self.render()
         info = self._get_info()
-        self.task_score.record(info, self._positions())  # issue 10: the episode's task score
+        self.task_score.record(info, positions)  # issue 10: the episode's task score
         if terminated:
             info["episode_task"] = summary = self.task_score.summary()
             info["is_success"] = summary["is_success"]
@@ -540,10 +541,13 @@ class LtlEnv(gymnasium.Env):
         self._internal = (self._internal & ~clear) | set_
         return abit, False
 
-    def _region_letter(self, update: bool = True) -> int:
+    def _region_letter(self, update: bool = True, positions: list[tuple[float, float]] | None = None) -> int:
         """The region part of the letter; the one hook of region membership (``labels``)."""
         masks = self._region_masks
-        regions = self.membership.update(self._positions()) if update else self.membership.current
+        if update:
+            regions = self.membership.update(self._positions() if positions is None else positions)
+        else:
+            regions = self.membership.current
         if self.n_robots == 1:
             return masks[regions[0]]
         out = 0

@@ -87,7 +87,7 @@ class TaskScore:
         """Start an episode at ``position`` (None: distances start at the first recorded step)."""
         if cosafe is not None:
             self.cosafe = bool(cosafe)
-        self._pos = None if position is None else np.array(position, dtype=float).reshape(-1, 2)
+        self._pos = None if position is None else _as_positions(position)
         self._steps = 0
         self._dist = 0.0
         self._events: list[tuple[int, float]] = []  # (step, metres travelled so far)
@@ -96,11 +96,10 @@ class TaskScore:
 
     def record(self, info: dict, position: Any) -> None:
         """One env step: the env's ``info`` and the position(s) after the step."""
-        p = np.asarray(position, dtype=float).reshape(-1, 2)
+        p = _as_positions(position)
         if self._pos is not None:
-            d = p - self._pos
-            self._dist += float(np.sqrt((d * d).sum(axis=1)).sum())
-        self._pos = p.copy()
+            self._dist += _travelled(self._pos, p)
+        self._pos = p
         self._steps += 1
         if info.get("violation", False):
             self._violation = True
@@ -172,3 +171,22 @@ class EpisodeTaskInfo(gymnasium.Wrapper, gymnasium.utils.RecordConstructorArgs):
                 info["episode_task"] = summary = score.summary()
                 info["is_success"] = summary["is_success"]
         return obs, reward, terminated, truncated, info
+
+
+def _as_positions(position: Any) -> tuple[float, float] | np.ndarray:
+    """One robot's (x, y) as a tuple of floats (the env's hot path: no numpy per step), several
+    robots' as an (n, 2) array."""
+    if isinstance(position, (list, tuple)) and len(position) == 1 and len(position[0]) == 2:
+        position = position[0]
+    if isinstance(position, tuple) and len(position) == 2 and not isinstance(position[0], (list, tuple)):
+        return (float(position[0]), float(position[1]))
+    a = np.array(position, dtype=float).reshape(-1, 2)
+    return (float(a[0, 0]), float(a[0, 1])) if len(a) == 1 else a
+
+
+def _travelled(a: tuple[float, float] | np.ndarray, b: tuple[float, float] | np.ndarray) -> float:
+    """Metres between two position records of :func:`_as_positions` (summed over robots)."""
+    if isinstance(a, tuple) and isinstance(b, tuple):
+        return math.hypot(b[0] - a[0], b[1] - a[1])
+    d = np.asarray(b, dtype=float).reshape(-1, 2) - np.asarray(a, dtype=float).reshape(-1, 2)
+    return float(np.sqrt((d * d).sum(axis=1)).sum())
