@@ -168,12 +168,7 @@ def _team_rows(name: str, kind: str, robot_tasks: dict, eps: list[dict], agent, 
         per = [e[robot] for e in eps]
         cls = task_class(task)
         n = len(per)
-        success = first = between = None
-        if cls in _FINITE:
-            success = sum(e["satisfied"] for e in per) / n
-        elif cls in _INFINITE:
-            first = _mean([e["first"] for e in per if e["first"] is not None])
-            between = _mean([float(np.mean(np.diff(e["accept_steps"]))) for e in per if len(e["accept_steps"]) >= 2])
+        success, first, between = _class_columns(cls, per)
         plan = getattr(agent, "plan", None)
         dist_phi = float(plan.agents[robot].dist_phi) if plan is not None else None
         rows.append([name, kind, robot, cls, n, success, first, between, sum(e["violation"] for e in per) / n,
@@ -200,18 +195,25 @@ def _mean(xs: list[float]) -> float | None:
     return float(np.mean(xs)) if xs else None
 
 
+def _class_columns(cls: str, eps: list[dict]) -> tuple[float | None, float | None, float | None]:
+    """(success rate, mean steps to the first accepting visit, mean steps between visits) of the
+    episodes, each None where it does not fit the task class (module docstring)."""
+    if cls in _FINITE:
+        return sum(e["satisfied"] for e in eps) / len(eps), None, None
+    if cls in _INFINITE:
+        first = _mean([e["first"] for e in eps if e["first"] is not None])
+        between = _mean([float(np.mean(np.diff(e["accept_steps"]))) for e in eps if len(e["accept_steps"]) >= 2])
+        return None, first, between
+    return None, None, None
+
+
 def _row(env_id: str, name: str, cls: str, eps: list[dict], agent, wall: float) -> list:
     n = len(eps)
     total = sum(e["steps"] for e in eps)
     plan = getattr(agent, "plan", None)
     cost = float(plan.cost) if plan is not None else None
     dist_phi = float(plan.dist_phi) if plan is not None and getattr(agent, "relaxed", False) else None
-    success = first = between = None
-    if cls in _FINITE:
-        success = sum(e["satisfied"] for e in eps) / n
-    elif cls in _INFINITE:
-        first = _mean([e["first"] for e in eps if e["first"] is not None])
-        between = _mean([float(np.mean(np.diff(e["accept_steps"]))) for e in eps if len(e["accept_steps"]) >= 2])
+    success, first, between = _class_columns(cls, eps)
     return [env_id.split("/", 1)[-1], name, cls, n, success, first, between,
             sum(e["violation"] for e in eps) / n, total / n, cost, dist_phi, wall]
 
