@@ -13,6 +13,7 @@ import numpy as np
 from gymnasium import spaces
 
 from ltl_envs.envs._checks import check_move, check_render_size, check_substeps_needed, check_tracking, finite_number
+from ltl_envs.envs._rendering import WorldRendering
 from ltl_envs.envs.monitor import Monitor, Verdict
 from ltl_envs.envs.score import TaskScore, is_cosafe
 from ltl_envs.errors import InvalidActionError, ParameterError
@@ -104,7 +105,7 @@ def load_env_scenario(scenario: Any, scenario_kwargs: Mapping[str, Any] | None =
                          f"factory, got {type(scenario).__name__}")
 
 
-class LtlEnv(gymnasium.Env):
+class LtlEnv(WorldRendering, gymnasium.Env):
     """
     ## Description
 
@@ -610,24 +611,10 @@ class LtlEnv(gymnasium.Env):
         }
 
     # ------------------------------------------------------------------ rendering
-    def render(self):
-        """An RGB frame (``"rgb_array"``) or a window update (``"human"``); None without a mode."""
-        if self.render_mode is None:
-            gymnasium.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' "
-                                  "or 'human' to the constructor (or gymnasium.make)")
-            return None
-        if self._renderer is None:
-            from ltl_envs.world.render import EnvRenderer
-
-            self._renderer = EnvRenderer(self.render_mode, title=f"ltl_envs {self.scenario.name}",
-                                         fps=self.metadata["render_fps"], size=self.render_size)
-        if self.sim is None:
-            raise RuntimeError("call reset() before render()")
-        return self._renderer.render(self.scenario.workspace, self.sim.states(), self.scenario.robots,
-                                     self._trail)
+    def _render_robots(self):
+        return self.scenario.robots
 
     def close(self) -> None:
         """Close the window, if any; safe to call more than once."""
-        if self._renderer is not None:
-            self._renderer.close()
+        self._close_renderer()
         self.sim = None

@@ -20,6 +20,7 @@ from gymnasium.utils import seeding
 from pettingzoo import ParallelEnv
 
 from ltl_envs.envs._checks import check_move, check_render_size, check_substeps_needed, check_tracking, finite_number
+from ltl_envs.envs._rendering import WorldRendering
 from ltl_envs.envs.monitor import Monitor
 from ltl_envs.errors import InvalidActionError, ParameterError, did_you_mean
 from ltl_envs.scenarios.team import TeamScenario
@@ -59,7 +60,7 @@ def _automaton(text: str, tracking: str):
     return buchi, probe.tracking, probe.exact
 
 
-class TeamEnv(ParallelEnv):
+class TeamEnv(WorldRendering, ParallelEnv):
     """
     ## Description
 
@@ -437,23 +438,9 @@ class TeamEnv(ParallelEnv):
                 for i, a in enumerate(self.possible_agents)}
 
     # ------------------------------------------------------------------ rendering
-    def render(self):
-        """An RGB frame (``"rgb_array"``) or a window update (``"human"``); None without a mode."""
-        if self.render_mode is None:
-            import gymnasium
-
-            gymnasium.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
-            return None
-        if self._renderer is None:
-            from ltl_envs.world.render import EnvRenderer
-
-            self._renderer = EnvRenderer(self.render_mode, title=f"ltl_envs {self.scenario.name}",
-                                         fps=self.metadata["render_fps"], size=self.render_size)
-        if self.sim is None:
-            raise RuntimeError("call reset() before render()")
-        return self._renderer.render(self.scenario.workspace, self.sim.states(), self.scenario.specs, self._trail)
+    def _render_robots(self):
+        return self.scenario.specs
 
     def close(self) -> None:
         """Close the window, if any; safe to call more than once."""
-        if self._renderer is not None:
-            self._renderer.close()
+        self._close_renderer()
