@@ -11,6 +11,11 @@ A team file is a scenario file (:mod:`ltl_envs.scenarios.schema`) whose robots c
     edge_weight = 5.0                # FTS weight of a move between adjacent regions
                                      # (default: the distance between the region centres)
     stay_weight = 1.0                # FTS weight of staying in a region (default 0)
+    neighbours = { r1 = ["r2"] }     # fixed communication neighbours (default: within comm_range)
+
+    [knowledge]                      # what every robot believes at the start (default: the truth)
+    labels = { hall = [] }           # believed propositions of some regions
+
 
     [[robots]]
     name = "r1"                      # also the PettingZoo agent name; letters, digits, _
@@ -18,6 +23,7 @@ A team file is a scenario file (:mod:`ltl_envs.scenarios.schema`) whose robots c
     workspace = ["home", "hall"]     # regions it is confined to (default: every region)
     blind_to = ["obs"]               # propositions it does not see (thesis Sec. 4.2 robot kinds)
     task = { formula = "[]<>home && []<>(hall && r2.hall)" }   # or { hard = ..., soft = ... }
+    knowledge = { labels = { hall = ["obs"] }, senses = ["home", "hall"] }   # overrides [knowledge]
 
 Propositions (eq. 4.1, 4.2)
 ---------------------------
@@ -36,6 +42,19 @@ A robot with a ``workspace`` list stays in those regions: the env undoes a move 
 outside them (the robot keeps its previous pose for that step). Its region graph
 (:meth:`TeamScenario.region_graph`) has those regions only.
 
+Knowledge and communication (thesis Sec. 3.3, 4.2)
+-----------------------------------------------
+``[knowledge]`` has the fields of the single-robot ``[knowledge]`` table, over the workspace's
+own (unqualified) propositions: ``walls`` and ``obstacles`` (the believed ones, in the format of
+``workspace.walls`` / ``workspace.obstacles``; default the true ones), ``labels`` (region ->
+believed propositions; a region's own name is always added; regions not named keep their true
+label) and ``senses`` (the propositions the robot's sensor can tell; default all). It is the
+default of every robot; ``robots[k].knowledge`` overrides it field by field, and its ``labels``
+region by region. :attr:`TeamRobot.knowledge` is the resulting
+:class:`~ltl_envs.world.knowledge.KnowledgeSpec`. Robots communicate with the robots within their
+``comm_range`` (time-varying neighbours N_i^t) unless ``[team] neighbours`` gives a fixed table
+(robot -> the robots it exchanges knowledge with; robots not listed have none).
+
 Team files are loaded by :func:`load_team_scenario`; :func:`ltl_envs.scenarios.load_scenario` (and
 so ``gymnasium.make``) rejects them and points to :mod:`ltl_envs.multiagent`. Scenario ``actions``
 and ``internal`` state are not supported in team files yet.
@@ -45,12 +64,13 @@ from __future__ import annotations
 
 import os
 import re
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING, Any, Mapping
 
 from ltl_envs.errors import LtlSyntaxError, ScenarioError, ScenarioPropositionError, UnknownNameError, did_you_mean
 from ltl_envs.scenarios.schema import Scenario, TaskSpec
+from ltl_envs.world.knowledge import KnowledgeSpec
 from ltl_envs.world.robot import RobotSpec
 from ltl_envs.world.workspace import Workspace
 
@@ -63,8 +83,9 @@ __all__ = ["TeamRobot", "TeamScenario", "load_team_scenario", "team_from_dict", 
 TEAM_DIR = Path(__file__).with_name("builtin") / "team"
 
 _ROBOT_NAME_RE = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
-_TEAM = ("collisions", "edge_weight", "stay_weight")
-_ROBOT_TEAM_KEYS = ("task", "workspace", "blind_to")
+_TEAM = ("collisions", "edge_weight", "stay_weight", "neighbours")
+_ROBOT_TEAM_KEYS = ("task", "workspace", "blind_to", "knowledge")
+_KNOWLEDGE = ("walls", "obstacles", "labels", "senses")
 _UNSUPPORTED = ("task", "actions", "internal")
 
 
@@ -86,6 +107,8 @@ class TeamRobot:
     blind_to: frozenset[str]
     labels: tuple[frozenset[str], ...]
     propositions: tuple[str, ...]
+    #: what it believes at the start and what its sensor tells (full knowledge by default)
+    knowledge: KnowledgeSpec = field(default_factory=KnowledgeSpec)
 
     @property
     def name(self) -> str:
@@ -97,6 +120,13 @@ class TeamRobot:
         from ltl_envs.logic import parse
 
         return frozenset().union(*(parse(t).props for t in self.task.texts.values()))
+
+    @property
+    def subscribed(self) -> frozenset[str]:
+        """Its own propositions its task uses, unqualified as they label regions (eq. 4.7: what
+        it requests from its neighbours)."""
+        head = f"{self.name}."
+        return frozenset(p[len(head):] for p in self.reads if p.startswith(head))
 
 
 @dataclass(frozen=True, eq=False)
@@ -115,6 +145,13 @@ class TeamScenario:
     #: ``starts[i]``: how robot i starts (:class:`~ltl_envs.scenarios.schema.StartSpec`; a fixed
     #: pose or sampled in regions on every reset); empty when every start is fixed
     starts: tuple = ()
+    #: fixed communication neighbours (robot -> robots), or None: within each robot's comm_range
+    neighbours: "Mapping[str, tuple[str, ...]] | None" = None
+
+    @property
+    def partial_knowledge(self) -> bool:
+        """Whether some robot's initial belief differs from the workspace (the env then senses)."""
+        return any(not r.knowledge.complete for r in self.robots)
 
     @property
     def agents(self) -> tuple[str, ...]:
@@ -231,7 +268,7 @@ def team_from_dict(data: dict, *, path: str | None = None) -> TeamScenario:
                    else "scenario actions and internal state are not supported in team scenarios yet")
             raise ctx.error(key, why)
     raw_robots = ctx.array(data.get("robots", []), "robots")
-    base = {k: v for k, v in data.items() if k not in ("team", "extends")}
+    base = {k: v for k, v in data.items() if k not in ("team", "extends", "knowledge")}
     base["robots"] = [{k: v for k, v in ctx.table(r, f"robots[{i}]").items() if k not in _ROBOT_TEAM_KEYS}
                       for i, r in enumerate(raw_robots)]
     base["task"] = {"formula": "true"}  # the shared part has no task of its own
@@ -244,6 +281,9 @@ def team_from_dict(data: dict, *, path: str | None = None) -> TeamScenario:
     edge_weight = (ctx.number(team["edge_weight"], "team.edge_weight", nonneg=True)
                    if "edge_weight" in team else None)
     stay_weight = ctx.number(team.get("stay_weight", 0.0), "team.stay_weight", nonneg=True)
+    robot_names = [spec.name for spec in sc.robots]
+    neighbours = _neighbours(ctx, team["neighbours"], robot_names) if "neighbours" in team else None
+    default = _knowledge_table(ctx, data.get("knowledge", {}), "knowledge", ws)
 
     # ---- per robot: name, confinement, blindness, AP_i
     names = []
@@ -307,12 +347,92 @@ def team_from_dict(data: dict, *, path: str | None = None) -> TeamScenario:
         resolved = {part: _resolve(ctx, text, spec.name, own, f"{f}.{part}") for part, text in written.texts.items()}
         name = spec.name
         regs, confined = confine[i]
+        mine = _knowledge_table(ctx, r.get("knowledge", {}), f"robots[{i}].knowledge", ws)
+        knowledge = dict(default, **mine)
+        knowledge["labels"] = {**default.get("labels", {}), **mine.get("labels", {})}
         robots.append(TeamRobot(spec=spec, written=written, task=TaskSpec(**resolved), regions=regs,
                                 confined=confined, blind_to=blinds[i], labels=labels_of[name],
-                                propositions=tuple(sorted(qualify(name, p) for p in own[name]))))
+                                propositions=tuple(sorted(qualify(name, p) for p in own[name])),
+                                knowledge=KnowledgeSpec(**knowledge)))
     return TeamScenario(name=sc.name, description=sc.description, workspace=ws, robots=tuple(robots),
                         max_episode_steps=sc.max_episode_steps, dt=sc.dt, collisions=collisions,
-                        edge_weight=edge_weight, stay_weight=stay_weight, starts=sc.starts)
+                        edge_weight=edge_weight, stay_weight=stay_weight, starts=sc.starts,
+                        neighbours=neighbours)
+
+
+def _neighbours(ctx, raw: Any, names: list[str]) -> dict[str, tuple[str, ...]]:
+    """``[team] neighbours``: robot -> the robots it exchanges knowledge with (every robot a key)."""
+    table = ctx.table(raw, "team.neighbours")
+    out = {n: () for n in names}
+    for robot, others in table.items():
+        f = f"team.neighbours.{robot}"
+        if robot not in out:
+            raise ctx.error(f, f"no robot named {robot!r}{did_you_mean(robot, names)} (robots: {', '.join(names)})")
+        seen: list[str] = []
+        for j, other in enumerate(ctx.array(others, f)):
+            other = ctx.string(other, f"{f}[{j}]")
+            if other not in out:
+                raise ctx.error(f"{f}[{j}]", f"no robot named {other!r}{did_you_mean(other, names)}")
+            if other == robot:
+                raise ctx.error(f"{f}[{j}]", f"a robot is not its own neighbour ({robot!r})")
+            if other in seen:
+                raise ctx.error(f"{f}[{j}]", f"{other!r} is listed twice")
+            seen.append(other)
+        out[robot] = tuple(seen)
+    return out
+
+
+def _knowledge_table(ctx, raw: Any, f: str, ws: Workspace) -> dict[str, Any]:
+    """The fields of one ``knowledge`` table, as :class:`KnowledgeSpec` keyword arguments (only
+    those given, so a robot's table can override the scenario's field by field)."""
+    from ltl_envs.scenarios.loader import _OBSTACLE, _WALL
+    from ltl_envs.world.geometry import Obstacle, Wall
+
+    kt = ctx.table(raw, f)
+    ctx.keys(kt, _KNOWLEDGE, f)
+    props = set(ws.propositions)
+    out: dict[str, Any] = {}
+    if "walls" in kt:
+        walls = []
+        for k, wl in enumerate(ctx.array(kt["walls"], f"{f}.walls")):
+            wf = f"{f}.walls[{k}]"
+            ctx.keys(ctx.table(wl, wf), _WALL, wf, required=("a", "b"))
+            a, b = ctx.point(wl["a"], f"{wf}.a"), ctx.point(wl["b"], f"{wf}.b")
+            if a == b:
+                raise ctx.error(wf, f"wall has zero length (a = b = {list(a)})")
+            walls.append(Wall(a, b, ctx.number(wl.get("thickness", 0.05), f"{wf}.thickness", nonneg=True)))
+        out["walls"] = tuple(walls)
+    if "obstacles" in kt:
+        obstacles = []
+        for k, o in enumerate(ctx.array(kt["obstacles"], f"{f}.obstacles")):
+            of = f"{f}.obstacles[{k}]"
+            ctx.keys(ctx.table(o, of), _OBSTACLE, of, required=("name",))
+            obstacles.append(Obstacle(ctx.string(o["name"], f"{of}.name"), ctx.shape(o, of, "obstacle")))
+        out["obstacles"] = tuple(obstacles)
+    if "labels" in kt:
+        labels = {}
+        for region, believed in ctx.table(kt["labels"], f"{f}.labels").items():
+            lf = f"{f}.labels.{region}"
+            if region not in ws.region_names:
+                raise ctx.error(lf, f"no region named {region!r}{did_you_mean(region, ws.region_names)}")
+            values = ctx.props(believed, lf)
+            for j, p in enumerate(values):
+                if p not in props:
+                    raise ctx.error(f"{lf}[{j}]", f"{p!r} is not a proposition of the workspace"
+                                    f"{did_you_mean(p, props)}", ScenarioPropositionError)
+                if p != region and p in ws.region_names:
+                    raise ctx.error(f"{lf}[{j}]", f"{p!r} is the name of another region; a region's name "
+                                                  "labels only itself")
+            labels[region] = frozenset(values) | {region}
+        out["labels"] = labels
+    if "senses" in kt:
+        senses = ctx.props(kt["senses"], f"{f}.senses")
+        for j, p in enumerate(senses):
+            if p not in props:
+                raise ctx.error(f"{f}.senses[{j}]", f"{p!r} is not a proposition of the workspace"
+                                f"{did_you_mean(p, props)}", ScenarioPropositionError)
+        out["senses"] = frozenset(senses)
+    return out
 
 
 def _task_spec(ctx, raw: Any, field: str) -> TaskSpec:
