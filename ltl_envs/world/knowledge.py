@@ -240,3 +240,24 @@ def perceive(truth: "Workspace", true_graph: Belief, position: Sequence[float], 
         if u in seen_set and v in seen_set:
             (edges if (u, v) in true_graph.edges else no_edges).add((u, v))
     return Sense(tuple(sorted(labels)), frozenset(edges), frozenset(no_edges), source)
+
+
+@dataclass(frozen=True)
+class Request:
+    """Robot ``sender`` subscribes to ``props`` at its neighbour ``receiver`` (eq. 4.7, Alg. 16):
+    the propositions its own task uses, unqualified as they label regions."""
+
+    sender: str
+    receiver: str
+    props: frozenset[str]
+
+
+@dataclass(frozen=True)
+class Reply:
+    """Robot ``sender`` publishes to ``receiver`` what it knows about the receiver's subscribed
+    propositions and has not told it before (eq. 4.8, Alg. 16): label facts only
+    (``sense`` is a :meth:`Sense.restrict` of the sender's knowledge, ``sense.source == sender``)."""
+
+    sender: str
+    receiver: str
+    sense: Sense
