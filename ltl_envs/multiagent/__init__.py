@@ -3,6 +3,7 @@
 Index
 -----
 TeamEnv                        the ParallelEnv of a :class:`~ltl_envs.scenarios.team.TeamScenario` (:mod:`.team_env`)
+aerial_ground_v0               the thesis's Sec. 4.2 case (5 aerial + 10 ground robots, unknown disk, knowledge transfer)
 four_robots_v0                 the thesis's Sec. 4.1 case study (4 robots, 26 regions)
 team_grid_v0                   n_robots on an n x n grid, random tasks with meetings (scaling)
 two_agents_v0                  Example 4.1 (two agents with conflicting tasks)
@@ -25,7 +26,7 @@ from ltl_envs.errors import UnknownNameError, did_you_mean
 
 __all__ = ["NAMES", "parallel_env", "env", "TeamEnv", "check_parallel_determinism"]
 
-NAMES: tuple[str, ...] = ("four_robots_v0", "team_grid_v0", "two_agents_v0")
+NAMES: tuple[str, ...] = ("aerial_ground_v0", "four_robots_v0", "team_grid_v0", "two_agents_v0")
 
 
 def _module(name: str):

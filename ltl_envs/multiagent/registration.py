@@ -13,6 +13,7 @@ __all__ = ["BUILTIN_TEAM_ENVS", "team_env_ids", "register_team_envs"]
 
 #: id name -> (module, max_cycles = the module's MAX_CYCLES; a test checks they agree)
 BUILTIN_TEAM_ENVS: dict[str, tuple[str, int]] = {
+    "AerialGround": ("aerial_ground_v0", 3000),
     "FourRobots": ("four_robots_v0", 2000),
     "TeamGrid": ("team_grid_v0", 1000),
     "TwoAgents": ("two_agents_v0", 1000),

@@ -60,6 +60,27 @@ def _automaton(text: str, tracking: str):
     return buchi, probe.tracking, probe.exact
 
 
+_SELF = "_."  # stands for "this robot." in a task over its own propositions only
+
+
+def _robot_automaton(robot: str, text: str, tracking: str):
+    """:func:`_automaton` of robot ``robot``'s task; a task over its own propositions only is
+    translated once per team for all robots with the same task up to the robot's name (the
+    15 robots of ``aerial_ground_v0`` have 3 tasks), and its automaton renamed to ``robot``."""
+    from ltl_envs.logic import parse
+    from ltl_envs.logic.buchi import Buchi
+    from ltl_envs.scenarios.team import _rename
+
+    head = f"{robot}."
+    formula = parse(text)
+    if not formula.props or not all(p.startswith(head) for p in formula.props):
+        return _automaton(text, tracking)
+    canonical = str(_rename(formula, {p: _SELF + p[len(head):] for p in formula.props}))
+    buchi, trk, exact = _automaton(canonical, tracking)
+    ap = tuple(head + p[len(_SELF):] for p in buchi.ap)
+    return Buchi(ap, buchi.edges, buchi.initial, buchi.accepting, names=buchi.names, formula=text), trk, exact
+
+
 class TeamEnv(WorldRendering, ParallelEnv):
     """
     ## Description
@@ -129,6 +150,7 @@ class TeamEnv(WorldRendering, ParallelEnv):
         dt: float | None = None,
         substeps: int = 1,
         render_size: tuple[int, int] = (480, 480),
+        sensing: bool | None = None,
     ) -> None:
         if isinstance(scenario, str):
             from ltl_envs.scenarios.team import load_team_scenario
@@ -193,7 +215,7 @@ class TeamEnv(WorldRendering, ParallelEnv):
             self._label_arrays.append(arrays)
             self._label_sets.append(sets)
             text = r.task.combined
-            buchi, trk, exact = _automaton(text, tracking)
+            buchi, trk, exact = _robot_automaton(r.name, text, tracking)
             self._monitors.append(Monitor(buchi, self.propositions_all, tracking=trk, exact=exact))
             self._read_masks.append(sum(bit[p] for p in buchi.ap))
             self._allowed.append(frozenset(r.regions) if r.confined else None)
@@ -217,6 +239,11 @@ class TeamEnv(WorldRendering, ParallelEnv):
         self._region_at = ws.region_at
         self._moves = np.zeros((n, 2))
         self._bounds_any_confined = any(a is not None for a in self._allowed)
+        if sensing is not None and not isinstance(sensing, (bool, np.bool_)):
+            raise ParameterError(f"sensing must be True, False or None (sense when some robot's knowledge is "
+                                 f"partial), got {type(sensing).__name__} {sensing!r}")
+        self.sensing = sc.partial_knowledge if sensing is None else bool(sensing)
+        self._knowledge = self._make_knowledge() if self.sensing else None
 
         self.agents: list[str] = []
         self.sim = None
@@ -253,6 +280,8 @@ class TeamEnv(WorldRendering, ParallelEnv):
         self._cycles = 0
         self._visits = [0] * self.n_robots
         self._read_world()
+        if self.sensing:
+            self._sensed, self._inbox = self._knowledge.reset(self._poses)
         letter = self._letter()
         self._verdicts = [m.reset(letter & rm) for m, rm in zip(self._monitors, self._read_masks)]
         if self.render_mode is not None:
@@ -263,6 +292,8 @@ class TeamEnv(WorldRendering, ParallelEnv):
         agents = self.agents
         obs = self._observations(agents)
         infos = {a: self._info(self._index[a]) for a in agents}
+        if self.sensing:
+            self._knowledge_infos(infos)
         return obs, infos
 
     def step(self, actions: dict[str, Any]):
@@ -309,6 +340,8 @@ class TeamEnv(WorldRendering, ParallelEnv):
                     sim.set_state(i, x, y)
                     self._poses[i] = before[i]
                     regions[i] = self._region_at(x, y)
+        if self.sensing:
+            self._sensed, self._inbox = self._knowledge.step([index[a] for a in agents], self._poses)
         letter = self._letter()
         self._cycles += 1
         truncate = self._cycles >= self.max_cycles
@@ -335,6 +368,8 @@ class TeamEnv(WorldRendering, ParallelEnv):
             infos[agent] = self._info(i)
             if done:
                 live[i] = False
+        if self.sensing:
+            self._knowledge_infos(infos)
         obs = self._observations(agents)
         self.agents = [] if truncate else [a for a in agents if live[index[a]]]
         if self._trail is not None:
@@ -415,6 +450,65 @@ class TeamEnv(WorldRendering, ParallelEnv):
             "exact": self._monitors[i].exact,
             "action_failed": False,
         }
+
+    def _make_knowledge(self):
+        """The sensing and communication state (:mod:`._team_knowledge`), built once per env."""
+        from ltl_envs.multiagent._team_knowledge import TeamKnowledge, initial_belief
+        from ltl_envs.world.knowledge import Belief
+
+        sc = self.scenario
+        ws = sc.workspace
+        truths: dict[float, Belief] = {}
+        true_graphs, initial, senses = [], [], []
+        universe = frozenset(ws.propositions)
+        for r in sc.robots:
+            radius = r.spec.radius
+            if radius not in truths:
+                truths[radius] = Belief.from_workspace(ws, radius, sc.stay_weight)
+            true_graphs.append(truths[radius])
+            initial.append(initial_belief(ws, truths[radius], r.knowledge, radius, sc.stay_weight))
+            senses.append((universe if r.knowledge.senses is None else r.knowledge.senses) - r.blind_to)
+        return TeamKnowledge(ws, self.possible_agents, [r.spec.sensing_radius for r in sc.robots], senses,
+                             [r.subscribed for r in sc.robots], initial, true_graphs,
+                             [r.spec.comm_range for r in sc.robots], sc.neighbours)
+
+    def _knowledge_infos(self, infos: dict[str, dict]) -> None:
+        k, sensed, inbox = self._knowledge, self._sensed, self._inbox
+        for agent, info in infos.items():
+            i = self._index[agent]
+            info["sensed"] = sensed[i]
+            info["messages"] = inbox[i]
+            info["messages_received"] = k.received[i]
+            info["messages_sent"] = k.sent[i]
+
+    # ------------------------------------------------------------------ beliefs (Sec. 3.3, 4.2)
+    def initial_belief(self, agent: str):
+        """A fresh copy of ``agent``'s initial :class:`~ltl_envs.world.knowledge.Belief` (before
+        reset's sensing), over the workspace's regions and unqualified propositions."""
+        i = self._agent_index(agent)
+        if self._knowledge is None:
+            self._knowledge = self._make_knowledge()  # built on demand; the env still does not sense
+        return self._knowledge._initial[i].copy()
+
+    def sensed_belief(self, agent: str):
+        """A copy of ``agent``'s sensed belief now (initial belief + its own sensing; no messages)."""
+        i = self._agent_index(agent)
+        if not self.sensing or self.sim is None:
+            raise RuntimeError("sensed_belief needs a sensing env (sensing=True or partial knowledge) after reset()")
+        return self._knowledge.beliefs[i].copy()
+
+    def subscribed(self, agent: str) -> frozenset[str]:
+        """The propositions ``agent`` requests from its neighbours (its task's own, unqualified)."""
+        return self.scenario.robot(agent).subscribed
+
+    def _agent_index(self, agent: str) -> int:
+        i = self._index.get(agent)
+        if i is None:
+            from ltl_envs.errors import UnknownNameError
+
+            raise UnknownNameError(f"no agent {agent!r}{did_you_mean(agent, self.possible_agents)} "
+                                   f"(agents: {', '.join(self.possible_agents)})")
+        return i
 
     # ------------------------------------------------------------------ planner accessors
     def propositions(self, agent: str) -> tuple[str, ...]:
