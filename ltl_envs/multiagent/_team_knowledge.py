@@ -61,22 +61,29 @@ class RegionDistances:
         self._edged = owner_arr[self._starts]
 
     def __call__(self, x: float, y: float) -> np.ndarray:
-        out = np.full(self.n, np.inf)
+        """``(n_regions,)`` distances from (x, y)."""
+        return self.many(np.array([[x, y]], dtype=float))[0]
+
+    def many(self, points: np.ndarray) -> np.ndarray:
+        """``(len(points), n_regions)`` distances from each of ``points`` (an ``(m, 2)`` array)."""
+        m = len(points)
+        out = np.full((m, self.n), np.inf)
         if len(self._edged):
             a, d, starts = self._a, self._d, self._starts
+            x, y = points[:, 0:1], points[:, 1:2]
             qx, qy = x - a[:, 0], y - a[:, 1]
             t = np.clip((qx * d[:, 0] + qy * d[:, 1]) / self._den, 0.0, 1.0)
-            edge = np.minimum.reduceat(np.hypot(qx - t * d[:, 0], qy - t * d[:, 1]), starts)
-            # crossing number of a horizontal ray to the right of (x, y), per region
+            edge = np.minimum.reduceat(np.hypot(qx - t * d[:, 0], qy - t * d[:, 1]), starts, axis=1)
+            # crossing number of a horizontal ray to the right of each point, per region
             ay, by = a[:, 1], a[:, 1] + d[:, 1]
             straddle = (ay > y) != (by > y)
             with np.errstate(divide="ignore", invalid="ignore"):
                 xi = a[:, 0] + (y - ay) / d[:, 1] * d[:, 0]
-            crossings = np.add.reduceat((straddle & (x < xi)).astype(np.int64), starts)
+            crossings = np.add.reduceat((straddle & (x < xi)).astype(np.int64), starts, axis=1)
             inside = (crossings % 2 == 1) | (edge <= _ON_EDGE)
-            out[self._edged] = np.where(inside, 0.0, edge)
+            out[:, self._edged] = np.where(inside, 0.0, edge)
         for k, cx, cy, rad in self._disks:
-            out[k] = max(math.hypot(x - cx, y - cy) - rad, 0.0)
+            out[:, k] = np.maximum(np.hypot(points[:, 0] - cx, points[:, 1] - cy) - rad, 0.0)
         return out
 
 
@@ -118,7 +125,7 @@ class TeamKnowledge:
         self.subscribed = tuple(frozenset(s) for s in subscribed)
         self._initial = list(initial)
         self._true = list(true_graphs)
-        self._range2 = np.asarray([float(c) ** 2 for c in comm_range])
+        self._range2 = [float(c) ** 2 for c in comm_range]
         self._fixed = None if neighbours is None else [
             frozenset(index[j] for j in neighbours.get(a, ())) for a in self.names]
         # passages a robot can perceive: adjacent in the truth or in its initial belief (a belief
@@ -145,12 +152,12 @@ class TeamKnowledge:
         for b in self.beliefs:
             self._facts.append({r: (b.labels[r], frozenset()) for r in b.regions})
             self._log.append([(r, p, True) for r in b.regions for p in sorted(b.labels[r])])
-        self._seen: list[frozenset[str] | None] = [None] * n
+        self._seen: list[bytes | None] = [None] * n        # the seen-region mask, as bytes
         self._anchor = [(math.inf, math.inf)] * n
         self._margin = [0.0] * n
-        self._requested: set[tuple[int, int]] = set()      # (i, j): i has sent its request to j
-        self._cursor: dict[tuple[int, int], int] = {}      # (j, i): j's log position told to i
-        self._told: dict[tuple[int, int], set[tuple[str, str, bool]]] = {}
+        # cursor[j][i]: how far into j's log j has told i (-1: i has not sent j its request yet)
+        self._cursor = [[-1] * n for _ in range(n)]
+        self._told = [[set() for _ in range(n)] for _ in range(n)]   # [j][i]: facts j told i
         self.sent = [0] * n
         self.received = [0] * n
         return self.step(range(n), positions)
@@ -162,28 +169,39 @@ class TeamKnowledge:
         Sensing first, so this step's replies include what was sensed in it."""
         n = len(self.names)
         sensed: list[Sense | None] = [None] * n
+        anchor, margin = self._anchor, self._margin
+        moved = []
         for i in live:
-            sensed[i] = self._sense(i, positions[i][0], positions[i][1])
+            x, y = positions[i][0], positions[i][1]
+            ax, ay = anchor[i]
+            if (x - ax) ** 2 + (y - ay) ** 2 < margin[i] ** 2:
+                sensed[i] = Sense(source=self.names[i])  # the perceived set cannot have changed
+            else:
+                moved.append(i)
+        if moved:
+            points = np.array([positions[i][:2] for i in moved], dtype=float)
+            for i, p, d in zip(moved, points, self._distances.many(points)):
+                sensed[i] = self._sense(i, p, d)
         return sensed, self._talk(list(live), positions)
 
     # ------------------------------------------------------------------ sensing
     def perceived(self, i: int, x: float, y: float) -> frozenset[str]:
-        """Regions meeting robot i's sensing disk at (x, y); updates its recompute margin."""
+        """Regions meeting robot i's sensing disk at (x, y) (``knowledge.perceived_regions``)."""
         d = self._distances(x, y)
-        h = self._radii[i]
-        self._anchor[i] = (x, y)
-        self._margin[i] = float(np.abs(d - h).min()) if len(d) else math.inf
-        names = self._region_names
-        return frozenset(names[k] for k in np.flatnonzero(d <= h).tolist())
+        return frozenset(self._region_names[k] for k in np.flatnonzero(d <= self._radii[i]).tolist())
 
-    def _sense(self, i: int, x: float, y: float) -> Sense:
-        ax, ay = self._anchor[i]
-        if (x - ax) ** 2 + (y - ay) ** 2 < self._margin[i] ** 2:
-            return Sense(source=self.names[i])   # the perceived set cannot have changed
-        seen = self.perceived(i, x, y)
-        if seen == self._seen[i]:
+    def _sense(self, i: int, point: np.ndarray, d: np.ndarray) -> Sense:
+        """Robot i at ``point`` with region distances ``d``: the changes to its sensed belief.
+        Anchors its recompute margin there (distance to the nearest change of the seen set)."""
+        h = self._radii[i]
+        self._anchor[i] = (float(point[0]), float(point[1]))
+        self._margin[i] = float(np.abs(d - h).min()) if len(d) else math.inf
+        inside = d <= h
+        key = inside.tobytes()
+        if key == self._seen[i]:
             return Sense(source=self.names[i])
-        self._seen[i] = seen
+        self._seen[i] = key
+        seen = frozenset(self._region_names[k] for k in np.flatnonzero(inside).tolist())
         report = self.report(i, seen)
         self._learn(i, report)
         return self.beliefs[i].apply(report)
@@ -220,35 +238,36 @@ class TeamKnowledge:
             for i in live:
                 out[i] = sorted(j for j in self._fixed[i] if j in alive)
             return out
-        if len(live) < 2:
-            return out
-        idx = np.asarray(live)
-        p = np.asarray([positions[i][:2] for i in live], dtype=float)
-        d2 = ((p[:, None, :] - p[None, :, :]) ** 2).sum(axis=-1)
-        near = d2 <= self._range2[idx][:, None]
-        np.fill_diagonal(near, False)
-        for a, i in enumerate(live):
-            out[i] = idx[near[a]].tolist()
+        range2 = self._range2
+        for a, i in enumerate(live):   # pure Python: n is small, numpy calls are not free
+            xi, yi = positions[i][0], positions[i][1]
+            for j in live[a + 1:]:
+                d2 = (positions[j][0] - xi) ** 2 + (positions[j][1] - yi) ** 2
+                if d2 <= range2[i]:
+                    out[i].append(j)
+                if d2 <= range2[j]:
+                    out[j].append(i)
+        for near in out:
+            near.sort()
         return out
 
     def _talk(self, live: list[int], positions) -> list[tuple[Reply, ...]]:
         n = len(self.names)
         inbox: list[list[Reply]] = [[] for _ in range(n)]
-        names, subscribed = self.names, self.subscribed
+        names, subscribed, cursor, logs = self.names, self.subscribed, self._cursor, self._log
         for i, near in enumerate(self.neighbours(live, positions)):
             for j in near:
-                if (i, j) not in self._requested:   # j newly i's neighbour: i subscribes once
-                    self._requested.add((i, j))
+                start = cursor[j][i]
+                if start < 0:   # j newly i's neighbour: i subscribes, once per episode
                     self.sent[i] += 1
                     self.received[j] += 1
-                    self._cursor[(j, i)] = 0
-                    self._told[(j, i)] = set()
-                log = self._log[j]
-                start = self._cursor[(j, i)]
+                    start = 0
+                log = logs[j]
                 if start == len(log):
+                    cursor[j][i] = start
                     continue
-                self._cursor[(j, i)] = len(log)
-                told = self._told[(j, i)]
+                cursor[j][i] = len(log)
+                told = self._told[j][i]
                 sub = subscribed[i]
                 new = [f for f in log[start:] if f[1] in sub and f not in told]
                 if not new:
@@ -257,13 +276,16 @@ class TeamKnowledge:
                 facts: dict[str, tuple[set, set]] = {}
                 for r, p, holds in new:
                     facts.setdefault(r, (set(), set()))[0 if holds else 1].add(p)
+                # already only i's subscribed propositions: what Sense.restrict(sub) would keep
                 sense = Sense(tuple((r, frozenset(h), frozenset(f)) for r, (h, f) in sorted(facts.items())),
-                              source=names[j]).restrict(sub)
+                              source=names[j])
                 inbox[i].append(Reply(names[j], names[i], sense))
                 self.sent[j] += 1
                 self.received[i] += 1
-        return [tuple(sorted(box, key=lambda m: names.index(m.sender))) for box in inbox]
+        return [tuple(box) for box in inbox]   # senders in agent order (neighbour lists are sorted)
 
     def requests_sent(self) -> list[Request]:
         """Every request sent so far this episode, in (sender, receiver) order."""
-        return [Request(self.names[i], self.names[j], self.subscribed[i]) for i, j in sorted(self._requested)]
+        n = len(self.names)
+        return [Request(self.names[i], self.names[j], self.subscribed[i])
+                for i in range(n) for j in range(n) if self._cursor[j][i] >= 0]

@@ -108,7 +108,7 @@ def test_single_robot_loader_rejects_team_files():
 def test_team_builtins_are_not_single_robot_builtins():
     from ltl_envs.scenarios import builtin_names
 
-    assert set(team_builtin_names()) == {"FourRobots", "TwoAgents"}
+    assert set(team_builtin_names()) == {"AerialGround", "FourRobots", "TwoAgents"}
     assert not set(team_builtin_names()) & set(builtin_names())
 
 
