@@ -21,10 +21,11 @@ in every robot's initial belief; each robot's own ``knowledge`` gives back one b
 ``obs``) is known. So :attr:`TeamEnv.sensing` is on: ``infos[agent]`` carries ``sensed``,
 ``messages``, ``messages_received`` and ``messages_sent``.
 
-Time: ``dt`` = 1 s (0.1 m and 0.05 m per step) and ``max_cycles`` 3000 (50 simulated
-minutes): an aerial robot's round of the seven bases (≈ 30 m) is about 300 steps, a ground
-robot's trip across the disk 200. Robot–robot collisions are off (the aerial robots fly), and
-every robot is a 0.1 m disk.
+Time: ``dt`` = 0.5 s (0.05 m and 0.025 m per step; the controller's gain 2/s makes 0.5 s the
+largest step at which it settles on a waypoint without overshoot) and ``max_cycles`` 3000
+(25 simulated minutes): an aerial robot's optimal round of the seven bases (≈ 30 m of region
+graph) is about 600 steps, a ground robot's trip across the disk 400. Robot–robot collisions
+are off (the aerial robots fly), and every robot is a 0.1 m disk.
 
 Reconstruction (the thesis text was not available here): the layout, the positions of the
 stations, zones and resources, the counts of nfly/obs/water/food regions, which station and
