@@ -17,6 +17,7 @@ learnt facts since it last talked to that receiver.
 from __future__ import annotations
 
 import math
+from bisect import bisect_right
 from typing import Mapping, Sequence
 
 import numpy as np
@@ -29,6 +30,8 @@ from ltl_envs.world.workspace import Workspace
 __all__ = ["RegionDistances", "TeamKnowledge", "initial_belief"]
 
 _ON_EDGE = 1e-9
+#: re-test at most this many regions one by one after a move; more: one numpy pass from a new anchor
+_MAX_RETESTS = 6
 
 
 class RegionDistances:
@@ -51,6 +54,15 @@ class RegionDistances:
                 b.append(e1)
                 owner.append(k)
         self.n = len(workspace.regions)
+        # per region, for one point at a time: ("disk", cx, cy, r) or its edges (ax, ay, dx, dy, |d|²)
+        self._one: list[tuple] = []
+        for k, r in enumerate(workspace.regions):
+            if isinstance(r.shape, Circle):
+                self._one.append(("disk", r.shape.center[0], r.shape.center[1], r.shape.radius))
+            else:
+                self._one.append(tuple((e0[0], e0[1], e1[0] - e0[0], e1[1] - e0[1],
+                                        (e1[0] - e0[0]) ** 2 + (e1[1] - e0[1]) ** 2 or 1.0)
+                                       for e0, e1 in r.shape.edges()))
         self._a = np.asarray(a, dtype=float).reshape(-1, 2)
         self._d = np.asarray(b, dtype=float).reshape(-1, 2) - self._a
         den = np.einsum("ij,ij->i", self._d, self._d)
@@ -63,6 +75,27 @@ class RegionDistances:
     def __call__(self, x: float, y: float) -> np.ndarray:
         """``(n_regions,)`` distances from (x, y)."""
         return self.many(np.array([[x, y]], dtype=float))[0]
+
+    def one(self, k: int, x: float, y: float) -> float:
+        """Distance from (x, y) to region k, in pure Python (for a few regions: no numpy call)."""
+        edges = self._one[k]
+        if edges[0] == "disk":
+            _, cx, cy, rad = edges
+            return max(math.hypot(x - cx, y - cy) - rad, 0.0)
+        best, inside = math.inf, False
+        for ax, ay, dx, dy, den in edges:
+            qx, qy = x - ax, y - ay
+            t = (qx * dx + qy * dy) / den
+            t = 0.0 if t < 0.0 else (1.0 if t > 1.0 else t)
+            ex, ey = qx - t * dx, qy - t * dy
+            e2 = ex * ex + ey * ey
+            if e2 < best:
+                best = e2
+            by = ay + dy
+            if (ay > y) != (by > y) and x < ax + (y - ay) / dy * dx:
+                inside = not inside
+        d = math.sqrt(best)
+        return 0.0 if inside or d <= _ON_EDGE else d
 
     def many(self, points: np.ndarray) -> np.ndarray:
         """``(len(points), n_regions)`` distances from each of ``points`` (an ``(m, 2)`` array)."""
@@ -136,6 +169,7 @@ class TeamKnowledge:
             for u, v in self._true[i].edges | self._initial[i].edges:
                 adj.setdefault(u, []).append(v)
             self._candidates.append(adj)
+        self._nothing = [Sense(source=a) for a in self.names]   # the (immutable) empty report
         self._label_facts = [{r: (frozenset((truth.labels[r] & univ) | {r}), frozenset(univ - truth.labels[r]))
                               for r in truth.regions}
                              for truth, univ in zip(self._true, self._senses)]
@@ -152,9 +186,11 @@ class TeamKnowledge:
         for b in self.beliefs:
             self._facts.append({r: (b.labels[r], frozenset()) for r in b.regions})
             self._log.append([(r, p, True) for r in b.regions for p in sorted(b.labels[r])])
-        self._seen: list[bytes | None] = [None] * n        # the seen-region mask, as bytes
-        self._anchor = [(math.inf, math.inf)] * n
-        self._margin = [0.0] * n
+        self._seen: list[frozenset[int] | None] = [None] * n   # region indices seen last step
+        self._anchor = [(math.inf, math.inf)] * n            # where the distances were last computed
+        self._gaps: list[list[float]] = [[] for _ in range(n)]   # sorted |d_k - h| at the anchor
+        self._order: list[list[int]] = [[] for _ in range(n)]    # the regions in that order
+        self._at_anchor: list[frozenset[int]] = [frozenset()] * n
         # cursor[j][i]: how far into j's log j has told i (-1: i has not sent j its request yet)
         self._cursor = [[-1] * n for _ in range(n)]
         self._told = [[set() for _ in range(n)] for _ in range(n)]   # [j][i]: facts j told i
@@ -169,19 +205,17 @@ class TeamKnowledge:
         Sensing first, so this step's replies include what was sensed in it."""
         n = len(self.names)
         sensed: list[Sense | None] = [None] * n
-        anchor, margin = self._anchor, self._margin
         moved = []
         for i in live:
-            x, y = positions[i][0], positions[i][1]
-            ax, ay = anchor[i]
-            if (x - ax) ** 2 + (y - ay) ** 2 < margin[i] ** 2:
-                sensed[i] = Sense(source=self.names[i])  # the perceived set cannot have changed
-            else:
+            seen = self._candidate_update(i, positions[i][0], positions[i][1])
+            if seen is None:
                 moved.append(i)
-        if moved:
+            else:
+                sensed[i] = self._sensed(i, seen)
+        if moved:   # one vectorised pass for the robots whose anchor is stale
             points = np.array([positions[i][:2] for i in moved], dtype=float)
             for i, p, d in zip(moved, points, self._distances.many(points)):
-                sensed[i] = self._sense(i, p, d)
+                sensed[i] = self._sensed(i, self._anchor_at(i, float(p[0]), float(p[1]), d))
         return sensed, self._talk(list(live), positions)
 
     # ------------------------------------------------------------------ sensing
@@ -190,19 +224,47 @@ class TeamKnowledge:
         d = self._distances(x, y)
         return frozenset(self._region_names[k] for k in np.flatnonzero(d <= self._radii[i]).tolist())
 
-    def _sense(self, i: int, point: np.ndarray, d: np.ndarray) -> Sense:
-        """Robot i at ``point`` with region distances ``d``: the changes to its sensed belief.
-        Anchors its recompute margin there (distance to the nearest change of the seen set)."""
+    def _anchor_at(self, i: int, x: float, y: float, d: np.ndarray) -> frozenset[int]:
+        """Robot i's seen regions from the distances ``d`` at (x, y); (x, y) becomes its anchor.
+
+        Region k can change sides of the sensing circle only after the robot has moved
+        |d_k − h| from the anchor (distance to a set is 1-Lipschitz), so the gaps, sorted, say which
+        regions to re-test after a move of δ: those with gap ≤ δ."""
         h = self._radii[i]
-        self._anchor[i] = (float(point[0]), float(point[1]))
-        self._margin[i] = float(np.abs(d - h).min()) if len(d) else math.inf
-        inside = d <= h
-        key = inside.tobytes()
-        if key == self._seen[i]:
-            return Sense(source=self.names[i])
-        self._seen[i] = key
-        seen = frozenset(self._region_names[k] for k in np.flatnonzero(inside).tolist())
-        report = self.report(i, seen)
+        gaps = np.abs(d - h)
+        order = np.argsort(gaps, kind="stable")
+        self._anchor[i] = (x, y)
+        self._gaps[i] = gaps[order].tolist()
+        self._order[i] = order.tolist()
+        seen = frozenset(np.flatnonzero(d <= h).tolist())
+        self._at_anchor[i] = seen
+        return seen
+
+    def _candidate_update(self, i: int, x: float, y: float) -> frozenset[int] | None:
+        """Robot i's seen regions at (x, y) from its anchor, re-testing only the regions whose gap
+        is within the move; None when the anchor is stale (moved far, or too many to re-test)."""
+        ax, ay = self._anchor[i]
+        delta = math.hypot(x - ax, y - ay)
+        gaps = self._gaps[i]
+        if not gaps:            # not anchored yet this episode
+            return None
+        if delta < gaps[0]:
+            return self._at_anchor[i]
+        m = bisect_right(gaps, delta)
+        if m > _MAX_RETESTS:
+            return None
+        h, one, base = self._radii[i], self._distances.one, self._at_anchor[i]
+        cand = self._order[i][:m]
+        inside = {k for k in cand if one(k, x, y) <= h}
+        return (base - set(cand)) | inside
+
+    def _sensed(self, i: int, seen: frozenset[int]) -> Sense:
+        """The changes to robot i's sensed belief now that it sees the regions ``seen``."""
+        if seen == self._seen[i]:
+            return self._nothing[i]
+        self._seen[i] = seen
+        names = self._region_names
+        report = self.report(i, frozenset(names[k] for k in seen))
         self._learn(i, report)
         return self.beliefs[i].apply(report)
 

@@ -223,3 +223,13 @@ def test_sensing_argument_is_checked_and_can_be_turned_off():
     assert "sensed" not in infos["r1"] and env.initial_belief("r1") == _env().initial_belief("r1")
     with pytest.raises(RuntimeError):
         env.sensed_belief("r1")
+
+
+def test_region_distance_of_one_point_equals_the_vectorised_pass():
+    ws = Workspace((0, 0, 6, 4), [Region("r", Rect(0, 0, 2, 2)), Region("p", Polygon(((2, 0), (5, 0), (3, 3)))),
+                                  Region("c", Circle((4.5, 3.0), 0.8))])
+    dist = RegionDistances(ws)
+    rng = np.random.default_rng(2)
+    for x, y in rng.uniform([-1, -1], [7, 5], (100, 2)):
+        want = [float(r.shape.distance_many(np.array([[x, y]]))[0]) for r in ws.regions]
+        np.testing.assert_allclose([dist.one(k, x, y) for k in range(3)], want, atol=1e-9)
