@@ -40,6 +40,7 @@ Examples
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Sequence
 
@@ -72,6 +73,7 @@ def region_depth(shape, x: float, y: float) -> float:
     return edge if shape.contains(x, y) else -edge
 
 
+@functools.lru_cache(maxsize=4096)   # shapes are immutable; every robot's membership asks again
 def inradius(shape) -> float:
     """Radius of the largest disk inside ``shape`` (exact for rectangles and disks, sampled for polygons)."""
     if isinstance(shape, Rect):
@@ -81,7 +83,10 @@ def inradius(shape) -> float:
     x0, y0, x1, y1 = shape.bounds
     xs = np.linspace(x0, x1, _SAMPLES)
     ys = np.linspace(y0, y1, _SAMPLES)
-    return max(0.0, max(region_depth(shape, float(x), float(y)) for x in xs for y in ys))
+    # region_depth at every sample in one pass (a per-sample loop took ~0.2 s per polygon)
+    pts = np.column_stack([np.repeat(xs, _SAMPLES), np.tile(ys, _SAMPLES)])
+    edge = shape.edge_distance_many(pts)
+    return max(0.0, float(np.where(shape.contains_many(pts), edge, -edge).max()))
 
 
 class RegionMembership:
