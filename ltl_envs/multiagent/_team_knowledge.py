@@ -7,11 +7,13 @@ sensing, never messages), the facts it knows (what it may publish), and the chan
 <ltl_envs.multiagent.team_env.TeamEnv>` calls :meth:`TeamKnowledge.reset` and
 :meth:`TeamKnowledge.step` with the robots' positions and puts the results in the infos.
 
-Cheap by construction: a robot's perceived region set is recomputed only when it has moved at
-least the distance to the nearest change of that set (the distance to a region is 1-Lipschitz
-in the position, so within that margin no region can enter or leave the sensing disk); the
-sense report is rebuilt only when the set changes; a reply is built only when the sender has
-learnt facts since it last talked to that receiver.
+Cheap by construction: the distance from a robot to a region is 1-Lipschitz in its position, so
+after a move of δ from the point where all distances were last computed (its anchor) only the
+regions whose gap |d_k − h| to the sensing circle is at most δ can have entered or left the disk;
+those few are re-tested in pure Python, and when there are more than :data:`_MAX_RETESTS` the
+robot is re-anchored by one numpy pass shared by all such robots. The sense report is rebuilt only
+when the seen set changes, and a reply only when the sender has learnt facts since it last talked
+to that receiver.
 """
 
 from __future__ import annotations

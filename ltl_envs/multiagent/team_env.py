@@ -125,6 +125,18 @@ class TeamEnv(WorldRendering, ParallelEnv):
     ``label`` (its own label, qualified), ``exact``, ``action_failed`` (always False: team
     scenarios have no action model).
 
+    ## Sensing and communication (thesis Sec. 4.2, eq. 3.17, eq. 4.7–4.8, Alg. 16)
+
+    When some robot's knowledge is partial (:attr:`TeamScenario.partial_knowledge`) or
+    ``sensing=True``, every agent's infos (at reset and every step) also have ``sensed`` (the
+    :class:`~ltl_envs.world.knowledge.Sense` of the changes to its sensed belief: initial belief +
+    its own sensing of the regions within its ``sensing_radius``), ``messages`` (the
+    :class:`~ltl_envs.world.knowledge.Reply` tuples delivered to it this step), and
+    ``messages_sent`` / ``messages_received`` (episode totals of Requests and Replies). Neighbours
+    are the live robots within its ``comm_range``, or the scenario's fixed ``neighbours``.
+    :meth:`initial_belief`, :meth:`sensed_belief` and :meth:`subscribed` give the beliefs and the
+    request of an agent. Full-knowledge envs without ``sensing=True`` have none of these keys.
+
     ## Planner accessors
 
     :meth:`region_graph` (agent's FTS with qualified labels and the scenario's weights),
