@@ -135,7 +135,7 @@ class TeamEnv(WorldRendering, ParallelEnv):
     ``messages_sent`` / ``messages_received`` (episode totals of Requests and Replies). Neighbours
     are the live robots within its ``comm_range``, or the scenario's fixed ``neighbours``.
     :meth:`initial_belief`, :meth:`sensed_belief` and :meth:`subscribed` give the beliefs and the
-    request of an agent. Full-knowledge envs without ``sensing=True`` have none of these keys.
+    request of an agent, :meth:`belief_graph` its FTS on a belief (as :meth:`region_graph`). Full-knowledge envs without ``sensing=True`` have none of these keys.
 
     ## Planner accessors
 
@@ -508,6 +508,34 @@ class TeamEnv(WorldRendering, ParallelEnv):
         if not self.sensing or self.sim is None:
             raise RuntimeError("sensed_belief needs a sensing env (sensing=True or partial knowledge) after reset()")
         return self._knowledge.beliefs[i].copy()
+
+    def belief_graph(self, agent: str, belief=None):
+        """``agent``'s FTS on a belief, in the form of :meth:`region_graph`: its regions only,
+        labels qualified (``r1.goal``) minus its ``blind_to``, the scenario's ``edge_weight`` /
+        ``stay_weight`` (else centre distances), ``graph["initial"]`` its region now (its start
+        region before reset). ``belief`` defaults to its sensed belief (its initial one before
+        reset); on the true workspace's belief it is :meth:`region_graph`."""
+        from ltl_envs.scenarios.team import qualify
+
+        sc = self.scenario
+        r = sc.robot(agent)
+        if belief is None:
+            belief = self.sensed_belief(agent) if self.sensing and self.sim is not None else self.initial_belief(agent)
+        ws = sc.workspace
+        keep = [ws.region_names[k] for k in r.regions]
+        g = belief.region_graph().subgraph(keep).copy()
+        for name in keep:
+            g.nodes[name]["label"] = frozenset(qualify(agent, p) for p in belief.labels[name] - r.blind_to)
+        if sc.edge_weight is not None:
+            for u, v, d in g.edges(data=True):
+                d["weight"] = sc.stay_weight if u == v else sc.edge_weight
+        else:
+            for u in keep:
+                g.edges[u, u]["weight"] = sc.stay_weight
+        here = self.initial_regions()[agent] if self.sim is not None else sc.region_graph(agent).graph["initial"]
+        g.graph["initial"] = here
+        g.graph["agent"] = agent
+        return g
 
     def subscribed(self, agent: str) -> frozenset[str]:
         """The propositions ``agent`` requests from its neighbours (its task's own, unqualified)."""

@@ -233,3 +233,32 @@ def test_region_distance_of_one_point_equals_the_vectorised_pass():
     for x, y in rng.uniform([-1, -1], [7, 5], (100, 2)):
         want = [float(r.shape.distance_many(np.array([[x, y]]))[0]) for r in ws.regions]
         np.testing.assert_allclose([dist.one(k, x, y) for k in range(3)], want, atol=1e-9)
+
+
+def _same_graph(g, h):
+    assert set(g.nodes) == set(h.nodes) and g.graph["initial"] == h.graph["initial"]
+    assert {n: g.nodes[n]["label"] for n in g} == {n: h.nodes[n]["label"] for n in h}
+    assert {(u, v): round(d["weight"], 9) for u, v, d in g.edges(data=True)} == \
+           {(u, v): round(d["weight"], 9) for u, v, d in h.edges(data=True)}
+
+
+def test_belief_graph_of_the_truth_is_the_region_graph():
+    env = parallel_env("four_robots_v0", sensing=True)     # confined robots, edge/stay weights 8/1
+    env.reset(seed=0)
+    for a in env.possible_agents:
+        _same_graph(env.belief_graph(a), env.region_graph(a))
+    two = parallel_env("two_agents_v0")                     # blind_to, centre-distance weights
+    for a in two.possible_agents:
+        _same_graph(two.belief_graph(a), two.region_graph(a))
+
+
+def test_belief_graph_follows_the_sensed_belief():
+    env = _env()
+    env.reset(seed=0)
+    g = env.belief_graph("r1")
+    assert g.nodes["b"]["label"] == {"r1.b"} and g.nodes["d"]["label"] == {"r1.d"}   # believed unlabelled
+    for t in range(60):
+        env.step(_sweep(t, env))
+    assert env.belief_graph("r1").nodes["b"]["label"] == {"r1.b", "r1.goal"}       # sensed on the way
+    assert env.belief_graph("r3", env.initial_belief("r3")).has_edge("b", "c")      # r3 believed no wall
+    assert not env.belief_graph("r3").has_edge("b", "c")                             # and sensed it
