@@ -1,0 +1,146 @@
+"""Where a sweep's jobs run: a local process pool or a Ray cluster. Both hand every finished
+job's outcome (:func:`benchmarks._sweep_jobs.execute`) to ``on_outcome(key, outcome)`` in the
+driver, as soon as it finishes, in completion order; the driver stores it.
+
+- :func:`run_local`: ``concurrent.futures.ProcessPoolExecutor`` over ``workers`` processes, at
+  most ``workers`` jobs in flight (so the jobs in flight are exactly the ones running). A worker
+  that dies (killed, out of memory) breaks the pool (``BrokenProcessPool``): the outcomes already
+  handed over stay stored, the jobs that were in flight are counted one attempt each and
+  resubmitted with the rest to a fresh pool; a job in flight during more than ``max_retries``
+  breaks is reported ``failed`` (and retried by the next run).
+- :func:`run_ray`: ``ray.init(address=...)``, one ``ray.remote`` task per job with
+  ``max_retries`` (Ray resubmits a task whose worker died), results collected with ``ray.wait``
+  as they complete. Ray is imported only here (``pip install "ltl-envs[ray]"``). The workers get
+  this checkout's root on ``PYTHONPATH`` (a ``runtime_env``), so they run the driver's code on a
+  local cluster; on a multi-machine cluster install the same version of ltl-envs on every node.
+"""
+
+from __future__ import annotations
+
+import collections
+import multiprocessing
+import os
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
+from concurrent.futures.process import BrokenProcessPool
+from pathlib import Path
+from typing import Callable
+
+from benchmarks._sweep_jobs import execute, run_job
+
+__all__ = ["run_local", "run_ray", "BACKENDS"]
+
+BACKENDS = ("local", "ray")
+Outcome = dict
+OnOutcome = Callable[[str, Outcome], None]
+
+
+def _death(key: str, attempts: int, what: str) -> Outcome:
+    return {"status": "failed", "metrics": None, "started": None, "finished": None, "seconds": None, "host": None,
+            "error": f"{what} (after {attempts} attempts)"}
+
+
+def run_local(jobs: list[tuple[str, dict]], on_outcome: OnOutcome, *, workers: int | None = None,
+              fn: Callable[[dict], dict] = run_job, max_retries: int = 2) -> dict:
+    """Run ``jobs`` (``(key, params)``) on a local process pool (module docstring).
+
+    Returns ``{"pool_restarts": n, "worker_deaths": jobs lost to a dead worker and resubmitted}``.
+    """
+    workers = max(1, int(workers or os.cpu_count() or 1))
+    methods = multiprocessing.get_all_start_methods()
+    ctx = multiprocessing.get_context("fork" if "fork" in methods else None)  # fork: workers start warm
+    pending = collections.deque(jobs)
+    attempts: collections.Counter = collections.Counter()
+    stats = {"pool_restarts": 0, "worker_deaths": 0}
+    while pending:
+        lost: list[tuple[str, dict]] = []
+        pool = ProcessPoolExecutor(max_workers=min(workers, len(pending)), mp_context=ctx)
+        try:
+            inflight: dict = {}
+            broken = False
+            while pending or inflight:
+                while pending and not broken and len(inflight) < workers:
+                    key, params = pending.popleft()
+                    try:
+                        inflight[pool.submit(execute, fn, params)] = (key, params)
+                    except BrokenProcessPool:
+                        pending.appendleft((key, params))
+                        broken = True
+                if not inflight:
+                    break
+                done, _ = wait(inflight, return_when=FIRST_COMPLETED)
+                for fut in done:
+                    key, params = inflight.pop(fut)
+                    try:
+                        outcome = fut.result()
+                    except BrokenProcessPool:
+                        broken = True
+                        lost.append((key, params))
+                        continue
+                    on_outcome(key, outcome)
+        finally:
+            pool.shutdown(wait=True, cancel_futures=True)
+        if lost:
+            stats["pool_restarts"] += 1
+            stats["worker_deaths"] += len(lost)
+            for key, params in reversed(lost):
+                attempts[key] += 1
+                if attempts[key] > max_retries:
+                    on_outcome(key, _death(key, attempts[key], "the worker process running it died"))
+                else:
+                    pending.appendleft((key, params))
+    return stats
+
+
+def _ray():
+    try:
+        import ray
+    except ImportError:
+        from ltl_envs.errors import MissingDependencyError
+
+        raise MissingDependencyError('--backend ray needs Ray: pip install "ltl-envs[ray]"') from None
+    return ray
+
+
+def run_ray(jobs: list[tuple[str, dict]], on_outcome: OnOutcome, *, address: str | None = None,
+            workers: int | None = None, fn: Callable[[dict], dict] = run_job, max_retries: int = 3) -> dict:
+    """Run ``jobs`` as Ray tasks on the cluster at ``address`` (None: a local Ray started for the
+    run with ``workers`` CPUs). Returns ``{"tasks": n, "failed_tasks": n}``."""
+    ray = _ray()
+    from ltl_envs.errors import ParameterError
+
+    started_here = not ray.is_initialized()
+    if started_here:
+        root = str(Path(__file__).resolve().parent.parent)
+        path = os.pathsep.join(p for p in (root, os.environ.get("PYTHONPATH", "")) if p)
+        kwargs: dict = {"runtime_env": {"env_vars": {"PYTHONPATH": path}}, "log_to_driver": False,
+                        "configure_logging": False}
+        if address is None and workers:
+            kwargs["num_cpus"] = int(workers)
+        try:
+            ray.init(address=address, **kwargs)
+        except (ConnectionError, RuntimeError, ValueError) as exc:
+            raise ParameterError(f"--address {address!r}: cannot connect to a Ray cluster "
+                                 f"({' '.join(str(exc).split())[:300]})") from None
+    stats = {"tasks": 0, "failed_tasks": 0}
+    try:
+        task = ray.remote(max_retries=max_retries, retry_exceptions=False)(execute)
+        refs = {}
+        for key, params in jobs:
+            refs[task.remote(fn, params)] = key
+        stats["tasks"] = len(refs)
+        while refs:
+            done, _ = ray.wait(list(refs), num_returns=1)
+            for ref in done:
+                key = refs.pop(ref)
+                try:
+                    outcome = ray.get(ref)
+                except ray.exceptions.RayError as exc:  # retries exhausted: the worker kept dying
+                    from ltl_envs.cli import one_line
+
+                    stats["failed_tasks"] += 1
+                    outcome = _death(key, max_retries + 1, f"Ray task failed: {one_line(exc)[:300]}")
+                on_outcome(key, outcome)
+    finally:
+        if started_here:
+            ray.shutdown()
+    return stats

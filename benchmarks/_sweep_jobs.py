@@ -1,0 +1,310 @@
+"""One sweep job: make the env, run the agent for the job's episodes, return flat metrics.
+
+:func:`run_job` is what every backend runs in its workers (it must stay importable at module
+level: Ray and the process pool pickle it by reference). A job's parameters are described in
+:mod:`benchmarks._sweep_spec`. Episode ``k`` of a job with seed ``s`` resets the env with the
+``k``-th number of ``numpy.random.SeedSequence(s).generate_state(episodes)`` (so the episodes of
+seeds 0 and 1 never coincide); the random agent's action space and PPO are seeded with ``s``.
+
+Metrics (:data:`METRICS`) are means over the job's episodes of the episode's
+``info["episode_task"]`` (:mod:`ltl_envs.envs.score`, the task score: ``steps``, ``is_success``,
+``violation``, ``satisfied``, ``first_accept_step``, ``accepting_visits``, ``task_cost`` =
+prefix + γ·suffix in steps (eq. 2.10), ``task_cost_m`` in metres) plus ``return`` (sum of
+rewards). A mean skips the episodes where the value is None (e.g. no accepting visit yet) and is
+None when every episode's is. Team envs (PettingZoo): one :class:`~ltl_envs.envs.score.TaskScore`
+per robot, every metric the mean over robots and episodes, ``all_success`` the fraction of
+episodes where every robot succeeded. Planner agents add ``plan_seconds`` (mean wall time of the
+plans the job computed), ``plan_cost``, ``cost_tau``, ``dist_phi`` (eq. 3.8–3.9; summed over a
+team's robots) and ``product_states`` (summed over a team's clusters); online planners
+``plan_history`` (``[[seconds, cost], ...]`` of the last episode). ``peak_mem_mb`` is the peak
+resident memory of the process that ran the job (``resource.getrusage``; in a reused worker
+process this is its high-water mark, which includes earlier jobs). :data:`TIMING_METRICS` differ
+from run to run; every other metric is a function of the job's parameters.
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import resource
+import sys
+import time
+from typing import Any
+
+import numpy as np
+
+__all__ = ["METRICS", "TIMING_METRICS", "run_job", "make_env", "make_agent", "episode_seeds"]
+
+METRICS = ("return", "steps", "is_success", "all_success", "violation", "satisfied", "task_cost", "task_cost_m",
+           "first_accept_step", "accepting_visits", "plan_seconds", "plan_cost", "cost_tau", "dist_phi",
+           "product_states", "peak_mem_mb", "plan_history")
+#: metrics that measure the run rather than the job (excluded when comparing two runs)
+TIMING_METRICS = ("plan_seconds", "peak_mem_mb")
+_SCORE_KEYS = {"steps": "steps", "is_success": "is_success", "violation": "violation", "satisfied": "satisfied",
+               "task_cost": "task_cost_steps", "task_cost_m": "task_cost_m",
+               "first_accept_step": "first_accept_step", "accepting_visits": "accepting_visits"}
+
+
+def episode_seeds(seed: int, episodes: int) -> list[int]:
+    """The reset seeds of a job's episodes (module docstring).
+
+    >>> episode_seeds(0, 2) == episode_seeds(0, 3)[:2], len(set(episode_seeds(0, 3) + episode_seeds(1, 3)))
+    (True, 6)
+    """
+    return [int(x) for x in np.random.SeedSequence(int(seed)).generate_state(int(episodes), dtype=np.uint32)]
+
+
+def make_env(env: dict):
+    """``(env, kind)`` of a job's env parameters: ``gymnasium.make(id, **kwargs)`` (kind ``single``)
+    or ``ltl_envs.multiagent.<name>.parallel_env(**kwargs)`` (kind ``team``)."""
+    kwargs = dict(env.get("kwargs") or {})
+    if "id" in env:
+        import gymnasium
+
+        import ltl_envs  # noqa: F401  (registers the ids)
+
+        return gymnasium.make(env["id"], **kwargs), "single"
+    from ltl_envs.multiagent import parallel_env
+
+    return parallel_env(env["name"], **kwargs), "team"
+
+
+class _RandomTeam:
+    """Uniformly random joint actions, each agent's own copy of its action space seeded from ``seed``."""
+
+    def __init__(self, env, seed: int) -> None:
+        self.spaces = {}
+        for k, a in enumerate(env.possible_agents):
+            self.spaces[a] = copy.deepcopy(env.action_space(a))
+            self.spaces[a].seed(int(seed) + k)
+        self.env, self.plan = env, None
+
+    def reset(self, observations, infos=None) -> None:
+        """Nothing to prepare."""
+
+    def act(self, observations, infos=None) -> dict:
+        return {a: self.spaces[a].sample() for a in self.env.agents}
+
+
+def make_agent(agent: dict, env, kind: str, seed: int):
+    """The agent of a job's agent parameters on ``env`` (``planner`` and ``random``; ``ppo`` trains
+    in :func:`_run_ppo`)."""
+    from planners.agents import PlannerAgent, RandomAgent, TeamPlannerAgent
+
+    name, kwargs = agent["name"], dict(agent.get("kwargs") or {})
+    if name == "planner":
+        return (PlannerAgent if kind == "single" else TeamPlannerAgent)(env, **kwargs)
+    if name == "random":
+        if kwargs:
+            from ltl_envs.errors import ParameterError
+
+            raise ParameterError(f"the random agent takes no kwargs, got {sorted(kwargs)}")
+        return RandomAgent(env, seed=int(seed)) if kind == "single" else _RandomTeam(env, seed)
+    from ltl_envs.errors import UnknownNameError
+
+    raise UnknownNameError(f"make_agent: no agent {name!r} (planner, random; ppo is trained by run_job)")
+
+
+# ---- planner figures -------------------------------------------------------------------------------
+def _plan_figures(agent) -> dict[str, float | None]:
+    plan = getattr(agent, "plan", None)
+    out: dict[str, float | None] = {"plan_cost": None, "cost_tau": None, "dist_phi": None, "product_states": None}
+    if plan is None:
+        return out
+    if hasattr(plan, "agents") and isinstance(plan.agents, dict):  # a TeamPlan
+        members = list(plan.agents.values())
+        out["plan_cost"] = float(sum(p.cost for p in members))
+        out["cost_tau"] = float(sum(p.cost_tau for p in members))
+        out["dist_phi"] = float(sum(p.dist_phi for p in members))
+        sizes = [c.get("product_states") for c in plan.stats.get("clusters", []) if isinstance(c, dict)]
+        sizes = [s for s in sizes if s is not None]
+        out["product_states"] = float(sum(sizes)) if sizes else None
+        return out
+    out["plan_cost"] = float(plan.cost)
+    tau = getattr(plan, "cost_tau", None)
+    out["cost_tau"] = float(tau) if tau is not None else float(plan.cost)
+    dist = getattr(plan, "dist_phi", None)
+    out["dist_phi"] = float(dist) if dist is not None else 0.0
+    states = (getattr(plan, "stats", None) or {}).get("product_states")
+    out["product_states"] = float(states) if states is not None else None
+    return out
+
+
+def _plan_history(agent) -> list | None:
+    """``[[seconds, cost], ...]`` of an online planner (``agent.history`` or ``agent.online.history``)."""
+    for holder in (agent, getattr(agent, "online", None), getattr(agent, "planner", None)):
+        hist = getattr(holder, "history", None) if holder is not None else None
+        if isinstance(hist, (list, tuple)) and all(isinstance(h, (list, tuple)) and len(h) == 2 for h in hist):
+            return [[float(t), float(c)] for t, c in hist]
+    return None
+
+
+class _PlanTracker:
+    """Wall time of every plan an agent computes (a new ``agent.plan`` object after ``reset``)."""
+
+    def __init__(self) -> None:
+        self.seconds: list[float] = []
+        self.figures: list[dict] = []
+        self._last = None
+
+    def after_reset(self, agent) -> None:
+        plan = getattr(agent, "plan", None)
+        if plan is None:
+            return
+        if plan is not self._last:
+            s = (getattr(agent, "stats", None) or {}).get("plan_s")
+            if s is not None:
+                self.seconds.append(float(s))
+            self._last = plan
+        self.figures.append(_plan_figures(agent))
+
+
+# ---- episodes --------------------------------------------------------------------------------------
+def _single_episode(env, agent, seed: int, tracker: _PlanTracker) -> dict:
+    obs, info = env.reset(seed=seed)
+    agent.reset(obs, info)
+    tracker.after_reset(agent)
+    total = 0.0
+    while True:
+        obs, reward, terminated, truncated, info = env.step(agent.act(obs, info))
+        total += float(reward)
+        if terminated or truncated:
+            break
+    score = info.get("episode_task")
+    if score is None:
+        from ltl_envs.errors import ParameterError
+
+        raise ParameterError(f"{env.spec.id if env.spec else env}: the episode ended without "
+                             f"info['episode_task'] (wrap the env in ltl_envs.envs.score.EpisodeTaskInfo)")
+    out = {m: score.get(k) for m, k in _SCORE_KEYS.items()}
+    out["return"] = total
+    return out
+
+
+def _team_episode(env, agent, seed: int, tracker: _PlanTracker) -> dict:
+    from ltl_envs.envs.score import TaskScore
+    from ltl_envs.logic import parse
+
+    obs, infos = env.reset(seed=seed)
+    agent.reset(obs, infos)
+    tracker.after_reset(agent)
+    u = env.unwrapped
+    robots = list(env.possible_agents)
+    scores = {}
+    for a in robots:
+        task = u.tasks[a].combined
+        cosafe = bool(task) and parse(task).syntactic_class == "co-safety"
+        scores[a] = TaskScore(gamma=1.0, cosafe=cosafe)
+        scores[a].reset(position=np.asarray(obs[a]["state"], dtype=float)[:2])
+    returns = {a: 0.0 for a in robots}
+    last = {a: np.asarray(obs[a]["state"], dtype=float)[:2] for a in robots}
+    while env.agents:
+        obs, rewards, _terms, _truncs, infos = env.step(agent.act(obs, infos))
+        for a, info in infos.items():
+            if a in obs:
+                last[a] = np.asarray(obs[a]["state"], dtype=float)[:2]
+            scores[a].record(info, last[a])
+            returns[a] += float(rewards.get(a, 0.0))
+    per = [scores[a].summary() for a in robots]
+    out = {}
+    for m, k in _SCORE_KEYS.items():
+        vals = [p.get(k) for p in per if p.get(k) is not None]
+        out[m] = float(np.mean([float(v) for v in vals])) if vals else None
+    out["return"] = float(np.mean(list(returns.values())))
+    out["all_success"] = float(all(p["is_success"] for p in per))
+    return out
+
+
+def _mean(values: list) -> float | None:
+    vals = [float(v) for v in values if v is not None]
+    return float(np.mean(vals)) if vals else None
+
+
+class _ModelAgent:
+    """A trained stable-baselines3 model as an agent (its mean action)."""
+
+    def __init__(self, model) -> None:
+        self.model, self.plan = model, None
+
+    def reset(self, obs, info=None) -> None:
+        """Nothing to prepare."""
+
+    def act(self, obs, info=None):
+        return self.model.predict(obs, deterministic=True)[0]
+
+
+def _train_ppo(env: dict, kwargs: dict, seed: int):
+    """PPO (``MultiInputPolicy``) trained on :func:`benchmarks.rl.make_env` for ``budget`` steps."""
+    from benchmarks import rl
+    from benchmarks._sweep_spec import PPO_KWARGS
+
+    rl._require_sb3()
+    import torch
+    from stable_baselines3 import PPO
+    from stable_baselines3.common.env_util import make_vec_env
+
+    kw = {**PPO_KWARGS, **kwargs}
+    torch.set_num_threads(1)
+    steps = (env.get("kwargs") or {}).get("max_episode_steps")
+    venv = make_vec_env(lambda: rl.make_env(env["id"], kw["method"], gamma=kw["gamma"], max_episode_steps=steps),
+                        n_envs=int(kw["n_envs"]), seed=int(seed))
+    model = PPO("MultiInputPolicy", venv, n_steps=int(kw["n_steps"]), batch_size=int(kw["batch_size"]),
+                gamma=float(kw["gamma"]), ent_coef=float(kw["ent_coef"]), learning_rate=float(kw["lr"]),
+                seed=int(seed), device="cpu", verbose=0)
+    model.learn(total_timesteps=int(kw["budget"]))
+    venv.close()
+    return model, rl.make_env(env["id"], "raw", max_episode_steps=steps)
+
+
+def run_job(params: dict) -> dict[str, Any]:
+    """The flat metrics of one job (module docstring); raises what the env or agent raises."""
+    seed, episodes = int(params["seed"]), int(params["episodes"])
+    agent_params = params["agent"]
+    if agent_params["name"] == "ppo":
+        model, env = _train_ppo(params["env"], agent_params.get("kwargs") or {}, seed)
+        kind, agent = "single", _ModelAgent(model)
+    else:
+        env, kind = make_env(params["env"])
+        agent = make_agent(agent_params, env, kind, seed)
+    tracker = _PlanTracker()
+    try:
+        run = _single_episode if kind == "single" else _team_episode
+        eps = [run(env, agent, s, tracker) for s in episode_seeds(seed, episodes)]
+    finally:
+        env.close()
+    keys = ("return", "steps", "is_success", "all_success", "violation", "satisfied", "task_cost", "task_cost_m",
+            "first_accept_step", "accepting_visits")
+    out: dict[str, Any] = {k: _mean([e.get(k) for e in eps]) for k in keys}
+    out["plan_seconds"] = _mean(tracker.seconds)
+    for k in ("plan_cost", "cost_tau", "dist_phi", "product_states"):
+        out[k] = _mean([f[k] for f in tracker.figures])
+    out["plan_history"] = _plan_history(agent)
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    out["peak_mem_mb"] = rss / (1024 * 1024) if sys.platform == "darwin" else rss / 1024
+    wanted = params.get("metrics")
+    if wanted:
+        out = {k: out.get(k) for k in wanted}
+    for k, v in out.items():  # the store keeps JSON: no NaN
+        if isinstance(v, float) and not math.isfinite(v):
+            out[k] = None
+    return out
+
+
+def execute(fn, params: dict) -> dict[str, Any]:
+    """Run ``fn(params)`` in a worker: the outcome a backend hands to the driver.
+
+    ``{"status": "done" | "failed", "metrics", "error", "started", "finished", "seconds", "host"}``;
+    an exception in the job becomes a ``failed`` outcome with its one-line text (the driver stores
+    it and a re-run retries it).
+    """
+    import socket
+
+    started, t0 = time.time(), time.perf_counter()
+    try:
+        metrics, status, error = fn(params), "done", None
+    except Exception as exc:  # the job's own failure: reported, never raised into the pool
+        from ltl_envs.cli import one_line
+
+        metrics, status, error = None, "failed", one_line(exc)
+    return {"status": status, "metrics": metrics, "error": error, "started": started, "finished": time.time(),
+            "seconds": time.perf_counter() - t0, "host": socket.gethostname()}
