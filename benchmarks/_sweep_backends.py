@@ -5,9 +5,10 @@ driver, as soon as it finishes, in completion order; the driver stores it.
 - :func:`run_local`: ``concurrent.futures.ProcessPoolExecutor`` over ``workers`` processes, at
   most ``workers`` jobs in flight (so the jobs in flight are exactly the ones running). A worker
   that dies (killed, out of memory) breaks the pool (``BrokenProcessPool``): the outcomes already
-  handed over stay stored, the jobs that were in flight are counted one attempt each and
-  resubmitted with the rest to a fresh pool; a job in flight during more than ``max_retries``
-  breaks is reported ``failed`` (and retried by the next run).
+  handed over stay stored, and the jobs that were in flight are resubmitted with the rest to a
+  fresh pool — each alone first, so that the job whose worker died is identified; a job whose
+  worker died more than ``max_retries`` times is reported ``failed`` (and retried by the next
+  run).
 - :func:`run_ray`: ``ray.init(address=...)``, one ``ray.remote`` task per job with
   ``max_retries`` (Ray resubmits a task whose worker died), results collected with ``ray.wait``
   as they complete. Ray is imported only here (``pip install "ltl-envs[ray]"``). The workers get
@@ -43,33 +44,40 @@ def run_local(jobs: list[tuple[str, dict]], on_outcome: OnOutcome, *, workers: i
               fn: Callable[[dict], dict] = run_job, max_retries: int = 2) -> dict:
     """Run ``jobs`` (``(key, params)``) on a local process pool (module docstring).
 
-    Returns ``{"pool_restarts": n, "worker_deaths": jobs lost to a dead worker and resubmitted}``.
+    A worker death is charged to a job only when it is unambiguous: when the broken pool had one
+    job in flight. When it had several, they are *suspects*: each reruns alone (one job in flight)
+    before the normal pool resumes, so the job that kills its worker is found and charged, and
+    the others are not. Returns ``{"pool_restarts": n, "worker_deaths": jobs lost to a dead
+    worker and resubmitted}``.
     """
     workers = max(1, int(workers or os.cpu_count() or 1))
     methods = multiprocessing.get_all_start_methods()
     ctx = multiprocessing.get_context("fork" if "fork" in methods else None)  # fork: workers start warm
     pending = collections.deque(jobs)
+    suspects: collections.deque = collections.deque()
     attempts: collections.Counter = collections.Counter()
     stats = {"pool_restarts": 0, "worker_deaths": 0}
-    while pending:
+    while pending or suspects:
         lost: list[tuple[str, dict]] = []
-        pool = ProcessPoolExecutor(max_workers=min(workers, len(pending)), mp_context=ctx)
+        pool = ProcessPoolExecutor(max_workers=min(workers, len(pending) + len(suspects)), mp_context=ctx)
         try:
             inflight: dict = {}
             broken = False
-            while pending or inflight:
-                while pending and not broken and len(inflight) < workers:
-                    key, params = pending.popleft()
+            while (pending or suspects or inflight) and not (broken and not inflight):
+                window = 1 if suspects else workers
+                while (pending or suspects) and not broken and len(inflight) < window:
+                    queue = suspects if suspects else pending
+                    key, params = queue.popleft()
                     try:
-                        inflight[pool.submit(execute, fn, params)] = (key, params)
+                        inflight[pool.submit(execute, fn, params)] = (key, params, queue)
                     except BrokenProcessPool:
-                        pending.appendleft((key, params))
+                        queue.appendleft((key, params))
                         broken = True
                 if not inflight:
                     break
                 done, _ = wait(inflight, return_when=FIRST_COMPLETED)
                 for fut in done:
-                    key, params = inflight.pop(fut)
+                    key, params, queue = inflight.pop(fut)
                     try:
                         outcome = fut.result()
                     except BrokenProcessPool:
@@ -82,12 +90,15 @@ def run_local(jobs: list[tuple[str, dict]], on_outcome: OnOutcome, *, workers: i
         if lost:
             stats["pool_restarts"] += 1
             stats["worker_deaths"] += len(lost)
-            for key, params in reversed(lost):
-                attempts[key] += 1
-                if attempts[key] > max_retries:
-                    on_outcome(key, _death(key, attempts[key], "the worker process running it died"))
-                else:
-                    pending.appendleft((key, params))
+            if len(lost) > 1:  # not attributable: rerun each alone
+                suspects.extend(lost)
+                continue
+            key, params = lost[0]
+            attempts[key] += 1
+            if attempts[key] > max_retries:
+                on_outcome(key, _death(key, attempts[key], "the worker process running it died"))
+            else:
+                pending.appendleft((key, params))
     return stats
 
 
