@@ -15,8 +15,9 @@ None when every episode's is. Team envs (PettingZoo): one :class:`~ltl_envs.envs
 per robot, every metric the mean over robots and episodes, ``all_success`` the fraction of
 episodes where every robot succeeded. Planner agents add ``plan_seconds`` (mean wall time of the
 plans the job computed), ``plan_cost``, ``cost_tau``, ``dist_phi`` (eq. 3.8–3.9; summed over a
-team's robots) and ``product_states`` (summed over a team's clusters); online planners
-``plan_history`` (``[[seconds, cost], ...]`` of the last episode). ``peak_mem_mb`` is the peak
+team's robots) and ``product_states`` (summed over a team's clusters); online agents
+(``agent.online``) ``plan_history``: ``[[seconds, cost], ...]`` of the last episode, a team's as
+its total cost over time (:func:`_plan_history`). ``peak_mem_mb`` is the peak
 resident memory of the process that ran the job (``resource.getrusage``; in a reused worker
 process this is its high-water mark, which includes earlier jobs). :data:`TIMING_METRICS` differ
 from run to run; every other metric is a function of the job's parameters.
@@ -131,11 +132,26 @@ def _plan_figures(agent) -> dict[str, float | None]:
 
 
 def _plan_history(agent) -> list | None:
-    """``[[seconds, cost], ...]`` of an online planner (``agent.history`` or ``agent.online.history``)."""
-    for holder in (agent, getattr(agent, "online", None), getattr(agent, "planner", None)):
-        hist = getattr(holder, "history", None) if holder is not None else None
-        if isinstance(hist, (list, tuple)) and all(isinstance(h, (list, tuple)) and len(h) == 2 for h in hist):
-            return [[float(t), float(c)] for t, c in hist]
+    """``[[seconds, plan cost], ...]`` of an online agent's last episode (``agent.plan_history``);
+    None for offline agents. A team's per-robot histories become the team's total: at each time
+    a robot adopted a plan, the sum over robots of the cost of the plan each holds then."""
+    if getattr(agent, "online", False) is not True:
+        return None
+    hist = getattr(agent, "plan_history", None)
+    if isinstance(hist, dict):
+        events = sorted((float(t), str(r), float(c)) for r, h in hist.items() for t, c in h)
+        held: dict[str, float] = {}
+        out: list[list[float]] = []
+        for t, robot, cost in events:
+            held[robot] = cost
+            total = float(sum(held.values()))
+            if out and out[-1][0] == t:
+                out[-1][1] = total
+            else:
+                out.append([t, total])
+        return out
+    if isinstance(hist, (list, tuple)):
+        return [[float(t), float(c)] for t, c in hist]
     return None
 
 
