@@ -371,6 +371,7 @@ def validate_spec(spec: Spec) -> None:
     import gymnasium
 
     import ltl_envs  # noqa: F401  (registers the ids)
+    from ltl_envs.envs.registration import ENTRY_POINT
     from ltl_envs.errors import LtlEnvsError
     from ltl_envs.multiagent import NAMES
 
@@ -387,13 +388,16 @@ def validate_spec(spec: Spec) -> None:
                 raise SpecError(f"unknown Gymnasium id {e['id']!r}{did_you_mean(e['id'], ids)} "
                                 f"(ltl_envs ids: {', '.join(ltl)})", path, f"{where}.id")
             ep = gymnasium.spec(e["id"]).entry_point
-            if isinstance(ep, str) and ep.startswith("ltl_envs."):
-                from ltl_envs.envs.ltl_env import LtlEnv
+            if ep != ENTRY_POINT:
+                raise SpecError(f"{e['id']!r} is not an ltl_envs env (entry point {ep!r}): its episodes "
+                                f"carry no task score; use an ltl_envs/ id or ltl_envs.envs.register_scenario",
+                                path, f"{where}.id")
+            from ltl_envs.envs.ltl_env import LtlEnv
 
-                names, _ = _accepted(LtlEnv.__init__)
-                names = ["scenario"] + names + list(_MAKE_KWARGS)
-                for kw in _combos(e):
-                    _check_names(kw, names, path, f"{where}.kwargs", e["id"])
+            names, _ = _accepted(LtlEnv.__init__)
+            names = ["scenario"] + names + list(_MAKE_KWARGS)
+            for kw in _combos(e):
+                _check_names(kw, names, path, f"{where}.kwargs", e["id"])
             kinds.add("single")
         else:
             if e["name"] not in NAMES:

@@ -62,6 +62,7 @@ def test_structural_errors_name_the_key(data, field, words):
     (_with(envs=[{"id": "ltl_envs/OfficeDeliver-v0"}, {"id": "ltl_envs/Gird-v0"}]), "envs[1].id",
      "unknown Gymnasium id 'ltl_envs/Gird-v0'; did you mean 'ltl_envs/Grid-v0'?"),
     (_with(envs=[{"name": "two_agent_v0"}]), "envs[0].name", "did you mean 'two_agents_v0'?"),
+    (_with(envs=[{"id": "CartPole-v1"}]), "envs[0].id", "is not an ltl_envs env"),
     (_with(envs=[{"id": "ltl_envs/Grid-v0", "grid": {"max_episode_step": [10, 20]}}]),
      "envs[0].kwargs.max_episode_step", "takes no keyword 'max_episode_step'; did you mean 'max_episode_steps'?"),
     (_with(agents=[{"name": "planner", "grid": {"alhpa": [1.0]}}]), "agents[0].kwargs.alhpa",
