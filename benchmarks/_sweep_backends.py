@@ -21,6 +21,7 @@ from __future__ import annotations
 import collections
 import multiprocessing
 import os
+import socket
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from concurrent.futures.process import BrokenProcessPool
 from pathlib import Path
@@ -28,7 +29,7 @@ from typing import Callable
 
 from benchmarks._sweep_jobs import execute, run_job
 
-__all__ = ["run_local", "run_ray", "BACKENDS"]
+__all__ = ["run_local", "run_ray", "check_address", "BACKENDS"]
 
 BACKENDS = ("local", "ray")
 Outcome = dict
@@ -112,6 +113,23 @@ def _ray():
     return ray
 
 
+def check_address(address: str | None) -> None:
+    """Refuse at once a ``host:port`` where nothing listens (``ray.init`` would retry forever);
+    ``None``, ``auto`` and ``ray://`` addresses are left to Ray."""
+    from ltl_envs.errors import ParameterError
+
+    if address is None or address in ("auto", "local") or address.startswith("ray://"):
+        return
+    host, sep, port = address.rpartition(":")
+    if not sep or not port.isdigit():
+        raise ParameterError(f"--address {address!r}: expected HOST:PORT of a Ray head's GCS (or 'auto')")
+    try:
+        socket.create_connection((host or "127.0.0.1", int(port)), timeout=5).close()
+    except OSError as exc:
+        raise ParameterError(f"--address {address!r}: no Ray head answers there ({exc.strerror or exc}); "
+                             f"start one with: ray start --head --port {port}") from None
+
+
 def run_ray(jobs: list[tuple[str, dict]], on_outcome: OnOutcome, *, address: str | None = None,
             workers: int | None = None, fn: Callable[[dict], dict] = run_job, max_retries: int = 3) -> dict:
     """Run ``jobs`` as Ray tasks on the cluster at ``address`` (None: a local Ray started for the
@@ -121,6 +139,7 @@ def run_ray(jobs: list[tuple[str, dict]], on_outcome: OnOutcome, *, address: str
 
     started_here = not ray.is_initialized()
     if started_here:
+        check_address(address)
         root = str(Path(__file__).resolve().parent.parent)
         path = os.pathsep.join(p for p in (root, os.environ.get("PYTHONPATH", "")) if p)
         kwargs: dict = {"runtime_env": {"env_vars": {"PYTHONPATH": path}}, "log_to_driver": False,

@@ -80,9 +80,10 @@ def _validate_args(args: argparse.Namespace) -> None:
             raise MissingDependencyError(f"--export {str(args.export)!r}: Parquet needs pyarrow "
                                          f"(pip install pyarrow); or export to .csv") from None
     if args.backend == "ray":
-        from benchmarks._sweep_backends import _ray
+        from benchmarks._sweep_backends import _ray, check_address
 
         _ray()
+        check_address(args.address)
 
 
 def _peak_mb() -> float:

@@ -237,11 +237,18 @@ def test_a_locked_store_is_a_one_line_error(tmp_path, capsys, wal):
 
 
 def test_bad_arguments_are_refused_before_running(tmp_path, capsys):
+    import socket
+
     spec = write_spec(tmp_path)
+    with socket.socket() as s:  # a port where nothing listens: refused at once (ray.init would retry forever)
+        s.bind(("127.0.0.1", 0))
+        dead = f"127.0.0.1:{s.getsockname()[1]}"
     for argv, words in ((["--workers", "0"], "--workers must be >= 1"),
                         (["--address", "127.0.0.1:1"], "--address is for --backend ray"),
                         (["--export", str(tmp_path / "x.json")], "give a .csv or .parquet"),
-                        (["--db", str(tmp_path)], "is a folder")):
+                        (["--db", str(tmp_path)], "is a folder"),
+                        (["--backend", "ray", "--address", dead], "no Ray head answers there"),
+                        (["--backend", "ray", "--address", "nohost"], "expected HOST:PORT")):
         code = run_command(PROG, sweep.main, [str(spec), "--quiet", *argv])
         err = capsys.readouterr().err
         assert code == 1 and words in err and err.count("\n") == 1, (argv, err)
