@@ -1,0 +1,271 @@
+"""Report a sweep's results store: grouped means with 95% confidence intervals, and figures.
+
+``python -m benchmarks report DB [--out DIR] [--group-by FIELD ...] [--metrics NAME ... | all]
+[--csv PATH] [--no-figures]``
+
+Reads the SQLite store of ``python -m benchmarks sweep`` (table ``jobs``, see
+:mod:`benchmarks._report_store`) read-only and prints one row per group — by default one per
+(env configuration, agent configuration), i.e. the seeds of one configuration pooled — with its
+job counts by status, the mean wall time of its done jobs, and per metric the mean over the done
+jobs with the half-width of the two-sided 95% confidence interval, Student t with n - 1 degrees of
+freedom (``12.3 ±1.4``; one value has no interval: ``12.3 (n=1)``; ``(n=k)`` when only k of the
+done jobs have the metric). ``--group-by`` takes any of ``env`` (id or name with kwargs),
+``env_id`` (without kwargs), ``agent`` (name with kwargs), ``agent_name``, ``seed``, ``episodes``,
+``env.KWARG``, ``agent.KWARG``. ``--csv`` writes the same summaries in long form (one line per
+group and metric: n, mean, half-width, interval).
+
+Figures (``--out``, default ``<DB folder>/<DB stem>_report/``), each only when the store has its
+data (:mod:`benchmarks._report_figures`): per-env metric bars by agent with CI error bars; α/β
+Pareto fronts (cost_τ vs dist_φ, thesis Fig. 3.x / 4.4); plan cost over time of online runs
+(Fig. 4.9); scaling curves (plan seconds and peak memory vs product states, log-log). The paths
+written are listed at the end; a figure kind without data says why it was skipped.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import os
+import sys
+from collections import Counter, defaultdict
+from pathlib import Path
+from typing import Any, Sequence
+
+from benchmarks._harness import Table, header
+from benchmarks._report_stats import CONFIDENCE, Summary, mean_ci, natural_key, short_value
+from benchmarks._report_store import Job, load_jobs
+from ltl_envs.errors import MissingDependencyError, ParameterError, UnknownNameError, did_you_mean
+
+__all__ = ["main", "summarise", "group_value", "DEFAULT_METRICS", "FIELDS"]
+
+#: the table's metrics when ``--metrics`` is not given (those the store has, in this order)
+DEFAULT_METRICS = ("return", "is_success", "violation", "steps", "task_cost", "dist_phi", "plan_seconds")
+#: the fixed ``--group-by`` fields (plus ``env.KWARG`` and ``agent.KWARG``)
+FIELDS = ("env", "env_id", "agent", "agent_name", "seed", "episodes")
+_STATUSES = ("done", "failed")
+
+
+def group_value(job: Job, field: str) -> Any:
+    """The value of one ``--group-by`` field for ``job`` (``None`` for a kwarg it does not set)."""
+    if field == "env":
+        return job.env_label
+    if field == "env_id":
+        return job.env
+    if field == "agent":
+        return job.agent_label
+    if field == "agent_name":
+        return job.agent
+    if field in ("seed", "episodes"):
+        return getattr(job, field)
+    part, _, kwarg = field.partition(".")
+    return (job.env_kwargs if part == "env" else job.agent_kwargs).get(kwarg)
+
+
+def _check_fields(fields: Sequence[str], jobs: Sequence[Job]) -> None:
+    known = set(FIELDS)
+    known |= {f"env.{k}" for j in jobs for k in j.env_kwargs}
+    known |= {f"agent.{k}" for j in jobs for k in j.agent_kwargs}
+    for f in fields:
+        if f not in known:
+            raise UnknownNameError(f"--group-by: unknown field {f!r}{did_you_mean(f, sorted(known))} "
+                                   f"(fields: {', '.join(FIELDS)}, env.KWARG, agent.KWARG for a kwarg "
+                                   f"the store's jobs set)")
+
+
+def _metric_names(jobs: Sequence[Job]) -> list[str]:
+    """Metrics with at least one number in a done job, in first-seen order."""
+    names: dict[str, None] = {}
+    for j in jobs:
+        if j.status == "done":
+            for k, v in j.metrics.items():
+                if v is not None:
+                    names.setdefault(k)
+    return list(names)
+
+
+def _choose_metrics(asked: list[str] | None, jobs: Sequence[Job]) -> list[str]:
+    have = _metric_names(jobs)
+    if not asked:
+        return [m for m in DEFAULT_METRICS if m in have] or have[:len(DEFAULT_METRICS)]
+    if asked == ["all"]:
+        return have
+    every = {k for j in jobs for k in j.metrics}
+    for m in asked:
+        if m not in every:
+            raise UnknownNameError(f"--metrics: no job in the store has metric {m!r}"
+                                   f"{did_you_mean(m, sorted(every))} (metrics: {', '.join(sorted(every)) or 'none'})")
+    return list(dict.fromkeys(asked))
+
+
+def _sort_key(value: Any) -> tuple:
+    if isinstance(value, bool) or value is None:
+        return (2, (str(value),))
+    if isinstance(value, (int, float)):
+        return (0, (float(value),))
+    return (1, natural_key(short_value(value)))
+
+
+def summarise(jobs: Sequence[Job], group_by: Sequence[str], metrics: Sequence[str]) -> list[dict]:
+    """One dict per group, sorted by its field values: ``fields`` (the values), ``status`` (a
+    Counter), ``seconds`` (Summary of the done jobs' wall times) and ``metrics`` (name ->
+    :class:`~benchmarks._report_stats.Summary` over the done jobs)."""
+    groups: dict[tuple, list[Job]] = defaultdict(list)
+    for j in jobs:
+        values = (group_value(j, f) for f in group_by)
+        groups[tuple(short_value(v) if isinstance(v, (dict, list)) else v for v in values)].append(j)
+    out = []
+    for values in sorted(groups, key=lambda vs: tuple(_sort_key(v) for v in vs)):
+        members = groups[values]
+        done = [j for j in members if j.status == "done"]
+        out.append({"fields": values, "status": Counter(j.status for j in members),
+                    "seconds": mean_ci(j.seconds for j in done),
+                    "metrics": {m: mean_ci(j.metrics.get(m) for j in done) for m in metrics}})
+    return out
+
+
+_fmt = Table._fmt  # the suites' number format (3 significant digits, thousands separators)
+
+
+def _cell(s: Summary, done: int) -> str:
+    if s.n == 0:
+        return "-"
+    text = _fmt(s.mean)
+    if s.half is None:
+        return f"{text} (n=1)"
+    text += f" ±{_fmt(s.half)}"
+    return text if s.n == done else f"{text} (n={s.n})"
+
+
+def _print_table(rows: list[dict], group_by: Sequence[str], metrics: Sequence[str]) -> None:
+    others = sorted({k for r in rows for k in r["status"] if k not in _STATUSES})
+    columns = list(group_by) + ["jobs", "done", "failed"] + others + ["job s"] + list(metrics)
+    cells = []
+    for r in rows:
+        st, done = r["status"], r["status"].get("done", 0)
+        cells.append([_fmt(v) if not isinstance(v, str) else v for v in r["fields"]]
+                     + [str(sum(st.values())), str(done), str(st.get("failed", 0))]
+                     + [str(st.get(k, 0)) for k in others]
+                     + [_cell(r["seconds"], done)] + [_cell(r["metrics"][m], done) for m in metrics])
+    widths = [max(len(c), *(len(row[k]) for row in cells)) + 2 for k, c in enumerate(columns)]
+    table = Table(columns, widths)
+    table.print_header()
+    for row in cells:
+        table.add(row)
+
+
+def _write_csv(path: Path, rows: list[dict], group_by: Sequence[str], metrics: Sequence[str]) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    with open(path, "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(list(group_by) + ["jobs", "done", "failed", "metric", "n", "mean", "ci_half", "ci_low", "ci_high"])
+        for r in rows:
+            st = r["status"]
+            base = list(r["fields"]) + [sum(st.values()), st.get("done", 0), st.get("failed", 0)]
+            for m in ["seconds"] + list(metrics):
+                s = r["seconds"] if m == "seconds" else r["metrics"][m]
+                w.writerow(base + [m if m != "seconds" else "job_seconds", s.n,
+                                   "" if s.mean is None else s.mean, "" if s.half is None else s.half,
+                                   "" if s.low is None else s.low, "" if s.high is None else s.high])
+
+
+def _parser() -> argparse.ArgumentParser:
+    from ltl_envs.cli import EXIT_STATUS
+
+    p = argparse.ArgumentParser(prog="python -m benchmarks report", description=__doc__.splitlines()[0],
+                                epilog=EXIT_STATUS)
+    p.add_argument("db", type=Path, metavar="DB", help="the sweep's SQLite store (e.g. results/sweep.sqlite)")
+    p.add_argument("--out", type=Path, default=None, help="folder for the figures (default: <DB stem>_report "
+                                                          "next to DB)")
+    p.add_argument("--group-by", nargs="+", default=["env", "agent"], metavar="FIELD",
+                   help=f"group fields: {', '.join(FIELDS)}, env.KWARG, agent.KWARG (default: env agent)")
+    p.add_argument("--metrics", nargs="+", default=None, metavar="NAME",
+                   help=f"metrics of the table and bar figures, or 'all' (default: those of "
+                        f"{', '.join(DEFAULT_METRICS)} the store has)")
+    p.add_argument("--csv", type=Path, default=None, help="also write the summaries as CSV (long form)")
+    p.add_argument("--no-figures", action="store_true", help="print the table only")
+    return p
+
+
+def _figures(jobs: Sequence[Job], metrics: Sequence[str], out: Path) -> tuple[list[Path], list[str]]:
+    from benchmarks import _report_figures as F
+
+    try:
+        from tqdm import tqdm
+    except ImportError:  # pragma: no cover - tqdm is a dependency of the dev extra
+        def tqdm(it, **_kw):
+            return it
+
+    kinds = [("bars", lambda: F.metric_bars(jobs, metrics, out), "no done job has the table's metrics"),
+             ("pareto", lambda: F.pareto_figures(jobs, out),
+              "needs done jobs with cost_tau and dist_phi at two or more alpha/beta values of one agent"),
+             ("plan_history", lambda: F.plan_history_figures(jobs, out), "no done job has a plan_history (online runs)"),
+             ("scaling", lambda: F.scaling_figures(jobs, out),
+              "needs product_states with plan_seconds or peak_mem_mb at two or more sizes of one env")]
+    written, skipped = [], []
+    for name, draw, why in tqdm(kinds, desc="figures", unit="kind", disable=None, leave=False):
+        paths = draw()
+        written += paths
+        if not paths:
+            skipped.append(f"{name}: {why}")
+    return written, skipped
+
+
+def _writable(folder: Path) -> None:
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise ParameterError(f"--out {str(folder)!r} is not a writable folder ({exc.strerror or exc})") from None
+    if not os.access(folder, os.W_OK):
+        raise ParameterError(f"--out {str(folder)!r} is not a writable folder")
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Print the report of ``DB`` and write its figures; 0 on success (errors are raised)."""
+    args = _parser().parse_args(argv)
+    jobs = load_jobs(args.db)
+    if not jobs:
+        raise ParameterError(f"results store {str(args.db)!r} has no jobs yet; run a sweep into it first")
+    _check_fields(args.group_by, jobs)
+    metrics = _choose_metrics(args.metrics, jobs)
+    out = args.out if args.out is not None else args.db.parent / f"{args.db.stem}_report"
+    if not args.no_figures:
+        try:
+            import matplotlib  # noqa: F401
+        except ImportError:
+            raise MissingDependencyError('the figures need matplotlib: pip install "ltl-envs[plots]" '
+                                         '(or pass --no-figures)') from None
+        _writable(out)
+    if args.csv is not None and args.csv.is_dir():
+        raise ParameterError(f"--csv {str(args.csv)!r} is a folder; give a file name")
+    status = Counter(j.status for j in jobs)
+    rows = summarise(jobs, args.group_by, metrics)
+    print(header("report"))
+    print(f"store {args.db}: {len(jobs)} jobs (" + ", ".join(f"{k} {v}" for k, v in sorted(status.items()))
+          + f"), {len(rows)} groups by {' '.join(args.group_by)}")
+    _print_table(rows, args.group_by, metrics)
+    print(f"± = half-width of the {CONFIDENCE:.0%} confidence interval of the mean over the group's done "
+          f"jobs (seeds), Student t with n-1 degrees of freedom; (n=1): one value, no interval; "
+          f"(n=k): only k done jobs have the metric; '-': none has it.")
+    if args.csv is not None:
+        _write_csv(args.csv, rows, args.group_by, metrics)
+        print(f"wrote {args.csv}")
+    if not args.no_figures:
+        written, skipped = _figures(jobs, metrics, out)
+        for line in skipped:
+            print(f"no figure: {line}")
+        print(f"wrote {len(written)} figures" + (":" if written else ""))
+        for p in written:
+            print(f"  {p}")
+    failed = [j for j in jobs if j.status == "failed"]
+    if failed:
+        errors = Counter((j.error or "no error text").splitlines()[0][:160] for j in failed)
+        print(f"{len(failed)} failed jobs; errors:")
+        for text, n in errors.most_common(5):
+            print(f"  {n} x {text}")
+    return 0
+
+
+if __name__ == "__main__":
+    from ltl_envs.cli import run_command
+
+    sys.exit(run_command("python -m benchmarks report", main, sys.argv[1:]))
