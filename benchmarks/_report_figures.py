@@ -171,8 +171,12 @@ def pareto_figures(jobs: Sequence[Job], out: Path) -> list[Path]:
                     label="α/β configurations")
         ax.plot([xy[i][0] for i in front], [xy[i][1] for i in front], "o-", color="tab:red",
                 label="non-dominated (Pareto front)")
-        for (lab, _, _), (x, y) in zip(pts, xy):
-            ax.annotate(lab, (x, y), textcoords="offset points", xytext=(4, 4), fontsize=7)
+        at: dict = defaultdict(list)  # configurations with the same means share one annotation
+        for (lab, _, _), p in zip(pts, xy):
+            at[p].append(lab)
+        for (x, y), labs in at.items():
+            text = "\n".join(labs[:4] + ([f"+{len(labs) - 4} more"] if len(labs) > 4 else []))
+            ax.annotate(text, (x, y), textcoords="offset points", xytext=(4, 4), fontsize=6)
         ax.set_xlabel("cost_τ (plan cost, eq. 3.8)")
         ax.set_ylabel("dist_φ (violation distance, eq. 3.9)")
         ax.set_title(f"{env}\n{agent}: cost_τ vs dist_φ over α/β", fontsize=9)

@@ -1,0 +1,305 @@
+"""``python -m benchmarks report``: statistics against independent references, figures only with
+their data, exact Pareto fronts, one-line errors for bad stores, exit codes.
+
+Stores are built here directly with sqlite3 following the schema of issue 12 (synthetic rows with
+known values), so these tests do not depend on the sweep command.
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import math
+import sqlite3
+import statistics
+
+import numpy as np
+import pytest
+
+from benchmarks.__main__ import main as bench_main
+from benchmarks._report_stats import mean_ci, pareto_front
+from benchmarks._report_store import load_jobs
+from benchmarks.report import summarise
+from benchmarks._report_figures import pareto_points
+from ltl_envs.errors import ParameterError
+
+SCHEMA = ("CREATE TABLE jobs(key TEXT PRIMARY KEY, spec TEXT, params TEXT NOT NULL, metrics TEXT, "
+          "status TEXT NOT NULL, started REAL, finished REAL, seconds REAL, host TEXT, code_version TEXT, "
+          "error TEXT)")
+
+# t quantiles t_{0.975, df} from the closed forms of the Student-t CDF (no scipy):
+# df = 1 (Cauchy): F(t) = 1/2 + atan(t)/pi            -> t = tan(0.475 pi)
+# df = 2:          F(t) = 1/2 + t / (2 sqrt(2 + t^2))  -> t^2 = 2 * 0.95^2 / (1 - 0.95^2)
+T975 = {1: math.tan(0.475 * math.pi), 2: math.sqrt(2 * 0.95**2 / (1 - 0.95**2))}
+
+
+def _t975_numeric(df: int) -> float:
+    """t_{0.975, df} by integrating the Student-t density (trapezoid rule) and bisection."""
+    c = math.gamma((df + 1) / 2) / (math.sqrt(df * math.pi) * math.gamma(df / 2))
+    x = np.linspace(0.0, 40.0, 400_001)
+    pdf = c * (1 + x**2 / df) ** (-(df + 1) / 2)
+    cdf = 0.5 + np.concatenate([[0.0], np.cumsum((pdf[1:] + pdf[:-1]) / 2 * np.diff(x))])
+    return float(np.interp(0.975, cdf, x))
+
+
+def _store(path, rows, *, wal=True):
+    """Write ``rows`` = [(env, env_kwargs, agent, agent_kwargs, seed, metrics | None, status)]."""
+    con = sqlite3.connect(path)
+    if wal:
+        con.execute("PRAGMA journal_mode=WAL")
+    con.execute(SCHEMA)
+    for k, (env, ekw, agent, akw, seed, metrics, status) in enumerate(rows):
+        kind = "name" if "/" not in env else "id"
+        params = {"env": {kind: env, "kwargs": ekw}, "agent": {"name": agent, "kwargs": akw},
+                  "seed": seed, "episodes": 2}
+        con.execute("INSERT INTO jobs VALUES (?,?,?,?,?,?,?,?,?,?,?)",
+                    (f"key{k:05d}", "test", json.dumps(params), None if metrics is None else json.dumps(metrics),
+                     status, 0.0, 1.0, 1.0 + k, "host", "v", "ParameterError: boom" if status == "failed" else None))
+    con.commit()
+    con.close()
+    return path
+
+
+OFFICE = "ltl_envs/OfficeDeliver-v0"
+RETURNS = {"planner": [3.0, 5.0, 10.0], "random": [1.0, 2.0]}
+
+
+def _basic_rows():
+    rows = [(OFFICE, {}, a, {}, s, {"return": v, "is_success": float(a == "planner"), "steps": 100.0 + s,
+                                     "dist_phi": None}, "done")
+            for a, vals in RETURNS.items() for s, v in enumerate(vals)]
+    rows.append((OFFICE, {}, "random", {}, 7, None, "failed"))
+    rows.append(("ltl_envs/Grid-v0", {}, "planner", {}, 0, {"return": 4.0, "steps": 50.0}, "done"))
+    return rows
+
+
+# ---- statistics ------------------------------------------------------------------------------------
+def test_t_quantile_references_agree():
+    for df, t in T975.items():
+        assert _t975_numeric(df) == pytest.approx(t, rel=2e-3)
+
+
+@pytest.mark.parametrize("values", [[3.0, 5.0, 10.0], [1.0, 2.0], [-2.5, 0.0, 7.25], [4.0] * 3])
+def test_mean_ci_matches_independent_computation(values):
+    n = len(values)
+    s = mean_ci(values)
+    assert s.n == n and s.mean == pytest.approx(statistics.fmean(values), abs=1e-12)
+    t = T975[n - 1]
+    assert s.half == pytest.approx(t * statistics.stdev(values) / math.sqrt(n), abs=1e-12)
+    assert (s.low, s.high) == pytest.approx((s.mean - s.half, s.mean + s.half))
+
+
+def test_mean_ci_ten_seeds_against_numeric_quantile():
+    rng = np.random.default_rng(3)
+    values = list(rng.normal(2.0, 1.5, size=10))
+    s = mean_ci(values)
+    assert s.half == pytest.approx(_t975_numeric(9) * np.std(values, ddof=1) / math.sqrt(10), rel=2e-3)
+
+
+def test_mean_ci_single_value_has_no_interval_and_none_is_skipped():
+    s = mean_ci([None, 7.0, None])
+    assert (s.n, s.mean, s.half, s.low) == (1, 7.0, None, None)
+    assert mean_ci([]).n == 0 and mean_ci([None]).mean is None
+
+
+# ---- Pareto fronts ---------------------------------------------------------------------------------
+def _brute_front(points):
+    def dominated(i):
+        return any(q[0] <= points[i][0] and q[1] <= points[i][1] and q != points[i] for q in points)
+    return {i for i in range(len(points)) if not dominated(i)}
+
+
+def test_pareto_front_is_exactly_the_non_dominated_set():
+    rng = np.random.default_rng(12)
+    for trial in range(300):
+        n = int(rng.integers(1, 12))
+        pts = [(float(x), float(y)) for x, y in rng.integers(0, 5, size=(n, 2))]  # many ties
+        front = pareto_front(pts)
+        assert set(front) == _brute_front(pts), pts
+        assert len(front) == len(set(front))
+        xs = [pts[i][0] for i in front]
+        assert xs == sorted(xs)
+
+
+def test_pareto_points_average_over_seeds_per_alpha_beta(tmp_path):
+    rows = []
+    truth = {1.0: (0.0, 2.0), 10.0: (5.0, 1.5), 30.0: (17.0, 1.0)}
+    for a, (c, d) in truth.items():
+        for s, noise in enumerate((-1.0, 0.0, 1.0)):
+            rows.append(("ltl_envs/OfficeInfeasible-v0", {}, "planner", {"alpha": a, "method": "full"}, s,
+                         {"cost_tau": c + noise, "dist_phi": d}, "done"))
+    rows.append(("ltl_envs/OfficeInfeasible-v0", {}, "planner", {"alpha": 99.0, "method": "full"}, 0,
+                 {"cost_tau": None, "dist_phi": 3.0}, "done"))  # no cost_tau: not a point
+    jobs = load_jobs(_store(tmp_path / "p.sqlite", rows))
+    (family, pts), = pareto_points(jobs).items()
+    assert family == ("OfficeInfeasible-v0", "planner method=full")
+    assert [lab for lab, _, _ in pts] == ["α=1", "α=10", "α=30"]
+    assert [(c.mean, d.mean) for _, c, d in pts] == [truth[a] for a in (1.0, 10.0, 30.0)]
+    assert pts[0][1].half == pytest.approx(T975[2] * 1.0 / math.sqrt(3))
+
+
+# ---- the table ----------------------------------------------------------------------------------
+def test_summarise_groups_counts_and_means(tmp_path):
+    jobs = load_jobs(_store(tmp_path / "s.sqlite", _basic_rows()))
+    rows = {r["fields"]: r for r in summarise(jobs, ["env", "agent"], ["return", "steps", "dist_phi"])}
+    assert set(rows) == {("OfficeDeliver-v0", "planner"), ("OfficeDeliver-v0", "random"), ("Grid-v0", "planner")}
+    rnd = rows[("OfficeDeliver-v0", "random")]
+    assert rnd["status"] == {"done": 2, "failed": 1}
+    assert rnd["metrics"]["return"].mean == 1.5
+    assert rnd["metrics"]["return"].half == pytest.approx(T975[1] * statistics.stdev([1.0, 2.0]) / math.sqrt(2))
+    assert rnd["metrics"]["dist_phi"].n == 0
+    pooled = {r["fields"]: r for r in summarise(jobs, ["agent_name"], ["return"])}
+    assert pooled[("planner",)]["metrics"]["return"].mean == pytest.approx(statistics.fmean([3, 5, 10, 4]))
+
+
+def test_cli_prints_means_with_intervals(tmp_path, capsys):
+    db = _store(tmp_path / "s.sqlite", _basic_rows())
+    assert bench_main(["report", str(db), "--no-figures", "--metrics", "return", "steps"]) == 0
+    out = capsys.readouterr().out
+    lines = {tuple(line.split()[:2]): line for line in out.splitlines() if "v0" in line and "store" not in line}
+    planner = lines[("OfficeDeliver-v0", "planner")]
+    half = T975[2] * statistics.stdev(RETURNS["planner"]) / math.sqrt(3)
+    assert f"6.00 ±{half:.2f}" in planner                       # mean 6, half-width 8.96
+    assert planner.split()[2:5] == ["3", "3", "0"]              # jobs, done, failed
+    assert lines[("OfficeDeliver-v0", "random")].split()[2:5] == ["3", "2", "1"]
+    grid = lines[("Grid-v0", "planner")]
+    assert "4.00 (n=1)" in grid and "50.0 (n=1)" in grid        # one seed: no interval
+    assert "1 failed jobs" in out and "ParameterError: boom" in out
+
+
+def test_cli_csv_long_form(tmp_path, capsys):
+    db = _store(tmp_path / "s.sqlite", _basic_rows())
+    csv_path = tmp_path / "out" / "summary.csv"
+    assert bench_main(["report", str(db), "--no-figures", "--metrics", "return", "--csv", str(csv_path)]) == 0
+    import csv
+
+    rows = list(csv.DictReader(open(csv_path)))
+    r = next(r for r in rows if r["agent"] == "planner" and r["env"] == "OfficeDeliver-v0" and r["metric"] == "return")
+    assert (int(r["n"]), float(r["mean"])) == (3, 6.0)
+    assert float(r["ci_high"]) - float(r["ci_low"]) == pytest.approx(2 * float(r["ci_half"]))
+
+
+# ---- figures only when the data is there -----------------------------------------------------------
+def _pngs(folder):
+    paths = sorted(p.name for p in folder.glob("*.png"))
+    for p in folder.glob("*.png"):
+        assert p.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    return paths
+
+
+def test_figures_only_bars_without_sweep_data(tmp_path, capsys):
+    db = _store(tmp_path / "s.sqlite", _basic_rows())
+    assert bench_main(["report", str(db), "--out", str(tmp_path / "fig")]) == 0
+    assert _pngs(tmp_path / "fig") == ["bars_Grid-v0.png", "bars_OfficeDeliver-v0.png"]
+    out = capsys.readouterr().out
+    for kind in ("pareto", "plan_history", "scaling"):
+        assert f"no figure: {kind}:" in out
+    assert str(tmp_path / "fig" / "bars_Grid-v0.png") in out
+
+
+def test_figures_for_alpha_sweep_online_runs_and_scaling(tmp_path, capsys):
+    rows = []
+    for a in (1.0, 10.0, 100.0):
+        for s in range(2):
+            rows.append(("ltl_envs/OfficeInfeasible-v0", {}, "planner", {"alpha": a}, s,
+                         {"cost_tau": 10.0 * math.log10(a), "dist_phi": 2.0 - math.log10(a) / 2,
+                          "plan_history": [[0.0, 30.0], [1.0, 25.0]] if a == 1.0 else None}, "done"))
+    for r in (2, 4, 8):
+        rows.append(("team_grid_v0", {"n_robots": r}, "planner", {}, 0,
+                     {"product_states": 48.0 * r, "plan_seconds": 0.01 * r, "peak_mem_mb": 100.0 + r}, "done"))
+    rows.append(("team_grid_v0", {"n_robots": 16}, "planner", {}, 0, None, "failed"))
+    db = _store(tmp_path / "s.sqlite", rows)
+    assert bench_main(["report", str(db), "--metrics", "cost_tau"]) == 0
+    out_dir = tmp_path / "s_report"                             # the default: next to the DB
+    names = _pngs(out_dir)
+    assert "pareto_OfficeInfeasible-v0_planner.png" in names
+    assert "plan_history_OfficeInfeasible-v0.png" in names
+    assert "scaling_team_grid_v0.png" in names
+    assert "no figure:" not in capsys.readouterr().out
+
+
+def test_scaling_needs_two_sizes_and_pareto_two_configurations(tmp_path, capsys):
+    rows = [("team_grid_v0", {"n_robots": 4}, "planner", {}, s,
+             {"product_states": 192.0, "plan_seconds": 0.01, "peak_mem_mb": 100.0}, "done") for s in range(3)]
+    rows += [("ltl_envs/OfficeInfeasible-v0", {}, "planner", {"alpha": 5.0}, 0,
+              {"cost_tau": 1.0, "dist_phi": 1.0}, "done")]
+    db = _store(tmp_path / "s.sqlite", rows)
+    assert bench_main(["report", str(db), "--out", str(tmp_path / "f")]) == 0
+    assert not [n for n in _pngs(tmp_path / "f") if not n.startswith("bars_")]
+
+
+# ---- bad stores, read-only, exit codes -------------------------------------------------------------
+def _one_line_error(capsys, argv):
+    assert bench_main(argv) == 1
+    err = capsys.readouterr().err.strip()
+    assert "Traceback" not in err and len(err.splitlines()) == 1, err
+    return err
+
+
+def test_bad_stores_are_one_line_errors(tmp_path, capsys):
+    assert "does not exist" in _one_line_error(capsys, ["report", str(tmp_path / "nope.sqlite")])
+    assert "not a file" in _one_line_error(capsys, ["report", str(tmp_path)])
+    text = tmp_path / "notes.sqlite"
+    text.write_text("this is not a database\n" * 100)
+    assert "not a readable SQLite database" in _one_line_error(capsys, ["report", str(text)])
+    corrupt = _store(tmp_path / "corrupt.sqlite", _basic_rows(), wal=False)
+    data = bytearray(corrupt.read_bytes())
+    data[4096:] = b"\x07" * (len(data) - 4096)              # page 2 on: garbage
+    corrupt.write_bytes(bytes(data))
+    err = _one_line_error(capsys, ["report", str(corrupt)])
+    assert "corrupt.sqlite" in err
+    other = tmp_path / "other.sqlite"
+    con = sqlite3.connect(other)
+    con.execute("CREATE TABLE results(x)")
+    con.commit()
+    con.close()
+    assert "no 'jobs' table" in _one_line_error(capsys, ["report", str(other)])
+    old = tmp_path / "old.sqlite"
+    con = sqlite3.connect(old)
+    con.execute("CREATE TABLE jobs(key TEXT PRIMARY KEY, params TEXT)")
+    con.commit()
+    con.close()
+    assert "lacks column(s) metrics, status, seconds" in _one_line_error(capsys, ["report", str(old)])
+    empty = _store(tmp_path / "empty.sqlite", [])
+    assert "has no jobs" in _one_line_error(capsys, ["report", str(empty)])
+    bad = _store(tmp_path / "badjson.sqlite", _basic_rows())
+    con = sqlite3.connect(bad)
+    con.execute("UPDATE jobs SET params = '{not json' WHERE key = 'key00001'")
+    con.commit()
+    con.close()
+    assert "job 'key00001'" in _one_line_error(capsys, ["report", str(bad)])
+
+
+def test_locked_store_is_a_clear_error(tmp_path):
+    db = _store(tmp_path / "locked.sqlite", _basic_rows(), wal=False)
+    holder = sqlite3.connect(db)
+    holder.execute("BEGIN EXCLUSIVE")
+    try:
+        with pytest.raises(ParameterError, match="is locked by another process"):
+            load_jobs(db, timeout=0.05)
+    finally:
+        holder.rollback()
+        holder.close()
+    assert len(load_jobs(db)) == len(_basic_rows())
+
+
+def test_report_does_not_write_the_store(tmp_path, capsys):
+    db = _store(tmp_path / "s.sqlite", _basic_rows())
+    before = hashlib.sha256(db.read_bytes()).hexdigest()
+    assert bench_main(["report", str(db), "--out", str(tmp_path / "f")]) == 0
+    assert hashlib.sha256(db.read_bytes()).hexdigest() == before
+    con = sqlite3.connect(f"file:{db}?mode=ro", uri=True)
+    assert con.execute("SELECT count(*) FROM jobs").fetchone()[0] == len(_basic_rows())
+    con.close()
+
+
+def test_exit_codes(tmp_path, capsys):
+    db = _store(tmp_path / "s.sqlite", _basic_rows())
+    assert bench_main(["report", str(db), "--no-figures"]) == 0
+    assert bench_main(["report"]) == 2                                   # DB missing: usage
+    assert bench_main(["report", str(db), "--bogus"]) == 2
+    capsys.readouterr()
+    err = _one_line_error(capsys, ["report", str(db), "--group-by", "agent.alhpa"])
+    assert "unknown field 'agent.alhpa'" in err
+    assert "did you mean 'return'" in _one_line_error(capsys, ["report", str(db), "--metrics", "retrun"])
+    assert bench_main(["report", str(db), "--no-figures", "--group-by", "env_id", "seed"]) == 0
