@@ -165,12 +165,13 @@ def pareto_figures(jobs: Sequence[Job], out: Path) -> list[Path]:
         plt = _pyplot()
         xy = [(c.mean, d.mean) for _, c, d in pts]
         front = pareto_front(xy)
-        fig, ax = plt.subplots(figsize=(5.5, 4.2))
+        fig, ax = plt.subplots(figsize=(6.5, 5))
         ax.errorbar([p[0] for p in xy], [p[1] for p in xy], xerr=_err([c for _, c, _ in pts]),
                     yerr=_err([d for _, _, d in pts]), fmt="o", color="0.6", ecolor="0.8", capsize=3,
                     label="α/β configurations")
-        ax.plot([xy[i][0] for i in front], [xy[i][1] for i in front], "o-", color="tab:red",
+        ax.plot([xy[i][0] for i in front], [xy[i][1] for i in front], "o-", color="tab:red", zorder=3,
                 label="non-dominated (Pareto front)")
+        ax.margins(0.15)
         at: dict = defaultdict(list)  # configurations with the same means share one annotation
         for (lab, _, _), p in zip(pts, xy):
             at[p].append(lab)
@@ -230,6 +231,18 @@ def scaling_series(jobs: Sequence[Job]) -> dict[str, dict[str, dict[str, list[tu
     return out
 
 
+def _label_short_log_axis(ax) -> None:
+    """Five labelled, evenly spaced (in log) ticks on a log y axis spanning less than a decade,
+    which matplotlib would leave with one label or none."""
+    from matplotlib.ticker import FixedLocator, FuncFormatter, NullLocator
+
+    low, high = ax.get_ylim()
+    if low > 0 and high / low < 10:
+        ax.yaxis.set_major_locator(FixedLocator([low * (high / low) ** (k / 4) for k in range(5)]))
+        ax.yaxis.set_major_formatter(FuncFormatter(lambda v, _: f"{v:.3g}"))
+        ax.yaxis.set_minor_locator(NullLocator())
+
+
 def scaling_figures(jobs: Sequence[Job], out: Path) -> list[Path]:
     """``scaling_<env>.png`` per env of :func:`scaling_series`: one log-log panel per metric."""
     written = []
@@ -249,6 +262,7 @@ def scaling_figures(jobs: Sequence[Job], out: Path) -> list[Path]:
                 ax.plot([x for x, _ in per[m]], [y for _, y in per[m]], "o-", color=f"C{k % 10}", label=agent)
             ax.set_xscale("log")
             ax.set_yscale("log")
+            _label_short_log_axis(ax)
             ax.set_xlabel("product states")
             ax.set_ylabel(lab)
             ax.legend(fontsize=7)
