@@ -21,6 +21,7 @@ from ltl_envs.logic.buchi import Buchi
 
 if TYPE_CHECKING:
     from ltl_envs.scenarios.schema import Scenario
+    from ltl_envs.world.knowledge import Belief
 
 __all__ = ["LtlEnv", "load_env_scenario", "GENERATORS"]
 
@@ -255,6 +256,8 @@ class LtlEnv(WorldRendering, gymnasium.Env):
         translate_budget: Mapping[str, Any] | None = None,
         labels: str = "footprint",
         task_gamma: float = 1.0,
+        sensing: bool | None = None,
+        observe_belief: bool = False,
     ) -> None:
         from ltl_envs.world.robot import DYNAMICS
         from ltl_envs.world.sim import check_dt, check_substeps
@@ -340,6 +343,13 @@ class LtlEnv(WorldRendering, gymnasium.Env):
             "automaton": spaces.MultiBinary(self.automaton_size),
             "marks": spaces.MultiBinary(self.automaton_size),
         })
+        from ltl_envs.envs.sensing import make_sensing  # issue 11: truth vs belief, what the robot senses
+
+        self._sensing = make_sensing(sc, sensing, observe_belief)
+        self._observe_belief = bool(observe_belief)
+        if self._observe_belief:
+            self.observation_space = spaces.Dict({**self.observation_space.spaces,
+                                                  **self._sensing.observation_spaces()})
         if self._actions:
             n_choice = 1 + len(self._actions)
             choice = (spaces.Discrete(n_choice) if self.n_robots == 1
@@ -440,7 +450,11 @@ class LtlEnv(WorldRendering, gymnasium.Env):
             self._trail.append(self.sim.states()[:, :2].copy())
         if self.render_mode == "human":
             self.render()
-        return self._get_obs(), self._get_info()
+        sensed = None if self._sensing is None else self._sensing.reset(self._positions()[0])
+        info = self._get_info()
+        if sensed is not None:
+            info["sensed"] = sensed
+        return self._get_obs(), info
 
     def step(self, action):
         """Apply the action for ``dt``, read the new letter, advance the monitor, reward."""
@@ -510,6 +524,8 @@ class LtlEnv(WorldRendering, gymnasium.Env):
         if self.render_mode == "human":
             self.render()
         info = self._get_info()
+        if self._sensing is not None:  # issue 11: the changes of the robot's sensed belief
+            info["sensed"] = self._sensing.update(positions[0])
         self.task_score.record(info, positions)  # issue 10: the episode's task score
         if terminated:
             info["episode_task"] = summary = self.task_score.summary()
@@ -577,7 +593,10 @@ class LtlEnv(WorldRendering, gymnasium.Env):
             st = self.sim.states()
             st[:, 2] = (st[:, 2] + math.pi) % _TWO_PI - math.pi
             state = st.astype(np.float32)
-        return {"state": state, "label": arr.copy(), "automaton": auto.copy(), "marks": marks.copy()}
+        obs = {"state": state, "label": arr.copy(), "automaton": auto.copy(), "marks": marks.copy()}
+        if self._observe_belief:
+            obs.update(self._sensing.observation())
+        return obs
 
     def _verdict_entry(self, v: Verdict) -> tuple[np.ndarray, np.ndarray, tuple]:
         """(S_t indicator, O_t indicator, sorted S_t) of a verdict, built once per tracker state."""
@@ -609,6 +628,16 @@ class LtlEnv(WorldRendering, gymnasium.Env):
             "exact": self.monitor.exact,
             "action_failed": self._action_failed,
         }
+
+    def initial_belief(self) -> "Belief":
+        """A fresh copy of the robot's initial :class:`~ltl_envs.world.knowledge.Belief` (the
+        scenario's ``[knowledge]``, before any sensing; the workspace itself under full knowledge)."""
+        if self._sensing is not None:
+            return self._sensing.initial.copy()
+        if self.n_robots != 1:
+            raise ParameterError(f"initial_belief() is a single robot's; {self.scenario.name!r} has "
+                                 f"{self.n_robots} robots (team envs: TeamEnv.initial_belief(agent))")
+        return self.scenario.knowledge.belief(self.scenario.workspace, self.scenario.robot.radius)
 
     # ------------------------------------------------------------------ rendering
     def _render_robots(self):

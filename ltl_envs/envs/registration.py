@@ -56,6 +56,9 @@ BUILTIN_ENVS: dict[str, dict] = {
     "OfficeInfeasible": {"scenario": "OfficeInfeasible"},
     "Surveillance": {"scenario": "Surveillance"},
     "PickDrop": {"scenario": "PickDrop"},
+    # partially-known workspaces (issue 11): the env senses, info["sensed"] carries what is new
+    "SurveillanceUnknown": {"scenario": "SurveillanceUnknown"},
+    "OfficeBlockedDoor": {"scenario": "OfficeBlockedDoor"},
 }
 
 #: id name -> (generator name, default scenario_kwargs); make(..., scenario_kwargs={...}) for others

@@ -31,6 +31,7 @@ from ltl_envs.errors import (
 )
 from ltl_envs.scenarios.schema import ActionSpec, Scenario, StartSpec, TaskSpec
 from ltl_envs.world.geometry import Circle, Obstacle, Polygon, Rect, Region, Wall
+from ltl_envs.world.knowledge import KnowledgeSpec
 from ltl_envs.world.robot import DYNAMICS, RobotSpec
 from ltl_envs.world.workspace import Workspace
 
@@ -61,7 +62,7 @@ _NAME_RE = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
 _RESERVED = frozenset({"true", "false", "xor"})
 
 _TOP = ("name", "description", "extends", "max_episode_steps", "dt", "workspace", "robots", "task",
-        "actions", "internal")
+        "actions", "internal", "knowledge")
 _WORKSPACE = ("bounds", "partition", "regions", "walls", "obstacles", "boundary", "boundary_thickness",
               "extra_props")
 _SHAPE_KEYS = ("rect", "circle", "polygon")
@@ -73,6 +74,7 @@ _ROBOT = ("name", "start", "heading", "radius", "max_speed", "max_turn_rate", "d
 _TASK = ("formula", "hard", "soft")
 _ACTION = ("name", "cost", "requires", "effects")
 _INTERNAL = ("props", "initial")
+_KNOWLEDGE = ("walls", "obstacles", "labels", "senses")
 
 
 def builtin_names() -> tuple[str, ...]:
@@ -448,6 +450,7 @@ def scenario_from_dict(data: dict, *, path: str | None = None) -> Scenario:
         max_episode_steps=max_steps,
         dt=dt,
         starts=starts if any(s.regions for s in starts) else (),
+        knowledge=_knowledge(ctx, data.get("knowledge", {}), workspace, len(robots)),
     )
     check_task(task, scenario.propositions, ctx=ctx)
     return scenario
@@ -484,25 +487,8 @@ def _workspace(ctx: _Ctx, w: dict) -> Workspace:
                 raise ctx.error(f"workspace.regions[{k}].props",
                                 f"{p!r} is the name of another region; a region's name labels only itself")
 
-    walls = []
-    for k, wl in enumerate(ctx.array(w.get("walls", []), "workspace.walls")):
-        f = f"workspace.walls[{k}]"
-        ctx.keys(ctx.table(wl, f), _WALL, f, required=("a", "b"))
-        a, bb = ctx.point(wl["a"], f"{f}.a"), ctx.point(wl["b"], f"{f}.b")
-        if a == bb:
-            raise ctx.error(f, f"wall has zero length (a = b = {_fmt(list(a))})")
-        walls.append(Wall(a, bb, ctx.number(wl.get("thickness", 0.05), f"{f}.thickness", nonneg=True)))
-
-    obstacles = []
-    onames: set[str] = set()
-    for k, o in enumerate(ctx.array(w.get("obstacles", []), "workspace.obstacles")):
-        f = f"workspace.obstacles[{k}]"
-        ctx.keys(ctx.table(o, f), _OBSTACLE, f, required=("name",))
-        oname = ctx.string(o["name"], f"{f}.name")
-        if oname in onames:
-            raise ctx.error(f"{f}.name", f"obstacle name {oname!r} is used twice")
-        onames.add(oname)
-        obstacles.append(Obstacle(oname, ctx.shape(o, f, "obstacle")))
+    walls = _walls(ctx, w.get("walls", []), "workspace.walls")
+    obstacles = _obstacles(ctx, w.get("obstacles", []), "workspace.obstacles")
 
     boundary = None
     if "boundary" in w:
@@ -519,6 +505,78 @@ def _workspace(ctx: _Ctx, w: dict) -> Workspace:
     except WorkspaceError as exc:
         sub = getattr(exc, "field", None)
         raise ctx.error(f"workspace.{sub}" if sub else "workspace", str(exc)) from None
+
+
+def _walls(ctx: _Ctx, raw: Any, field: str) -> list[Wall]:
+    walls = []
+    for k, wl in enumerate(ctx.array(raw, field)):
+        f = f"{field}[{k}]"
+        ctx.keys(ctx.table(wl, f), _WALL, f, required=("a", "b"))
+        a, bb = ctx.point(wl["a"], f"{f}.a"), ctx.point(wl["b"], f"{f}.b")
+        if a == bb:
+            raise ctx.error(f, f"wall has zero length (a = b = {_fmt(list(a))})")
+        walls.append(Wall(a, bb, ctx.number(wl.get("thickness", 0.05), f"{f}.thickness", nonneg=True)))
+    return walls
+
+
+def _obstacles(ctx: _Ctx, raw: Any, field: str) -> list[Obstacle]:
+    obstacles = []
+    onames: set[str] = set()
+    for k, o in enumerate(ctx.array(raw, field)):
+        f = f"{field}[{k}]"
+        ctx.keys(ctx.table(o, f), _OBSTACLE, f, required=("name",))
+        oname = ctx.string(o["name"], f"{f}.name")
+        if oname in onames:
+            raise ctx.error(f"{f}.name", f"obstacle name {oname!r} is used twice")
+        onames.add(oname)
+        obstacles.append(Obstacle(oname, ctx.shape(o, f, "obstacle")))
+    return obstacles
+
+
+def _knowledge(ctx: _Ctx, raw: Any, ws: Workspace, n_robots: int) -> KnowledgeSpec:
+    """The robot's initial belief (``[knowledge]``, thesis Sec. 3.3) as edits to the true workspace."""
+    kt = ctx.table(raw, "knowledge")
+    ctx.keys(kt, _KNOWLEDGE, "knowledge")
+    if n_robots != 1 and kt:
+        raise ctx.error("knowledge", f"[knowledge] is the belief of a single robot, but this scenario has "
+                                     f"{n_robots} robots; a team file gives each robot its own")
+    walls = tuple(_walls(ctx, kt["walls"], "knowledge.walls")) if "walls" in kt else None
+    obstacles = tuple(_obstacles(ctx, kt["obstacles"], "knowledge.obstacles")) if "obstacles" in kt else None
+    known = set(ws.propositions)
+    names = ws.region_names
+
+    def declared(p: str, f: str) -> str:
+        if p not in known:
+            raise ctx.error(f, f"{p!r} is no proposition of the workspace (no region or workspace.extra_props "
+                               f"defines it){did_you_mean(p, known)}", ScenarioPropositionError)
+        return p
+
+    labels: dict[str, frozenset[str]] = {}
+    for region, props in ctx.table(kt.get("labels", {}), "knowledge.labels").items():
+        f = f"knowledge.labels.{region}"
+        if region not in names:
+            raise ctx.error(f, f"no region named {region!r}{did_you_mean(region, names)}")
+        believed = [declared(p, f"{f}[{k}]") for k, p in enumerate(ctx.props(props, f))]
+        for k, p in enumerate(believed):
+            if p in names and p != region:
+                raise ctx.error(f"{f}[{k}]", f"{p!r} is the name of another region; a region's name labels "
+                                             f"only itself")
+        labels[region] = frozenset(believed)
+    senses = None
+    if "senses" in kt:
+        listed = ctx.props(kt["senses"], "knowledge.senses")
+        for k, p in enumerate(listed):
+            declared(p, f"knowledge.senses[{k}]")
+            if p in listed[:k]:
+                raise ctx.error(f"knowledge.senses[{k}]", f"{p!r} is listed twice")
+        senses = frozenset(listed)
+    spec = KnowledgeSpec(walls, obstacles, labels, senses)
+    try:
+        spec.believed_workspace(ws)
+    except WorkspaceError as exc:
+        sub = getattr(exc, "field", None)
+        raise ctx.error(f"knowledge.{sub}" if sub else "knowledge", f"the believed workspace: {exc}") from None
+    return spec
 
 
 def _actions(ctx: _Ctx, raw: Any, region_props: set[str], internal: list[str]) -> tuple[ActionSpec, ...]:

@@ -44,7 +44,7 @@ loader, and the README's copy against this one). Lengths in m, angles in rad, ti
 | `robots[].max_speed` | number | `1.0` | speed bound per action component, m/s |
 | `robots[].max_turn_rate` | number | `2.0` | turn-rate bound of the unicycle, rad/s |
 | `robots[].dynamics` | string | `"single_integrator"` | or `"unicycle"` (eq. 2.11) |
-| `robots[].sensing_radius` | number | `1.0` | validated (≥ 0) but not used yet, m |
+| `robots[].sensing_radius` | number | `1.0` | radius h of the sensing disk: each step the robot perceives the regions it meets (Sec. 3.3, `[knowledge]`), m |
 | `robots[].comm_range` | number | `5.0` | validated (≥ 0) but not used yet, m |
 | `task.formula` | LTL | one part required | the task (non-empty) |
 | `task.hard` | LTL | none | hard part of a hard/soft task (Sec. 3.3), instead of formula |
@@ -55,6 +55,15 @@ loader, and the README's copy against this one). Lengths in m, angles in rad, ti
 | `actions[].effects` | {prop = bool} | `{}` | internal props set (true) or cleared (false) |
 | `internal.props` | [proposition] | `[]` | internal-state propositions (Sec. 3.4) |
 | `internal.initial` | [proposition] | `[]` | which of them hold at reset |
+| `knowledge.walls[].a` | [x, y] | required | one end of a wall the robot believes in: `knowledge.walls` replaces the true walls in its belief (`[]`: it believes there are none; left out: the true ones) |
+| `knowledge.walls[].b` | [x, y] | required | the other end, m |
+| `knowledge.walls[].thickness` | number | `0.05` | wall thickness, m |
+| `knowledge.obstacles[].name` | string | required | an obstacle the robot believes in: `knowledge.obstacles` replaces the true obstacles in its belief (`[]`: none) |
+| `knowledge.obstacles[].rect` | as for regions | one shape required | a solid rectangle |
+| `knowledge.obstacles[].circle` | as for regions | one shape required | a solid disk |
+| `knowledge.obstacles[].polygon` | as for regions | one shape required | a solid simple polygon |
+| `knowledge.labels` | {region = [proposition]} | `{}` | the believed props of those regions (their own name is added); regions not named: the true ones |
+| `knowledge.senses` | [proposition] | all | the workspace propositions the robot's sensor can tell |
 <!-- /fields -->
 
 Starts: ``start = [x, y]`` is a fixed position (with ``heading``, default 0). ``start = "r1"`` or
@@ -118,6 +127,22 @@ no ``..`` out of it), or a built-in scenario by its bare name (``extends = "Offi
 scenarios share ``builtin/_office.toml`` this way. Chains are at most 16 files long, files nest at
 most 32 levels deep, and files are UTF-8.
 
+Knowledge (thesis Sec. 3.3): the workspace tables are the *truth*, which the trace, rewards and
+monitor follow. A top-level ``[knowledge]`` table states what a single robot believes at the start,
+as edits to the truth: ``walls`` / ``obstacles`` replace the true ones in its belief, ``labels``
+gives the believed propositions of some regions, ``senses`` the propositions its sensor can tell.
+Left out, the robot knows everything (:class:`~ltl_envs.world.knowledge.KnowledgeSpec`). With
+partial knowledge the env senses (``LtlEnv(sensing=...)``): every step the robot perceives the
+regions meeting its disk of radius ``sensing_radius`` and the passages between them, and
+``info["sensed"]`` carries what is new. The built-in ``SurveillanceUnknown``::
+
+    extends = "Surveillance.toml"
+    name = "SurveillanceUnknown"
+
+    [knowledge]
+    walls = []                 # believes there are no walls ...
+    labels = { s6 = [] }       # ... and that s6 is not the dangerous a4
+
 Infeasible tasks: a task may only use propositions that a region, ``workspace.extra_props``,
 ``internal.props`` or an action defines, so that typos are caught (``did you mean 'kitchen'?``).
 To state a task that cannot be satisfied because nothing carries a proposition, declare the
@@ -137,6 +162,7 @@ import dataclasses
 from dataclasses import dataclass, field
 
 from ltl_envs.errors import UnknownNameError, did_you_mean
+from ltl_envs.world.knowledge import KnowledgeSpec
 from ltl_envs.world.robot import RobotSpec
 from ltl_envs.world.workspace import Workspace
 
@@ -239,6 +265,8 @@ class Scenario:
     #: ``starts[i]``: how robot i starts; robots past the end of ``starts`` (all, if it is empty)
     #: start at their fixed ``RobotSpec.start``
     starts: tuple[StartSpec, ...] = ()
+    #: what the robot believes at the start (``[knowledge]``; default: the workspace as it is)
+    knowledge: KnowledgeSpec = field(default_factory=KnowledgeSpec)
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "starts", tuple(self.starts))

@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING, Iterable, Mapping, Sequence
 
 import numpy as np
 
-from ltl_envs.errors import UnknownNameError
+from ltl_envs.errors import UnknownNameError, UnknownPropositionError, did_you_mean
 
 if TYPE_CHECKING:
     import networkx as nx
@@ -132,9 +132,13 @@ class Belief:
 
     def apply(self, sense: Sense) -> Sense:
         """Fold ``sense`` into this belief; return only the facts that changed it (same source)."""
+        for r, _, _ in sense.labels:  # every name first: a bad report changes nothing
+            self._check(r)
+        for u, v in sense.edges | sense.no_edges:
+            self._check(u)
+            self._check(v)
         changed = []
         for r, holds, fails in sense.labels:
-            self._check(r)
             old = self.labels[r]
             new_holds = holds - old
             new_fails = fails & old
@@ -143,9 +147,6 @@ class Belief:
                 changed.append((r, new_holds, new_fails))
         added = frozenset(p for p in sense.edges if p not in self.edges)
         removed = frozenset(p for p in sense.no_edges if p in self.edges)
-        for p in added | removed:
-            self._check(p[0])
-            self._check(p[1])
         self.edges |= added
         self.edges -= removed
         return Sense(tuple(changed), added, removed, sense.source)
@@ -200,9 +201,15 @@ class KnowledgeSpec:
 
         if self.complete:
             return truth
-        for name in self.labels:
+        known = set(truth.propositions)
+        for name, props in self.labels.items():
             if name not in truth.region_names:
-                raise UnknownNameError(f"knowledge names region {name!r}, which the workspace does not have")
+                raise UnknownNameError(f"knowledge names region {name!r}, which the workspace does not have"
+                                       f"{did_you_mean(name, truth.region_names)}")
+            unknown = sorted(set(props) - known)
+            if unknown:  # sensing could never correct a proposition the workspace does not define
+                raise UnknownPropositionError(f"knowledge labels region {name!r} with {unknown[0]!r}, which the "
+                                              f"workspace does not define{did_you_mean(unknown[0], known)}")
         regions = [Region(r.name, r.shape, self.labels.get(r.name, r.props)) for r in truth.regions]
         return Workspace(truth.bounds, regions, truth.walls if self.walls is None else self.walls,
                          truth.obstacles if self.obstacles is None else self.obstacles, truth.partition,
@@ -220,14 +227,17 @@ def perceived_regions(workspace: "Workspace", position: Sequence[float], radius:
 
 
 def perceive(truth: "Workspace", true_graph: Belief, position: Sequence[float], radius: float,
-             senses: Iterable[str] | None = None, believed: Belief | None = None, source: str = "") -> Sense:
+             senses: Iterable[str] | None = None, believed: Belief | None = None, source: str = "", *,
+             seen: Sequence[str] | None = None) -> Sense:
     """What a robot at ``position`` with sensing radius ``radius`` perceives (eq. 3.17).
 
     For every region meeting the disk: the propositions of ``senses`` (default: all the workspace's)
     that hold there and those that do not; for every pair of perceived regions adjacent in
     ``true_graph`` (the truth's :class:`Belief`, built once) or in ``believed``: passable or not.
+    ``seen``: the perceived regions, if the caller has them already (``perceived_regions``).
     """
-    seen = perceived_regions(truth, position, radius)
+    if seen is None:
+        seen = perceived_regions(truth, position, radius)
     universe = frozenset(truth.propositions if senses is None else senses)
     labels = []
     for r in seen:

@@ -27,7 +27,7 @@ def _table(text: str) -> dict[str, list[str]]:
 
 def _loader_fields() -> set[str]:
     """Every dotted field the loader accepts, from its key tuples."""
-    out = set(loader._TOP) - {"workspace", "robots", "task", "actions", "internal"}
+    out = set(loader._TOP) - {"workspace", "robots", "task", "actions", "internal", "knowledge"}
     out |= {f"workspace.{k}" for k in loader._WORKSPACE} - {"workspace.regions", "workspace.walls",
                                                               "workspace.obstacles", "workspace.boundary"}
     out |= {f"workspace.regions[].{k}" for k in loader._REGION}
@@ -38,6 +38,9 @@ def _loader_fields() -> set[str]:
     out |= {f"task.{k}" for k in loader._TASK}
     out |= {f"actions[].{k}" for k in loader._ACTION}
     out |= {f"internal.{k}" for k in loader._INTERNAL}
+    out |= {f"knowledge.{k}" for k in loader._KNOWLEDGE} - {"knowledge.walls", "knowledge.obstacles"}
+    out |= {f"knowledge.walls[].{k}" for k in loader._WALL}
+    out |= {f"knowledge.obstacles[].{k}" for k in loader._OBSTACLE}
     return out
 
 
@@ -46,7 +49,7 @@ def test_schema_table_is_the_loaders_fields():
     accepted = _loader_fields()
     assert documented == accepted, (f"undocumented: {sorted(accepted - documented)}; "
                                     f"documented but not accepted: {sorted(documented - accepted)}")
-    assert len(accepted) == 42
+    assert len(accepted) == 51
 
 
 def test_readme_table_is_the_schema_table():
@@ -60,8 +63,9 @@ def test_every_row_has_type_default_and_meaning():
 
 def test_unused_fields_say_so():
     rows = _table(schema.__doc__)
-    for field in ("robots[].sensing_radius", "robots[].comm_range"):
+    for field in ("robots[].comm_range",):
         assert "not used yet" in rows[field][2]
+    assert "not used" not in rows["robots[].sensing_radius"][2]  # single-robot sensing (issue 11)
 
 
 def _defaults_from_table() -> dict[str, str]:
