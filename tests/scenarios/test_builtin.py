@@ -14,7 +14,7 @@ NAMES = builtin_names()
 
 def test_builtin_names():
     assert set(NAMES) == {"OfficeDeliver", "OfficeDeliverTwo", "OfficeDeliverAssigned", "OfficePatrol",
-                          "OfficeInfeasible", "Surveillance", "PickDrop"}
+                          "OfficeInfeasible", "Surveillance", "PickDrop", "SurveillanceUnknown", "OfficeBlockedDoor"}
 
 
 @pytest.mark.parametrize("name", NAMES)
@@ -26,15 +26,16 @@ def test_builtin_loads(name):
     for part in sc.task.texts.values():
         assert parse(part).props <= set(sc.propositions)
     # every built-in starts in one region (sampled there on reset); the nominal pose is its centre
-    expected = {"Surveillance": "s9", "PickDrop": "r3"}.get(name, "r1")
+    expected = {"Surveillance": "s9", "SurveillanceUnknown": "s9", "PickDrop": "r3"}.get(name, "r1")
     assert [s.regions for s in sc.starts] == [(expected,)] and sc.starts[0].heading is None
     x, y = sc.robot.start
     assert (x, y) == sc.workspace.center(expected)
     assert sc.workspace.region_names[sc.workspace.region_at(x, y)] == expected
-    # every region reachable from the start region in the region graph
+    # every region reachable from the start region in the region graph (OfficeBlockedDoor walls off r2)
     g = sc.workspace.region_graph(sc.robot.radius)
     start = sc.workspace.region_names[sc.workspace.region_at(x, y)]
-    assert nx.descendants(g, start) | {start} == set(g.nodes)
+    walled_off = {"OfficeBlockedDoor": {"r2"}}.get(name, set())
+    assert set(g.nodes) - (nx.descendants(g, start) | {start}) == walled_off
 
 
 @pytest.mark.parametrize("name", NAMES)
