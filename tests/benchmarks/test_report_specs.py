@@ -26,10 +26,11 @@ def test_the_four_specs_are_there():
 
 
 @pytest.mark.parametrize("path", sorted(SPECS.glob("*.toml")), ids=lambda p: p.name)
-def test_every_spec_loads_through_the_sweep_parser(path):
-    from benchmarks._sweep_spec import expand, load_spec
+def test_every_spec_loads_and_validates_through_the_sweep_parser(path):
+    from benchmarks._sweep_spec import expand, load_spec, validate_spec
 
     spec = load_spec(path)
+    validate_spec(spec)  # every id, module, agent and kwarg against the real envs and agents
     jobs = expand(spec, version="test")
     assert spec.name == path.stem and jobs
     assert len({j.key for j in jobs}) == len(jobs)
