@@ -142,7 +142,7 @@ def _print_table(rows: list[dict], group_by: Sequence[str], metrics: Sequence[st
     cells = []
     for r in rows:
         st, done = r["status"], r["status"].get("done", 0)
-        cells.append([_fmt(v) if not isinstance(v, str) else v for v in r["fields"]]
+        cells.append(["-" if v is None else short_value(v) for v in r["fields"]]
                      + [str(sum(st.values())), str(done), str(st.get("failed", 0))]
                      + [str(st.get(k, 0)) for k in others]
                      + [_cell(r["seconds"], done)] + [_cell(r["metrics"][m], done) for m in metrics])

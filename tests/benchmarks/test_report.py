@@ -303,3 +303,18 @@ def test_exit_codes(tmp_path, capsys):
     assert "unknown field 'agent.alhpa'" in err
     assert "did you mean 'return'" in _one_line_error(capsys, ["report", str(db), "--metrics", "retrun"])
     assert bench_main(["report", str(db), "--no-figures", "--group-by", "env_id", "seed"]) == 0
+
+
+def test_group_by_a_kwarg_pools_the_other_kwargs(tmp_path, capsys):
+    rows = [("ltl_envs/OfficeInfeasible-v0", {}, "planner", {"alpha": a, "method": m}, s,
+             {"dist_phi": d + s}, "done")
+            for a, d in ((1.0, 2.0), (30.0, 1.0)) for m in ("full", "on-the-fly") for s in range(2)]
+    db = _store(tmp_path / "s.sqlite", rows)
+    assert bench_main(["report", str(db), "--no-figures", "--group-by", "agent.alpha",
+                       "--metrics", "dist_phi"]) == 0
+    lines = [line.split() for line in capsys.readouterr().out.splitlines()]
+    table = {cells[0]: cells for cells in lines if cells and cells[0] in ("1", "30")}
+    assert table["1"][1:4] == ["4", "4", "0"] and table["30"][1:4] == ["4", "4", "0"]  # methods pooled
+    # columns: alpha, jobs, done, failed, "job s" (mean, ±half), dist_phi (mean, ±half); n = 4
+    half = _t975_numeric(3) * statistics.stdev([2.0, 3.0, 2.0, 3.0]) / math.sqrt(4)
+    assert table["1"][6:8] == ["2.50", f"±{half:.3f}"] and table["30"][6] == "1.50"
