@@ -318,3 +318,30 @@ def test_group_by_a_kwarg_pools_the_other_kwargs(tmp_path, capsys):
     # columns: alpha, jobs, done, failed, "job s" (mean, ±half), dist_phi (mean, ±half); n = 4
     half = _t975_numeric(3) * statistics.stdev([2.0, 3.0, 2.0, 3.0]) / math.sqrt(4)
     assert table["1"][6:8] == ["2.50", f"±{half:.3f}"] and table["30"][6] == "1.50"
+
+
+def test_report_of_a_real_sweep(tmp_path, capsys):
+    """The sweep's own store, end to end: the relaxed office plans of α = 1 and α = 30 are
+    (cost_τ, dist_φ) = (0, 2) and (17, 1) (cost 2α vs 17 + α), the same for both seeds."""
+    from benchmarks.sweep import run_sweep
+
+    spec = tmp_path / "tiny.toml"
+    spec.write_text('name = "tiny"\nseeds = [0, 1]\nepisodes = 1\n[[envs]]\nid = "ltl_envs/OfficeInfeasible-v0"\n'
+                    'kwargs = { max_episode_steps = 30 }\n[[agents]]\nname = "planner"\n'
+                    'grid = { alpha = [1.0, 30.0] }\n[[agents]]\nname = "random"\n')
+    db = tmp_path / "tiny.sqlite"
+    assert run_sweep(spec, db=db, workers=1)["done"] == 6
+    capsys.readouterr()
+    assert bench_main(["report", str(db), "--out", str(tmp_path / "f"), "--metrics", "steps", "cost_tau",
+                       "dist_phi"]) == 0
+    out = capsys.readouterr().out
+    rows = {k: next(line.split() for line in out.splitlines() if f" {k} " in line)
+            for k in ("alpha=1", "alpha=30", "random")}
+    # env, max_episode_steps=30, agent name, [alpha], jobs, done, failed, job s (2 tokens), steps,
+    # cost_tau, dist_phi
+    for k, (tau, dist) in {"alpha=1": ("0", "2.00"), "alpha=30": ("17.0", "1.00")}.items():
+        assert rows[k][4:7] == ["2", "2", "0"]
+        assert rows[k][-6:] == ["30.0", "±0", tau, "±0", dist, "±0"]
+    assert rows["random"][3:6] == ["2", "2", "0"] and rows["random"][-4:] == ["30.0", "±0", "-", "-"]
+    assert _pngs(tmp_path / "f") == ["bars_OfficeInfeasible-v0_max_episode_steps=30.png",
+                                     "pareto_OfficeInfeasible-v0_max_episode_steps=30_planner.png"]
