@@ -146,6 +146,8 @@ class LtlEnv(WorldRendering, gymnasium.Env):
     | `label`     | `MultiBinary(len(propositions))`  | the current letter over `scenario.propositions` (sorted) |
     | `automaton` | `MultiBinary(automaton_size)`     | S_t as an indicator over automaton states        |
     | `marks`     | `MultiBinary(automaton_size)`     | O_t of breakpoint tracking (zeros under subset tracking): with S_t and the label it makes the reward Markov |
+    | `belief`    | `MultiBinary((n_regions, n_props))` | only with `observe_belief=True`: the robot's believed labels, rows = `workspace.region_names`, columns = `workspace.propositions` |
+    | `perceived` | `MultiBinary(n_regions)`          | only with `observe_belief=True`: the regions meeting the sensing disk now |
 
     ## Action Space
 
@@ -176,6 +178,17 @@ class LtlEnv(WorldRendering, gymnasium.Env):
     scenario gives one; :mod:`ltl_envs.world.start`). Internal state ``initial_internal``,
     S_0 = Post(Q_0, σ_0) ∩ Live for the letter σ_0 at the start. A task already violated or
     satisfied by σ_0 shows in the reset info and terminates at the first step.
+
+    ## Sensing (partially-known workspaces, thesis Sec. 3.3)
+
+    A scenario's ``[knowledge]`` is what the robot believes at the start; the trace, rewards and
+    termination always follow the true workspace. When the env senses (``sensing=True``, or by
+    default when the knowledge is partial), every step and at reset the robot perceives the regions
+    meeting its disk of radius ``sensing_radius`` and the passages between them, folds that into its
+    *sensed belief* (initial belief + own sensing) and ``info["sensed"]`` holds the
+    :class:`~ltl_envs.world.knowledge.Sense` of only the changes (falsy when nothing is new; see
+    :mod:`ltl_envs.envs.sensing`). ``initial_belief()`` is a fresh copy of the initial belief.
+    Without sensing the key is absent and nothing is computed.
 
     ## Episode End
 
@@ -211,6 +224,8 @@ class LtlEnv(WorldRendering, gymnasium.Env):
     | `monitor_budget`   | `None`           | budgets of the monitor's exactness test, a dict with any of `max_states` (50,000), `max_product` (200,000), `timeout` (10 s; past it `info["exact"]` is None, undecided, with a warning; `monitor.exact_reason`), see :class:`~ltl_envs.envs.monitor.Monitor` |
     | `labels`           | `"footprint"`    | region membership: `"footprint"` (whole disk, hysteresis) or `"center"` (centre point) |
     | `task_gamma`       | `1.0`            | γ of `info["episode_task"]["task_cost_*"]` = prefix + γ·suffix (eq. 2.10) |
+    | `sensing`          | `None`           | report `info["sensed"]` (True/False); None: iff the scenario's knowledge is partial or `observe_belief` |
+    | `observe_belief`   | `False`          | add the `belief` and `perceived` observation keys (needs sensing) |
 
     ``reset(options={"task": "F r3"})`` changes the task for that episode (translation cached); the
     task may be LTL text, a Formula or a TaskSpec, as for the constructor. ``options`` must be a
