@@ -244,3 +244,43 @@ def test_blocked_door_is_sensed_at_the_door():
     sensed = sensing.update((6.0, 3.8))  # in c2, 0.7 m below the door
     assert ("c2", "r2") in sensed.no_edges and not sensing.belief.has_edge("c2", "r2")
     assert not sensing.update((6.0, 3.7))  # nothing new a step later
+
+
+def test_vectorised_perception_matches_the_reference_on_every_shape(monkeypatch):
+    """RobotSensing's array test and Lipschitz skipping agree with perceived_regions (per-shape
+    distance_many) on rectangles, disks and polygons, on a random walk and exactly on the rim;
+    perceive runs at most once per distinct perceived set."""
+    import ltl_envs.envs.sensing as sensing_module
+    from ltl_envs.envs.sensing import RobotSensing
+    from ltl_envs.world import Circle, Polygon, Rect, Region, Workspace
+    from ltl_envs.world.knowledge import KnowledgeSpec, perceived_regions
+
+    ws = Workspace((0, 0, 10, 10), [Region("a", Rect(1, 1, 3, 3), {"p"}), Region("b", Circle((6, 6), 1.5)),
+                                    Region("c", Polygon(((6, 1), (9, 1), (8, 4))), {"p"}),
+                                    Region("d", Rect(3, 6, 4, 9))])
+    calls: list[tuple[str, ...]] = []
+    real = sensing_module.perceive
+
+    def counting(*args, **kwargs):
+        calls.append(tuple(kwargs["seen"]))
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(sensing_module, "perceive", counting)
+    s = RobotSensing(ws, KnowledgeSpec(labels={"a": frozenset()}), 0.2, 1.0, "bot")
+    rng = np.random.default_rng(7)
+    pos = np.array([2.0, 2.0])
+    s.reset(pos)
+    seen_sets = set()
+    rim = [(4.0, 2.0), (6.0, 8.5), (2.0, 6.0 - 1e-12), (5.0, 1.0)]  # on the rims of a, b, d and c
+    for k in range(3000):
+        if k % 500 == 0 and rim:
+            pos = np.array(rim.pop())
+        else:
+            pos = np.clip(pos + rng.normal(0.0, 0.15, 2), 0.0, 10.0)
+        s.update(pos)
+        ref = perceived_regions(ws, pos, 1.0)
+        assert s.perceived_names == ref, (k, pos)
+        seen_sets.add(ref)
+    assert len(seen_sets) >= 5
+    assert len(calls) == len(set(calls)) <= len(seen_sets)  # perceive once per new perceived set
+    assert s.belief.label("a") == {"a", "p"}  # a was seen, so its wrong label is corrected
