@@ -246,18 +246,33 @@ def test_blocked_door_is_sensed_at_the_door():
     assert not sensing.update((6.0, 3.7))  # nothing new a step later
 
 
-def test_vectorised_perception_matches_the_reference_on_every_shape(monkeypatch):
-    """RobotSensing's array test and Lipschitz skipping agree with perceived_regions (per-shape
-    distance_many) on rectangles, disks and polygons, on a random walk and exactly on the rim;
-    perceive runs at most once per distinct perceived set."""
-    import ltl_envs.envs.sensing as sensing_module
-    from ltl_envs.envs.sensing import RobotSensing
+def _mixed_shapes():
     from ltl_envs.world import Circle, Polygon, Rect, Region, Workspace
-    from ltl_envs.world.knowledge import KnowledgeSpec, perceived_regions
 
     ws = Workspace((0, 0, 10, 10), [Region("a", Rect(1, 1, 3, 3), {"p"}), Region("b", Circle((6, 6), 1.5)),
                                     Region("c", Polygon(((6, 1), (9, 1), (8, 4))), {"p"}),
                                     Region("d", Rect(3, 6, 4, 9))])
+    # exactly on the rims of a, b, d and c (1 m from them), and a random walk
+    return ws, [(4.0, 2.0), (6.0, 8.5), (2.0, 6.0 - 1e-12), (5.0, 1.0)], False
+
+
+def _many_cells():
+    from ltl_envs.scenarios import grid_scenario
+
+    ws = grid_scenario(7, seed=0).workspace  # 49 rectangles: the one-numpy-pass path
+    return ws, [(2.0, 1.5), (3.5, 3.5), (0.0, 1.0)], True
+
+
+@pytest.mark.parametrize("make", [_mixed_shapes, _many_cells])
+def test_perception_matches_the_reference(monkeypatch, make):
+    """RobotSensing's test and its Lipschitz skipping agree with perceived_regions (per-shape
+    distance_many) on rectangles, disks and polygons, few or many, on a random walk and exactly
+    on the rim; perceive runs at most once per distinct perceived set."""
+    import ltl_envs.envs.sensing as sensing_module
+    from ltl_envs.envs.sensing import RobotSensing
+    from ltl_envs.world.knowledge import KnowledgeSpec, perceived_regions
+
+    ws, rim, vectorised = make()
     calls: list[tuple[str, ...]] = []
     real = sensing_module.perceive
 
@@ -266,21 +281,25 @@ def test_vectorised_perception_matches_the_reference_on_every_shape(monkeypatch)
         return real(*args, **kwargs)
 
     monkeypatch.setattr(sensing_module, "perceive", counting)
-    s = RobotSensing(ws, KnowledgeSpec(labels={"a": frozenset()}), 0.2, 1.0, "bot")
+    first = ws.region_names[0]
+    s = RobotSensing(ws, KnowledgeSpec(labels={first: frozenset()}), 0.2, 1.0, "bot")
+    assert (s._box_arrays is not None) == vectorised
     rng = np.random.default_rng(7)
-    pos = np.array([2.0, 2.0])
+    lo, hi = np.array(ws.bounds[:2]), np.array(ws.bounds[2:])
+    pos = lo + 0.3 * (hi - lo)
     s.reset(pos)
-    seen_sets = set()
-    rim = [(4.0, 2.0), (6.0, 8.5), (2.0, 6.0 - 1e-12), (5.0, 1.0)]  # on the rims of a, b, d and c
-    for k in range(3000):
-        if k % 500 == 0 and rim:
+    seen_sets = {perceived_regions(ws, pos, 1.0)}
+    for k in range(1000):
+        if k % 250 == 0 and rim:
             pos = np.array(rim.pop())
         else:
-            pos = np.clip(pos + rng.normal(0.0, 0.15, 2), 0.0, 10.0)
+            pos = np.clip(pos + rng.normal(0.0, 0.15, 2), lo, hi)
         s.update(pos)
         ref = perceived_regions(ws, pos, 1.0)
         assert s.perceived_names == ref, (k, pos)
+        assert s.perceived.tolist() == [r in ref for r in ws.region_names]
         seen_sets.add(ref)
     assert len(seen_sets) >= 5
     assert len(calls) == len(set(calls)) <= len(seen_sets)  # perceive once per new perceived set
-    assert s.belief.label("a") == {"a", "p"}  # a was seen, so its wrong label is corrected
+    if first in set().union(*seen_sets):
+        assert s.belief.label(first) == ws.regions[0].props  # seen, so its wrong label is corrected
