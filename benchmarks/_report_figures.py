@@ -11,7 +11,9 @@
   over time (``metrics.plan_history``, thesis Fig. 4.9), a step line per job.
 - :func:`scaling_figures` — per env (id or name, any kwargs) and agent configuration, plan
   seconds and peak memory against product states, log-log, each job a dot and the per
-  configuration means joined. Needs at least two distinct product sizes.
+  configuration means joined. Needs at least two distinct product sizes. ``peak_mem_mb`` is what
+  the sweep stores: the worker process's RSS high-water mark, which includes the worker's
+  earlier jobs (``benchmarks._sweep_jobs``).
 
 Every function returns the paths it wrote.
 """
