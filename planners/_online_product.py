@@ -1,0 +1,266 @@
+"""The product the online planner keeps and adjusts in place (thesis Sec. 3.3, Alg. 4 line 5).
+
+A product state is ``fts_index * n_q + q`` as everywhere in :mod:`planners.product`. Because the
+automaton reads the label of the state being *left* (Def. 2.9), the out-edges of the product
+states ``<π_i, q>`` (all q) depend on nothing but ``L(π_i)`` and the FTS out-edges of ``π_i``.
+So the product is held as one *row block* per FTS node — numpy arrays of the targets, weights and
+Dist parts of all its product edges, grouped by ``q`` — and a change of the believed FTS
+recomputes only the blocks of the nodes whose label or out-edges changed (Alg. 4 line 5). The CSR
+:class:`~planners.product.Product` of the whole product is assembled from the blocks (one
+concatenation) only when an optimal search needs it.
+
+:class:`TaskAutomaton` is the automaton side, in one of three forms:
+
+- ``exact``: the task's Büchi automaton; an edge is usable where its guard holds (Def. 2.9);
+- ``relaxed``: every edge usable at extra cost ``α·Dist(L(π_i), χ)`` (Def. 3.1, eq. 3.4);
+- ``safety``: the relaxed intersection of a hard and a soft automaton (Def. 3.3, Alg. 9); usable
+  where the hard guard holds exactly, at extra cost ``α·Dist`` of the soft guard (Def. 3.4).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Callable, Iterable
+
+import networkx as nx
+import numpy as np
+
+from ltl_envs.logic.buchi import Buchi
+
+from .fts import CompiledFTS, _as_label
+from .product import Product, _guard_table
+
+__all__ = ["TaskAutomaton", "IncrementalProduct"]
+
+
+@dataclass(eq=False)
+class TaskAutomaton:
+    """The automaton factor of an online product: its edges and, per label, which are usable.
+
+    ``q_src``/``q_dst`` list the automaton edges sorted by ``(q_src, q_dst)`` (no repeated pair);
+    :meth:`column` gives, for one FTS label, the Dist of every edge (``inf``: unusable, ``0``:
+    free). Columns are cached per distinct label.
+    """
+
+    kind: str
+    n_q: int
+    initial: np.ndarray
+    accepting: np.ndarray
+    q_src: np.ndarray
+    q_dst: np.ndarray
+    alpha: float
+    _column: Callable[[frozenset], np.ndarray]
+    run_state: Callable[[int], Any] = int
+    hard: Buchi | None = None
+    soft: Buchi | None = None
+    buchi: Buchi | None = None
+    _cache: dict = field(default_factory=dict)
+
+    def column(self, label: frozenset) -> np.ndarray:
+        """Dist of every automaton edge from an FTS state labelled ``label`` (``inf``: unusable)."""
+        col = self._cache.get(label)
+        if col is None:
+            col = self._cache[label] = self._column(label)
+            col.setflags(write=False)
+        return col
+
+    @classmethod
+    def exact(cls, buchi: Buchi) -> "TaskAutomaton":
+        """Def. 2.9: an edge is usable iff the label of the state left satisfies its guard."""
+        return cls._from_buchi(buchi, "exact", 0.0)
+
+    @classmethod
+    def relaxed(cls, buchi: Buchi, alpha: float) -> "TaskAutomaton":
+        """Def. 3.1: every edge usable, at ``α·Dist(L(π_i), χ)`` (eq. 3.4)."""
+        return cls._from_buchi(buchi, "relaxed", float(alpha))
+
+    @classmethod
+    def _from_buchi(cls, buchi: Buchi, kind: str, alpha: float) -> "TaskAutomaton":
+        q_src, q_dst, _, _ = _guard_table(buchi, np.zeros(1, dtype=np.int64))
+        exact = kind == "exact"
+
+        def column(label: frozenset) -> np.ndarray:
+            mask = np.asarray([buchi.label(label)], dtype=np.int64)
+            d = _guard_table(buchi, mask)[2][:, 0]
+            return np.where(d == 0, 0.0, np.inf) if exact else d.astype(np.float64)
+
+        return cls(kind, buchi.n_states, np.asarray(sorted(buchi.initial), dtype=np.int64),
+                   _bool_mask(buchi.n_states, buchi.accepting), q_src, q_dst, alpha, column, buchi=buchi)
+
+    @classmethod
+    def safety(cls, hard: Buchi, soft: Buchi, alpha: float) -> "TaskAutomaton":
+        """Def. 3.3-3.4: the relaxed intersection, hard guards exact, soft guards at ``α·Dist``."""
+        from .hardsoft import _edge_dists, relaxed_intersection
+
+        inter = relaxed_intersection(hard, soft)
+        order = np.lexsort((inter.dst, inter.src))
+        src, dst = inter.src[order], inter.dst[order]
+        he, se = inter.hard_edge[order], inter.soft_edge[order]
+
+        def column(label: frozenset) -> np.ndarray:
+            hd = _edge_dists(hard, np.asarray([hard.label(label)], dtype=np.int64))[:, 0]
+            sd = _edge_dists(soft, np.asarray([soft.label(label)], dtype=np.int64))[:, 0]
+            return np.where(hd[he] == 0, sd[se], np.inf)
+
+        return cls("safety", inter.n_states, np.asarray(inter.initial, dtype=np.int64),
+                   _bool_mask(inter.n_states, inter.accepting), src, dst, float(alpha), column,
+                   run_state=inter.state, hard=hard, soft=soft)
+
+
+def _bool_mask(n: int, states: Iterable[int]) -> np.ndarray:
+    out = np.zeros(n, dtype=bool)
+    out[list(states)] = True
+    return out
+
+
+@dataclass(eq=False)
+class _Row:
+    """The product edges out of ``<π_i, q>`` for every q: edges of q are ``ptr[q]:ptr[q+1]``."""
+
+    dst: np.ndarray
+    weight: np.ndarray
+    dist: np.ndarray
+    ptr: np.ndarray
+
+
+class IncrementalProduct:
+    """The product of a believed FTS (a networkx graph, adjusted in place by its owner) and a
+    :class:`TaskAutomaton`, held as one row block per FTS node.
+
+    ``lazy=False`` (``method="full"``, Alg. 1) builds every block at once and rebuilds changed
+    ones in :meth:`update`; ``lazy=True`` (``"on-the-fly"``, Alg. 4) builds a block the first time
+    a search reaches its node and :meth:`update` only drops the changed ones.
+    """
+
+    def __init__(self, fts: nx.DiGraph, aut: TaskAutomaton, *, lazy: bool = False) -> None:
+        self.fts = fts
+        self.aut = aut
+        self.nodes = list(fts.nodes)
+        self.index = {u: k for k, u in enumerate(self.nodes)}
+        self.n_fts = len(self.nodes)
+        self.n_q = aut.n_q
+        self.lazy = lazy
+        self._rows: list[_Row | None] = [None] * self.n_fts
+        self._csr: Product | None = None
+        self.rows_built = 0  # blocks computed so far (a measure of the work done)
+        if not lazy:
+            for i in range(self.n_fts):
+                self._rows[i] = self._build(i)
+
+    # ---- blocks -----------------------------------------------------------------------------
+    def label(self, i: int) -> frozenset:
+        u = self.nodes[i]
+        return _as_label(self.fts.nodes[u].get("label"), u)
+
+    def _build(self, i: int) -> _Row:
+        """The block of FTS node ``i`` from its current label and out-edges (vectorised)."""
+        self.rows_built += 1
+        u = self.nodes[i]
+        adj = self.fts.adj[u]
+        js = np.fromiter((self.index[v] for v in adj), dtype=np.int64, count=len(adj))
+        ws = np.fromiter((float(d["weight"]) for d in adj.values()), dtype=np.float64, count=len(adj))
+        order = np.argsort(js, kind="stable")
+        js, ws = js[order], ws[order]
+        col = self.aut.column(self.label(i))
+        en = np.flatnonzero(np.isfinite(col))
+        nj = js.shape[0]
+        dst = (js[None, :] * self.n_q + self.aut.q_dst[en][:, None]).reshape(-1)
+        d = np.repeat(col[en], nj)
+        w = np.tile(ws, en.shape[0])
+        if self.aut.alpha:
+            w = w + self.aut.alpha * d
+        ptr = np.zeros(self.n_q + 1, dtype=np.int64)
+        np.cumsum(np.bincount(self.aut.q_src[en], minlength=self.n_q) * nj, out=ptr[1:])
+        return _Row(dst, w, d, ptr)
+
+    def row(self, i: int) -> _Row:
+        r = self._rows[i]
+        if r is None:
+            r = self._rows[i] = self._build(i)
+        return r
+
+    def update(self, nodes: Iterable[int]) -> int:
+        """Recompute (or, lazily, drop) the blocks of ``nodes``; returns how many were touched."""
+        n = 0
+        for i in set(nodes):
+            self._rows[i] = None if self.lazy else self._build(i)
+            n += 1
+        if n:
+            self._csr = None
+        return n
+
+    # ---- edges ------------------------------------------------------------------------------
+    def out(self, s: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(dst, weight, dist)`` of the product edges leaving state ``s``."""
+        i, q = divmod(int(s), self.n_q)
+        r = self.row(i)
+        a, b = int(r.ptr[q]), int(r.ptr[q + 1])
+        return r.dst[a:b], r.weight[a:b], r.dist[a:b]
+
+    def edge(self, s: int, t: int) -> tuple[float, float] | None:
+        """``(weight, dist)`` of the product edge ``s -> t``, or None if there is none."""
+        dst, w, d = self.out(s)
+        hit = np.flatnonzero(dst == int(t))
+        if hit.shape[0] == 0:
+            return None
+        k = int(hit[0])
+        return float(w[k]), float(d[k])
+
+    def motion(self, s: int, t: int) -> float:
+        """W(π_i, π_j) of the FTS edge under the product edge ``s -> t``."""
+        return float(self.fts.adj[self.nodes[int(s) // self.n_q]][self.nodes[int(t) // self.n_q]]["weight"])
+
+    # ---- whole product ----------------------------------------------------------------------
+    def _reachable_nodes(self, starts: np.ndarray) -> list[int]:
+        seen = {int(s) // self.n_q for s in starts}
+        stack = list(seen)
+        while stack:
+            u = self.nodes[stack.pop()]
+            for v in self.fts.adj[u]:
+                j = self.index[v]
+                if j not in seen:
+                    seen.add(j)
+                    stack.append(j)
+        return sorted(seen)
+
+    def product(self, initial: np.ndarray) -> Product:
+        """The CSR :class:`~planners.product.Product` assembled from the blocks, with ``initial``
+        as its initial states (lazily: only the blocks of nodes reachable from them)."""
+        initial = np.unique(np.asarray(initial, dtype=np.int64))
+        if self._csr is not None and np.array_equal(self._csr.initial, initial) and not self.lazy:
+            return self._csr
+        nodes = self._reachable_nodes(initial) if self.lazy else range(self.n_fts)
+        counts = np.zeros(self.n_fts * self.n_q, dtype=np.int64)
+        dsts, ws, ds = [], [], []
+        for i in nodes:
+            r = self.row(i)
+            counts[i * self.n_q:(i + 1) * self.n_q] = np.diff(r.ptr)
+            dsts.append(r.dst)
+            ws.append(r.weight)
+            ds.append(r.dist)
+        indptr = np.zeros(self.n_fts * self.n_q + 1, dtype=np.int64)
+        np.cumsum(counts, out=indptr[1:])
+        cat = lambda xs, t: np.concatenate(xs).astype(t, copy=False) if xs else np.zeros(0, t)  # noqa: E731
+        itype = np.int32 if self.n_fts * self.n_q < 2**31 - 1 else np.int64
+        p = Product(self.n_fts, self.n_q, indptr, cat(dsts, itype), cat(ws, np.float64), cat(ds, np.float64),
+                    initial, np.tile(self.aut.accepting, self.n_fts),
+                    {"states": int(np.count_nonzero(counts)) if self.lazy else self.n_fts * self.n_q,
+                     "edges": int(indptr[-1]), "method": "on-the-fly" if self.lazy else "full",
+                     "alpha": self.aut.alpha}, self.compiled())
+        self._csr = p
+        return p
+
+    def compiled(self) -> CompiledFTS:
+        """The believed FTS as a :class:`~planners.fts.CompiledFTS` (node order of the product)."""
+        src, dst, w = [], [], []
+        for i, u in enumerate(self.nodes):
+            for v, d in self.fts.adj[u].items():
+                src.append(i)
+                dst.append(self.index[v])
+                w.append(float(d["weight"]))
+        src_a, dst_a, w_a = (np.asarray(x, dtype=t) for x, t in ((src, np.int64), (dst, np.int64), (w, np.float64)))
+        order = np.lexsort((dst_a, src_a))
+        indptr = np.zeros(self.n_fts + 1, dtype=np.int64)
+        np.cumsum(np.bincount(src_a, minlength=self.n_fts), out=indptr[1:])
+        return CompiledFTS(self.nodes, self.index, indptr, dst_a[order], w_a[order],
+                           [self.label(i) for i in range(self.n_fts)], np.zeros(0, dtype=np.int64))
