@@ -226,7 +226,8 @@ class OnlinePlanner:
     Attributes
     ----------
     plan : Plan
-        The current plan from the robot's current product state (its prefix starts there).
+        The current plan: the rest of the run from the robot's current product state (its
+        prefix starts there; its cost is what remains).
     history : list of (float, float)
         ``(seconds since construction, plan.cost)``, one entry per adopted plan.
     mode : str
@@ -284,6 +285,7 @@ class OnlinePlanner:
         self._trace = [i0]  # FTS nodes visited, to replay the run when the automaton changes
         self._start = i0 * self.product.n_q + self.product.aut.initial
         self._changes = 0
+        self._plan: Plan | None = None
         self._optimise(initial=True)
 
     # ---- modes ----------------------------------------------------------------------------------
@@ -346,8 +348,15 @@ class OnlinePlanner:
             self.stats["reoptimisations"] += 1
         self._adopt()
 
+    @property
+    def plan(self) -> Plan:
+        """The current plan: the rest of the run from the robot's current product state."""
+        if self._plan is None:
+            self._plan = self._make_plan()
+        return self._plan
+
     def _adopt(self) -> None:
-        self.plan = self._make_plan()
+        self._plan = self._make_plan()
         self.history.append((float(self.clock() - self._t0), float(self.plan.cost)))
 
     def _make_plan(self) -> Plan:
@@ -416,7 +425,7 @@ class OnlinePlanner:
                 revised = True
                 self._adopt()
         elif changed:  # still valid; weights (relaxed / safety products) may have changed
-            self.plan = self._make_plan()
+            self._plan = None
         return Revision(changed, check.valid, revised, reopt, time.perf_counter() - t0, float(self.plan.cost))
 
     def next_goal(self) -> Hashable:
@@ -440,6 +449,7 @@ class OnlinePlanner:
         j = self.product.index[region]
         if region == self.next_goal():
             self._pre = self._pre[1:] if len(self._pre) > 1 else self._cyc[1:]
+            self._plan = None
             self._start = np.asarray([self._pre[0]], dtype=np.int64)
             self._trace.append(j)
             return
