@@ -28,7 +28,9 @@ class RunCheck:
 
     ``invalid``: steps whose FTS transition is gone (the believed FTS no longer has the edge);
     ``unsafe``: steps whose FTS transition is still there but whose automaton transition the new
-    label of the state left no longer allows (for the safety product: the hard guard fails there).
+    label of the state left no longer allows (for the safety product: the hard guard fails there),
+    and steps *into* a product state that has no way out any more (e.g. a region now labelled
+    with what ``[]!a4`` forbids): the run must turn away before it.
     """
 
     invalid: tuple[Step, ...] = ()
@@ -52,11 +54,9 @@ def validate_run(product: IncrementalProduct, prefix: Sequence[int], cycle: Sequ
     for part, seq in (("prefix", prefix), ("cycle", cycle)):
         for k in range(len(seq) - 1):
             s, t = int(seq[k]), int(seq[k + 1])
-            if product.edge(s, t) is not None:
-                continue
-            if not fts.has_edge(nodes[s // n_q], nodes[t // n_q]):
-                invalid.append((part, k))
-            else:
+            if product.edge(s, t) is None:
+                (invalid if not fts.has_edge(nodes[s // n_q], nodes[t // n_q]) else unsafe).append((part, k))
+            elif _dead(product, t):
                 unsafe.append((part, k))
     return RunCheck(tuple(invalid), tuple(unsafe))
 
@@ -66,6 +66,15 @@ def corresponding_states(product: IncrementalProduct, fts_nodes: Iterable) -> np
     sorted; these are the states whose out-edges a change at those nodes can alter."""
     idx = np.asarray(sorted({product.index[u] for u in fts_nodes}), dtype=np.int64)
     return (idx[:, None] * product.n_q + np.arange(product.n_q, dtype=np.int64)[None, :]).reshape(-1)
+
+
+def _dead(product: IncrementalProduct, s: int) -> bool:
+    """True if product state ``s`` has no out-edge (the run could not continue from it)."""
+    return product.out(s)[0].shape[0] == 0
+
+
+def _broken(product: IncrementalProduct, s: int, t: int) -> bool:
+    return product.edge(s, t) is None or _dead(product, t)
 
 
 def _path_cost(product: IncrementalProduct, seq: Sequence[int]) -> list[float]:
@@ -140,7 +149,7 @@ def bridge(product: IncrementalProduct, source: int, targets: dict[int, float],
 
 def _first_break(product: IncrementalProduct, seq: Sequence[int]) -> int:
     for k in range(len(seq) - 1):
-        if product.edge(seq[k], seq[k + 1]) is None:
+        if _broken(product, seq[k], seq[k + 1]):
             return k
     return -1
 
@@ -155,7 +164,8 @@ def _repair_cycle(product: IncrementalProduct, cycle: list[int]) -> list[int] | 
         targets: dict[int, float] = {}
         for m in range(k + 1, len(cycle)):
             t = cycle[m]
-            targets[t] = min(targets.get(t, math.inf), tails[m])
+            if not _dead(product, t):
+                targets[t] = min(targets.get(t, math.inf), tails[m])
         found = bridge(product, cycle[k], targets)
         if found is None:
             return None
@@ -179,7 +189,7 @@ def _repair_prefix(product: IncrementalProduct, prefix: list[int], cycle: list[i
         options: dict[int, tuple[float, str, int]] = {}
         for m in range(k + 1, len(prefix)):
             v = pre_tails[m] + gamma * cyc_cost
-            if v < options.get(prefix[m], (math.inf,))[0]:
+            if not _dead(product, prefix[m]) and v < options.get(prefix[m], (math.inf,))[0]:
                 options[prefix[m]] = (v, "prefix", m)
         for m in range(1, len(cycle) - 1):
             v = cyc_tails[m] + gamma * cyc_cost
@@ -198,8 +208,8 @@ def revise(product: IncrementalProduct, prefix: Sequence[int], cycle: Sequence[i
            gamma: float = 1.0) -> tuple[list[int], list[int]] | None:
     """Local revision (thesis Alg. 14): repair the broken steps of the run by bridges.
 
-    Each broken step ``x_k -> x_{k+1}`` is replaced by the cheapest bridge from ``x_k`` to a
-    later state ``x_m`` of the run (cheapest counting the rest of the run from ``x_m``): in the
+    Each broken step ``x_k -> x_{k+1}`` (gone, or into a state with no way out) is replaced by
+    the cheapest bridge from ``x_k`` to a later state ``x_m`` (one with a way out) of the run (cheapest counting the rest of the run from ``x_m``): in the
     cycle, a later state of the cycle (so the cycle keeps its accepting state ``s``); in the
     prefix, a later state of the prefix or any state of the (repaired) cycle, after which the run
     follows the cycle to ``s``. Returns the repaired ``(prefix, cycle)``, or None if some broken

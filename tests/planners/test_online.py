@@ -189,11 +189,21 @@ def test_validate_run_names_invalid_and_unsafe_steps():
     update_fts(g, Sense(labels=(("m", frozenset({"bad"}), frozenset()),)))
     p.product.update([p.product.index["m"]])
     check = validate_run(p.product, *_run_states(p))
-    assert check.invalid == () and check.unsafe == (("prefix", 1),) and not check.valid
+    # leaving m is now impossible (unsafe), so entering it is unsafe too: m is a dead end
+    assert check.invalid == () and check.unsafe == (("prefix", 0), ("prefix", 1)) and not check.valid
     update_fts(g, Sense(no_edges=frozenset({("g", "m")})))
     p.product.update([p.product.index["m"], p.product.index["g"]])
     check = validate_run(p.product, *_run_states(p))
-    assert check.invalid == (("prefix", 1),) and check.unsafe == ()
+    assert check.invalid == (("prefix", 1),) and check.unsafe == (("prefix", 0),)
+
+
+def test_revision_turns_away_before_a_region_found_to_be_forbidden():
+    b = line_belief()
+    p = OnlinePlanner(b, "[]<>goal && []!bad", "s", clock=Clock(), n_call=99)
+    assert p.plan.prefix[:3] == ["s", "m", "g"]
+    r = p.observe(Sense(labels=(("m", frozenset({"bad"}), frozenset()),)))
+    assert r.revised and not r.reoptimised and p.stats["failed_revisions"] == 0
+    assert p.plan.prefix[:3] == ["s", "d", "g"] and "m" not in p.plan.suffix
 
 
 def test_revise_bridges_around_a_closed_door():
