@@ -17,6 +17,11 @@ The agent plans exactly first. When the task is infeasible it plans in the relax
 (Ch. 3, Def. 3.1) with ``alpha`` and executes the least-violating plan; an infeasible hard/soft
 task goes to the safety-ensured product (Def. 3.3–3.4), which never relaxes the hard part.
 
+On an env that senses (a partially-known workspace, Sec. 3.3: ``info["sensed"]`` is present) the
+agent plans *online* (:class:`planners.online.OnlinePlanner`): on the robot's initial belief
+(``env.unwrapped.initial_belief()``), feeding every ``info["sensed"]`` report to the planner, which
+revises the plan locally or re-optimises it (Alg. 11–14, 17), and following its ``next_goal()``.
+
 :class:`RandomAgent` samples the env's action space (the baseline a learner must beat).
 
 Both have ``reset(obs, info)`` and ``act(obs, info) -> action``. The continuous controller is
@@ -32,7 +37,7 @@ from typing import Any, Hashable
 
 import numpy as np
 
-from ltl_envs.errors import UnknownNameError
+from ltl_envs.errors import ParameterError, UnknownNameError
 
 from ._control import RegionController, format_move
 from ._plan import _check_alpha, _check_gamma, _check_method
@@ -80,6 +85,16 @@ class PlannerAgent:
         OfficeInfeasible it still fetches the red ball: dist_φ = 1, against 2 for α = 10).
     method : str
         Passed to :func:`planners.plan` (``"full"`` builds the whole product).
+    online : bool or None
+        Plan on the robot's belief and revise as it senses (:mod:`planners.online`). None (the
+        default): online iff the env senses (``info["sensed"]`` at reset; without an ``info``, iff
+        the scenario's knowledge is partial). Offline planning on a full-knowledge env is as before.
+    n_call, t_call : int, float
+        The online planner's re-optimisation rule (Alg. 17): after ``n_call`` belief changes or
+        ``t_call`` seconds since the last optimal search.
+    clock : callable, optional
+        The online planner's time source; default: the episode's simulated time (steps × ``dt``),
+        so runs are reproducible and ``plan_history`` is in episode seconds.
 
     Attributes
     ----------
@@ -89,7 +104,12 @@ class PlannerAgent:
         ``plan_s`` (planning wall time, s), ``relaxed`` (bool), ``replans`` (plans after the
         first), ``initial`` (the initial FTS node), ``fts_nodes``, ``fts_edges``, ``composed``
         (whether the action model was composed in) and ``planner`` (the plan's own ``stats``:
-        product sizes, times).
+        product sizes, times); online also ``online`` (True) and the planner's counters
+        (``revisions``, ``reoptimisations``, ...).
+    planner : OnlinePlanner or None
+        The online planner of the episode (online mode only).
+    plan_history : list of (float, float)
+        ``(time s, plan cost)`` per plan adopted: online, the planner's history; offline, the one plan.
 
     Notes
     -----
@@ -115,11 +135,18 @@ class PlannerAgent:
     >>> env.close()
     """
 
-    def __init__(self, env, *, gamma: float = 1.0, alpha: float = 100.0, method: str = "full") -> None:
+    def __init__(self, env, *, gamma: float = 1.0, alpha: float = 100.0, method: str = "full",
+                 online: bool | None = None, n_call: int = 3, t_call: float = 60.0, clock=None) -> None:
         self.env = env
         self.gamma = _check_gamma(gamma)
         self.alpha = _check_alpha(alpha)
         self.method = _check_method(method)
+        if online is not None and not isinstance(online, (bool, np.bool_)):
+            raise ParameterError(f"online must be True, False or None (online iff the env senses), got {online!r}")
+        self._online_arg = online
+        self.online = False
+        self.n_call, self.t_call, self.clock = n_call, t_call, clock
+        self.planner = None
         self.plan = None
         self.stats: dict[str, Any] = {"replans": 0}
         self._fts = None
@@ -176,11 +203,30 @@ class PlannerAgent:
         task = spec if getattr(spec, "combined", None) else self._u.buchi
         return plan_or_relax(fts, initial, task, gamma=self.gamma, alpha=self.alpha, method=self.method)
 
+    @property
+    def plan_history(self) -> list[tuple[float, float]]:
+        if self.planner is not None:
+            return list(self.planner.history)
+        return [] if self.plan is None else [(0.0, float(self.plan.cost))]
+
+    def _senses(self, info: dict | None) -> bool:
+        if self._online_arg is not None:
+            return bool(self._online_arg)
+        if info is not None:
+            return "sensed" in info
+        knowledge = getattr(self._u.scenario, "knowledge", None)
+        return knowledge is not None and not knowledge.complete
+
     def reset(self, obs: dict, info: dict | None = None) -> None:
         """Plan for the env's current task from the region the robot stands in (or the nearest).
 
-        The plan is cached: a reset with the same task and initial region reuses it.
+        Offline, the plan is cached: a reset with the same task and initial region reuses it.
+        Online, every episode starts again from the initial belief.
         """
+        self.online = self._senses(info)
+        if self.online:
+            return self._reset_online(obs, info)
+        self.planner = None
         fts = self._build_fts()
         state = np.asarray(obs["state"] if isinstance(obs, dict) else self._u.sim.state(0), dtype=float)
         state = state.reshape(-1)[:3]
@@ -213,6 +259,81 @@ class PlannerAgent:
         inside = self._ctl.start(state) >= 0
         self._enter_first = None if inside else k0
 
+    # ------------------------------------------------------------------ online (Sec. 3.3)
+    def _reset_online(self, obs: dict, info: dict | None) -> None:
+        from ltl_envs.world.knowledge import Belief
+
+        from .online import OnlinePlanner
+
+        u = self._u
+        if tuple(getattr(u.scenario, "actions", ()) or ()):
+            raise ParameterError(f"online planning does not handle action models yet, and "
+                                 f"{u.scenario.name!r} has actions; pass online=False")
+        belief = u.initial_belief() if hasattr(u, "initial_belief") else \
+            Belief.from_workspace(self.workspace, float(self.robot.radius))
+        state = np.asarray(obs["state"] if isinstance(obs, dict) else u.sim.state(0), dtype=float).reshape(-1)[:3]
+        k0 = start_region(self.workspace, state[:2])
+        region = self.workspace.region_names[k0]
+        spec = _task_spec(self.env)
+        task = spec if getattr(spec, "combined", None) else u.buchi
+        self._steps = 0
+        dt = float(getattr(u, "dt", 1.0))
+        clock = self.clock if self.clock is not None else (lambda: self._steps * dt)
+        t0 = time.perf_counter()
+        self.planner = OnlinePlanner(belief, task, region, alpha=self.alpha, gamma=self.gamma, n_call=self.n_call,
+                                     t_call=self.t_call, method=self.method, clock=clock)
+        sensed = info.get("sensed") if info else None
+        if sensed:
+            self.planner.observe(sensed)
+        self.stats.update({"plan_s": time.perf_counter() - t0, "initial": region, "online": True,
+                           "fts_nodes": self.planner.fts.number_of_nodes(),
+                           "fts_edges": self.planner.fts.number_of_edges(), "composed": False})
+        self._sync_online()
+        self._composed = False
+        self._prefix, self._suffix = list(self.plan.prefix), list(self.plan.suffix)
+        self._k = 0
+        rule = getattr(getattr(u, "membership", None), "rule", "center")
+        self._ctl = RegionController(self.workspace, self.robot, rule=rule)
+        self._pending_action = None
+        self._retries = 0
+        inside = self._ctl.start(state) >= 0
+        self._enter_first = None if inside else k0
+
+    def _sync_online(self) -> None:
+        p = self.planner
+        self.plan = p.plan
+        self.stats["relaxed"] = p.mode != "exact"
+        self.stats.update(p.stats)
+        self.stats["planner"] = dict(self.plan.stats)
+
+    def _act_online(self, obs: dict, info: dict | None):
+        """Feed the report to the planner, register region changes, drive to its next goal."""
+        state = np.asarray(obs["state"] if isinstance(obs, dict) else obs, dtype=float).reshape(-1)[:3]
+        p = self.planner
+        sensed = info.get("sensed") if info else None
+        if sensed:
+            rev = p.observe(sensed)
+            if rev.revised or rev.reoptimised:
+                self._ctl.route = None
+        self._steps += 1
+        here = self._ctl.region(state)
+        if self._enter_first is not None:
+            if here != self._enter_first:
+                self._sync_online()
+                return self._format(self._ctl.enter(state, self._enter_first))
+            self._enter_first = None
+        names = self.workspace.region_names
+        if here >= 0 and names[here] != p.current:  # entered a region: a step of the plan, or off it
+            p.advance(names[here])
+            self._ctl.route = None
+        self._sync_online()
+        cur, goal = p.current, p.next_goal()
+        if goal == cur:  # a stay: one step holding in the region
+            p.advance(cur)
+            self._ctl.route = None
+            return self._format(self._ctl.hold(state, cur))
+        return self._format(self._ctl.move(state, cur, goal))
+
     # ------------------------------------------------------------------ run of the plan
     def node(self, k: int) -> Hashable:
         """The k-th node of the infinite run prefix · suffix^ω."""
@@ -233,7 +354,9 @@ class PlannerAgent:
     def plan_regions(self) -> list[str]:
         """Region names of the prefix then one round of the suffix (consecutive repeats merged)."""
         out: list[str] = []
-        for node in list(self._prefix) + list(self._suffix):
+        nodes = (list(self.plan.prefix) + list(self.plan.suffix)) if self.online \
+            else list(self._prefix) + list(self._suffix)
+        for node in nodes:
             r = self._region(node)
             if not out or out[-1] != r:
                 out.append(r)
@@ -251,6 +374,8 @@ class PlannerAgent:
         """
         if self.plan is None:
             raise RuntimeError("PlannerAgent.act called before reset(obs, info)")
+        if self.online:
+            return self._act_online(obs, info)
         state = np.asarray(obs["state"] if isinstance(obs, dict) else obs, dtype=float).reshape(-1)[:3]
         ws = self.workspace
         if self._pending_action is not None:  # the env refused the last action: retry it a few times
