@@ -289,6 +289,7 @@ class PlannerAgent:
                            "fts_nodes": self.planner.fts.number_of_nodes(),
                            "fts_edges": self.planner.fts.number_of_edges(), "composed": False})
         self._sync_online()
+        self._fts, self._fts_key = self.planner.fts, None  # the believed FTS (kept up to date)
         self._composed = False
         self._prefix, self._suffix = list(self.plan.prefix), list(self.plan.suffix)
         self._k = 0
