@@ -19,7 +19,7 @@ concatenation) only when an optimal search needs it.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any, Callable, Iterable
 
 import networkx as nx
@@ -28,7 +28,7 @@ import numpy as np
 from ltl_envs.logic.buchi import Buchi
 
 from .fts import CompiledFTS, _as_label
-from .product import Product, _guard_table
+from .product import Product, _guard_table, product_from_distances
 
 __all__ = ["TaskAutomaton", "IncrementalProduct"]
 
@@ -39,7 +39,9 @@ class TaskAutomaton:
 
     ``q_src``/``q_dst`` list the automaton edges sorted by ``(q_src, q_dst)`` (no repeated pair);
     :meth:`column` gives, for one FTS label, the Dist of every edge (``inf``: unusable, ``0``:
-    free). Columns are cached per distinct label.
+    free). Columns are cached per distinct letter (:meth:`key`: the label's bitmask over the
+    automaton's propositions), so regions that differ only in propositions the task does not read
+    share one.
     """
 
     kind: str
@@ -49,7 +51,8 @@ class TaskAutomaton:
     q_src: np.ndarray
     q_dst: np.ndarray
     alpha: float
-    _column: Callable[[frozenset], np.ndarray]
+    _column: Callable[[Any], np.ndarray]
+    key: Callable[[frozenset], Any]
     run_state: Callable[[int], Any] = int
     hard: Buchi | None = None
     soft: Buchi | None = None
@@ -58,9 +61,13 @@ class TaskAutomaton:
 
     def column(self, label: frozenset) -> np.ndarray:
         """Dist of every automaton edge from an FTS state labelled ``label`` (``inf``: unusable)."""
-        col = self._cache.get(label)
+        return self.column_of(self.key(label))
+
+    def column_of(self, key: Any) -> np.ndarray:
+        """:meth:`column` for a letter :meth:`key`."""
+        col = self._cache.get(key)
         if col is None:
-            col = self._cache[label] = self._column(label)
+            col = self._cache[key] = self._column(key)
             col.setflags(write=False)
         return col
 
@@ -79,13 +86,13 @@ class TaskAutomaton:
         q_src, q_dst, _, _ = _guard_table(buchi, np.zeros(1, dtype=np.int64))
         exact = kind == "exact"
 
-        def column(label: frozenset) -> np.ndarray:
-            mask = np.asarray([buchi.label(label)], dtype=np.int64)
-            d = _guard_table(buchi, mask)[2][:, 0]
+        def column(mask: int) -> np.ndarray:
+            d = _guard_table(buchi, np.asarray([mask], dtype=np.int64))[2][:, 0]
             return np.where(d == 0, 0.0, np.inf) if exact else d.astype(np.float64)
 
         return cls(kind, buchi.n_states, np.asarray(sorted(buchi.initial), dtype=np.int64),
-                   _bool_mask(buchi.n_states, buchi.accepting), q_src, q_dst, alpha, column, buchi=buchi)
+                   _bool_mask(buchi.n_states, buchi.accepting), q_src, q_dst, alpha, column, buchi.label,
+                   buchi=buchi)
 
     @classmethod
     def safety(cls, hard: Buchi, soft: Buchi, alpha: float) -> "TaskAutomaton":
@@ -97,14 +104,15 @@ class TaskAutomaton:
         src, dst = inter.src[order], inter.dst[order]
         he, se = inter.hard_edge[order], inter.soft_edge[order]
 
-        def column(label: frozenset) -> np.ndarray:
-            hd = _edge_dists(hard, np.asarray([hard.label(label)], dtype=np.int64))[:, 0]
-            sd = _edge_dists(soft, np.asarray([soft.label(label)], dtype=np.int64))[:, 0]
+        def column(key: tuple[int, int]) -> np.ndarray:
+            hd = _edge_dists(hard, np.asarray([key[0]], dtype=np.int64))[:, 0]
+            sd = _edge_dists(soft, np.asarray([key[1]], dtype=np.int64))[:, 0]
             return np.where(hd[he] == 0, sd[se], np.inf)
 
         return cls("safety", inter.n_states, np.asarray(inter.initial, dtype=np.int64),
                    _bool_mask(inter.n_states, inter.accepting), src, dst, float(alpha), column,
-                   run_state=inter.state, hard=hard, soft=soft)
+                   lambda label: (hard.label(label), soft.label(label)), run_state=inter.state,
+                   hard=hard, soft=soft)
 
 
 def _bool_mask(n: int, states: Iterable[int]) -> np.ndarray:
@@ -125,11 +133,14 @@ class _Row:
 
 class IncrementalProduct:
     """The product of a believed FTS (a networkx graph, adjusted in place by its owner) and a
-    :class:`TaskAutomaton`, held as one row block per FTS node.
+    :class:`TaskAutomaton`, held per FTS node.
 
-    ``lazy=False`` (``method="full"``, Alg. 1) builds every block at once and rebuilds changed
-    ones in :meth:`update`; ``lazy=True`` (``"on-the-fly"``, Alg. 4) builds a block the first time
-    a search reaches its node and :meth:`update` only drops the changed ones.
+    ``lazy=False`` (``method="full"``, Alg. 1): the whole product is built once by the vectorised
+    kernel (:func:`planners.product.product_from_distances`) as a base CSR; :meth:`update` puts a
+    freshly computed block in place of the base rows of each changed node, and :meth:`product`
+    splices the blocks into a new base (one concatenation) when a search needs the whole CSR.
+    ``lazy=True`` (``"on-the-fly"``, Alg. 4): a node's block is computed the first time a search
+    reaches it, and :meth:`update` drops the changed ones.
     """
 
     def __init__(self, fts: nx.DiGraph, aut: TaskAutomaton, *, lazy: bool = False) -> None:
@@ -140,12 +151,23 @@ class IncrementalProduct:
         self.n_fts = len(self.nodes)
         self.n_q = aut.n_q
         self.lazy = lazy
-        self._rows: list[_Row | None] = [None] * self.n_fts
-        self._csr: Product | None = None
-        self.rows_built = 0  # blocks computed so far (a measure of the work done)
-        if not lazy:
-            for i in range(self.n_fts):
-                self._rows[i] = self._build(i)
+        self._blocks: dict[int, _Row] = {}
+        self.rows_built = 0  # node blocks computed so far (the work :meth:`update` does)
+        self._cfts = self.compiled()
+        self._base: Product | None = None if lazy else self._kernel()
+
+    def _kernel(self) -> Product:
+        """The whole product from the kernel (Alg. 1), distances per distinct letter."""
+        classes: dict[Any, int] = {}
+        node_class = np.asarray([classes.setdefault(self.aut.key(self.label(i)), len(classes))
+                                 for i in range(self.n_fts)], dtype=np.int64)
+        n_e = self.aut.q_src.shape[0]
+        table = (np.stack([self.aut.column_of(k) for k in classes], axis=1) if classes
+                 else np.zeros((n_e, 0)))
+        return product_from_distances(self._cfts, self.n_q, self.aut.initial.tolist(),
+                                      np.flatnonzero(self.aut.accepting).tolist(), self.aut.q_src,
+                                      self.aut.q_dst, (table.reshape(n_e, -1), node_class),
+                                      alpha=self.aut.alpha, method="full")
 
     # ---- blocks -----------------------------------------------------------------------------
     def label(self, i: int) -> frozenset:
@@ -173,37 +195,38 @@ class IncrementalProduct:
         np.cumsum(np.bincount(self.aut.q_src[en], minlength=self.n_q) * nj, out=ptr[1:])
         return _Row(dst, w, d, ptr)
 
-    def row(self, i: int) -> _Row:
-        r = self._rows[i]
-        if r is None:
-            r = self._rows[i] = self._build(i)
-        return r
-
     def update(self, nodes: Iterable[int]) -> int:
         """Recompute (or, lazily, drop) the blocks of ``nodes``; returns how many were touched."""
         n = 0
         for i in set(nodes):
-            self._rows[i] = None if self.lazy else self._build(i)
+            if self.lazy:
+                self._blocks.pop(i, None)
+            else:
+                self._blocks[i] = self._build(i)
             n += 1
-        if n:
-            self._csr = None
         return n
 
     # ---- edges ------------------------------------------------------------------------------
     def out(self, s: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(dst, weight, dist)`` of the product edges leaving state ``s``."""
         i, q = divmod(int(s), self.n_q)
-        r = self.row(i)
-        a, b = int(r.ptr[q]), int(r.ptr[q + 1])
-        return r.dst[a:b], r.weight[a:b], r.dist[a:b]
+        r = self._blocks.get(i)
+        if r is None:
+            if not self.lazy:
+                b = self._base
+                a, z = int(b.indptr[s]), int(b.indptr[s + 1])
+                return b.indices[a:z], b.weights[a:z], b.dist_part[a:z]
+            r = self._blocks[i] = self._build(i)
+        a, z = int(r.ptr[q]), int(r.ptr[q + 1])
+        return r.dst[a:z], r.weight[a:z], r.dist[a:z]
 
     def edge(self, s: int, t: int) -> tuple[float, float] | None:
         """``(weight, dist)`` of the product edge ``s -> t``, or None if there is none."""
         dst, w, d = self.out(s)
-        hit = np.flatnonzero(dst == int(t))
-        if hit.shape[0] == 0:
+        try:
+            k = dst.tolist().index(int(t))  # rows are short: a list scan beats numpy's call overhead
+        except ValueError:
             return None
-        k = int(hit[0])
         return float(w[k]), float(d[k])
 
     def motion(self, s: int, t: int) -> float:
@@ -223,17 +246,47 @@ class IncrementalProduct:
                     stack.append(j)
         return sorted(seen)
 
+    def _splice(self) -> None:
+        """Put the blocks into the base CSR (one concatenation of base slices and blocks)."""
+        b, n_q = self._base, self.n_q
+        counts = np.diff(b.indptr)
+        idx, w, d = [], [], []
+        prev = 0
+        for i in sorted(self._blocks):
+            r = self._blocks[i]
+            lo, hi = int(b.indptr[prev]), int(b.indptr[i * n_q])
+            idx += [b.indices[lo:hi], r.dst]
+            w += [b.weights[lo:hi], r.weight]
+            d += [b.dist_part[lo:hi], r.dist]
+            counts[i * n_q:(i + 1) * n_q] = np.diff(r.ptr)
+            prev = (i + 1) * n_q
+        lo = int(b.indptr[prev])
+        idx.append(b.indices[lo:])
+        w.append(b.weights[lo:])
+        d.append(b.dist_part[lo:])
+        indptr = np.zeros_like(b.indptr)
+        np.cumsum(counts, out=indptr[1:])
+        self._base = Product(self.n_fts, n_q, indptr, np.concatenate(idx).astype(b.indices.dtype, copy=False),
+                             np.concatenate(w), np.concatenate(d), b.initial, b.accepting,
+                             dict(b.stats, edges=int(indptr[-1])), self._cfts)
+        self._blocks.clear()
+
     def product(self, initial: np.ndarray) -> Product:
-        """The CSR :class:`~planners.product.Product` assembled from the blocks, with ``initial``
-        as its initial states (lazily: only the blocks of nodes reachable from them)."""
+        """The CSR :class:`~planners.product.Product` with ``initial`` as its initial states: the
+        base with the changed blocks spliced in (lazily: the blocks of the nodes reachable from
+        ``initial``, computed as needed)."""
         initial = np.unique(np.asarray(initial, dtype=np.int64))
-        if self._csr is not None and np.array_equal(self._csr.initial, initial) and not self.lazy:
-            return self._csr
-        nodes = self._reachable_nodes(initial) if self.lazy else range(self.n_fts)
+        if not self.lazy:
+            if self._blocks:
+                self._splice()
+            return replace(self._base, initial=initial, _csr=self._base._csr)
+        nodes = self._reachable_nodes(initial)
         counts = np.zeros(self.n_fts * self.n_q, dtype=np.int64)
         dsts, ws, ds = [], [], []
         for i in nodes:
-            r = self.row(i)
+            r = self._blocks.get(i)
+            if r is None:
+                r = self._blocks[i] = self._build(i)
             counts[i * self.n_q:(i + 1) * self.n_q] = np.diff(r.ptr)
             dsts.append(r.dst)
             ws.append(r.weight)
@@ -242,13 +295,10 @@ class IncrementalProduct:
         np.cumsum(counts, out=indptr[1:])
         cat = lambda xs, t: np.concatenate(xs).astype(t, copy=False) if xs else np.zeros(0, t)  # noqa: E731
         itype = np.int32 if self.n_fts * self.n_q < 2**31 - 1 else np.int64
-        p = Product(self.n_fts, self.n_q, indptr, cat(dsts, itype), cat(ws, np.float64), cat(ds, np.float64),
-                    initial, np.tile(self.aut.accepting, self.n_fts),
-                    {"states": int(np.count_nonzero(counts)) if self.lazy else self.n_fts * self.n_q,
-                     "edges": int(indptr[-1]), "method": "on-the-fly" if self.lazy else "full",
-                     "alpha": self.aut.alpha}, self.compiled())
-        self._csr = p
-        return p
+        return Product(self.n_fts, self.n_q, indptr, cat(dsts, itype), cat(ws, np.float64), cat(ds, np.float64),
+                       initial, np.tile(self.aut.accepting, self.n_fts),
+                       {"states": int(np.count_nonzero(counts)), "edges": int(indptr[-1]),
+                        "method": "on-the-fly", "alpha": self.aut.alpha}, self._cfts)
 
     def compiled(self) -> CompiledFTS:
         """The believed FTS as a :class:`~planners.fts.CompiledFTS` (node order of the product)."""

@@ -77,32 +77,14 @@ def _broken(product: IncrementalProduct, s: int, t: int) -> bool:
     return product.edge(s, t) is None or _dead(product, t)
 
 
-def _path_cost(product: IncrementalProduct, seq: Sequence[int]) -> list[float]:
-    """Per step the current weight (0 for a broken step, repaired later) of ``seq``."""
-    out = []
-    for s, t in zip(seq, seq[1:]):
-        e = product.edge(s, t)
-        out.append(0.0 if e is None else e[0])
-    return out
+def bridge(product: IncrementalProduct, source: int, targets: Iterable[int]) -> list[int] | None:
+    """The cheapest non-empty path from ``source`` to the nearest of ``targets`` (Alg. 14).
 
-
-def _tails(steps: Sequence[float]) -> list[float]:
-    """``tail[m]`` = sum of ``steps[m:]`` (cost from position m to the end)."""
-    out = [0.0] * (len(steps) + 1)
-    for m in range(len(steps) - 1, -1, -1):
-        out[m] = out[m + 1] + steps[m]
-    return out
-
-
-def bridge(product: IncrementalProduct, source: int, targets: dict[int, float],
-           max_pops: int | None = None) -> tuple[list[int], float] | None:
-    """The cheapest non-empty path ``source -> t`` plus ``targets[t]`` over the targets ``t``.
-
-    A Dijkstra from ``source`` over the product's blocks that stops as soon as the cheapest
-    unexplored state costs no less than the best target found (tails are >= 0), so it explores
-    only the neighbourhood the bridge needs (Alg. 14). Returns ``(path, value)`` (path from
-    ``source`` to the target, both included) or None if no target is reachable.
+    A Dijkstra over the product's blocks from ``source`` that stops at the first target it
+    settles, so it explores only the neighbourhood the bridge needs. Returns the path
+    (``source`` and the target included) or None if no target is reachable.
     """
+    goal = set(int(t) for t in targets)
     dist: dict[int, float] = {}
     pred: dict[int, int] = {}
     heap: list[tuple[float, int]] = []
@@ -112,22 +94,21 @@ def bridge(product: IncrementalProduct, source: int, targets: dict[int, float],
             dist[t] = c
             pred[t] = source
             heapq.heappush(heap, (c, t))
-    best, best_t = math.inf, -1
     done: set[int] = set()
-    pops = 0
     while heap:
         d, s = heapq.heappop(heap)
-        if d >= best:
-            break
         if s in done:
             continue
+        if s in goal:
+            path = [s]
+            while True:
+                p = pred[path[-1]]
+                path.append(p)
+                if p == source:
+                    break
+            path.reverse()
+            return path
         done.add(s)
-        pops += 1
-        if max_pops is not None and pops > max_pops:
-            break
-        tail = targets.get(s)
-        if tail is not None and d + tail < best:
-            best, best_t = d + tail, s
         dst, w, _ = product.out(s)
         for t, c in zip(dst.tolist(), w.tolist()):
             c2 = d + c
@@ -135,16 +116,7 @@ def bridge(product: IncrementalProduct, source: int, targets: dict[int, float],
                 dist[t] = c2
                 pred[t] = s
                 heapq.heappush(heap, (c2, t))
-    if best_t < 0:
-        return None
-    path = [best_t]
-    while True:
-        p = pred[path[-1]]
-        path.append(p)
-        if p == source:
-            break
-    path.reverse()
-    return path, best
+    return None
 
 
 def _first_break(product: IncrementalProduct, seq: Sequence[int]) -> int:
@@ -160,65 +132,47 @@ def _repair_cycle(product: IncrementalProduct, cycle: list[int]) -> list[int] | 
         k = _first_break(product, cycle)
         if k < 0:
             return cycle
-        tails = _tails(_path_cost(product, cycle))
-        targets: dict[int, float] = {}
-        for m in range(k + 1, len(cycle)):
-            t = cycle[m]
-            if not _dead(product, t):
-                targets[t] = min(targets.get(t, math.inf), tails[m])
-        found = bridge(product, cycle[k], targets)
-        if found is None:
+        later = {cycle[m]: m for m in range(k + 1, len(cycle)) if not _dead(product, cycle[m])}  # last wins
+        path = bridge(product, cycle[k], later)
+        if path is None:
             return None
-        path, _ = found
-        t = path[-1]
-        m = min((m for m in range(k + 1, len(cycle)) if cycle[m] == t), key=lambda m: tails[m])
-        cycle = cycle[:k] + path + cycle[m + 1:]
+        cycle = cycle[:k] + path + cycle[later[path[-1]] + 1:]
 
 
-def _repair_prefix(product: IncrementalProduct, prefix: list[int], cycle: list[int],
-                   gamma: float) -> list[int] | None:
+def _repair_prefix(product: IncrementalProduct, prefix: list[int], cycle: list[int]) -> list[int] | None:
     """Bridge every broken step of the prefix to a later state of the prefix or of the cycle."""
-    cyc_cost = sum(_path_cost(product, cycle))
     while True:
         k = _first_break(product, prefix)
         if k < 0:
             return prefix
-        pre_tails = _tails(_path_cost(product, prefix))
-        cyc_tails = _tails(_path_cost(product, cycle))
-        # target -> (value, where, position)
-        options: dict[int, tuple[float, str, int]] = {}
+        later: dict[int, tuple[str, int]] = {}
         for m in range(k + 1, len(prefix)):
-            v = pre_tails[m] + gamma * cyc_cost
-            if not _dead(product, prefix[m]) and v < options.get(prefix[m], (math.inf,))[0]:
-                options[prefix[m]] = (v, "prefix", m)
-        for m in range(1, len(cycle) - 1):
-            v = cyc_tails[m] + gamma * cyc_cost
-            if v < options.get(cycle[m], (math.inf,))[0]:
-                options[cycle[m]] = (v, "cycle", m)
-        found = bridge(product, prefix[k], {t: v[0] for t, v in options.items()})
-        if found is None:
+            if not _dead(product, prefix[m]):
+                later[prefix[m]] = ("prefix", m)
+        for m in range(1, len(cycle) - 1):  # the cycle's own states (repaired already): follow it to s
+            later[cycle[m]] = ("cycle", m)
+        path = bridge(product, prefix[k], later)
+        if path is None:
             return None
-        path, _ = found
-        _, where, m = options[path[-1]]
-        rest = prefix[m + 1:] if where == "prefix" else cycle[m + 1:]
-        prefix = prefix[:k] + path + rest
+        where, m = later[path[-1]]
+        prefix = prefix[:k] + path + (prefix if where == "prefix" else cycle)[m + 1:]
 
 
-def revise(product: IncrementalProduct, prefix: Sequence[int], cycle: Sequence[int], *,
-           gamma: float = 1.0) -> tuple[list[int], list[int]] | None:
+def revise(product: IncrementalProduct, prefix: Sequence[int], cycle: Sequence[int]
+           ) -> tuple[list[int], list[int]] | None:
     """Local revision (thesis Alg. 14): repair the broken steps of the run by bridges.
 
     Each broken step ``x_k -> x_{k+1}`` (gone, or into a state with no way out) is replaced by
-    the cheapest bridge from ``x_k`` to a later state ``x_m`` (one with a way out) of the run (cheapest counting the rest of the run from ``x_m``): in the
-    cycle, a later state of the cycle (so the cycle keeps its accepting state ``s``); in the
-    prefix, a later state of the prefix or any state of the (repaired) cycle, after which the run
-    follows the cycle to ``s``. Returns the repaired ``(prefix, cycle)``, or None if some broken
-    step has no bridge (the caller then searches the whole product).
+    the cheapest bridge from ``x_k`` to the nearest later state ``x_m`` of the run that has a way
+    out: in the cycle, a later state of the cycle (so the cycle keeps its accepting state ``s``);
+    in the prefix, a later state of the prefix or a state of the (repaired) cycle, after which the
+    run follows the cycle to ``s``. Returns the repaired ``(prefix, cycle)``, or None if some
+    broken step has no bridge (the caller then searches the whole product).
     """
     cyc = _repair_cycle(product, [int(x) for x in cycle])
     if cyc is None:
         return None
-    pre = _repair_prefix(product, [int(x) for x in prefix], cyc, gamma)
+    pre = _repair_prefix(product, [int(x) for x in prefix], cyc)
     if pre is None:
         return None
     return pre, cyc

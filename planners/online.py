@@ -341,7 +341,7 @@ class OnlinePlanner:
                     f"({self.mode} product): {err}; hard constraints are never relaxed (Thm. 3.3)") from err
             self._set_mode(self._mode_k + 1)
             self._start = self._replay()
-        self._pre, self._cyc = [int(x) for x in lasso.prefix], [int(x) for x in lasso.suffix]
+        self._set_run([int(x) for x in lasso.prefix], [int(x) for x in lasso.suffix])
         self._changes = 0
         self._last_opt = self.clock()
         if not initial:
@@ -359,25 +359,33 @@ class OnlinePlanner:
         self._plan = self._make_plan()
         self.history.append((float(self.clock() - self._t0), float(self.plan.cost)))
 
+    def _set_run(self, pre: list[int], cyc: list[int]) -> None:
+        """Adopt the run ``(pre, cyc)`` and record the (weight, motion, Dist) of each step."""
+        self._pre, self._cyc = pre, cyc
+        self._pre_w, self._cyc_w = self._step_weights(pre), self._step_weights(cyc)
+        self._plan = None
+
+    def _step_weights(self, seq: list[int]) -> list[tuple[float, float, float]]:
+        p = self.product
+        exact = p.aut.kind == "exact"
+        out = []
+        for s, t in zip(seq, seq[1:]):
+            e = p.edge(s, t)
+            if e is None:  # pragma: no cover - a run is always checked before it is adopted
+                raise RuntimeError(f"internal error: the run uses a missing product edge {s} -> {t}")
+            out.append((e[0], e[0], 0.0) if exact else (e[0], p.motion(s, t), e[1]))
+        return out
+
+    def _cost(self) -> float:
+        return sum(x[0] for x in self._pre_w) + self.gamma * sum(x[0] for x in self._cyc_w)
+
     def _make_plan(self) -> Plan:
         p = self.product
         node = p.nodes
         rs = p.aut.run_state
 
-        def sums(seq):
-            motion = dist = 0.0
-            for s, t in zip(seq, seq[1:]):
-                e = p.edge(s, t)
-                if e is None:  # pragma: no cover - a run is always checked before it is adopted
-                    raise RuntimeError(f"internal error: the run uses a missing product edge {s} -> {t}")
-                motion += p.motion(s, t)
-                dist += e[1]
-            return motion, dist
-
-        pm, pd = sums(self._pre)
-        sm, sd = sums(self._cyc)
-        a = p.aut.alpha
-        pre_cost, suf_cost = pm + a * pd, sm + a * sd
+        pre_cost, pm, pd = (sum(x) for x in zip(*self._pre_w)) if self._pre_w else (0.0, 0.0, 0.0)
+        suf_cost, sm, sd = (sum(x) for x in zip(*self._cyc_w))
         plan = Plan(prefix=[node[s // p.n_q] for s in self._pre], suffix=[node[s // p.n_q] for s in self._cyc[1:]],
                     prefix_run=[(node[s // p.n_q], rs(s % p.n_q)) for s in self._pre],
                     suffix_run=[(node[s // p.n_q], rs(s % p.n_q)) for s in self._cyc[1:]],
@@ -414,19 +422,19 @@ class OnlinePlanner:
             self._optimise()
             reopt = True
         elif not check.valid:
-            fixed = revise(self.product, self._pre, self._cyc, gamma=self.gamma)
+            fixed = revise(self.product, self._pre, self._cyc)
             if fixed is None:
                 self.stats["failed_revisions"] += 1
                 self._optimise()
                 reopt = True
             else:
-                self._pre, self._cyc = fixed
+                self._set_run(*fixed)
                 self.stats["revisions"] += 1
                 revised = True
                 self._adopt()
         elif changed:  # still valid; weights (relaxed / safety products) may have changed
-            self._plan = None
-        return Revision(changed, check.valid, revised, reopt, time.perf_counter() - t0, float(self.plan.cost))
+            self._set_run(self._pre, self._cyc)
+        return Revision(changed, check.valid, revised, reopt, time.perf_counter() - t0, float(self._cost()))
 
     def next_goal(self) -> Hashable:
         """The FTS node (region) the robot should go to next; the current one for a stay."""
@@ -448,7 +456,10 @@ class OnlinePlanner:
             raise UnknownNameError(f"region {region!r} is not a node of the believed FTS")
         j = self.product.index[region]
         if region == self.next_goal():
-            self._pre = self._pre[1:] if len(self._pre) > 1 else self._cyc[1:]
+            if len(self._pre) > 1:
+                self._pre, self._pre_w = self._pre[1:], self._pre_w[1:]
+            else:
+                self._pre, self._pre_w = self._cyc[1:], self._cyc_w[1:]
             self._plan = None
             self._start = np.asarray([self._pre[0]], dtype=np.int64)
             self._trace.append(j)

@@ -166,12 +166,12 @@ def test_update_rebuilds_only_the_changed_blocks():
                {f"r{k}": (float(k), 0.0) for k in range(10)})
     g = b.region_graph()
     prod = IncrementalProduct(g, TaskAutomaton.exact(translate("[]<>a")))
-    assert prod.rows_built == 10
+    assert prod.rows_built == 0  # the whole product comes from the kernel
     trans, labels = update_fts(g, Sense(labels=(("r4", frozenset({"a"}), frozenset()),),
                                         no_edges=frozenset({("r7", "r8")})))
     touched = np.unique(corresponding_states(prod, {u for u, _ in trans} | set(labels)) // prod.n_q)
     assert sorted(prod.nodes[i] for i in touched) == ["r4", "r7", "r8"]
-    assert prod.update(touched.tolist()) == 3 and prod.rows_built == 13
+    assert prod.update(touched.tolist()) == 3 and prod.rows_built == 3
 
 
 # ---- Alg. 12 and 14 on hand-worked cases ----------------------------------------------------------
