@@ -46,13 +46,25 @@ class RunCheck:
         return tuple(sorted(set(self.invalid) | set(self.unsafe), key=lambda x: (x[0] != "prefix", x[1])))
 
 
-def validate_run(product: IncrementalProduct, prefix: Sequence[int], cycle: Sequence[int]) -> RunCheck:
-    """ValidRun (thesis Alg. 12): the invalid and the unsafe transitions of the run in ``product``."""
+def validate_run(product: IncrementalProduct, prefix: Sequence[int], cycle: Sequence[int],
+                 changed: Iterable[int] | None = None) -> RunCheck:
+    """ValidRun (thesis Alg. 12): the invalid and the unsafe transitions of the run in ``product``.
+
+    ``changed``: the FTS node indices whose product rows changed (Π̃, Π̂ through CorProd); only
+    the steps leaving or entering them can have broken, so only those are checked. None: check
+    every step.
+    """
     invalid: list[Step] = []
     unsafe: list[Step] = []
     fts, nodes, n_q = product.fts, product.nodes, product.n_q
+    hot = None if changed is None else np.fromiter(changed, dtype=np.int64)
     for part, seq in (("prefix", prefix), ("cycle", cycle)):
-        for k in range(len(seq) - 1):
+        if len(seq) < 2:
+            continue
+        arr = np.asarray(seq, dtype=np.int64) // n_q
+        ks = range(len(seq) - 1) if hot is None else \
+            np.flatnonzero(np.isin(arr[:-1], hot) | np.isin(arr[1:], hot)).tolist()
+        for k in ks:
             s, t = int(seq[k]), int(seq[k + 1])
             if product.edge(s, t) is None:
                 (invalid if not fts.has_edge(nodes[s // n_q], nodes[t // n_q]) else unsafe).append((part, k))

@@ -282,7 +282,8 @@ class OnlinePlanner:
                       "failed_revisions": 0, "blocks_rebuilt": 0}
         self._set_mode(0)
         i0 = self.product.index[initial]
-        self._trace = [i0]  # FTS nodes visited, to replay the run when the automaton changes
+        self._trace = [i0]  # FTS nodes visited and the believed labels read leaving them, to replay
+        self._read: list[frozenset] = []  # the run when the automaton changes
         self._start = i0 * self.product.n_q + self.product.aut.initial
         self._changes = 0
         self._plan: Plan | None = None
@@ -298,23 +299,24 @@ class OnlinePlanner:
         return self.product.aut.kind
 
     def _replay(self) -> np.ndarray:
-        """Product states the visited trace can be in now, under the current automaton and labels."""
+        """Product states the visited trace can be in now under the current automaton, reading the
+        labels the robot believed when it left each node."""
         p = self.product
         states = self._trace[0] * p.n_q + p.aut.initial
-        for i, j in zip(self._trace, self._trace[1:]):
-            states = self._step_states(states, j)
+        for j, label in zip(self._trace[1:], self._read):
+            states = self._step_states(states, j, label)
             if states.shape[0] == 0:
                 break
         return states
 
-    def _step_states(self, states: np.ndarray, j: int) -> np.ndarray:
+    def _step_states(self, states: np.ndarray, j: int, label: frozenset) -> np.ndarray:
         """The states after moving from ``states`` (one FTS node) to node ``j``, whether or not the
-        belief has that passage: the automaton reads the label of the node left."""
+        belief has that passage: the automaton reads ``label``, that of the node left."""
         p = self.product
         out = set()
+        col = p.aut.column(label)
         for s in states.tolist():
-            i, q = divmod(int(s), p.n_q)
-            col = p.aut.column(p.label(i))
+            q = int(s) % p.n_q
             e = np.flatnonzero((p.aut.q_src == q) & np.isfinite(col))
             out.update((j * p.n_q + p.aut.q_dst[e]).tolist())
         return np.asarray(sorted(out), dtype=np.int64)
@@ -412,10 +414,11 @@ class OnlinePlanner:
             changed = bool(trans or labels)
             if changed:
                 touched = corresponding_states(self.product, {u for u, _ in trans} | set(labels))
-                self.stats["blocks_rebuilt"] += self.product.update(np.unique(touched // self.product.n_q).tolist())
+                nodes = np.unique(touched // self.product.n_q).tolist()
+                self.stats["blocks_rebuilt"] += self.product.update(nodes)
                 self._changes += 1
                 self.stats["changes"] += 1
-        check = validate_run(self.product, self._pre, self._cyc) if changed else RunCheck()
+        check = validate_run(self.product, self._pre, self._cyc, nodes) if changed else RunCheck()
         due = self._changes >= self.n_call or (self._changes > 0 and self.clock() - self._last_opt >= self.t_call)
         revised = reopt = False
         if due:
@@ -432,7 +435,7 @@ class OnlinePlanner:
                 self.stats["revisions"] += 1
                 revised = True
                 self._adopt()
-        elif changed:  # still valid; weights (relaxed / safety products) may have changed
+        elif changed and self.mode != "exact":  # still valid; Dist weights may have changed
             self._set_run(self._pre, self._cyc)
         return Revision(changed, check.valid, revised, reopt, time.perf_counter() - t0, float(self._cost()))
 
@@ -455,6 +458,7 @@ class OnlinePlanner:
         if region not in self.product.index:
             raise UnknownNameError(f"region {region!r} is not a node of the believed FTS")
         j = self.product.index[region]
+        left = self.product.label(self._pre[0] // self.product.n_q)
         if region == self.next_goal():
             if len(self._pre) > 1:
                 self._pre, self._pre_w = self._pre[1:], self._pre_w[1:]
@@ -463,7 +467,9 @@ class OnlinePlanner:
             self._plan = None
             self._start = np.asarray([self._pre[0]], dtype=np.int64)
             self._trace.append(j)
+            self._read.append(left)
             return
-        self._start = self._step_states(self._start, j)
+        self._start = self._step_states(self._start, j, left)
         self._trace.append(j)
+        self._read.append(left)
         self._optimise()
