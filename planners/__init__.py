@@ -14,7 +14,8 @@ relaxed_intersection, safety_product, plan_hard_soft  hard and soft tasks, Sec. 
 ActionModel, Action, compose, actions_of   action models, Sec. 3.4 (:mod:`.actions`)
 plan_or_relax                              exact plan, else least-violating (:mod:`.scenario_fts`, which
                                            also builds a scenario's FTS as PlannerAgent does)
-PlannerAgent, RandomAgent                  agents that drive the envs (:mod:`.agents`)
+OnlinePlanner, Revision, update_fts        online revision on a belief, Sec. 3.3 (:mod:`.online`: Alg. 11-14, 17)
+PlannerAgent, RandomAgent                  agents that drive the envs (:mod:`.agents`; online on sensing envs)
 TeamPlannerAgent                           plan_team's plans in a PettingZoo team env, in step per cluster
                                            (:mod:`.team_agent`, re-exported by :mod:`.agents`)
 plan_team, TeamPlan, dependency_graph, dependency_clusters   teams, Ch. 4.1 (:mod:`.team`; ``team.pareto``)
@@ -48,6 +49,7 @@ __all__ = [
     "RelaxedIntersection", "relaxed_intersection", "safety_product", "plan_hard_soft",
     "Action", "ActionModel", "Step", "compose", "actions_of",
     "plan_or_relax",
+    "OnlinePlanner", "Revision", "update_fts",
     "PlannerAgent", "RandomAgent", "TeamPlannerAgent",
     "plan_team", "TeamPlan", "dependency_graph", "dependency_clusters",
 ]
@@ -59,6 +61,7 @@ _LAZY = {
     "Action": ".actions", "ActionModel": ".actions", "Step": ".actions", "compose": ".actions",
     "actions_of": ".actions",
     "plan_or_relax": ".scenario_fts",
+    "OnlinePlanner": ".online", "Revision": ".online", "update_fts": ".online",
     "PlannerAgent": ".agents", "RandomAgent": ".agents", "TeamPlannerAgent": ".agents",
     "plan_team": ".team", "TeamPlan": ".team", "dependency_graph": ".team", "dependency_clusters": ".team",
 }
@@ -67,7 +70,7 @@ _LAZY = {
 # submodules reachable as attributes before anyone imported them (``planners.scenario_fts`` is the
 # module whatever was imported first); ``planners.plan`` is the function, its module is ``_entry``
 _SUBMODULES = ("fts", "product", "search", "relaxed", "hardsoft", "actions", "scenario_fts", "agents",
-               "team", "cli")
+               "team", "cli", "online")
 
 
 def __getattr__(name: str):
