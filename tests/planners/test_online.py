@@ -151,13 +151,18 @@ def test_incremental_product_equals_full_rebuild(data, kind, lazy):
         trans, labels = update_fts(g, sense)
         touched = corresponding_states(prod, {u for u, _ in trans} | set(labels))
         prod.update(np.unique(touched // prod.n_q).tolist())
+        ref = _rebuilt(g, aut, b.regions[0])
+        for x in range(ref.n_states):  # row by row, before the blocks are spliced into a CSR
+            lo, hi = int(ref.indptr[x]), int(ref.indptr[x + 1])
+            want = dict(zip(ref.indices[lo:hi].tolist(), ref.weights[lo:hi].tolist()))
+            dst, w, _ = prod.out(x)
+            assert dict(zip(dst.tolist(), w.tolist())) == pytest.approx(want)
         # only the blocks of nodes whose label or out-edges changed are rebuilt
         before = prod.rows_built
         start = prod.index[b.regions[0]] * prod.n_q + aut.initial
         got = prod.product(np.arange(prod.n_fts * prod.n_q) if lazy else start)
         if not lazy:
             assert prod.rows_built == before
-        ref = _rebuilt(g, aut, b.regions[0])
         assert _edge_set(got) == pytest.approx(_edge_set(ref))
 
 
@@ -172,6 +177,24 @@ def test_update_rebuilds_only_the_changed_blocks():
     touched = np.unique(corresponding_states(prod, {u for u, _ in trans} | set(labels)) // prod.n_q)
     assert sorted(prod.nodes[i] for i in touched) == ["r4", "r7", "r8"]
     assert prod.update(touched.tolist()) == 3 and prod.rows_built == 3
+
+
+def test_on_the_fly_builds_only_the_blocks_a_search_reaches():
+    # two components: r0-r1-r2 (start r0) and r3-r4; Alg. 4 never touches r3, r4
+    b = Belief({"r0": (), "r1": ("a",), "r2": (), "r3": ("a",), "r4": ()},
+               [("r0", "r1"), ("r1", "r2"), ("r3", "r4")], {f"r{k}": (float(k), 0.0) for k in range(5)})
+    p = OnlinePlanner(b, "[]<>a", "r0", method="on-the-fly", clock=Clock())
+    assert p.product.rows_built == 3
+    p.observe(Sense(labels=(("r4", frozenset({"x"}), frozenset()),)))  # far away: nothing rebuilt
+    assert p.product.rows_built == 3 and p.plan.prefix[:2] == ["r0", "r1"]
+
+
+def test_observe_takes_a_reply_carrying_a_sense():
+    from types import SimpleNamespace
+
+    p = OnlinePlanner(line_belief(), "[]<>goal", "s", clock=Clock(), n_call=99)
+    r = p.observe(SimpleNamespace(sender="r2", sense=Sense(no_edges=frozenset({("m", "s")}))))
+    assert r.changed and r.revised and p.plan.prefix[:3] == ["s", "d", "g"]
 
 
 # ---- Alg. 12 and 14 on hand-worked cases ----------------------------------------------------------
