@@ -37,147 +37,17 @@ import networkx as nx
 import numpy as np
 
 from ltl_envs.errors import InfeasibleTaskError, ParameterError, UnknownNameError
-from ltl_envs.logic.buchi import Buchi
-from ltl_envs.logic.formula import And, Formula
-from ltl_envs.scenarios.schema import TaskSpec
 from ltl_envs.world.knowledge import Belief, Sense
 
-from ._online_product import IncrementalProduct, TaskAutomaton
+from ._online_product import IncrementalProduct
 from ._online_run import RunCheck, bridge, corresponding_states, revise, validate_run
-from ._plan import Plan, _check_alpha, _check_gamma, _check_method, _to_buchi
-from .fts import _as_label
+from ._online_tasks import split_invariants, task_modes
+from ._online_update import update_fts
+from ._plan import Plan, _check_alpha, _check_gamma, _check_method
 from .search import optimal_lasso
 
 __all__ = ["OnlinePlanner", "Revision", "RunCheck", "update_fts", "validate_run", "corresponding_states",
            "revise", "bridge", "split_invariants"]
-
-
-# ---- Alg. 11 ------------------------------------------------------------------------------------
-def update_fts(fts_or_belief: nx.DiGraph | Belief, sense: Sense) -> tuple[frozenset, frozenset]:
-    """UpdaT (thesis Alg. 11): fold ``sense`` into the believed FTS, in place.
-
-    Parameters
-    ----------
-    fts_or_belief : networkx.DiGraph or Belief
-        A region graph (nodes with ``label`` and, for passages that may appear, ``center``; both-way
-        weighted edges) or a :class:`~ltl_envs.world.knowledge.Belief`.
-    sense : Sense
-        ``((π, S, S¬), E, E¬)`` of eq. 3.17: the propositions ``S`` are added to ``L(π)`` and
-        ``S¬`` removed; the pairs of ``E`` become passable both ways (weight: the distance between
-        the region centres) and those of ``E¬`` blocked.
-
-    Returns
-    -------
-    (Π̃, Π̂) : (frozenset of (u, v), frozenset of regions)
-        The directed FTS transitions added or removed (both directions of a pair) and the
-        regions whose label changed. Both empty when the report told nothing new.
-
-    Raises
-    ------
-    UnknownNameError
-        The report names a region the FTS does not have.
-    ParameterError
-        A passage appears between regions of a graph without ``center`` attributes (no weight).
-
-    Examples
-    --------
-    >>> g = Belief({"a": (), "b": ()}, [("a", "b")], {"a": (0, 0), "b": (3, 4)}).region_graph()
-    >>> trans, labels = update_fts(g, Sense(labels=(("b", frozenset({"x"}), frozenset()),),
-    ...                                     no_edges=frozenset({("a", "b")})))
-    >>> sorted(trans), sorted(labels)
-    ([('a', 'b'), ('b', 'a')], ['b'])
-    >>> g.has_edge("a", "b"), sorted(g.nodes["b"]["label"])
-    (False, ['b', 'x'])
-    """
-    if isinstance(fts_or_belief, Belief):
-        d = fts_or_belief.apply(sense)
-        trans = {x for u, v in d.edges | d.no_edges for x in ((u, v), (v, u))}
-        return frozenset(trans), frozenset(r for r, _, _ in d.labels)
-    g = fts_or_belief
-    if not isinstance(g, nx.DiGraph):
-        raise TypeError(f"update_fts needs a networkx.DiGraph or a Belief, got {type(g).__name__}")
-    for r in [r for r, _, _ in sense.labels] + [x for p in sense.edges | sense.no_edges for x in p]:
-        if r not in g:
-            raise UnknownNameError(f"the report names region {r!r}, which the believed FTS does not have")
-    labels = set()
-    for r, holds, fails in sense.labels:
-        old = _as_label(g.nodes[r].get("label"), r)
-        new = (old | holds) - fails
-        if new != old:
-            g.nodes[r]["label"] = frozenset(new)
-            labels.add(r)
-    trans = set()
-    for u, v in sorted(sense.edges):
-        if u == v:
-            continue
-        for a, b in ((u, v), (v, u)):
-            if not g.has_edge(a, b):
-                g.add_edge(a, b, weight=_passage_weight(g, u, v))
-                trans.add((a, b))
-    for u, v in sorted(sense.no_edges):
-        if u == v:
-            continue
-        for a, b in ((u, v), (v, u)):
-            if g.has_edge(a, b):
-                g.remove_edge(a, b)
-                trans.add((a, b))
-    return frozenset(trans), frozenset(labels)
-
-
-def _passage_weight(g: nx.DiGraph, u: Hashable, v: Hashable) -> float:
-    for a, b in ((u, v), (v, u)):  # the other direction's weight, if that one is known
-        if g.has_edge(a, b):
-            return float(g[a][b]["weight"])
-    cu, cv = g.nodes[u].get("center"), g.nodes[v].get("center")
-    if cu is None or cv is None:
-        raise ParameterError(f"a passage {u!r}-{v!r} appeared, but the FTS nodes have no 'center' to "
-                             f"weigh it by; give the region graph's nodes centres (Belief.region_graph does)")
-    return float(math.dist(cu, cv))
-
-
-# ---- tasks --------------------------------------------------------------------------------------
-def split_invariants(formula: Formula) -> tuple[Formula | None, Formula | None]:
-    """``(hard, soft)``: the top-level conjuncts ``G φ`` with φ propositional, and the rest
-    (None where there are none), e.g. ``[]!a4`` and ``[]<>a1 && []<>a2``."""
-    conj = formula.args if formula.op == "&" else (formula,)
-    hard = [c for c in conj if c.op == "R" and c.args[0].op == "false" and c.args[1].is_propositional]
-    soft = [c for c in conj if c not in hard]
-    return (And(*hard) if hard else None), (And(*soft) if soft else None)
-
-
-def _modes(task: Any, alpha: float, budgets: dict) -> tuple[list[Callable[[], TaskAutomaton]], str]:
-    """The automata to plan with, in order of preference, as factories."""
-    if isinstance(task, TaskSpec):
-        if not task.combined:
-            raise ParameterError("the TaskSpec is empty: it has no formula, hard or soft part")
-        if not task.formula:
-            hard = _to_buchi(task.hard, **budgets) if task.hard else None
-            soft = _to_buchi(task.soft, **budgets) if task.soft else None
-            return [_hard_soft(hard, soft, alpha)], f"hard {task.hard!r}, soft {task.soft!r}"
-        task = task.formula
-    if isinstance(task, str):
-        from ltl_envs.logic import parse
-
-        task = parse(task)
-    buchi = _to_buchi(task, **budgets)
-    modes = [lambda: TaskAutomaton.exact(buchi)]
-    hard_f, soft_f = split_invariants(task) if isinstance(task, Formula) else (None, None)
-    if hard_f is not None:
-        hard = _to_buchi(hard_f, **budgets)
-        soft = _to_buchi(soft_f, **budgets) if soft_f is not None else None
-        if soft is not None:
-            modes.append(_hard_soft(hard, soft, alpha))
-    else:
-        modes.append(lambda: TaskAutomaton.relaxed(buchi, alpha))
-    return modes, str(task) if isinstance(task, Formula) else repr(task)
-
-
-def _hard_soft(hard: Buchi | None, soft: Buchi | None, alpha: float) -> Callable[[], TaskAutomaton]:
-    if hard is None:
-        return lambda: TaskAutomaton.relaxed(soft, alpha)
-    if soft is None:
-        return lambda: TaskAutomaton.exact(hard)
-    return lambda: TaskAutomaton.safety(hard, soft, alpha)
 
 
 # ---- the planner --------------------------------------------------------------------------------
@@ -274,7 +144,7 @@ class OnlinePlanner:
         for u, v, w in self.fts.edges(data="weight"):
             if w is None or not (float(w) >= 0 and math.isfinite(float(w))):
                 raise ParameterError(f"FTS edge {u!r} -> {v!r} has weight {w!r}; weights must be finite and >= 0")
-        self._factories, self.task_text = _modes(task, self.alpha, {"max_states": max_states, "timeout": timeout})
+        self._factories, self.task_text = task_modes(task, self.alpha, {"max_states": max_states, "timeout": timeout})
         self._mode_k = 0
         self._t0 = clock()
         self.history: list[tuple[float, float]] = []
