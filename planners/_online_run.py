@@ -57,13 +57,11 @@ def validate_run(product: IncrementalProduct, prefix: Sequence[int], cycle: Sequ
     invalid: list[Step] = []
     unsafe: list[Step] = []
     fts, nodes, n_q = product.fts, product.nodes, product.n_q
-    hot = None if changed is None else np.fromiter(changed, dtype=np.int64)
+    hot = None if changed is None else set(changed)
     for part, seq in (("prefix", prefix), ("cycle", cycle)):
-        if len(seq) < 2:
-            continue
-        arr = np.asarray(seq, dtype=np.int64) // n_q
+        at = [int(x) // n_q for x in seq]
         ks = range(len(seq) - 1) if hot is None else \
-            np.flatnonzero(np.isin(arr[:-1], hot) | np.isin(arr[1:], hot)).tolist()
+            [k for k in range(len(seq) - 1) if at[k] in hot or at[k + 1] in hot]
         for k in ks:
             s, t = int(seq[k]), int(seq[k + 1])
             if product.edge(s, t) is None:

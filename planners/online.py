@@ -284,7 +284,7 @@ class OnlinePlanner:
             changed = bool(trans or labels)
             if changed:
                 touched = corresponding_states(self.product, {u for u, _ in trans} | set(labels))
-                nodes = np.unique(touched // self.product.n_q).tolist()
+                nodes = sorted({x // self.product.n_q for x in touched.tolist()})
                 self.stats["blocks_rebuilt"] += self.product.update(nodes)
                 self._changes += 1
                 self.stats["changes"] += 1
