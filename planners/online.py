@@ -10,8 +10,8 @@ senses (:class:`ltl_envs.world.knowledge.Sense`, eq. 3.17):
    (Alg. 4 line 5; :class:`planners._online_product.IncrementalProduct`);
 3. :func:`validate_run` (Alg. 12) finds the invalid and unsafe transitions of the current run and
    :func:`revise` (Alg. 14) repairs them locally with bridges to later states of the run;
-4. after ``n_call`` changes or ``t_call`` seconds since the last optimal search, the optimal search
-   is run again on the whole product (Alg. 17 lines 13-15); a failed revision does the same.
+4. after ``n_call`` reports that changed the belief, or ``t_call`` seconds, since the last optimal
+   search, it is run again on the whole product (Alg. 17 lines 13-15); so is a failed revision.
 
 :class:`OnlinePlanner` holds the belief, the product and the run, and is what agents drive:
 ``observe(sense) -> Revision``, ``next_goal()``, ``advance(region)``.
@@ -85,9 +85,9 @@ class OnlinePlanner:
     gamma : float
         Weight of the suffix (eq. 2.10).
     n_call, t_call : int, float
-        Re-run the optimal search after ``n_call`` changes of the belief, or at the first report
-        ``t_call`` seconds (of ``clock``) after the last optimal search, if anything changed since
-        (Alg. 17 lines 13-15).
+        Re-run the optimal search after ``n_call`` reports that changed the belief, or at the
+        first report ``t_call`` seconds (of ``clock``) after the last optimal search if anything
+        changed since (Alg. 17 lines 13-15).
     method : {"full", "on-the-fly"}
         Build every product block up front (Alg. 1) or only those of nodes a search reaches (Alg. 4).
     clock : callable
