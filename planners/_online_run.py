@@ -129,35 +129,50 @@ def bridge(product: IncrementalProduct, source: int, targets: Iterable[int]) -> 
     return None
 
 
-def _first_break(product: IncrementalProduct, seq: Sequence[int]) -> int:
-    for k in range(len(seq) - 1):
+def _first_break(product: IncrementalProduct, seq: Sequence[int], start: int, hot: set | None) -> int:
+    """The first broken step at or after ``start``; with ``hot`` (changed FTS nodes) only the
+    steps at those nodes are looked at (no other step can have broken)."""
+    n_q = product.n_q
+    for k in range(start, len(seq) - 1):
+        if hot is not None and seq[k] // n_q not in hot and seq[k + 1] // n_q not in hot:
+            continue
         if _broken(product, seq[k], seq[k + 1]):
             return k
     return -1
 
 
-def _repair_cycle(product: IncrementalProduct, cycle: list[int]) -> list[int] | None:
+def _alive(product: IncrementalProduct, s: int, hot: set | None) -> bool:
+    """A later state of the run can take a bridge if it has a way out (only states at changed
+    nodes can have lost theirs)."""
+    return (hot is not None and s // product.n_q not in hot) or not _dead(product, s)
+
+
+def _repair_cycle(product: IncrementalProduct, cycle: list[int], hot: set | None) -> list[int] | None:
     """Bridge every broken step of the cycle to a later state of it; its ends (s) stay."""
+    k = 0
     while True:
-        k = _first_break(product, cycle)
+        k = _first_break(product, cycle, k, hot)
         if k < 0:
             return cycle
-        later = {cycle[m]: m for m in range(k + 1, len(cycle)) if not _dead(product, cycle[m])}  # last wins
+        later = {cycle[m]: m for m in range(k + 1, len(cycle)) if _alive(product, cycle[m], hot)}  # last wins
         path = bridge(product, cycle[k], later)
         if path is None:
             return None
         cycle = cycle[:k] + path + cycle[later[path[-1]] + 1:]
+        k += len(path) - 1  # the bridge itself is sound
 
 
-def _repair_prefix(product: IncrementalProduct, prefix: list[int], cycle: list[int]) -> list[int] | None:
+def _repair_prefix(product: IncrementalProduct, prefix: list[int], cycle: list[int],
+                   hot: set | None) -> list[int] | None:
     """Bridge every broken step of the prefix to a later state of the prefix or of the cycle."""
+    k = 0
     while True:
-        k = _first_break(product, prefix)
+        k = _first_break(product, prefix, k, hot)
         if k < 0:
             return prefix
         later: dict[int, tuple[str, int]] = {}
         for m in range(k + 1, len(prefix)):
-            if not _dead(product, prefix[m]):
+            if _alive(product, prefix[m], hot):
                 later[prefix[m]] = ("prefix", m)
         for m in range(1, len(cycle) - 1):  # the cycle's own states (repaired already): follow it to s
             later[cycle[m]] = ("cycle", m)
@@ -166,23 +181,27 @@ def _repair_prefix(product: IncrementalProduct, prefix: list[int], cycle: list[i
             return None
         where, m = later[path[-1]]
         prefix = prefix[:k] + path + (prefix if where == "prefix" else cycle)[m + 1:]
+        k += len(path) - 1  # the bridge is sound, and so is the cycle it may join
 
 
-def revise(product: IncrementalProduct, prefix: Sequence[int], cycle: Sequence[int]
-           ) -> tuple[list[int], list[int]] | None:
+def revise(product: IncrementalProduct, prefix: Sequence[int], cycle: Sequence[int],
+           changed: Iterable[int] | None = None) -> tuple[list[int], list[int]] | None:
     """Local revision (thesis Alg. 14): repair the broken steps of the run by bridges.
 
     Each broken step ``x_k -> x_{k+1}`` (gone, or into a state with no way out) is replaced by
     the cheapest bridge from ``x_k`` to the nearest later state ``x_m`` of the run that has a way
     out: in the cycle, a later state of the cycle (so the cycle keeps its accepting state ``s``);
     in the prefix, a later state of the prefix or a state of the (repaired) cycle, after which the
-    run follows the cycle to ``s``. Returns the repaired ``(prefix, cycle)``, or None if some
-    broken step has no bridge (the caller then searches the whole product).
+    run follows the cycle to ``s``. ``changed``: the FTS node indices whose product rows changed
+    since the run was last valid (only steps at them are checked); None: check every step.
+    Returns the repaired ``(prefix, cycle)``, or None if some broken step has no bridge (the
+    caller then searches the whole product).
     """
-    cyc = _repair_cycle(product, [int(x) for x in cycle])
+    hot = None if changed is None else set(changed)
+    cyc = _repair_cycle(product, [int(x) for x in cycle], hot)
     if cyc is None:
         return None
-    pre = _repair_prefix(product, [int(x) for x in prefix], cyc)
+    pre = _repair_prefix(product, [int(x) for x in prefix], cyc, hot)
     if pre is None:
         return None
     return pre, cyc

@@ -228,13 +228,13 @@ class OnlinePlanner:
         return self._plan
 
     def _adopt(self) -> None:
-        self._plan = self._make_plan()
-        self.history.append((float(self.clock() - self._t0), float(self.plan.cost)))
+        self.history.append((float(self.clock() - self._t0), float(self._cost())))
 
     def _set_run(self, pre: list[int], cyc: list[int]) -> None:
         """Adopt the run ``(pre, cyc)`` and record the (weight, motion, Dist) of each step."""
         self._pre, self._cyc = pre, cyc
         self._pre_w, self._cyc_w = self._step_weights(pre), self._step_weights(cyc)
+        self._pre_c, self._cyc_c = [x[0] for x in self._pre_w], [x[0] for x in self._cyc_w]
         self._plan = None
 
     def _step_weights(self, seq: list[int]) -> list[tuple[float, float, float]]:
@@ -249,15 +249,16 @@ class OnlinePlanner:
         return out
 
     def _cost(self) -> float:
-        return sum(x[0] for x in self._pre_w) + self.gamma * sum(x[0] for x in self._cyc_w)
+        return sum(self._pre_c) + self.gamma * sum(self._cyc_c)
 
     def _make_plan(self) -> Plan:
         p = self.product
         node = p.nodes
         rs = p.aut.run_state
 
-        pre_cost, pm, pd = (sum(x) for x in zip(*self._pre_w)) if self._pre_w else (0.0, 0.0, 0.0)
-        suf_cost, sm, sd = (sum(x) for x in zip(*self._cyc_w))
+        pre_cost, suf_cost = sum(self._pre_c), sum(self._cyc_c)
+        pm, pd = (sum(x[1] for x in self._pre_w), sum(x[2] for x in self._pre_w))
+        sm, sd = (sum(x[1] for x in self._cyc_w), sum(x[2] for x in self._cyc_w))
         plan = Plan(prefix=[node[s // p.n_q] for s in self._pre], suffix=[node[s // p.n_q] for s in self._cyc[1:]],
                     prefix_run=[(node[s // p.n_q], rs(s % p.n_q)) for s in self._pre],
                     suffix_run=[(node[s // p.n_q], rs(s % p.n_q)) for s in self._cyc[1:]],
@@ -295,7 +296,7 @@ class OnlinePlanner:
             self._optimise()
             reopt = True
         elif not check.valid:
-            fixed = revise(self.product, self._pre, self._cyc)
+            fixed = revise(self.product, self._pre, self._cyc, changed=nodes)
             if fixed is None:
                 self.stats["failed_revisions"] += 1
                 self._optimise()
@@ -331,9 +332,9 @@ class OnlinePlanner:
         left = self.product.label(self._pre[0] // self.product.n_q)
         if region == self.next_goal():
             if len(self._pre) > 1:
-                self._pre, self._pre_w = self._pre[1:], self._pre_w[1:]
+                self._pre, self._pre_w, self._pre_c = self._pre[1:], self._pre_w[1:], self._pre_c[1:]
             else:
-                self._pre, self._pre_w = self._cyc[1:], self._cyc_w[1:]
+                self._pre, self._pre_w, self._pre_c = self._cyc[1:], self._cyc_w[1:], self._cyc_c[1:]
             self._plan = None
             self._start = np.asarray([self._pre[0]], dtype=np.int64)
             self._trace.append(j)
