@@ -232,8 +232,14 @@ class OnlinePlanner:
 
     def _set_run(self, pre: list[int], cyc: list[int]) -> None:
         """Adopt the run ``(pre, cyc)`` and record the (weight, motion, Dist) of each step."""
+        if self.mode == "exact" and getattr(self, "_pre_w", None) is not None:
+            # exact weights are the FTS's, which never change for a kept passage: reuse the steps
+            # the new run shares with the old at both ends, weigh only the middle
+            self._pre_w = self._reweigh(pre, self._pre, self._pre_w)
+            self._cyc_w = self._reweigh(cyc, self._cyc, self._cyc_w)
+        else:
+            self._pre_w, self._cyc_w = self._step_weights(pre), self._step_weights(cyc)
         self._pre, self._cyc = pre, cyc
-        self._pre_w, self._cyc_w = self._step_weights(pre), self._step_weights(cyc)
         self._pre_c, self._cyc_c = [x[0] for x in self._pre_w], [x[0] for x in self._cyc_w]
         self._plan = None
 
@@ -247,6 +253,18 @@ class OnlinePlanner:
                 raise RuntimeError(f"internal error: the run uses a missing product edge {s} -> {t}")
             out.append((e[0], e[0], 0.0) if exact else (e[0], p.motion(s, t), e[1]))
         return out
+
+    def _reweigh(self, new: list[int], old: list[int], old_w: list) -> list:
+        n, o = len(new), len(old)
+        h = 0
+        while h < min(n, o) and new[h] == old[h]:
+            h += 1
+        t = 0
+        while t < min(n, o) - h and new[n - 1 - t] == old[o - 1 - t]:
+            t += 1
+        a = max(h - 1, 0)  # steps 0 .. h-2 are the old ones, and the last t-1
+        tail = old_w[o - t:] if t > 1 else []
+        return old_w[:a] + self._step_weights(new[a:n - max(t - 1, 0)]) + tail
 
     def _cost(self) -> float:
         return sum(self._pre_c) + self.gamma * sum(self._cyc_c)

@@ -385,6 +385,14 @@ def check_plan(planner: OnlinePlanner, belief: Belief) -> None:
             (qh, qs, _), (qh2, qs2, _) = q, q2
             assert qh2 in aut.hard.successors(qh, lab), f"hard guard broken leaving {u}"
             assert aut.soft.distance(lab, qs, qs2) is not None
+    g = belief.region_graph()
+    motion = lambda xs: sum(g[u][v]["weight"] for u, v in zip(xs, xs[1:]))  # noqa: E731
+    pre_m, suf_m = motion(plan.prefix), motion(plan.prefix[-1:] + plan.suffix)
+    if aut.kind == "exact":
+        assert plan.cost == pytest.approx(pre_m + planner.gamma * suf_m)
+    else:
+        assert plan.cost_tau == pytest.approx(pre_m + planner.gamma * suf_m)
+        assert plan.cost == pytest.approx(plan.cost_tau + aut.alpha * plan.dist_phi)
     pre_w, cyc_w = _word(belief, plan)
     q0 = plan.prefix_run[0][1]
     if aut.kind == "exact":
