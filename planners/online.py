@@ -230,13 +230,14 @@ class OnlinePlanner:
     def _adopt(self) -> None:
         self.history.append((float(self.clock() - self._t0), float(self._cost())))
 
-    def _set_run(self, pre: list[int], cyc: list[int]) -> None:
-        """Adopt the run ``(pre, cyc)`` and record the (weight, motion, Dist) of each step."""
-        if self.mode == "exact" and getattr(self, "_pre_w", None) is not None:
-            # exact weights are the FTS's, which never change for a kept passage: reuse the steps
-            # the new run shares with the old at both ends, weigh only the middle
-            self._pre_w = self._reweigh(pre, self._pre, self._pre_w)
-            self._cyc_w = self._reweigh(cyc, self._cyc, self._cyc_w)
+    def _set_run(self, pre: list[int], cyc: list[int], changed: set | None = None) -> None:
+        """Adopt the run ``(pre, cyc)`` and record the (weight, motion, Dist) of each step.
+
+        ``changed``: after a revision in the exact product, the FTS nodes whose rows this report
+        changed; the steps shared with the old run elsewhere keep their weights (:meth:`_reweigh`)."""
+        if changed is not None and self.mode == "exact":
+            self._pre_w = self._reweigh(pre, self._pre, self._pre_w, changed)
+            self._cyc_w = self._reweigh(cyc, self._cyc, self._cyc_w, changed)
         else:
             self._pre_w, self._cyc_w = self._step_weights(pre), self._step_weights(cyc)
         self._pre, self._cyc = pre, cyc
@@ -254,17 +255,25 @@ class OnlinePlanner:
             out.append((e[0], e[0], 0.0) if exact else (e[0], p.motion(s, t), e[1]))
         return out
 
-    def _reweigh(self, new: list[int], old: list[int], old_w: list) -> list:
-        n, o = len(new), len(old)
+    def _reweigh(self, new: list[int], old: list[int], old_w: list, changed: set) -> list:
+        """Step weights of ``new``, reusing those of the steps it shares with ``old`` at either
+        end that leave a node outside ``changed`` (their product rows, hence weights, are as
+        they were); only the bridged middle is looked up again."""
+        n, o, n_q = len(new), len(old), self.product.n_q
         h = 0
         while h < min(n, o) and new[h] == old[h]:
             h += 1
         t = 0
         while t < min(n, o) - h and new[n - 1 - t] == old[o - 1 - t]:
             t += 1
-        a = max(h - 1, 0)  # steps 0 .. h-2 are the old ones, and the last t-1
-        tail = old_w[o - t:] if t > 1 else []
-        return old_w[:a] + self._step_weights(new[a:n - max(t - 1, 0)]) + tail
+        out = []
+        for k in range(n - 1):
+            j = k if k + 1 < h else k - n + o if k >= n - t else -1
+            if j >= 0 and new[k] // n_q not in changed:
+                out.append(old_w[j])
+            else:
+                out.extend(self._step_weights(new[k:k + 2]))
+        return out
 
     def _cost(self) -> float:
         return sum(self._pre_c) + self.gamma * sum(self._cyc_c)
@@ -320,7 +329,7 @@ class OnlinePlanner:
                 self._optimise()
                 reopt = True
             else:
-                self._set_run(*fixed)
+                self._set_run(*fixed, changed=set(nodes))
                 self.stats["revisions"] += 1
                 revised = True
                 self._adopt()
