@@ -1,0 +1,373 @@
+"""Online plan revision on a partially-known workspace (thesis Sec. 3.3, Alg. 11-14 and 17).
+
+The robot plans on its *belief* (the believed FTS: labels and passages) and revises the plan as it
+senses (:class:`ltl_envs.world.knowledge.Sense`, eq. 3.17):
+
+1. :func:`update_fts` (Alg. 11, UpdaT) folds a report into the believed FTS and returns the
+   changed transitions Π̃ and the changed labels Π̂;
+2. the product is adjusted in place: only the product states of the FTS nodes whose label or
+   out-edges changed (:func:`corresponding_states`, Alg. 13) get their edges recomputed
+   (Alg. 4 line 5; :class:`planners._online_product.IncrementalProduct`);
+3. :func:`validate_run` (Alg. 12) finds the invalid and unsafe transitions of the current run and
+   :func:`revise` (Alg. 14) repairs them locally with bridges to later states of the run;
+4. after ``n_call`` reports that changed the belief, or ``t_call`` seconds, since the last optimal
+   search, it is run again on the whole product (Alg. 17 lines 13-15); so is a failed revision.
+
+:class:`OnlinePlanner` holds the belief, the product and the run, and is what agents drive:
+``observe(sense) -> Revision``, ``next_goal()``, ``advance(region)``.
+
+Tasks: a formula is planned in the exact product (Def. 2.9). When it becomes infeasible on the
+belief, the planner switches to the least-violating plan: the formula's top-level invariants
+``[] φ`` (φ propositional, e.g. ``[]!a4``) are its hard part and the rest its soft part, planned in
+the safety-ensured product (Def. 3.4), which never violates the hard part (Thm. 3.3); without
+invariants, the relaxed product (Def. 3.1). A :class:`~ltl_envs.scenarios.TaskSpec` with
+``hard``/``soft`` is planned in the safety-ensured product from the start, as
+``planners.plan(fts, hard=..., soft=..., alpha=...)`` does. A hard part the belief makes
+unsatisfiable is an :class:`~ltl_envs.errors.InfeasibleTaskError`.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+from typing import Any, Callable, Hashable
+
+import networkx as nx
+import numpy as np
+
+from ltl_envs.errors import InfeasibleTaskError, ParameterError, UnknownNameError
+from ltl_envs.world.knowledge import Belief, Sense
+
+from ._online_product import IncrementalProduct
+from ._online_run import RunCheck, bridge, corresponding_states, revise, validate_run
+from ._online_tasks import split_invariants, task_modes
+from ._online_update import update_fts
+from ._plan import Plan, _check_alpha, _check_gamma, _check_method
+from .search import optimal_lasso
+
+__all__ = ["OnlinePlanner", "Revision", "RunCheck", "update_fts", "validate_run", "corresponding_states",
+           "revise", "bridge", "split_invariants"]
+
+
+# ---- the planner --------------------------------------------------------------------------------
+@dataclass
+class Revision:
+    """What one :meth:`OnlinePlanner.observe` did.
+
+    ``changed``: the report changed the believed FTS; ``valid``: the run was still valid in the
+    adjusted product (before any repair); ``revised``: a local revision (Alg. 14) was adopted;
+    ``reoptimised``: the optimal search ran again (the N_call/T_call rule of Alg. 17, or a failed
+    revision); ``seconds``: wall time of the whole call; ``cost``: total cost of the plan now.
+    """
+
+    changed: bool
+    valid: bool
+    revised: bool
+    reoptimised: bool
+    seconds: float
+    cost: float
+
+
+class OnlinePlanner:
+    """Plans on a belief and revises the plan as reports arrive (thesis Alg. 11-14, 17).
+
+    Parameters
+    ----------
+    belief : Belief or networkx.DiGraph
+        The initial believed FTS (copied; the planner keeps its own).
+    task : str, Formula, Buchi or TaskSpec
+        See the module docstring for how formulas and hard/soft tasks are planned.
+    initial : node
+        The FTS node the robot starts at.
+    alpha : float
+        Weight of the (soft) violation when the task must be relaxed (eq. 3.4 / 3.14).
+    gamma : float
+        Weight of the suffix (eq. 2.10).
+    n_call, t_call : int, float
+        Re-run the optimal search after ``n_call`` reports that changed the belief, or at the
+        first report ``t_call`` seconds (of ``clock``) after the last optimal search if anything
+        changed since (Alg. 17 lines 13-15).
+    method : {"full", "on-the-fly"}
+        Build every product block up front (Alg. 1) or only those of nodes a search reaches (Alg. 4).
+    clock : callable
+        Time source in seconds (inject one for deterministic tests).
+
+    Attributes
+    ----------
+    plan : Plan
+        The current plan: the rest of the run from the robot's current product state (its
+        prefix starts there; its cost is what remains).
+    history : list of (float, float)
+        ``(seconds since construction, plan.cost)``, one entry per adopted plan.
+    mode : str
+        ``"exact"``, ``"relaxed"`` or ``"safety"``: the product the plan lives in.
+    stats : dict
+        Counters: ``observes``, ``changes``, ``revisions``, ``reoptimisations``,
+        ``failed_revisions``, ``blocks_rebuilt``.
+
+    Examples
+    --------
+    >>> b = Belief({"a": (), "b": (), "c": ("goal",)}, [("a", "b"), ("b", "c"), ("a", "c")],
+    ...            {"a": (0, 0), "b": (1, 0), "c": (1, 1)})
+    >>> p = OnlinePlanner(b, "[]<>goal", "a", clock=lambda: 0.0)
+    >>> p.next_goal()
+    'c'
+    >>> r = p.observe(Sense(no_edges=frozenset({("a", "c")})))      # a wall between a and c
+    >>> r.changed, r.valid, r.revised, p.next_goal()
+    (True, False, True, 'b')
+    """
+
+    def __init__(self, belief: Belief | nx.DiGraph, task: Any, initial: Hashable, *, alpha: float = 100.0,
+                 gamma: float = 1.0, n_call: int = 3, t_call: float = 60.0, method: str = "full",
+                 clock: Callable[[], float] = time.monotonic, max_states: int | None = None,
+                 timeout: float | None = None) -> None:
+        self.alpha = _check_alpha(alpha)
+        self.gamma = _check_gamma(gamma)
+        self.method = _check_method(method)
+        if isinstance(n_call, bool) or not isinstance(n_call, (int, np.integer)) or n_call < 1:
+            raise ParameterError(f"n_call must be an integer >= 1 (changes between optimal searches), got {n_call!r}")
+        t_call = float(t_call)
+        if not t_call > 0:
+            raise ParameterError(f"t_call must be > 0 seconds, got {t_call!r}")
+        self.n_call, self.t_call, self.clock = int(n_call), t_call, clock
+        if isinstance(belief, Belief):
+            self.belief: Belief | None = belief.copy()
+            self.fts = self.belief.region_graph()
+        elif isinstance(belief, nx.DiGraph):
+            self.belief = None
+            self.fts = belief.copy()
+        else:
+            raise TypeError(f"belief must be a Belief or a networkx.DiGraph, got {type(belief).__name__}")
+        if initial not in self.fts:
+            raise UnknownNameError(f"initial node {initial!r} is not a node of the believed FTS")
+        for u, v, w in self.fts.edges(data="weight"):
+            if w is None or not (float(w) >= 0 and math.isfinite(float(w))):
+                raise ParameterError(f"FTS edge {u!r} -> {v!r} has weight {w!r}; weights must be finite and >= 0")
+        self._factories, self.task_text = task_modes(task, self.alpha, {"max_states": max_states, "timeout": timeout})
+        self._mode_k = 0
+        self._t0 = clock()
+        self.history: list[tuple[float, float]] = []
+        self.stats = {"observes": 0, "changes": 0, "revisions": 0, "reoptimisations": 0,
+                      "failed_revisions": 0, "blocks_rebuilt": 0}
+        self._set_mode(0)
+        i0 = self.product.index[initial]
+        self._trace = [i0]  # FTS nodes visited and the believed labels read leaving them, to replay
+        self._read: list[frozenset] = []  # the run when the automaton changes
+        self._start = i0 * self.product.n_q + self.product.aut.initial
+        self._changes = 0
+        self._plan: Plan | None = None
+        self._optimise(initial=True)
+
+    # ---- modes ----------------------------------------------------------------------------------
+    def _set_mode(self, k: int) -> None:
+        self._mode_k = k
+        self.product = IncrementalProduct(self.fts, self._factories[k](), lazy=self.method == "on-the-fly")
+
+    @property
+    def mode(self) -> str:
+        return self.product.aut.kind
+
+    def _replay(self) -> np.ndarray:
+        """Product states the visited trace can be in now under the current automaton, reading the
+        labels the robot believed when it left each node."""
+        p = self.product
+        states = self._trace[0] * p.n_q + p.aut.initial
+        for j, label in zip(self._trace[1:], self._read):
+            states = self._step_states(states, j, label)
+            if states.shape[0] == 0:
+                break
+        return states
+
+    def _step_states(self, states: np.ndarray, j: int, label: frozenset) -> np.ndarray:
+        """The states after moving from ``states`` (one FTS node) to node ``j``, whether or not the
+        belief has that passage: the automaton reads ``label``, that of the node left."""
+        p = self.product
+        out = set()
+        col = p.aut.column(label)
+        for s in states.tolist():
+            q = int(s) % p.n_q
+            e = np.flatnonzero((p.aut.q_src == q) & np.isfinite(col))
+            out.update((j * p.n_q + p.aut.q_dst[e]).tolist())
+        return np.asarray(sorted(out), dtype=np.int64)
+
+    # ---- searches -------------------------------------------------------------------------------
+    def _optimise(self, initial: bool = False) -> None:
+        """The optimal search on the whole product from the current states (falling back to the
+        relaxed / safety-ensured product when the task is infeasible on the belief)."""
+        while True:
+            lasso = None
+            if self._start.shape[0]:
+                try:
+                    lasso = optimal_lasso(self.product.product(self._start), gamma=self.gamma)
+                except InfeasibleTaskError as exc:
+                    err = exc
+            else:
+                err = InfeasibleTaskError("the run so far already violates the task on the belief")
+            if lasso is not None:
+                break
+            if self._mode_k + 1 >= len(self._factories):
+                where = self.product.nodes[self._trace[-1]]
+                raise InfeasibleTaskError(
+                    f"task {self.task_text} has no plan on the current belief from {where!r} "
+                    f"({self.mode} product): {err}; hard constraints are never relaxed (Thm. 3.3)") from err
+            self._set_mode(self._mode_k + 1)
+            self._start = self._replay()
+        self._set_run([int(x) for x in lasso.prefix], [int(x) for x in lasso.suffix])
+        self._changes = 0
+        self._last_opt = self.clock()
+        if not initial:
+            self.stats["reoptimisations"] += 1
+        self._adopt()
+
+    @property
+    def plan(self) -> Plan:
+        """The current plan: the rest of the run from the robot's current product state."""
+        if self._plan is None:
+            self._plan = self._make_plan()
+        return self._plan
+
+    def _adopt(self) -> None:
+        self.history.append((float(self.clock() - self._t0), float(self._cost())))
+
+    def _set_run(self, pre: list[int], cyc: list[int], changed: set | None = None) -> None:
+        """Adopt the run ``(pre, cyc)`` and record the (weight, motion, Dist) of each step.
+
+        ``changed``: after a revision in the exact product, the FTS nodes whose rows this report
+        changed; the steps shared with the old run elsewhere keep their weights (:meth:`_reweigh`)."""
+        if changed is not None and self.mode == "exact":
+            self._pre_w = self._reweigh(pre, self._pre, self._pre_w, changed)
+            self._cyc_w = self._reweigh(cyc, self._cyc, self._cyc_w, changed)
+        else:
+            self._pre_w, self._cyc_w = self._step_weights(pre), self._step_weights(cyc)
+        self._pre, self._cyc = pre, cyc
+        self._pre_c, self._cyc_c = [x[0] for x in self._pre_w], [x[0] for x in self._cyc_w]
+        self._plan = None
+
+    def _step_weights(self, seq: list[int]) -> list[tuple[float, float, float]]:
+        p = self.product
+        exact = p.aut.kind == "exact"
+        out = []
+        for s, t in zip(seq, seq[1:]):
+            e = p.edge(s, t)
+            if e is None:  # pragma: no cover - a run is always checked before it is adopted
+                raise RuntimeError(f"internal error: the run uses a missing product edge {s} -> {t}")
+            out.append((e[0], e[0], 0.0) if exact else (e[0], p.motion(s, t), e[1]))
+        return out
+
+    def _reweigh(self, new: list[int], old: list[int], old_w: list, changed: set) -> list:
+        """Step weights of ``new``, reusing those of the steps it shares with ``old`` at either
+        end that leave a node outside ``changed`` (their product rows, hence weights, are as
+        they were); only the bridged middle is looked up again."""
+        n, o, n_q = len(new), len(old), self.product.n_q
+        h = 0
+        while h < min(n, o) and new[h] == old[h]:
+            h += 1
+        t = 0
+        while t < min(n, o) - h and new[n - 1 - t] == old[o - 1 - t]:
+            t += 1
+        out = []
+        for k in range(n - 1):
+            j = k if k + 1 < h else k - n + o if k >= n - t else -1
+            if j >= 0 and new[k] // n_q not in changed:
+                out.append(old_w[j])
+            else:
+                out.extend(self._step_weights(new[k:k + 2]))
+        return out
+
+    def _cost(self) -> float:
+        return sum(self._pre_c) + self.gamma * sum(self._cyc_c)
+
+    def _make_plan(self) -> Plan:
+        p = self.product
+        node = p.nodes
+        rs = p.aut.run_state
+
+        pre_cost, suf_cost = sum(self._pre_c), sum(self._cyc_c)
+        pm, pd = (sum(x[1] for x in self._pre_w), sum(x[2] for x in self._pre_w))
+        sm, sd = (sum(x[1] for x in self._cyc_w), sum(x[2] for x in self._cyc_w))
+        plan = Plan(prefix=[node[s // p.n_q] for s in self._pre], suffix=[node[s // p.n_q] for s in self._cyc[1:]],
+                    prefix_run=[(node[s // p.n_q], rs(s % p.n_q)) for s in self._pre],
+                    suffix_run=[(node[s // p.n_q], rs(s % p.n_q)) for s in self._cyc[1:]],
+                    prefix_cost=pre_cost, suffix_cost=suf_cost, cost=pre_cost + self.gamma * suf_cost,
+                    gamma=self.gamma, stats={"planner": "online", "mode": p.aut.kind})
+        if p.aut.kind != "exact":
+            plan.cost_tau = pm + self.gamma * sm
+            plan.dist_phi = pd + self.gamma * sd
+            plan.alpha = self.alpha
+        return plan
+
+    # ---- the public loop ------------------------------------------------------------------------
+    def observe(self, sense: Sense) -> Revision:
+        """Take a report in (Alg. 11), adjust the product (Alg. 4 line 5), check the run
+        (Alg. 12), revise it locally (Alg. 14) or re-optimise (Alg. 17 lines 13-15)."""
+        t0 = time.perf_counter()
+        sense = getattr(sense, "sense", sense)  # a Reply (eq. 4.8) carries its Sense
+        self.stats["observes"] += 1
+        changed = False
+        if sense:
+            trans, labels = update_fts(self.fts, sense)
+            if self.belief is not None:
+                self.belief.apply(sense)
+            changed = bool(trans or labels)
+            if changed:
+                touched = corresponding_states(self.product, {u for u, _ in trans} | set(labels))
+                nodes = sorted({x // self.product.n_q for x in touched.tolist()})
+                self.stats["blocks_rebuilt"] += self.product.update(nodes)
+                self._changes += 1
+                self.stats["changes"] += 1
+        check = validate_run(self.product, self._pre, self._cyc, nodes) if changed else RunCheck()
+        due = self._changes >= self.n_call or (self._changes > 0 and self.clock() - self._last_opt >= self.t_call)
+        revised = reopt = False
+        if due:
+            self._optimise()
+            reopt = True
+        elif not check.valid:
+            fixed = revise(self.product, self._pre, self._cyc, changed=nodes)
+            if fixed is None:
+                self.stats["failed_revisions"] += 1
+                self._optimise()
+                reopt = True
+            else:
+                self._set_run(*fixed, changed=set(nodes))
+                self.stats["revisions"] += 1
+                revised = True
+                self._adopt()
+        elif changed and self.mode != "exact":  # still valid; Dist weights may have changed
+            self._set_run(self._pre, self._cyc)
+        return Revision(changed, check.valid, revised, reopt, time.perf_counter() - t0, float(self._cost()))
+
+    def next_goal(self) -> Hashable:
+        """The FTS node (region) the robot should go to next; the current one for a stay."""
+        s = self._pre[1] if len(self._pre) > 1 else self._cyc[1]
+        return self.product.nodes[s // self.product.n_q]
+
+    @property
+    def current(self) -> Hashable:
+        """The FTS node the run is at."""
+        return self.product.nodes[self._pre[0] // self.product.n_q]
+
+    def advance(self, region: Hashable) -> None:
+        """The robot completed a move to ``region`` (``region`` = the current node: a stay).
+
+        On the plan, the run moves one step. Off the plan (a region the plan did not go to next),
+        the automaton reads the label left and the optimal search runs from the states reached.
+        """
+        if region not in self.product.index:
+            raise UnknownNameError(f"region {region!r} is not a node of the believed FTS")
+        j = self.product.index[region]
+        left = self.product.label(self._pre[0] // self.product.n_q)
+        if region == self.next_goal():
+            if len(self._pre) > 1:
+                self._pre, self._pre_w, self._pre_c = self._pre[1:], self._pre_w[1:], self._pre_c[1:]
+            else:
+                self._pre, self._pre_w, self._pre_c = self._cyc[1:], self._cyc_w[1:], self._cyc_c[1:]
+            self._plan = None
+            self._start = np.asarray([self._pre[0]], dtype=np.int64)
+            self._trace.append(j)
+            self._read.append(left)
+            return
+        self._start = self._step_states(self._start, j, left)
+        self._trace.append(j)
+        self._read.append(left)
+        self._optimise()
