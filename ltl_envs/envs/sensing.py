@@ -111,11 +111,14 @@ class RobotSensing:
     @property
     def perceived(self) -> np.ndarray:
         """The regions perceived at the last update, as a bool array in workspace order."""
+        return self._perceived_int8().astype(bool)
+
+    def _perceived_int8(self) -> np.ndarray:
         row = self._perceived_row
         if row is None:
             mask = self._mask
-            row = self._perceived_row = np.array([(mask >> k) & 1 for k in range(len(self.region_names))], bool)
-        return row.copy()
+            row = self._perceived_row = np.array([mask >> k & 1 for k in range(len(self.region_names))], np.int8)
+        return row
 
     @property
     def perceived_names(self) -> tuple[str, ...]:
@@ -219,7 +222,7 @@ class RobotSensing:
             for i, r in enumerate(self.region_names):
                 rows[i, [self._column[p] for p in self.belief.labels[r]]] = 1
             self._belief_rows = rows
-        return {"belief": rows.copy(), "perceived": self.perceived.astype(np.int8)}
+        return {"belief": rows.copy(), "perceived": self._perceived_int8().copy()}
 
 
 def make_sensing(scenario: "Scenario", sensing: Any, observe_belief: Any) -> RobotSensing | None:
