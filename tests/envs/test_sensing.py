@@ -303,3 +303,29 @@ def test_perception_matches_the_reference(monkeypatch, make):
     assert len(calls) == len(set(calls)) <= len(seen_sets)  # perceive once per new perceived set
     if first in set().union(*seen_sets):
         assert s.belief.label(first) == ws.regions[0].props  # seen, so its wrong label is corrected
+
+
+#: SurveillanceUnknown: centre to centre through every cell but s6 (a4) along true passages
+PATROL = [(1, 5), (1, 3), (1, 1), (3, 1), (1, 1), (1, 3), (1, 5), (3, 5), (5, 5), (7, 5), (7, 3), (5, 3), (5, 1),
+          (7, 1)]
+
+
+def test_surveillance_unknown_patrol_learns_the_whole_truth():
+    """Driving through every cell except s6 in SurveillanceUnknown: the robot learns a4 and the three
+    walls it did not know (s2|s3, s6|s10, s7|s11), each once, never violates, and its sensed belief
+    ends equal to the truth."""
+    env = gymnasium.make("ltl_envs/SurveillanceUnknown-v0")
+    raw = env.unwrapped
+    truth = Belief.from_workspace(raw.scenario.workspace, raw.scenario.robot.radius)
+    mine = raw.initial_belief()
+    no_edges, labels, trace = [], [], set()
+    for _obs, info in _drive(env, [(float(x), float(y)) for x, y in PATROL]):
+        assert not info["violation"]
+        assert mine.apply(info["sensed"]) == info["sensed"]
+        no_edges += sorted(info["sensed"].no_edges)
+        labels += [(r, p) for r, s, n in info["sensed"].labels for p in s | n]
+        trace |= info["label"]
+    assert sorted(no_edges) == [("s10", "s6"), ("s11", "s7"), ("s2", "s3")]
+    assert labels == [("s6", "a4")]  # the one wrong label, learnt once
+    assert mine == truth and raw._sensing.belief == truth
+    assert trace >= {"a1", "a2", "a3"} and "a4" not in trace  # the trace is the truth's
