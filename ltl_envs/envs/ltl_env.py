@@ -21,6 +21,7 @@ from ltl_envs.logic.buchi import Buchi
 
 if TYPE_CHECKING:
     from ltl_envs.scenarios.schema import Scenario
+    from ltl_envs.world.knowledge import Belief
 
 __all__ = ["LtlEnv", "load_env_scenario", "GENERATORS"]
 
@@ -145,6 +146,8 @@ class LtlEnv(WorldRendering, gymnasium.Env):
     | `label`     | `MultiBinary(len(propositions))`  | the current letter over `scenario.propositions` (sorted) |
     | `automaton` | `MultiBinary(automaton_size)`     | S_t as an indicator over automaton states        |
     | `marks`     | `MultiBinary(automaton_size)`     | O_t of breakpoint tracking (zeros under subset tracking): with S_t and the label it makes the reward Markov |
+    | `belief`    | `MultiBinary((n_regions, n_props))` | only with `observe_belief=True`: the robot's believed labels, rows = `workspace.region_names`, columns = `workspace.propositions` |
+    | `perceived` | `MultiBinary(n_regions)`          | only with `observe_belief=True`: the regions meeting the sensing disk now |
 
     ## Action Space
 
@@ -175,6 +178,17 @@ class LtlEnv(WorldRendering, gymnasium.Env):
     scenario gives one; :mod:`ltl_envs.world.start`). Internal state ``initial_internal``,
     S_0 = Post(Q_0, σ_0) ∩ Live for the letter σ_0 at the start. A task already violated or
     satisfied by σ_0 shows in the reset info and terminates at the first step.
+
+    ## Sensing (partially-known workspaces, thesis Sec. 3.3)
+
+    A scenario's ``[knowledge]`` is what the robot believes at the start; the trace, rewards and
+    termination always follow the true workspace. When the env senses (``sensing=True``, or by
+    default when the knowledge is partial), every step and at reset the robot perceives the regions
+    meeting its disk of radius ``sensing_radius`` and the passages between them, folds that into its
+    *sensed belief* (initial belief + own sensing) and ``info["sensed"]`` holds the
+    :class:`~ltl_envs.world.knowledge.Sense` of only the changes (falsy when nothing is new; see
+    :mod:`ltl_envs.envs.sensing`). ``initial_belief()`` is a fresh copy of the initial belief.
+    Without sensing the key is absent and nothing is computed.
 
     ## Episode End
 
@@ -210,6 +224,8 @@ class LtlEnv(WorldRendering, gymnasium.Env):
     | `monitor_budget`   | `None`           | budgets of the monitor's exactness test, a dict with any of `max_states` (50,000), `max_product` (200,000), `timeout` (10 s; past it `info["exact"]` is None, undecided, with a warning; `monitor.exact_reason`), see :class:`~ltl_envs.envs.monitor.Monitor` |
     | `labels`           | `"footprint"`    | region membership: `"footprint"` (whole disk, hysteresis) or `"center"` (centre point) |
     | `task_gamma`       | `1.0`            | γ of `info["episode_task"]["task_cost_*"]` = prefix + γ·suffix (eq. 2.10) |
+    | `sensing`          | `None`           | report `info["sensed"]` (True/False); None: iff the scenario's knowledge is partial or `observe_belief` |
+    | `observe_belief`   | `False`          | add the `belief` and `perceived` observation keys (needs sensing) |
 
     ``reset(options={"task": "F r3"})`` changes the task for that episode (translation cached); the
     task may be LTL text, a Formula or a TaskSpec, as for the constructor. ``options`` must be a
@@ -255,6 +271,8 @@ class LtlEnv(WorldRendering, gymnasium.Env):
         translate_budget: Mapping[str, Any] | None = None,
         labels: str = "footprint",
         task_gamma: float = 1.0,
+        sensing: bool | None = None,
+        observe_belief: bool = False,
     ) -> None:
         from ltl_envs.world.robot import DYNAMICS
         from ltl_envs.world.sim import check_dt, check_substeps
@@ -340,6 +358,13 @@ class LtlEnv(WorldRendering, gymnasium.Env):
             "automaton": spaces.MultiBinary(self.automaton_size),
             "marks": spaces.MultiBinary(self.automaton_size),
         })
+        from ltl_envs.envs.sensing import make_sensing  # issue 11: truth vs belief, what the robot senses
+
+        self._sensing = make_sensing(sc, sensing, observe_belief)
+        self._observe_belief = bool(observe_belief)
+        if self._observe_belief:
+            self.observation_space = spaces.Dict({**self.observation_space.spaces,
+                                                  **self._sensing.observation_spaces()})
         if self._actions:
             n_choice = 1 + len(self._actions)
             choice = (spaces.Discrete(n_choice) if self.n_robots == 1
@@ -440,7 +465,11 @@ class LtlEnv(WorldRendering, gymnasium.Env):
             self._trail.append(self.sim.states()[:, :2].copy())
         if self.render_mode == "human":
             self.render()
-        return self._get_obs(), self._get_info()
+        sensed = None if self._sensing is None else self._sensing.reset(self._positions()[0])
+        info = self._get_info()
+        if sensed is not None:
+            info["sensed"] = sensed
+        return self._get_obs(), info
 
     def step(self, action):
         """Apply the action for ``dt``, read the new letter, advance the monitor, reward."""
@@ -510,6 +539,8 @@ class LtlEnv(WorldRendering, gymnasium.Env):
         if self.render_mode == "human":
             self.render()
         info = self._get_info()
+        if self._sensing is not None:  # issue 11: the changes of the robot's sensed belief
+            info["sensed"] = self._sensing.update(positions[0])
         self.task_score.record(info, positions)  # issue 10: the episode's task score
         if terminated:
             info["episode_task"] = summary = self.task_score.summary()
@@ -577,7 +608,10 @@ class LtlEnv(WorldRendering, gymnasium.Env):
             st = self.sim.states()
             st[:, 2] = (st[:, 2] + math.pi) % _TWO_PI - math.pi
             state = st.astype(np.float32)
-        return {"state": state, "label": arr.copy(), "automaton": auto.copy(), "marks": marks.copy()}
+        obs = {"state": state, "label": arr.copy(), "automaton": auto.copy(), "marks": marks.copy()}
+        if self._observe_belief:
+            obs.update(self._sensing.observation())
+        return obs
 
     def _verdict_entry(self, v: Verdict) -> tuple[np.ndarray, np.ndarray, tuple]:
         """(S_t indicator, O_t indicator, sorted S_t) of a verdict, built once per tracker state."""
@@ -609,6 +643,16 @@ class LtlEnv(WorldRendering, gymnasium.Env):
             "exact": self.monitor.exact,
             "action_failed": self._action_failed,
         }
+
+    def initial_belief(self) -> "Belief":
+        """A fresh copy of the robot's initial :class:`~ltl_envs.world.knowledge.Belief` (the
+        scenario's ``[knowledge]``, before any sensing; the workspace itself under full knowledge)."""
+        if self._sensing is not None:
+            return self._sensing.initial.copy()
+        if self.n_robots != 1:
+            raise ParameterError(f"initial_belief() is a single robot's; {self.scenario.name!r} has "
+                                 f"{self.n_robots} robots (team envs: TeamEnv.initial_belief(agent))")
+        return self.scenario.knowledge.belief(self.scenario.workspace, self.scenario.robot.radius)
 
     # ------------------------------------------------------------------ rendering
     def _render_robots(self):

@@ -85,7 +85,6 @@ TEAM_DIR = Path(__file__).with_name("builtin") / "team"
 _ROBOT_NAME_RE = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
 _TEAM = ("collisions", "edge_weight", "stay_weight", "neighbours")
 _ROBOT_TEAM_KEYS = ("task", "workspace", "blind_to", "knowledge")
-_KNOWLEDGE = ("walls", "obstacles", "labels", "senses")
 _UNSUPPORTED = ("task", "actions", "internal")
 
 
@@ -384,54 +383,52 @@ def _neighbours(ctx, raw: Any, names: list[str]) -> dict[str, tuple[str, ...]]:
 
 def _knowledge_table(ctx, raw: Any, f: str, ws: Workspace) -> dict[str, Any]:
     """The fields of one ``knowledge`` table, as :class:`KnowledgeSpec` keyword arguments (only
-    those given, so a robot's table can override the scenario's field by field)."""
-    from ltl_envs.scenarios.loader import _OBSTACLE, _WALL
-    from ltl_envs.world.geometry import Obstacle, Wall
+    those given, so a robot's table can override the scenario's field by field). The checks of
+    the single-robot ``[knowledge]`` (:mod:`ltl_envs.scenarios.loader`), with ``f`` as the field."""
+    from ltl_envs.errors import WorkspaceError
+    from ltl_envs.scenarios.loader import _KNOWLEDGE, _obstacles, _walls
 
     kt = ctx.table(raw, f)
     ctx.keys(kt, _KNOWLEDGE, f)
-    props = set(ws.propositions)
+    known = set(ws.propositions)
+
+    def declared(p: str, field: str) -> str:
+        if p not in known:
+            raise ctx.error(field, f"{p!r} is no proposition of the workspace (no region or workspace.extra_props "
+                                   f"defines it){did_you_mean(p, known)}", ScenarioPropositionError)
+        return p
+
     out: dict[str, Any] = {}
     if "walls" in kt:
-        walls = []
-        for k, wl in enumerate(ctx.array(kt["walls"], f"{f}.walls")):
-            wf = f"{f}.walls[{k}]"
-            ctx.keys(ctx.table(wl, wf), _WALL, wf, required=("a", "b"))
-            a, b = ctx.point(wl["a"], f"{wf}.a"), ctx.point(wl["b"], f"{wf}.b")
-            if a == b:
-                raise ctx.error(wf, f"wall has zero length (a = b = {list(a)})")
-            walls.append(Wall(a, b, ctx.number(wl.get("thickness", 0.05), f"{wf}.thickness", nonneg=True)))
-        out["walls"] = tuple(walls)
+        out["walls"] = tuple(_walls(ctx, kt["walls"], f"{f}.walls"))
     if "obstacles" in kt:
-        obstacles = []
-        for k, o in enumerate(ctx.array(kt["obstacles"], f"{f}.obstacles")):
-            of = f"{f}.obstacles[{k}]"
-            ctx.keys(ctx.table(o, of), _OBSTACLE, of, required=("name",))
-            obstacles.append(Obstacle(ctx.string(o["name"], f"{of}.name"), ctx.shape(o, of, "obstacle")))
-        out["obstacles"] = tuple(obstacles)
+        out["obstacles"] = tuple(_obstacles(ctx, kt["obstacles"], f"{f}.obstacles"))
     if "labels" in kt:
         labels = {}
         for region, believed in ctx.table(kt["labels"], f"{f}.labels").items():
             lf = f"{f}.labels.{region}"
             if region not in ws.region_names:
                 raise ctx.error(lf, f"no region named {region!r}{did_you_mean(region, ws.region_names)}")
-            values = ctx.props(believed, lf)
+            values = [declared(p, f"{lf}[{j}]") for j, p in enumerate(ctx.props(believed, lf))]
             for j, p in enumerate(values):
-                if p not in props:
-                    raise ctx.error(f"{lf}[{j}]", f"{p!r} is not a proposition of the workspace"
-                                    f"{did_you_mean(p, props)}", ScenarioPropositionError)
                 if p != region and p in ws.region_names:
                     raise ctx.error(f"{lf}[{j}]", f"{p!r} is the name of another region; a region's name "
                                                   "labels only itself")
-            labels[region] = frozenset(values) | {region}
+            labels[region] = frozenset(values)
         out["labels"] = labels
     if "senses" in kt:
         senses = ctx.props(kt["senses"], f"{f}.senses")
         for j, p in enumerate(senses):
-            if p not in props:
-                raise ctx.error(f"{f}.senses[{j}]", f"{p!r} is not a proposition of the workspace"
-                                f"{did_you_mean(p, props)}", ScenarioPropositionError)
+            declared(p, f"{f}.senses[{j}]")
+            if p in senses[:j]:
+                raise ctx.error(f"{f}.senses[{j}]", f"{p!r} is listed twice")
         out["senses"] = frozenset(senses)
+    if "walls" in out or "obstacles" in out:  # label edits alone cannot make the believed workspace invalid
+        try:
+            KnowledgeSpec(**out).believed_workspace(ws)
+        except WorkspaceError as exc:
+            sub = getattr(exc, "field", None)
+            raise ctx.error(f"{f}.{sub}" if sub else f, f"the believed workspace: {exc}") from None
     return out
 
 

@@ -32,9 +32,9 @@ def _aerial_ground():
 def test_knowledge_default_and_per_robot_override():
     sc = team_from_dict(strip())
     k1, k2, k3 = (sc.robot(n).knowledge for n in ("r1", "r2", "r3"))
-    assert k1 == KnowledgeSpec(labels={"b": frozenset({"b"}), "d": frozenset({"d"})})
+    assert k1 == KnowledgeSpec(labels={"b": frozenset(), "d": frozenset()})
     # r2's labels override b only; d still comes from the default; senses are its own
-    assert k2.labels == {"b": frozenset({"b", "goal"}), "d": frozenset({"d"})}
+    assert k2.labels == {"b": frozenset({"goal"}), "d": frozenset()}
     assert k2.senses == frozenset({"goal"}) and k1.senses is None
     assert k3.walls == () and k3.obstacles is None and k3.labels == k1.labels
     assert sc.partial_knowledge and sc.neighbours is None
@@ -73,6 +73,8 @@ def test_neighbours_table():
     (lambda d: d["robots"][2]["knowledge"].update(obstacles=[{"name": "x"}]),
      "robots[2].knowledge.obstacles[0]", ScenarioError),
     (lambda d: d["robots"][0].update(knowledge=[]), "robots[0].knowledge", ScenarioError),
+    (lambda d: d["robots"][1]["knowledge"].update(senses=["goal", "goal"]), "robots[1].knowledge.senses[1]",
+     ScenarioError),
     (lambda d: d.update(team={"neighbours": {"r9": []}}), "team.neighbours.r9", ScenarioError),
     (lambda d: d.update(team={"neighbours": {"r1": ["r1"]}}), "team.neighbours.r1[0]", ScenarioError),
     (lambda d: d.update(team={"neighbours": {"r1": ["r2", "r2"]}}), "team.neighbours.r1[1]", ScenarioError),
