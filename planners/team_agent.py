@@ -18,12 +18,22 @@ Departed agents. An agent that has left ``env.agents`` (terminated: its task was
 satisfied) gets no action and no longer holds its cluster back: the remaining members go on
 synchronised among themselves. Their plans stay the projections of the joint run, so what they
 needed from the departed agent (a meeting) no longer happens; their other obligations still do.
+
+Online (thesis Sec. 4.2, Alg. 17). In a partially-known env (one that senses: its infos carry
+``"sensed"``), every agent alone in its dependency cluster plans on its own belief
+(``env.initial_belief(agent)``) with one :class:`planners.online.OnlinePlanner`, revises as it
+senses and, with ``transfer=True``, as the ``Reply`` messages of its neighbours arrive
+(eq. 4.7-4.8, Alg. 16); see :mod:`planners._team_online`. ``plan_history[agent]`` lists
+(simulated time s, plan cost) for every plan it adopted. Agents of a cluster with dependencies are
+not planned online in this version: forcing ``online=True`` on them is a ``ParameterError``, and
+with ``online=None`` they keep the offline team plan, which is made on the scenario's workspace
+(the truth, as in a full-knowledge env), listed in ``stats["offline_agents"]``.
 """
 
 from __future__ import annotations
 
 import time
-from typing import Any, Hashable, Mapping
+from typing import TYPE_CHECKING, Any, Hashable, Mapping
 
 import numpy as np
 
@@ -32,6 +42,9 @@ from ltl_envs.errors import ParameterError
 from ._control import RegionController, format_move
 from ._plan import _check_alpha, _check_gamma, _check_method
 from .scenario_fts import start_region
+
+if TYPE_CHECKING:  # pragma: no cover
+    from ltl_envs.world.knowledge import Belief
 
 __all__ = ["TeamPlannerAgent"]
 
@@ -47,13 +60,30 @@ class TeamPlannerAgent:
     alpha, beta, gamma, method
         As for :func:`planners.team.plan_team` (α weighs violations, β_i the agents' priorities,
         γ the suffix); ``alpha`` defaults to 100 like :class:`planners.agents.PlannerAgent`.
+        Online agents pass ``alpha``, ``gamma`` and ``method`` to their ``OnlinePlanner``.
+    online : bool or None
+        Plan the independent agents online on their beliefs. None (default): online iff the env
+        senses (its reset infos carry ``"sensed"``). True on an env without ``initial_belief``,
+        or on an env where some agent depends on another, is a ``ParameterError``.
+    transfer : bool
+        Online agents also learn from the ``Reply`` messages they receive (knowledge transfer,
+        Alg. 16); False: from their own sensing only (to compare).
+    n_call, t_call : int / float, or a mapping agent -> value
+        The re-optimisation rule of Alg. 17 (lines 13-15): N_call belief changes or T_call
+        simulated seconds since the last optimal search.
 
     Attributes
     ----------
     plan : TeamPlan or None
         The team's plan (after :meth:`reset`).
     stats : dict
-        ``plan_s`` (planning wall time, s), ``initial`` (agent -> initial region), ``replans``.
+        ``plan_s`` (planning wall time, s), ``initial`` (agent -> initial region), ``replans``;
+        in online mode also ``online_agents`` and ``offline_agents``.
+    plan_history : dict
+        agent -> list of (simulated time s, plan cost), one entry per plan the agent adopted
+        (online agents; an offline agent has its one plan at time 0).
+    online : bool
+        Whether the last :meth:`reset` planned some agent online.
 
     Examples
     --------
@@ -69,8 +99,12 @@ class TeamPlannerAgent:
     >>> env.close()
     """
 
+    #: builds an agent's online planner: ``factory(belief, task, initial, **kw)`` (None: OnlinePlanner)
+    _planner_factory = None
+
     def __init__(self, env, *, alpha: float = 100.0, beta: Mapping[Any, float] | None = None,
-                 gamma: float = 1.0, method: str = "full") -> None:
+                 gamma: float = 1.0, method: str = "full", online: bool | None = None, transfer: bool = True,
+                 n_call: int | Mapping[str, int] = 3, t_call: float | Mapping[str, float] = 60.0) -> None:
         u = getattr(env, "unwrapped", env)
         if not all(hasattr(u, k) for k in ("region_graphs", "tasks", "scenario", "possible_agents")):
             raise ParameterError(f"TeamPlannerAgent needs a team env of ltl_envs.multiagent (a TeamEnv), "
@@ -80,9 +114,20 @@ class TeamPlannerAgent:
         self.gamma = _check_gamma(gamma)
         self.method = _check_method(method)
         self.beta = dict(beta) if beta is not None else None
+        if online is not None and not isinstance(online, bool):
+            raise ParameterError(f"online must be True, False or None, got {online!r}")
+        self.online_mode = online
+        self.transfer = bool(transfer)
+        agents = list(u.possible_agents)
+        self.n_call = _per_agent("n_call", n_call, agents, integer=True)
+        self.t_call = _per_agent("t_call", t_call, agents, integer=False)
         self.plan = None
+        self.online = False
+        self.members: dict[str, Any] = {}
+        self.plan_history: dict[str, list[tuple[float, float]]] = {}
         self.stats: dict[str, Any] = {"replans": 0}
         self._plan_key = None
+        self._steps = 0
 
     @property
     def _u(self):
@@ -92,10 +137,10 @@ class TeamPlannerAgent:
     def reset(self, observations: Mapping[str, Any], infos: Mapping[str, Any] | None = None) -> None:
         """Plan the team from the regions the robots stand in (the nearest one in free space).
 
-        The plan is cached: a reset from the same regions with the same parameters reuses it.
+        Offline, the plan is cached: a reset from the same regions with the same parameters
+        reuses it. Online agents get a fresh planner on their initial belief, which then takes
+        in the sensing of ``reset`` (``infos[agent]["sensed"]``).
         """
-        from .team import plan_team
-
         u = self._u
         ws = u.scenario.workspace
         names = ws.region_names
@@ -103,22 +148,61 @@ class TeamPlannerAgent:
         missing = [a for a in agents if a not in observations]
         if missing:
             raise ParameterError(f"reset needs every agent's observation (from env.reset()); missing {missing!r}")
+        infos = infos or {}
         states = {a: np.asarray(observations[a]["state"], dtype=float).reshape(-1)[:3] for a in agents}
         initial = {a: names[start_region(ws, states[a][:2])] for a in agents}
-        key = (tuple(sorted(initial.items())), self.alpha, tuple(sorted((self.beta or {}).items())),
-               self.gamma, self.method, id(u.scenario))
+        online = self._online_agents(infos)
+        offline = [a for a in agents if a not in online]
+        self.online = bool(online)
+        self.stats["initial"] = initial
+        self._steps, self._fresh = 0, True
+        # the switch follows the env's region membership rule (team envs: the centre point)
+        rule = getattr(getattr(u, "membership", None), "rule", "center")
+        self._specs = {r.name: r.spec for r in u.scenario.robots}
+        self._ctl = {a: RegionController(ws, self._specs[a], rule=rule) for a in agents}
+        inside = {a: self._ctl[a].start(states[a]) >= 0 for a in agents}
+        self._offline = offline
+        self._cluster_of, self._members, self._runs = {}, [], {}
+        if offline:
+            self._plan_offline(offline, initial)
+        else:
+            self.plan, self._plan_key = None, None
+        self._reached = {a: (0 if inside[a] else -1) for a in offline}  # -1: drive into the first region
+        self._target = [0] * len(self._members)
+        self.plan_history = {a: [(0.0, float(self.plan.agents[a].cost))] for a in offline}
+        self.members = {}
+        if online:
+            self.stats["online_agents"], self.stats["offline_agents"] = list(online), list(offline)
+            t0 = time.perf_counter()
+            for a in online:
+                self.members[a] = self._member(a, initial[a], inside[a])
+                self.plan_history[a] = self.members[a].history
+            for a in online:
+                self.members[a].observe(infos.get(a, {}), 0)
+            self.stats["online_plan_s"] = time.perf_counter() - t0
+        self._ready = True
+
+    def _plan_offline(self, offline: list, initial: Mapping[str, str]) -> None:
+        """:func:`planners.team.plan_team` for the ``offline`` agents (cached per start regions)."""
+        from .team import plan_team
+
+        u = self._u
+        agents = list(u.possible_agents)
+        key = (tuple(sorted((a, initial[a]) for a in offline)), self.alpha,
+               tuple(sorted((self.beta or {}).items())), self.gamma, self.method, id(u.scenario))
         if key != self._plan_key:
             t0 = time.perf_counter()
-            self.plan = plan_team(u.region_graphs(), u.tasks, alpha=self.alpha, beta=self.beta,
-                                  gamma=self.gamma, initial=initial, method=self.method)
+            graphs = u.region_graphs()
+            beta = None if self.beta is None else {a: b for a, b in self.beta.items() if a in offline}
+            self.plan = plan_team({a: graphs[a] for a in offline}, {a: u.tasks[a] for a in offline},
+                                  alpha=self.alpha, beta=beta, gamma=self.gamma,
+                                  initial={a: initial[a] for a in offline}, method=self.method)
             self.stats["plan_s"] = time.perf_counter() - t0
             if self._plan_key is not None:
                 self.stats["replans"] += 1
             self._plan_key = key
-        self.stats["initial"] = initial
         self._cluster_of = {a: p.cluster for a, p in self.plan.agents.items()}
         self._members = [sorted(c, key=agents.index) for c in self.plan.clusters]
-        self._runs: dict[str, tuple[list, list]] = {}
         for a, p in self.plan.agents.items():
             prefix, suffix = list(p.prefix), list(p.suffix)
             if not prefix or prefix[0] != initial[a]:
@@ -126,13 +210,52 @@ class TeamPlannerAgent:
                     raise RuntimeError(f"internal: the joint run of {a!r} does not start at {initial[a]!r}")
                 prefix.insert(0, initial[a])
             self._runs[a] = (prefix, suffix)
-        self._specs = {r.name: r.spec for r in u.scenario.robots}
-        # the switch follows the env's region membership rule (team envs: the centre point)
-        rule = getattr(getattr(u, "membership", None), "rule", "center")
-        self._ctl = {a: RegionController(ws, self._specs[a], rule=rule) for a in agents}
-        inside = {a: self._ctl[a].start(states[a]) >= 0 for a in agents}
-        self._reached = {a: (0 if inside[a] else -1) for a in agents}  # -1: drive into the first region
-        self._target = [0] * len(self._members)
+
+    # ------------------------------------------------------------------ online agents
+    def _online_agents(self, infos: Mapping[str, Any]) -> list[str]:
+        """The agents planned online: the independent ones, when the env senses (or ``online``)."""
+        u = self._u
+        agents = list(u.possible_agents)
+        senses = any(isinstance(i, Mapping) and "sensed" in i for i in infos.values())
+        if self.online_mode is False or (self.online_mode is None and not senses):
+            return []
+        if not hasattr(u, "initial_belief"):
+            raise ParameterError(f"online=True needs a team env with initial_belief(agent) (a partially-known "
+                                 f"TeamEnv); {type(u).__name__} has none")
+        from ._team_deps import dependency_graph
+
+        deps = dependency_graph({a: u.scenario.robot(a).propositions for a in agents}, u.tasks)
+        dependent = [a for a in agents if deps.degree(a) > 0]
+        if dependent and self.online_mode:
+            raise ParameterError(f"online planning is for independent agents only in this version; "
+                                 f"{dependent} depend on other agents (thesis Def. 4.1-4.3): use "
+                                 f"online=None to keep them on the offline team plan, or online=False")
+        return [a for a in agents if a not in dependent]
+
+    def _member(self, agent: str, initial: str, inside: bool):
+        from ltl_envs.scenarios import TaskSpec
+
+        from ._team_online import OnlineMember, unqualify
+
+        task = self._u.tasks[agent]
+        own = TaskSpec(**{k: (unqualify(v, agent) if v else v) for k, v in
+                          (("formula", task.formula), ("hard", task.hard), ("soft", task.soft))})
+        m = OnlineMember(agent, own, self._u.initial_belief(agent), initial, self._ctl[agent],
+                         transfer=self.transfer, clock=self.sim_time, factory=self._planner_factory,
+                         alpha=self.alpha, gamma=self.gamma, method=self.method,
+                         n_call=self.n_call[agent], t_call=self.t_call[agent])
+        m.entered_first = inside
+        return m
+
+    def sim_time(self) -> float:
+        """Simulated seconds since :meth:`reset` (env steps acted on x ``dt``)."""
+        return self._steps * float(getattr(self._u, "dt", 1.0))
+
+    def belief(self, agent: str) -> "Belief":
+        """A copy of online ``agent``'s current belief (initial belief + what it took in)."""
+        if agent not in self.members:
+            raise ParameterError(f"agent {agent!r} is not planned online (online agents: {sorted(self.members)})")
+        return self.members[agent].belief.copy()
 
     # ------------------------------------------------------------------ the runs
     def node(self, agent: str, k: int) -> Hashable:
@@ -154,21 +277,40 @@ class TeamPlannerAgent:
 
     # ------------------------------------------------------------------ control
     def act(self, observations: Mapping[str, Any], infos: Mapping[str, Any] | None = None) -> dict:
-        """``{agent: action}`` for every agent still in ``env.agents``, each in its action space."""
-        if self.plan is None:
+        """``{agent: action}`` for every agent still in ``env.agents``, each in its action space.
+
+        Online agents first take in ``infos`` (the infos of the step that produced
+        ``observations``; at the first call after :meth:`reset` they were taken in by reset).
+        """
+        if not getattr(self, "_ready", False):
             raise RuntimeError("TeamPlannerAgent.act called before reset(observations, infos)")
         u = self._u
         ws = u.scenario.workspace
         live = [a for a in u.agents if a in observations]
         states = {a: np.asarray(observations[a]["state"], dtype=float).reshape(-1)[:3] for a in live}
         here = {a: self._ctl[a].region(states[a]) for a in live}
+        out = {}
+        if self.members:
+            if not self._fresh:
+                self._steps += 1
+                infos = infos or {}
+                for a in live:
+                    m = self.members.get(a)
+                    if m is not None:
+                        m.observe(infos.get(a, {}), self._steps)
+            for a in live:
+                m = self.members.get(a)
+                if m is not None:
+                    out[a] = format_move(u.action_space(a), m.act(states[a], here[a]))
+        self._fresh = False
         target, reached = self._target, self._reached
-        for a in live:  # arrivals: entering the target step's region
+        offline = [a for a in live if a in reached]
+        for a in offline:  # arrivals: entering the target step's region
             t = target[self._cluster_of[a]]
             if reached[a] < t and here[a] == ws.region_index(self.node(a, t)):
                 reached[a] = t
                 self._ctl[a].route = None
-        live_set = set(live)
+        live_set = set(offline)
         for c, members in enumerate(self._members):  # a cluster heads on when all live members are there
             present = [a for a in members if a in live_set]
             if present and all(reached[a] >= target[c] for a in present):
@@ -176,8 +318,7 @@ class TeamPlannerAgent:
                 for a in present:
                     if self.node(a, target[c]) == self.node(a, reached[a]):  # a stay: reached at once
                         reached[a] = target[c]
-        out = {}
-        for a in live:
+        for a in offline:
             t, k, ctl = target[self._cluster_of[a]], reached[a], self._ctl[a]
             if k >= t:
                 move = ctl.hold(states[a], self.node(a, k))
@@ -186,4 +327,28 @@ class TeamPlannerAgent:
             else:
                 move = ctl.move(states[a], self.node(a, k), self.node(a, t))
             out[a] = format_move(u.action_space(a), move)
-        return out
+        return {a: out[a] for a in live}
+
+
+def _per_agent(name: str, value, agents: list, *, integer: bool) -> dict:
+    """``{agent: value}`` from one value or a mapping naming every agent (positive numbers)."""
+    from ltl_envs.errors import did_you_mean
+
+    if isinstance(value, Mapping):
+        unknown = [a for a in value if a not in agents]
+        if unknown:
+            raise ParameterError(f"{name} names unknown agent(s) {unknown}{did_you_mean(str(unknown[0]), agents)}")
+        absent = [a for a in agents if a not in value]
+        if absent:
+            raise ParameterError(f"{name} gives no value for agent(s) {absent}")
+        return {a: _positive(f"{name}[{a!r}]", value[a], integer) for a in agents}
+    v = _positive(name, value, integer)
+    return {a: v for a in agents}
+
+
+def _positive(name: str, v, integer: bool):
+    ok = isinstance(v, (int, np.integer)) if integer else isinstance(v, (int, float, np.integer, np.floating))
+    if isinstance(v, bool) or not ok or not v > 0 or (not integer and not np.isfinite(v)):
+        kind = "a positive integer" if integer else "a positive finite number"
+        raise ParameterError(f"{name} must be {kind}, got {v!r}")
+    return int(v) if integer else float(v)
