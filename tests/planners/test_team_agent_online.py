@@ -1,0 +1,92 @@
+"""TeamPlannerAgent's online mode (issue 11 item 3, thesis Sec. 4.2): independent agents plan on
+their beliefs, revise as they sense and as their neighbours' replies arrive.
+
+A 4 x 3 grid of 1 m cells, two independent robots that believe the workspace obstacle-free;
+cell c1_1 is an obstacle (``obs``) and a goal's place is unknown to r1 (it believes the goal is in
+c3_1; it is in c3_2). Checked against the env's own labels and monitors, and the plans against an
+optimal plan computed from scratch on the true workspace.
+"""
+
+from __future__ import annotations
+
+import functools
+
+import pytest
+
+from ltl_envs.errors import ParameterError
+from ltl_envs.multiagent.team_env import TeamEnv
+from ltl_envs.scenarios.team import team_from_dict
+from ltl_envs.world.knowledge import Belief, KnowledgeSpec
+from planners.team_agent import TeamPlannerAgent
+
+from ._team_online_fakes import ReplanPlanner, SensingTeam, optimal_plan
+
+COLS, ROWS = 4, 3
+
+
+def _scenario(meet: bool = False):
+    props = {"c1_1": ["obs"], "c3_2": ["goal"], "c0_2": ["base"]}
+    regions = [{"name": f"c{i}_{j}", "rect": [float(i), float(j), i + 1.0, j + 1.0],
+                **({"props": props[f"c{i}_{j}"]} if f"c{i}_{j}" in props else {})}
+               for j in range(ROWS) for i in range(COLS)]
+    r2_task = "[]<> c0_0 && []<> c3_2" + (" && []<>(c0_0 && r1.c0_0)" if meet else "")
+    data = {"name": "OnlineGrid", "description": "", "max_episode_steps": 600, "dt": 0.1,
+            "workspace": {"bounds": [0.0, 0.0, float(COLS), float(ROWS)], "partition": True, "regions": regions},
+            "robots": [
+                {"name": "r1", "start": "c0_1", "radius": 0.15, "sensing_radius": 0.6,
+                 "task": {"hard": "[]!obs", "soft": "[]<> goal && []<> base"}},
+                {"name": "r2", "start": "c2_2", "radius": 0.15, "sensing_radius": 0.6,
+                 "task": {"formula": r2_task}}]}
+    return team_from_dict(data)
+
+
+KNOW = {"r1": KnowledgeSpec(labels={"c1_1": frozenset(), "c3_2": frozenset(), "c3_1": frozenset({"goal"})}),
+        "r2": KnowledgeSpec(labels={"c1_1": frozenset()})}
+
+
+class Agent(TeamPlannerAgent):
+    _planner_factory = ReplanPlanner
+
+
+def _run(share: bool = True, transfer: bool = True, steps: int = 600):
+    env = SensingTeam(TeamEnv(_scenario(), max_cycles=steps), KNOW, share=share)
+    obs, infos = env.reset(seed=0)
+    agent = Agent(env, transfer=transfer)
+    agent.reset(obs, infos)
+    trace = []
+    while env.agents:
+        actions = agent.act(obs, infos)
+        beliefs = {a: agent.belief(a) for a in env.agents}
+        obs, _, _, _, infos = env.step(actions)
+        trace.append((beliefs, infos))
+    return env, agent, trace
+
+
+@functools.lru_cache(maxsize=None)
+def _episode(transfer: bool = True):
+    return _run(transfer=transfer)
+
+
+def test_online_agents_never_enter_a_region_they_believe_an_obstacle():
+    env, agent, trace = _episode()
+    assert agent.online and set(agent.members) == {"r1", "r2"}
+    learnt = False
+    for beliefs, infos in trace:
+        info = infos["r1"]
+        region = next(iter(p for p in info["label"] if p.startswith("r1.c")))[3:]
+        assert "obs" not in beliefs["r1"].label(region), region
+        assert "r1.obs" not in info["label"] and not info["violation"]
+        learnt |= "obs" in beliefs["r1"].label("c1_1")
+    assert learnt  # it did find the obstacle
+
+
+def test_after_the_workspace_is_known_the_plan_is_the_offline_optimum_on_the_truth():
+    env, agent, _ = _episode()
+    truth = Belief.from_workspace(env.scenario.workspace, 0.15)
+    m = agent.members["r1"]
+    assert "goal" in m.belief.label("c3_2") and "goal" not in m.belief.label("c3_1")
+    last = m.events[-1]
+    best = optimal_plan(truth, m.task, last.revision and m.planner.run[0], agent.alpha, agent.gamma)
+    assert m.planner.plan.cost == pytest.approx(best.cost)
+    assert agent.plan_history["r1"][-1][1] == pytest.approx(best.cost)
+    assert len(agent.plan_history["r1"]) >= 2
