@@ -1,0 +1,455 @@
+"""Online planning in partially-known workspaces (thesis Sec. 3.3, 4.2): revisions, re-plans, knowledge transfer.
+
+Scenarios: ``ltl_envs/SurveillanceUnknown-v0`` and ``ltl_envs/OfficeBlockedDoor-v0`` (one robot),
+``ltl_envs.multiagent.aerial_ground_v0`` (5 aerial + 10 ground robots, Sec. 4.2) with knowledge
+transfer (``TeamPlannerAgent(transfer=True)``, the robots learn from their neighbours' replies,
+eq. 4.7-4.8) and without (own sensing only). Every robot runs the per-agent online loop of
+:mod:`planners._team_online` (one :class:`planners.online.OnlinePlanner` on its belief, fed by
+``info["sensed"]`` and, with transfer, the ``Reply`` messages); the single-robot envs are driven
+by the same loop, so the columns mean the same everywhere. The trace, rewards and monitors are
+the env's (the truth).
+
+Per case (one row; per agent in the second table and the CSVs):
+
+- ``observes`` belief changes the planner took in; ``revisions`` those answered by a local repair
+  of the run (Alg. 14), ``reopts`` by an optimal search (Alg. 17 lines 13-15: N_call changes or
+  T_call simulated seconds since the last one, or an invalid run that cannot be repaired);
+- ``rev ms`` median and max wall time of ``OnlinePlanner.observe`` for the revisions, ``full ms``
+  median and max of a *full re-plan at the same moment on the same belief*: a fresh
+  ``OnlinePlanner`` (product built from scratch + optimal search) from the region the robot has
+  reached, timed right after the observe in the same run (``--replans`` caps how many per
+  agent); ``speed-up`` = median full / median revision;
+- ``msgs`` mean messages received per agent (``infos[agent]["messages_received"]``: requests and
+  replies), ``known s`` the simulated time until every robot's belief equals the truth on the
+  propositions it senses and on every passage (the last robot's; ``-`` if some robot never gets
+  there within the episode), ``known max/med`` in env steps;
+- ``hard``/``soft`` after known: the fewest accepting visits of the hard / soft part (a plain
+  formula counts as ``hard``) by any robot after it knew its workspace (the env's labels read by
+  a monitor of that part), ``viol`` robots whose task the env reported violated;
+- ``cost fell``: robots whose last adopted plan is cheaper than their first.
+
+``--out DIR``: ``online.csv`` (the rows), ``online_agents.csv``, ``online_events.csv`` (every
+observe: time, kind, seconds, full re-plan seconds, plan cost) and one figure per case,
+``online_<case>.png``: plan total cost over simulated time per robot (thesis Fig. 4.9/4.10; it
+should fall as the workspace is discovered). ``--quick``: short episodes, few re-plans (the CI
+smoke test).
+
+``python -m benchmarks online [--case ...] [--steps N] [--replans K] [--quick] [--out DIR]``
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import statistics
+import sys
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+from benchmarks._harness import Table, add_common_args, header
+
+__all__ = ["main", "run_case", "CASES", "CaseRun", "AgentRun"]
+
+CASES = ("SurveillanceUnknown", "OfficeBlockedDoor", "aerial_ground", "aerial_ground_no_transfer")
+
+#: Sec. 4.2's planner parameters: α, γ, and (N_call, T_call s) for aerial and ground robots
+TEAM_ALPHA, TEAM_GAMMA = 1000.0, 10.0
+TEAM_CALLS = {"aerial": (3, 60.0), "ground": (3, 100.0)}
+#: the single-robot cases: PlannerAgent's defaults and the thesis's (N_call, T_call) of Sec. 3.3
+SINGLE_ALPHA, SINGLE_GAMMA, SINGLE_CALLS = 100.0, 1.0, (3, 60.0)
+
+
+@dataclass
+class AgentRun:
+    """What one robot did in one run."""
+
+    agent: str
+    kind: str
+    members: Any = None                     # planners._team_online.OnlineMember
+    full_s: list = field(default_factory=list)    # per event: full re-plan seconds (None: not timed)
+    full_cost: list = field(default_factory=list)
+    messages: int = 0
+    known_step: int | None = None
+    visits_after: dict = field(default_factory=dict)   # part -> accepting visits after known
+    violation: bool = False
+
+
+@dataclass
+class CaseRun:
+    case: str
+    dt: float
+    steps: int
+    agents: dict
+    wall_s: float = 0.0
+
+
+# ---------------------------------------------------------------------------------------- runs
+class _PartMonitors:
+    """Monitors of a robot's hard and soft parts (or its formula) over the env's labels."""
+
+    def __init__(self, task) -> None:
+        from ltl_envs.envs.monitor import Monitor
+        from ltl_envs.logic import translate
+
+        parts = {"hard": task.formula or task.hard, "soft": None if task.formula else task.soft}
+        self.monitors = {}
+        for name, text in parts.items():
+            if text:
+                b = translate(text)
+                self.monitors[name] = (Monitor(b, formula=text), frozenset(b.ap))
+        self.visits = {name: 0 for name in self.monitors}
+        self.started = False
+
+    def read(self, label, counting: bool) -> None:
+        for name, (m, ap) in self.monitors.items():
+            letter = frozenset(label) & ap
+            v = m.advance(letter) if self.started else m.reset(letter)
+            if counting and v.accepting:
+                self.visits[name] += 1
+        self.started = True
+
+
+def _full_replan(member) -> tuple[float, float]:
+    """Seconds and cost of a full re-plan on ``member``'s current belief from its region."""
+    factory = member.planner.__class__
+    t0 = time.perf_counter()
+    fresh = factory(member.belief.copy(), member.task, member.at, clock=member.clock, **member.planner_kw)
+    return time.perf_counter() - t0, float(fresh.plan.cost)
+
+
+def _senses(ws, knowledge, blind=frozenset()) -> frozenset:
+    props = frozenset(ws.propositions) if knowledge.senses is None else frozenset(knowledge.senses)
+    return props - frozenset(blind)
+
+
+def _drive(label: str, env, reset_fn: Callable, act_fn: Callable, members: Callable,
+           truth, senses: dict, tasks: dict, steps: int, replans: int, seed: int, progress: bool) -> CaseRun:
+    """The common loop: step the env with ``act_fn``, time full re-plans, track knowledge and parts."""
+    from tqdm import tqdm
+
+    obs, infos = reset_fn(seed)
+    ms = members()
+    runs = {a: AgentRun(a, kind) for a, (kind, _) in tasks.items()}
+    parts = {a: _PartMonitors(task) for a, (_, task) in tasks.items()}
+    seen = {a: 0 for a in runs}
+    t_start = time.perf_counter()
+    dt = float(env.unwrapped.dt) if hasattr(env.unwrapped, "dt") else 0.1
+    bar = tqdm(total=steps, desc=label, leave=False, file=sys.stderr, disable=not progress)
+    step = 0
+    done = False
+
+    def account(step: int, infos: dict) -> None:
+        for a, run in runs.items():
+            m = ms[a]
+            for _ in m.events[seen[a]:]:
+                if len(run.full_s) < replans:
+                    s, c = _full_replan(m)
+                    run.full_s.append(s)
+                    run.full_cost.append(c)
+                else:
+                    run.full_s.append(None)
+                    run.full_cost.append(None)
+            seen[a] = len(m.events)
+            if run.known_step is None and m.known(truth[a], senses[a]):
+                run.known_step = step
+            info = infos.get(a)
+            if info is not None:
+                parts[a].read(info["label"], run.known_step is not None)
+                run.messages = int(info.get("messages_received", 0))
+                run.violation |= bool(info.get("violation", False))
+
+    account(0, infos)
+    while not done and step < steps:
+        obs, infos, done = act_fn(obs, infos)
+        step += 1
+        account(step, infos)
+        bar.update(1)
+    bar.close()
+    for a, run in runs.items():
+        run.members = ms[a]
+        run.visits_after = dict(parts[a].visits) if run.known_step is not None else {k: None for k in parts[a].visits}
+    return CaseRun(label, dt, step, runs, time.perf_counter() - t_start)
+
+
+def _single_case(name: str, steps: int, replans: int, seed: int, progress: bool, method: str,
+                 factory=None) -> CaseRun:
+    import gymnasium
+
+    import ltl_envs  # noqa: F401  (registers the ids)
+    from ltl_envs.world.knowledge import Belief
+    from planners._control import RegionController, format_move
+    from planners._team_online import OnlineMember
+    from planners.scenario_fts import start_region
+
+    env = gymnasium.make(f"ltl_envs/{name}-v0", max_episode_steps=steps)
+    u = env.unwrapped
+    sc = u.scenario
+    ws = sc.workspace
+    robot = u.sim.robots[0] if getattr(u, "sim", None) is not None else sc.robot
+    box: dict = {}
+    clock_steps = [0]
+
+    def reset(seed):
+        obs, info = env.reset(seed=seed)
+        state = obs["state"]
+        region = ws.region_names[start_region(ws, state[:2])]
+        ctl = RegionController(ws, u.sim.robots[0], rule=getattr(getattr(u, "membership", None), "rule", "center"))
+        inside = ctl.start(state) >= 0
+        n_call, t_call = SINGLE_CALLS
+        m = OnlineMember("robot", sc.task, u.initial_belief(), region, ctl, transfer=False,
+                         clock=lambda: clock_steps[0] * u.dt, factory=factory, alpha=SINGLE_ALPHA,
+                         gamma=SINGLE_GAMMA, method=method, n_call=n_call, t_call=t_call)
+        m.entered_first = inside
+        m.observe(info, 0)
+        box["m"], box["ctl"] = m, ctl
+        return obs, {"robot": info}
+
+    def act(obs, infos):
+        m, ctl = box["m"], box["ctl"]
+        state = obs["state"]
+        move = m.act(state, ctl.region(state))
+        obs, _, term, trunc, info = env.step(format_move(env.action_space, move))
+        clock_steps[0] += 1
+        m.observe(info, clock_steps[0])
+        return obs, {"robot": info}, term or trunc
+
+    truth = {"robot": Belief.from_workspace(ws, float(sc.robot.radius))}
+    senses = {"robot": _senses(ws, sc.knowledge)}
+    out = _drive(name, env, reset, act, lambda: {"robot": box["m"]}, truth, senses,
+                 {"robot": ("robot", sc.task)}, steps, replans, seed, progress)
+    env.close()
+    return out
+
+
+def team_kind(robot) -> str:
+    """``aerial`` for a robot whose task mentions no-fly zones, else ``ground`` (Sec. 4.2)."""
+    return "aerial" if "nfly" in (robot.task.combined or "") else "ground"
+
+
+def _team_case(transfer: bool, steps: int, replans: int, seed: int, progress: bool, method: str,
+               factory=None, env_kwargs: dict | None = None) -> CaseRun:
+    from ltl_envs.multiagent import parallel_env
+    from ltl_envs.world.knowledge import Belief
+    from planners.team_agent import TeamPlannerAgent
+
+    env = parallel_env("aerial_ground_v0", max_cycles=steps, **(env_kwargs or {}))
+    sc = env.scenario
+    ws = sc.workspace
+    kinds = {r.name: team_kind(r) for r in sc.robots}
+
+    class Agent(TeamPlannerAgent):
+        _planner_factory = factory
+
+    agent = Agent(env, alpha=TEAM_ALPHA, gamma=TEAM_GAMMA, method=method, online=True, transfer=transfer,
+                  n_call={a: TEAM_CALLS[k][0] for a, k in kinds.items()},
+                  t_call={a: TEAM_CALLS[k][1] for a, k in kinds.items()})
+
+    def reset(seed):
+        obs, infos = env.reset(seed=seed)
+        agent.reset(obs, infos)
+        return obs, infos
+
+    def act(obs, infos):
+        obs, _, _, _, infos = env.step(agent.act(obs, infos))
+        if env.agents:
+            return obs, infos, False
+        agent.act(obs, infos)  # the last infos: let the agents take them in
+        return obs, infos, True
+
+    truth = {r.name: Belief.from_workspace(ws, float(r.spec.radius)) for r in sc.robots}
+    senses = {r.name: _senses(ws, r.knowledge, r.blind_to) for r in sc.robots}
+    tasks = {r.name: (kinds[r.name], r.task) for r in sc.robots}
+    label = "aerial_ground" + ("" if transfer else "_no_transfer")
+    out = _drive(label, env, reset, act, lambda: agent.members, truth, senses, tasks, steps, replans,
+                 seed, progress)
+    env.close()
+    return out
+
+
+def run_case(case: str, *, steps: int, replans: int, seed: int, progress: bool = True,
+             method: str = "full", factory=None) -> CaseRun:
+    """One case of :data:`CASES` for ``steps`` env steps (or until the episode ends)."""
+    if case in ("aerial_ground", "aerial_ground_no_transfer"):
+        return _team_case(case == "aerial_ground", steps, replans, seed, progress, method, factory)
+    return _single_case(case, steps, replans, seed, progress, method, factory)
+
+
+# ---------------------------------------------------------------------------------------- figures
+def _median(xs):
+    xs = [x for x in xs if x is not None]
+    return statistics.median(xs) if xs else None
+
+
+def _max(xs):
+    xs = [x for x in xs if x is not None]
+    return max(xs) if xs else None
+
+
+def _summary(run: CaseRun) -> list:
+    rev_s, full_s, ev_n, n_rev, n_opt = [], [], 0, 0, 0
+    for r in run.agents.values():
+        for e, fs in zip(r.members.events, r.full_s):
+            ev_n += 1
+            revised = bool(getattr(e.revision, "revised", False))
+            n_rev += revised
+            n_opt += bool(getattr(e.revision, "reoptimised", False))
+            if revised and not getattr(e.revision, "reoptimised", False):
+                rev_s.append(e.seconds)
+            if fs is not None:
+                full_s.append(fs)
+    known = [r.known_step for r in run.agents.values()]
+    all_known = None if any(k is None for k in known) else max(known)
+    med_known = _median(known) if all(k is not None for k in known) else None
+    hard = [r.visits_after.get("hard") for r in run.agents.values()]
+    soft = [r.visits_after.get("soft") for r in run.agents.values() if "soft" in r.visits_after]
+    fell = sum(1 for r in run.agents.values() if r.members.history[-1][1] < r.members.history[0][1])
+    mr, mf = _median(rev_s), _median(full_s)
+    ms = lambda x: None if x is None else 1000.0 * x  # noqa: E731
+    return [run.case, len(run.agents), run.steps, ev_n, n_rev, n_opt, ms(mr), ms(_max(rev_s)), ms(mf),
+            ms(_max(full_s)), (mf / mr) if mr and mf else None,
+            statistics.mean(r.messages for r in run.agents.values()),
+            None if all_known is None else all_known * run.dt, all_known, med_known,
+            None if any(h is None for h in hard) else min(hard),
+            (None if any(s is None for s in soft) else min(soft)) if soft else None,
+            sum(r.violation for r in run.agents.values()), f"{fell}/{len(run.agents)}"]
+
+
+_COLUMNS = ["case", "robots", "steps", "observes", "revisions", "reopts", "rev med ms", "rev max ms",
+            "full med ms", "full max ms", "speed-up", "msgs", "known s", "known max", "known med",
+            "hard", "soft", "viol", "cost fell"]
+_WIDTHS = [27, 7, 7, 9, 10, 7, 11, 11, 12, 12, 9, 7, 9, 10, 10, 6, 6, 5, 10]
+
+
+def plot_costs(run: CaseRun, path: Path) -> Path:
+    """Plan total cost over simulated time per robot, one panel per robot kind (Fig. 4.9/4.10)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    kinds = sorted({r.kind for r in run.agents.values()})
+    fig, axes = plt.subplots(1, len(kinds), figsize=(5.5 * len(kinds), 3.6), squeeze=False)
+    end = run.steps * run.dt
+    for ax, kind in zip(axes[0], kinds):
+        for r in run.agents.values():
+            if r.kind != kind:
+                continue
+            hist = r.members.history
+            xs = [t for t, _ in hist] + [end]
+            ys = [c for _, c in hist] + [hist[-1][1]]
+            ax.step(xs, ys, where="post", label=r.agent, lw=1.2)
+        ax.set_xlabel("time (simulated s)")
+        ax.set_ylabel("plan total cost")
+        ax.set_title(f"{run.case}: {kind}")
+        ax.grid(alpha=0.3)
+        if sum(r.kind == kind for r in run.agents.values()) <= 10:
+            ax.legend(fontsize=7, ncol=2)
+    fig.tight_layout()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def _write_details(runs: list[CaseRun], out: Path) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / "online_agents.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["case", "agent", "kind", "observes", "revisions", "reopts", "messages_received", "replies_used",
+                    "known_step", "known_s", "hard_visits_after", "soft_visits_after", "violation",
+                    "first_cost", "last_cost", "plans"])
+        for run in runs:
+            for r in run.agents.values():
+                evs, h = r.members.events, r.members.history
+                w.writerow([run.case, r.agent, r.kind, len(evs), sum(bool(e.revision.revised) for e in evs),
+                            sum(bool(e.revision.reoptimised) for e in evs), r.messages, r.members.replies_used,
+                            r.known_step, None if r.known_step is None else r.known_step * run.dt,
+                            r.visits_after.get("hard"), r.visits_after.get("soft"), r.violation,
+                            h[0][1], h[-1][1], len(h)])
+    with open(out / "online_events.csv", "w", newline="") as fh:
+        w = csv.writer(fh)
+        w.writerow(["case", "agent", "step", "time_s", "revised", "reoptimised", "valid", "observe_s",
+                    "full_replan_s", "plan_cost", "full_replan_cost", "replies"])
+        for run in runs:
+            for r in run.agents.values():
+                for e, fs, fc in zip(r.members.events, r.full_s, r.full_cost):
+                    rv = e.revision
+                    w.writerow([run.case, r.agent, e.step, e.time, bool(rv.revised), bool(rv.reoptimised),
+                                bool(getattr(rv, "valid", True)), e.seconds, fs, getattr(rv, "cost", None), fc,
+                                e.replies])
+
+
+def _agent_rows(run: CaseRun) -> list[list]:
+    rows = []
+    for r in run.agents.values():
+        evs, h = r.members.events, r.members.history
+        rows.append([run.case, r.agent, r.kind, len(evs), sum(bool(e.revision.revised) for e in evs),
+                     sum(bool(e.revision.reoptimised) for e in evs), r.messages,
+                     None if r.known_step is None else r.known_step * run.dt,
+                     r.visits_after.get("hard"), r.visits_after.get("soft"), h[0][1], h[-1][1]])
+    return rows
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m benchmarks online", description=__doc__.splitlines()[0])
+    add_common_args(parser, seed=0)
+    parser.add_argument("--case", nargs="+", choices=CASES, default=list(CASES))
+    parser.add_argument("--steps", type=int, default=None,
+                        help="env steps per case (default: each env's episode length; --quick: 40)")
+    parser.add_argument("--replans", type=int, default=None,
+                        help="full re-plans timed per robot (default: all; --quick: 2)")
+    parser.add_argument("--method", choices=["full", "on-the-fly"], default="full")
+    parser.add_argument("--quick", action="store_true", help="short episodes (CI smoke test)")
+    parser.add_argument("--no-progress", action="store_true", help="no tqdm bars")
+    argv = list(sys.argv[1:] if argv is None else argv)
+    args = parser.parse_args(argv)
+    write = any(a == "--out" or a.startswith("--out=") for a in argv)
+    if args.steps is not None and args.steps < 1:
+        parser.error("--steps must be at least 1")
+    if args.replans is not None and args.replans < 0:
+        parser.error("--replans must be at least 0")
+    replans = args.replans if args.replans is not None else (2 if args.quick else 10**9)
+    print(header("online", seed=args.seed) + f"   method {args.method}" + ("   quick" if args.quick else ""))
+    table = Table(_COLUMNS, widths=_WIDTHS)
+    table.print_header()
+    runs = []
+    for case in args.case:
+        steps = args.steps or (40 if args.quick else _episode_steps(case))
+        run = run_case(case, steps=steps, replans=replans, seed=args.seed, progress=not args.no_progress,
+                       method=args.method)
+        runs.append(run)
+        table.add(_summary(run))
+    print()
+    agents = Table(["case", "agent", "kind", "observes", "revisions", "reopts", "msgs", "known s", "hard", "soft",
+                    "first cost", "last cost"], widths=[27, 10, 8, 9, 10, 7, 7, 9, 6, 6, 11, 11])
+    agents.print_header()
+    for run in runs:
+        for row in _agent_rows(run):
+            agents.add(row)
+    table.write_csv(args.csv)
+    if write:
+        table.write_csv(args.out / "online.csv")
+        _write_details(runs, args.out)
+        for run in runs:
+            print(f"figure {plot_costs(run, args.out / f'online_{run.case}.png')}")
+    return 0
+
+
+def _episode_steps(case: str) -> int:
+    """The env's own episode length for ``case``."""
+    if case.startswith("aerial_ground"):
+        from ltl_envs.multiagent import parallel_env
+
+        env = parallel_env("aerial_ground_v0")
+        n = env.max_cycles
+        env.close()
+        return n
+    from ltl_envs.scenarios import load_scenario
+
+    return load_scenario(case).max_episode_steps
+
+
+if __name__ == "__main__":  # pragma: no cover
+    raise SystemExit(main())
