@@ -15,8 +15,9 @@ qualified names is brought to the same form (:func:`own_sense`).
 
 Each step: the replies' facts are folded first and the agent's own sensing last (where they
 disagree, the agent's own perception wins, :meth:`Sense.merge`); the part that changes the
-agent's belief (:meth:`Belief.apply`) goes to ``OnlinePlanner.observe``; nothing is observed when
-nothing changed. A plan is *adopted* at the start and whenever a revision repairs the run
+agent's belief (:meth:`Belief.apply`) goes to ``OnlinePlanner.observe``, which is called every
+step (with an empty report when nothing changed) so that the T_call rule of Alg. 17 can fire.
+An :class:`Event` is recorded for every change of belief and every re-optimisation. A plan is *adopted* at the start and whenever a revision repairs the run
 (Alg. 14) or the planner re-optimises (Alg. 17 lines 13-15); ``history`` records each one as
 (simulated time s, plan cost).
 """
@@ -70,7 +71,8 @@ class Event:
 
     step: int
     time: float
-    sense: Sense
+    region: str            # the region the run had reached
+    sense: Sense           # the change of belief (empty: a T_call re-optimisation)
     revision: Any          # planners.online.Revision
     seconds: float         # wall time of the observe call (perf_counter)
     replies: int           # Reply messages folded into ``sense``
@@ -101,7 +103,6 @@ class OnlineMember:
         self.plan_s = time.perf_counter() - t0
         self.at = initial                            # the region the run has reached
         self.goal: str | None = None
-        self.history: list[tuple[float, float]] = [(clock(), float(self.planner.plan.cost))]
         self.events: list[Event] = []
         self.replies_used = 0
         self.entered_first = False
@@ -121,20 +122,23 @@ class OnlineMember:
         if sensed:
             sense = sense.merge(own_sense(sensed, self.agent))
         self.replies_used += used
-        if not sense:
-            return None
-        change = self.belief.apply(sense)
-        if not change:
-            return None
+        change = self.belief.apply(sense) if sense else Sense()
         t0 = time.perf_counter()
-        rev = self.planner.observe(change)
+        rev = self.planner.observe(change)  # also when nothing changed: the T_call rule (Alg. 17)
         secs = time.perf_counter() - t0
-        if getattr(rev, "revised", False) or getattr(rev, "reoptimised", False):
-            self.history.append((self.clock(), float(self.planner.plan.cost)))
+        revised, reopt = bool(getattr(rev, "revised", False)), bool(getattr(rev, "reoptimised", False))
+        if revised or reopt:
             self.goal = None
-        event = Event(step, self.clock(), change, rev, secs, used)
+        if not (change or revised or reopt):
+            return None
+        event = Event(step, self.clock(), self.at, change, rev, secs, used)
         self.events.append(event)
         return event
+
+    @property
+    def history(self) -> list[tuple[float, float]]:
+        """(simulated s, plan cost) per adopted plan: the planner's own record, on the sim clock."""
+        return self.planner.history
 
     # ------------------------------------------------------------------ control
     def act(self, state: np.ndarray, here: int) -> np.ndarray:

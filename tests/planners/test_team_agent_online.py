@@ -31,10 +31,11 @@ def _scenario(meet: bool = False):
                for j in range(ROWS) for i in range(COLS)]
     r2_task = "[]<> c0_0 && []<> c3_2" + (" && []<>(c0_0 && r1.c0_0)" if meet else "")
     data = {"name": "OnlineGrid", "description": "", "max_episode_steps": 600, "dt": 0.1,
+            "team": {"collisions": False},  # the controllers do not avoid each other
             "workspace": {"bounds": [0.0, 0.0, float(COLS), float(ROWS)], "partition": True, "regions": regions},
             "robots": [
                 {"name": "r1", "start": "c0_1", "radius": 0.15, "sensing_radius": 0.6,
-                 "task": {"hard": "[]!obs", "soft": "[]<> goal && []<> base"}},
+                 "task": {"hard": "[]!obs", "soft": "[]<> goal"}},
                 {"name": "r2", "start": "c2_2", "radius": 0.15, "sensing_radius": 0.6,
                  "task": {"formula": r2_task}}]}
     return team_from_dict(data)
@@ -44,14 +45,10 @@ KNOW = {"r1": KnowledgeSpec(labels={"c1_1": frozenset(), "c3_2": frozenset(), "c
         "r2": KnowledgeSpec(labels={"c1_1": frozenset()})}
 
 
-class Agent(TeamPlannerAgent):
-    _planner_factory = ReplanPlanner
-
-
 def _run(share: bool = True, transfer: bool = True, steps: int = 600):
     env = SensingTeam(TeamEnv(_scenario(), max_cycles=steps), KNOW, share=share)
     obs, infos = env.reset(seed=0)
-    agent = Agent(env, transfer=transfer)
+    agent = TeamPlannerAgent(env, transfer=transfer, t_call=2.0)
     agent.reset(obs, infos)
     trace = []
     while env.agents:
@@ -80,13 +77,32 @@ def test_online_agents_never_enter_a_region_they_believe_an_obstacle():
     assert learnt  # it did find the obstacle
 
 
+def _known_step(agent, truth, name):
+    m = agent.members[name]
+    belief = m.initial_belief.copy()
+    if belief == truth:
+        return 0
+    for e in m.events:
+        belief.apply(e.sense)
+        if belief == truth:
+            return e.step
+    return None
+
+
 def test_after_the_workspace_is_known_the_plan_is_the_offline_optimum_on_the_truth():
+    """The first re-optimisation once r1's belief is the truth adopts the optimal plan on the truth
+    from where it is (planners.plan's safety-ensured product, built from scratch). For
+    ``[]<> goal`` the automaton state is fixed by the label read, so the region alone fixes the
+    optimum."""
     env, agent, _ = _episode()
     truth = Belief.from_workspace(env.scenario.workspace, 0.15)
     m = agent.members["r1"]
-    assert "goal" in m.belief.label("c3_2") and "goal" not in m.belief.label("c3_1")
-    last = m.events[-1]
-    best = optimal_plan(truth, m.task, last.revision and m.planner.run[0], agent.alpha, agent.gamma)
-    assert m.planner.plan.cost == pytest.approx(best.cost)
-    assert agent.plan_history["r1"][-1][1] == pytest.approx(best.cost)
-    assert len(agent.plan_history["r1"]) >= 2
+    known = _known_step(agent, truth, "r1")
+    assert known is not None and known > 0
+    after = [e for e in m.events if e.step >= known and e.revision.reoptimised]
+    assert after, "no re-optimisation after the workspace was known"
+    e = after[0]
+    best = optimal_plan(truth, m.task, e.region, agent.alpha, agent.gamma)
+    assert best.dist_phi == 0.0
+    assert e.revision.cost == pytest.approx(best.cost)
+    assert agent.plan_history["r1"][0][1] > e.revision.cost  # the first plan was dearer: no goal known
