@@ -41,6 +41,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import functools
 import statistics
 import sys
 import time
@@ -86,25 +87,41 @@ class CaseRun:
 
 
 # ---------------------------------------------------------------------------------------- runs
+@functools.lru_cache(maxsize=None)
+def _automaton(text: str):
+    """(Büchi, tracking, exact) of a task part, translated and tested once per text."""
+    from ltl_envs.envs.monitor import Monitor
+    from ltl_envs.logic import translate
+
+    b = translate(text)
+    probe = Monitor(b, formula=text)
+    return b, probe.tracking, probe.exact
+
+
 class _PartMonitors:
-    """Monitors of a robot's hard and soft parts (or its formula) over the env's labels."""
+    """Monitors of a robot's hard and soft parts (or its formula) over the env's labels, in the
+    robot's own (unqualified) propositions so that robots of one kind share the automata."""
 
-    def __init__(self, task) -> None:
+    def __init__(self, agent: str, task) -> None:
         from ltl_envs.envs.monitor import Monitor
-        from ltl_envs.logic import translate
+        from planners._team_online import unqualify
 
+        self.agent = agent
         parts = {"hard": task.formula or task.hard, "soft": None if task.formula else task.soft}
         self.monitors = {}
         for name, text in parts.items():
             if text:
-                b = translate(text)
-                self.monitors[name] = (Monitor(b, formula=text), frozenset(b.ap))
+                b, tracking, exact = _automaton(unqualify(text, agent))
+                self.monitors[name] = (Monitor(b, tracking=tracking, exact=exact), frozenset(b.ap))
         self.visits = {name: 0 for name in self.monitors}
         self.started = False
+        self._prefix = f"{agent}."
 
     def read(self, label, counting: bool) -> None:
+        n = len(self._prefix)
+        own = frozenset(p[n:] if p.startswith(self._prefix) else p for p in label)
         for name, (m, ap) in self.monitors.items():
-            letter = frozenset(label) & ap
+            letter = own & ap
             v = m.advance(letter) if self.started else m.reset(letter)
             if counting and v.accepting:
                 self.visits[name] += 1
@@ -132,7 +149,7 @@ def _drive(label: str, env, reset_fn: Callable, act_fn: Callable, members: Calla
     obs, infos = reset_fn(seed)
     ms = members()
     runs = {a: AgentRun(a, kind) for a, (kind, _) in tasks.items()}
-    parts = {a: _PartMonitors(task) for a, (_, task) in tasks.items()}
+    parts = {a: _PartMonitors(a, task) for a, (_, task) in tasks.items()}
     seen = {a: 0 for a in runs}
     t_start = time.perf_counter()
     dt = float(env.unwrapped.dt) if hasattr(env.unwrapped, "dt") else 0.1
