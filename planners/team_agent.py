@@ -78,7 +78,7 @@ class TeamPlannerAgent:
         The team's plan (after :meth:`reset`).
     stats : dict
         ``plan_s`` (planning wall time, s), ``initial`` (agent -> initial region), ``replans``;
-        in online mode also ``online_agents`` and ``offline_agents``.
+        ``online_agents`` and ``offline_agents`` (lists of agent names).
     plan_history : dict
         agent -> list of (simulated time s, plan cost), one entry per plan the agent adopted
         (online agents; an offline agent has its one plan at time 0).
@@ -171,8 +171,8 @@ class TeamPlannerAgent:
         self._target = [0] * len(self._members)
         self.plan_history = {a: [(0.0, float(self.plan.agents[a].cost))] for a in offline}
         self.members = {}
+        self.stats["online_agents"], self.stats["offline_agents"] = list(online), list(offline)
         if online:
-            self.stats["online_agents"], self.stats["offline_agents"] = list(online), list(offline)
             t0 = time.perf_counter()
             for a in online:
                 self.members[a] = self._member(a, initial[a], inside[a])

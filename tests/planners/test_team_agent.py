@@ -22,6 +22,9 @@ from planners.agents import TeamPlannerAgent
 from planners.team import plan_team
 
 SEED = 3
+#: the full-knowledge built-ins (the offline team plan); the partially-known aerial_ground_v0 is
+#: planned online (tests/planners/test_team_agent_online.py, ``python -m benchmarks online``)
+FULL = [n for n in NAMES if n != "aerial_ground_v0"]
 
 
 @functools.lru_cache(maxsize=None)
@@ -46,7 +49,7 @@ def _episode(name: str):
     return env, agent, regions, steps
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", FULL)
 def test_feasible_agents_never_violate_and_keep_accepting(name):
     env, agent, _, steps = _episode(name)
     assert len(steps) == env.max_cycles  # the episode ran to the time limit
@@ -103,7 +106,7 @@ def _realised_steps(agent, members, regions, ws):
     return k
 
 
-@pytest.mark.parametrize("name", NAMES)
+@pytest.mark.parametrize("name", FULL)
 def test_cluster_members_pass_joint_steps_only_together(name):
     env, agent, regions, _ = _episode(name)
     ws = env.scenario.workspace

@@ -16,10 +16,10 @@ import pytest
 from ltl_envs.errors import ParameterError
 from ltl_envs.multiagent.team_env import TeamEnv
 from ltl_envs.scenarios.team import team_from_dict
-from ltl_envs.world.knowledge import Belief, KnowledgeSpec
+from ltl_envs.world.knowledge import Belief
 from planners.team_agent import TeamPlannerAgent
 
-from ._team_online_fakes import ReplanPlanner, SensingTeam, optimal_plan
+from ._team_online_fakes import optimal_plan
 
 COLS, ROWS = 4, 3
 
@@ -34,19 +34,16 @@ def _scenario(meet: bool = False):
             "team": {"collisions": False},  # the controllers do not avoid each other
             "workspace": {"bounds": [0.0, 0.0, float(COLS), float(ROWS)], "partition": True, "regions": regions},
             "robots": [
-                {"name": "r1", "start": "c0_1", "radius": 0.15, "sensing_radius": 0.6,
-                 "task": {"hard": "[]!obs", "soft": "[]<> goal"}},
-                {"name": "r2", "start": "c2_2", "radius": 0.15, "sensing_radius": 0.6,
-                 "task": {"formula": r2_task}}]}
+                {"name": "r1", "start": "c0_1", "radius": 0.15, "sensing_radius": 0.6, "comm_range": 10.0,
+                 "task": {"hard": "[]!obs", "soft": "[]<> goal"},
+                 "knowledge": {"labels": {"c1_1": [], "c3_2": [], "c3_1": ["goal"]}}},
+                {"name": "r2", "start": "c2_2", "radius": 0.15, "sensing_radius": 0.6, "comm_range": 10.0,
+                 "task": {"formula": r2_task}, "knowledge": {"labels": {"c1_1": []}}}]}
     return team_from_dict(data)
 
 
-KNOW = {"r1": KnowledgeSpec(labels={"c1_1": frozenset(), "c3_2": frozenset(), "c3_1": frozenset({"goal"})}),
-        "r2": KnowledgeSpec(labels={"c1_1": frozenset()})}
-
-
-def _run(share: bool = True, transfer: bool = True, steps: int = 600):
-    env = SensingTeam(TeamEnv(_scenario(), max_cycles=steps), KNOW, share=share)
+def _run(transfer: bool = True, steps: int = 600):
+    env = TeamEnv(_scenario(), max_cycles=steps)
     obs, infos = env.reset(seed=0)
     agent = TeamPlannerAgent(env, transfer=transfer, t_call=2.0)
     agent.reset(obs, infos)
@@ -89,20 +86,62 @@ def _known_step(agent, truth, name):
     return None
 
 
-def test_after_the_workspace_is_known_the_plan_is_the_offline_optimum_on_the_truth():
+@pytest.mark.parametrize("transfer", [True, False])
+def test_after_the_workspace_is_known_the_plan_is_the_offline_optimum_on_the_truth(transfer):
     """The first re-optimisation once r1's belief is the truth adopts the optimal plan on the truth
     from where it is (planners.plan's safety-ensured product, built from scratch). For
     ``[]<> goal`` the automaton state is fixed by the label read, so the region alone fixes the
     optimum."""
-    env, agent, _ = _episode()
+    env, agent, _ = _episode(transfer)
     truth = Belief.from_workspace(env.scenario.workspace, 0.15)
     m = agent.members["r1"]
     known = _known_step(agent, truth, "r1")
-    assert known is not None and known > 0
+    assert known is not None
     after = [e for e in m.events if e.step >= known and e.revision.reoptimised]
     assert after, "no re-optimisation after the workspace was known"
     e = after[0]
     best = optimal_plan(truth, m.task, e.region, agent.alpha, agent.gamma)
     assert best.dist_phi == 0.0
     assert e.revision.cost == pytest.approx(best.cost)
-    assert agent.plan_history["r1"][0][1] > e.revision.cost  # the first plan was dearer: no goal known
+    if not transfer:  # the first plan (no goal known where it is) was dearer
+        assert agent.plan_history["r1"][0][1] > e.revision.cost
+    assert [c for _, c in agent.plan_history["r1"]] == [c for _, c in m.planner.history]
+
+
+def test_with_transfer_the_workspace_is_known_no_later():
+    """r2 starts next to the goal and tells r1 (it subscribed to ``goal``, eq. 4.7) at once; on
+    its own r1 finds it when it gets there (seed 0: step 0 against step 57)."""
+    steps = {}
+    for transfer in (True, False):
+        env, agent, trace = _episode(transfer)
+        truth = Belief.from_workspace(env.scenario.workspace, 0.15)
+        steps[transfer] = _known_step(agent, truth, "r1")
+        assert trace[-1][1]["r1"]["messages_received"] > 0  # the env sends either way
+        used = agent.members["r1"].replies_used
+        assert (used > 0) if transfer else (used == 0)
+    assert steps[True] is not None and steps[False] is not None
+    assert steps[True] <= steps[False]
+    assert steps[True] < steps[False]  # observed on this seed: r2's reply at reset
+
+
+def test_online_mode_selection_and_errors():
+    env = TeamEnv(_scenario(meet=True), max_cycles=20)  # r2 now depends on r1: one cluster
+    obs, infos = env.reset(seed=0)
+    assert "sensed" in infos["r1"]
+    with pytest.raises(ParameterError, match="independent"):
+        TeamPlannerAgent(env, online=True).reset(obs, infos)
+    agent = TeamPlannerAgent(env)  # online=None: the dependent cluster keeps the offline team plan
+    agent.reset(obs, infos)
+    assert not agent.members and agent.stats["offline_agents"] == ["r1", "r2"] and agent.plan is not None
+    off = TeamPlannerAgent(TeamEnv(_scenario(), max_cycles=20), online=False)
+    o2, i2 = off.env.reset(seed=0)
+    off.reset(o2, i2)
+    assert not off.online and off.plan is not None and set(off.plan_history) == {"r1", "r2"}
+    with pytest.raises(ParameterError, match="t_call"):
+        TeamPlannerAgent(env, t_call=0)
+    with pytest.raises(ParameterError, match="n_call"):
+        TeamPlannerAgent(env, n_call={"r1": 3})
+    with pytest.raises(ParameterError, match="online"):
+        TeamPlannerAgent(env, online="yes")
+    with pytest.raises(ParameterError, match="not planned online"):
+        agent.belief("r1")
