@@ -10,8 +10,8 @@ senses (:class:`ltl_envs.world.knowledge.Sense`, eq. 3.17):
    (Alg. 4 line 5; :class:`planners._online_product.IncrementalProduct`);
 3. :func:`validate_run` (Alg. 12) finds the invalid and unsafe transitions of the current run and
    :func:`revise` (Alg. 14) repairs them locally with bridges to later states of the run;
-4. after ``n_call`` changes or ``t_call`` seconds since the last optimal search, the optimal search
-   is run again on the whole product (Alg. 17 lines 13-15); a failed revision does the same.
+4. after ``n_call`` reports that changed the belief, or ``t_call`` seconds, since the last optimal
+   search, it is run again on the whole product (Alg. 17 lines 13-15); so is a failed revision.
 
 :class:`OnlinePlanner` holds the belief, the product and the run, and is what agents drive:
 ``observe(sense) -> Revision``, ``next_goal()``, ``advance(region)``.
@@ -37,147 +37,17 @@ import networkx as nx
 import numpy as np
 
 from ltl_envs.errors import InfeasibleTaskError, ParameterError, UnknownNameError
-from ltl_envs.logic.buchi import Buchi
-from ltl_envs.logic.formula import And, Formula
-from ltl_envs.scenarios.schema import TaskSpec
 from ltl_envs.world.knowledge import Belief, Sense
 
-from ._online_product import IncrementalProduct, TaskAutomaton
+from ._online_product import IncrementalProduct
 from ._online_run import RunCheck, bridge, corresponding_states, revise, validate_run
-from ._plan import Plan, _check_alpha, _check_gamma, _check_method, _to_buchi
-from .fts import _as_label
+from ._online_tasks import split_invariants, task_modes
+from ._online_update import update_fts
+from ._plan import Plan, _check_alpha, _check_gamma, _check_method
 from .search import optimal_lasso
 
 __all__ = ["OnlinePlanner", "Revision", "RunCheck", "update_fts", "validate_run", "corresponding_states",
            "revise", "bridge", "split_invariants"]
-
-
-# ---- Alg. 11 ------------------------------------------------------------------------------------
-def update_fts(fts_or_belief: nx.DiGraph | Belief, sense: Sense) -> tuple[frozenset, frozenset]:
-    """UpdaT (thesis Alg. 11): fold ``sense`` into the believed FTS, in place.
-
-    Parameters
-    ----------
-    fts_or_belief : networkx.DiGraph or Belief
-        A region graph (nodes with ``label`` and, for passages that may appear, ``center``; both-way
-        weighted edges) or a :class:`~ltl_envs.world.knowledge.Belief`.
-    sense : Sense
-        ``((π, S, S¬), E, E¬)`` of eq. 3.17: the propositions ``S`` are added to ``L(π)`` and
-        ``S¬`` removed; the pairs of ``E`` become passable both ways (weight: the distance between
-        the region centres) and those of ``E¬`` blocked.
-
-    Returns
-    -------
-    (Π̃, Π̂) : (frozenset of (u, v), frozenset of regions)
-        The directed FTS transitions added or removed (both directions of a pair) and the
-        regions whose label changed. Both empty when the report told nothing new.
-
-    Raises
-    ------
-    UnknownNameError
-        The report names a region the FTS does not have.
-    ParameterError
-        A passage appears between regions of a graph without ``center`` attributes (no weight).
-
-    Examples
-    --------
-    >>> g = Belief({"a": (), "b": ()}, [("a", "b")], {"a": (0, 0), "b": (3, 4)}).region_graph()
-    >>> trans, labels = update_fts(g, Sense(labels=(("b", frozenset({"x"}), frozenset()),),
-    ...                                     no_edges=frozenset({("a", "b")})))
-    >>> sorted(trans), sorted(labels)
-    ([('a', 'b'), ('b', 'a')], ['b'])
-    >>> g.has_edge("a", "b"), sorted(g.nodes["b"]["label"])
-    (False, ['b', 'x'])
-    """
-    if isinstance(fts_or_belief, Belief):
-        d = fts_or_belief.apply(sense)
-        trans = {x for u, v in d.edges | d.no_edges for x in ((u, v), (v, u))}
-        return frozenset(trans), frozenset(r for r, _, _ in d.labels)
-    g = fts_or_belief
-    if not isinstance(g, nx.DiGraph):
-        raise TypeError(f"update_fts needs a networkx.DiGraph or a Belief, got {type(g).__name__}")
-    for r in [r for r, _, _ in sense.labels] + [x for p in sense.edges | sense.no_edges for x in p]:
-        if r not in g:
-            raise UnknownNameError(f"the report names region {r!r}, which the believed FTS does not have")
-    labels = set()
-    for r, holds, fails in sense.labels:
-        old = _as_label(g.nodes[r].get("label"), r)
-        new = (old | holds) - fails
-        if new != old:
-            g.nodes[r]["label"] = frozenset(new)
-            labels.add(r)
-    trans = set()
-    for u, v in sorted(sense.edges):
-        if u == v:
-            continue
-        for a, b in ((u, v), (v, u)):
-            if not g.has_edge(a, b):
-                g.add_edge(a, b, weight=_passage_weight(g, u, v))
-                trans.add((a, b))
-    for u, v in sorted(sense.no_edges):
-        if u == v:
-            continue
-        for a, b in ((u, v), (v, u)):
-            if g.has_edge(a, b):
-                g.remove_edge(a, b)
-                trans.add((a, b))
-    return frozenset(trans), frozenset(labels)
-
-
-def _passage_weight(g: nx.DiGraph, u: Hashable, v: Hashable) -> float:
-    for a, b in ((u, v), (v, u)):  # the other direction's weight, if that one is known
-        if g.has_edge(a, b):
-            return float(g[a][b]["weight"])
-    cu, cv = g.nodes[u].get("center"), g.nodes[v].get("center")
-    if cu is None or cv is None:
-        raise ParameterError(f"a passage {u!r}-{v!r} appeared, but the FTS nodes have no 'center' to "
-                             f"weigh it by; give the region graph's nodes centres (Belief.region_graph does)")
-    return float(math.dist(cu, cv))
-
-
-# ---- tasks --------------------------------------------------------------------------------------
-def split_invariants(formula: Formula) -> tuple[Formula | None, Formula | None]:
-    """``(hard, soft)``: the top-level conjuncts ``G φ`` with φ propositional, and the rest
-    (None where there are none), e.g. ``[]!a4`` and ``[]<>a1 && []<>a2``."""
-    conj = formula.args if formula.op == "&" else (formula,)
-    hard = [c for c in conj if c.op == "R" and c.args[0].op == "false" and c.args[1].is_propositional]
-    soft = [c for c in conj if c not in hard]
-    return (And(*hard) if hard else None), (And(*soft) if soft else None)
-
-
-def _modes(task: Any, alpha: float, budgets: dict) -> tuple[list[Callable[[], TaskAutomaton]], str]:
-    """The automata to plan with, in order of preference, as factories."""
-    if isinstance(task, TaskSpec):
-        if not task.combined:
-            raise ParameterError("the TaskSpec is empty: it has no formula, hard or soft part")
-        if not task.formula:
-            hard = _to_buchi(task.hard, **budgets) if task.hard else None
-            soft = _to_buchi(task.soft, **budgets) if task.soft else None
-            return [_hard_soft(hard, soft, alpha)], f"hard {task.hard!r}, soft {task.soft!r}"
-        task = task.formula
-    if isinstance(task, str):
-        from ltl_envs.logic import parse
-
-        task = parse(task)
-    buchi = _to_buchi(task, **budgets)
-    modes = [lambda: TaskAutomaton.exact(buchi)]
-    hard_f, soft_f = split_invariants(task) if isinstance(task, Formula) else (None, None)
-    if hard_f is not None:
-        hard = _to_buchi(hard_f, **budgets)
-        soft = _to_buchi(soft_f, **budgets) if soft_f is not None else None
-        if soft is not None:
-            modes.append(_hard_soft(hard, soft, alpha))
-    else:
-        modes.append(lambda: TaskAutomaton.relaxed(buchi, alpha))
-    return modes, str(task) if isinstance(task, Formula) else repr(task)
-
-
-def _hard_soft(hard: Buchi | None, soft: Buchi | None, alpha: float) -> Callable[[], TaskAutomaton]:
-    if hard is None:
-        return lambda: TaskAutomaton.relaxed(soft, alpha)
-    if soft is None:
-        return lambda: TaskAutomaton.exact(hard)
-    return lambda: TaskAutomaton.safety(hard, soft, alpha)
 
 
 # ---- the planner --------------------------------------------------------------------------------
@@ -215,9 +85,9 @@ class OnlinePlanner:
     gamma : float
         Weight of the suffix (eq. 2.10).
     n_call, t_call : int, float
-        Re-run the optimal search after ``n_call`` changes of the belief, or at the first report
-        ``t_call`` seconds (of ``clock``) after the last optimal search, if anything changed since
-        (Alg. 17 lines 13-15).
+        Re-run the optimal search after ``n_call`` reports that changed the belief, or at the
+        first report ``t_call`` seconds (of ``clock``) after the last optimal search if anything
+        changed since (Alg. 17 lines 13-15).
     method : {"full", "on-the-fly"}
         Build every product block up front (Alg. 1) or only those of nodes a search reaches (Alg. 4).
     clock : callable
@@ -226,7 +96,8 @@ class OnlinePlanner:
     Attributes
     ----------
     plan : Plan
-        The current plan from the robot's current product state (its prefix starts there).
+        The current plan: the rest of the run from the robot's current product state (its
+        prefix starts there; its cost is what remains).
     history : list of (float, float)
         ``(seconds since construction, plan.cost)``, one entry per adopted plan.
     mode : str
@@ -273,7 +144,7 @@ class OnlinePlanner:
         for u, v, w in self.fts.edges(data="weight"):
             if w is None or not (float(w) >= 0 and math.isfinite(float(w))):
                 raise ParameterError(f"FTS edge {u!r} -> {v!r} has weight {w!r}; weights must be finite and >= 0")
-        self._factories, self.task_text = _modes(task, self.alpha, {"max_states": max_states, "timeout": timeout})
+        self._factories, self.task_text = task_modes(task, self.alpha, {"max_states": max_states, "timeout": timeout})
         self._mode_k = 0
         self._t0 = clock()
         self.history: list[tuple[float, float]] = []
@@ -281,9 +152,11 @@ class OnlinePlanner:
                       "failed_revisions": 0, "blocks_rebuilt": 0}
         self._set_mode(0)
         i0 = self.product.index[initial]
-        self._trace = [i0]  # FTS nodes visited, to replay the run when the automaton changes
+        self._trace = [i0]  # FTS nodes visited and the believed labels read leaving them, to replay
+        self._read: list[frozenset] = []  # the run when the automaton changes
         self._start = i0 * self.product.n_q + self.product.aut.initial
         self._changes = 0
+        self._plan: Plan | None = None
         self._optimise(initial=True)
 
     # ---- modes ----------------------------------------------------------------------------------
@@ -296,23 +169,24 @@ class OnlinePlanner:
         return self.product.aut.kind
 
     def _replay(self) -> np.ndarray:
-        """Product states the visited trace can be in now, under the current automaton and labels."""
+        """Product states the visited trace can be in now under the current automaton, reading the
+        labels the robot believed when it left each node."""
         p = self.product
         states = self._trace[0] * p.n_q + p.aut.initial
-        for i, j in zip(self._trace, self._trace[1:]):
-            states = self._step_states(states, j)
+        for j, label in zip(self._trace[1:], self._read):
+            states = self._step_states(states, j, label)
             if states.shape[0] == 0:
                 break
         return states
 
-    def _step_states(self, states: np.ndarray, j: int) -> np.ndarray:
+    def _step_states(self, states: np.ndarray, j: int, label: frozenset) -> np.ndarray:
         """The states after moving from ``states`` (one FTS node) to node ``j``, whether or not the
-        belief has that passage: the automaton reads the label of the node left."""
+        belief has that passage: the automaton reads ``label``, that of the node left."""
         p = self.product
         out = set()
+        col = p.aut.column(label)
         for s in states.tolist():
-            i, q = divmod(int(s), p.n_q)
-            col = p.aut.column(p.label(i))
+            q = int(s) % p.n_q
             e = np.flatnonzero((p.aut.q_src == q) & np.isfinite(col))
             out.update((j * p.n_q + p.aut.q_dst[e]).tolist())
         return np.asarray(sorted(out), dtype=np.int64)
@@ -339,36 +213,79 @@ class OnlinePlanner:
                     f"({self.mode} product): {err}; hard constraints are never relaxed (Thm. 3.3)") from err
             self._set_mode(self._mode_k + 1)
             self._start = self._replay()
-        self._pre, self._cyc = [int(x) for x in lasso.prefix], [int(x) for x in lasso.suffix]
+        self._set_run([int(x) for x in lasso.prefix], [int(x) for x in lasso.suffix])
         self._changes = 0
         self._last_opt = self.clock()
         if not initial:
             self.stats["reoptimisations"] += 1
         self._adopt()
 
+    @property
+    def plan(self) -> Plan:
+        """The current plan: the rest of the run from the robot's current product state."""
+        if self._plan is None:
+            self._plan = self._make_plan()
+        return self._plan
+
     def _adopt(self) -> None:
-        self.plan = self._make_plan()
-        self.history.append((float(self.clock() - self._t0), float(self.plan.cost)))
+        self.history.append((float(self.clock() - self._t0), float(self._cost())))
+
+    def _set_run(self, pre: list[int], cyc: list[int], changed: set | None = None) -> None:
+        """Adopt the run ``(pre, cyc)`` and record the (weight, motion, Dist) of each step.
+
+        ``changed``: after a revision in the exact product, the FTS nodes whose rows this report
+        changed; the steps shared with the old run elsewhere keep their weights (:meth:`_reweigh`)."""
+        if changed is not None and self.mode == "exact":
+            self._pre_w = self._reweigh(pre, self._pre, self._pre_w, changed)
+            self._cyc_w = self._reweigh(cyc, self._cyc, self._cyc_w, changed)
+        else:
+            self._pre_w, self._cyc_w = self._step_weights(pre), self._step_weights(cyc)
+        self._pre, self._cyc = pre, cyc
+        self._pre_c, self._cyc_c = [x[0] for x in self._pre_w], [x[0] for x in self._cyc_w]
+        self._plan = None
+
+    def _step_weights(self, seq: list[int]) -> list[tuple[float, float, float]]:
+        p = self.product
+        exact = p.aut.kind == "exact"
+        out = []
+        for s, t in zip(seq, seq[1:]):
+            e = p.edge(s, t)
+            if e is None:  # pragma: no cover - a run is always checked before it is adopted
+                raise RuntimeError(f"internal error: the run uses a missing product edge {s} -> {t}")
+            out.append((e[0], e[0], 0.0) if exact else (e[0], p.motion(s, t), e[1]))
+        return out
+
+    def _reweigh(self, new: list[int], old: list[int], old_w: list, changed: set) -> list:
+        """Step weights of ``new``, reusing those of the steps it shares with ``old`` at either
+        end that leave a node outside ``changed`` (their product rows, hence weights, are as
+        they were); only the bridged middle is looked up again."""
+        n, o, n_q = len(new), len(old), self.product.n_q
+        h = 0
+        while h < min(n, o) and new[h] == old[h]:
+            h += 1
+        t = 0
+        while t < min(n, o) - h and new[n - 1 - t] == old[o - 1 - t]:
+            t += 1
+        out = []
+        for k in range(n - 1):
+            j = k if k + 1 < h else k - n + o if k >= n - t else -1
+            if j >= 0 and new[k] // n_q not in changed:
+                out.append(old_w[j])
+            else:
+                out.extend(self._step_weights(new[k:k + 2]))
+        return out
+
+    def _cost(self) -> float:
+        return sum(self._pre_c) + self.gamma * sum(self._cyc_c)
 
     def _make_plan(self) -> Plan:
         p = self.product
         node = p.nodes
         rs = p.aut.run_state
 
-        def sums(seq):
-            motion = dist = 0.0
-            for s, t in zip(seq, seq[1:]):
-                e = p.edge(s, t)
-                if e is None:  # pragma: no cover - a run is always checked before it is adopted
-                    raise RuntimeError(f"internal error: the run uses a missing product edge {s} -> {t}")
-                motion += p.motion(s, t)
-                dist += e[1]
-            return motion, dist
-
-        pm, pd = sums(self._pre)
-        sm, sd = sums(self._cyc)
-        a = p.aut.alpha
-        pre_cost, suf_cost = pm + a * pd, sm + a * sd
+        pre_cost, suf_cost = sum(self._pre_c), sum(self._cyc_c)
+        pm, pd = (sum(x[1] for x in self._pre_w), sum(x[2] for x in self._pre_w))
+        sm, sd = (sum(x[1] for x in self._cyc_w), sum(x[2] for x in self._cyc_w))
         plan = Plan(prefix=[node[s // p.n_q] for s in self._pre], suffix=[node[s // p.n_q] for s in self._cyc[1:]],
                     prefix_run=[(node[s // p.n_q], rs(s % p.n_q)) for s in self._pre],
                     suffix_run=[(node[s // p.n_q], rs(s % p.n_q)) for s in self._cyc[1:]],
@@ -395,29 +312,30 @@ class OnlinePlanner:
             changed = bool(trans or labels)
             if changed:
                 touched = corresponding_states(self.product, {u for u, _ in trans} | set(labels))
-                self.stats["blocks_rebuilt"] += self.product.update(np.unique(touched // self.product.n_q).tolist())
+                nodes = sorted({x // self.product.n_q for x in touched.tolist()})
+                self.stats["blocks_rebuilt"] += self.product.update(nodes)
                 self._changes += 1
                 self.stats["changes"] += 1
-        check = validate_run(self.product, self._pre, self._cyc) if changed else RunCheck()
+        check = validate_run(self.product, self._pre, self._cyc, nodes) if changed else RunCheck()
         due = self._changes >= self.n_call or (self._changes > 0 and self.clock() - self._last_opt >= self.t_call)
         revised = reopt = False
         if due:
             self._optimise()
             reopt = True
         elif not check.valid:
-            fixed = revise(self.product, self._pre, self._cyc, gamma=self.gamma)
+            fixed = revise(self.product, self._pre, self._cyc, changed=nodes)
             if fixed is None:
                 self.stats["failed_revisions"] += 1
                 self._optimise()
                 reopt = True
             else:
-                self._pre, self._cyc = fixed
+                self._set_run(*fixed, changed=set(nodes))
                 self.stats["revisions"] += 1
                 revised = True
                 self._adopt()
-        elif changed:  # still valid; weights (relaxed / safety products) may have changed
-            self.plan = self._make_plan()
-        return Revision(changed, check.valid, revised, reopt, time.perf_counter() - t0, float(self.plan.cost))
+        elif changed and self.mode != "exact":  # still valid; Dist weights may have changed
+            self._set_run(self._pre, self._cyc)
+        return Revision(changed, check.valid, revised, reopt, time.perf_counter() - t0, float(self._cost()))
 
     def next_goal(self) -> Hashable:
         """The FTS node (region) the robot should go to next; the current one for a stay."""
@@ -438,11 +356,18 @@ class OnlinePlanner:
         if region not in self.product.index:
             raise UnknownNameError(f"region {region!r} is not a node of the believed FTS")
         j = self.product.index[region]
+        left = self.product.label(self._pre[0] // self.product.n_q)
         if region == self.next_goal():
-            self._pre = self._pre[1:] if len(self._pre) > 1 else self._cyc[1:]
+            if len(self._pre) > 1:
+                self._pre, self._pre_w, self._pre_c = self._pre[1:], self._pre_w[1:], self._pre_c[1:]
+            else:
+                self._pre, self._pre_w, self._pre_c = self._cyc[1:], self._cyc_w[1:], self._cyc_c[1:]
+            self._plan = None
             self._start = np.asarray([self._pre[0]], dtype=np.int64)
             self._trace.append(j)
+            self._read.append(left)
             return
-        self._start = self._step_states(self._start, j)
+        self._start = self._step_states(self._start, j, left)
         self._trace.append(j)
+        self._read.append(left)
         self._optimise()
