@@ -21,10 +21,11 @@ in every robot's initial belief; each robot's own ``knowledge`` gives back one b
 ``obs``) is known. So :attr:`TeamEnv.sensing` is on: ``infos[agent]`` carries ``sensed``,
 ``messages``, ``messages_received`` and ``messages_sent``.
 
-Time: ``dt`` = 1 s (0.1 m and 0.05 m per step) and ``max_cycles`` 3000 (50 simulated
-minutes): an aerial robot's round of the seven bases (≈ 30 m) is about 300 steps, a ground
-robot's trip across the disk 200. Robot–robot collisions are off (the aerial robots fly), and
-every robot is a 0.1 m disk.
+Time: ``dt`` = 0.5 s (0.05 m and 0.025 m per step; the controller's gain 2/s makes 0.5 s the
+largest step at which it settles on a waypoint without overshoot) and ``max_cycles`` 3000
+(25 simulated minutes): an aerial robot's optimal round of the seven bases (≈ 30 m of region
+graph) is about 600 steps, a ground robot's trip across the disk 400. Robot–robot collisions
+are off (the aerial robots fly), and every robot is a 0.1 m disk.
 
 Reconstruction (the thesis text was not available here): the layout, the positions of the
 stations, zones and resources, the counts of nfly/obs/water/food regions, which station and
@@ -32,8 +33,11 @@ resource each robot knows, the start regions, and the ground robots' tasks: eq. 
 as "visit water (resp. food) infinitely often and bring it to a base station after every
 visit" under the hard ``[]!obs``. The aerial tasks, speeds, sensing radii, communication range
 and the one-known-station rule are from the issue's description of Sec. 4.2.
-The region graph is sound for both robot kinds (``verify_abstraction``) and every robot's
-task is feasible on the true workspace (``tests/multiagent/test_aerial_ground.py``).
+The region graph is sound for both robot kinds: ``verify_abstraction(ws, spec, dt=0.5)`` for an
+aerial and a ground robot, centre and footprint rules, fails none of the 224 directed edges
+(checked offline: a minute, most of it the membership's polygon inradius, so not in CI). Every
+robot's task is feasible on the true workspace, by a plan whose run avoids its hard part
+(``tests/multiagent/test_aerial_ground.py``).
 """
 
 from __future__ import annotations
