@@ -244,3 +244,88 @@ def test_blocked_door_is_sensed_at_the_door():
     sensed = sensing.update((6.0, 3.8))  # in c2, 0.7 m below the door
     assert ("c2", "r2") in sensed.no_edges and not sensing.belief.has_edge("c2", "r2")
     assert not sensing.update((6.0, 3.7))  # nothing new a step later
+
+
+def _mixed_shapes():
+    from ltl_envs.world import Circle, Polygon, Rect, Region, Workspace
+
+    ws = Workspace((0, 0, 10, 10), [Region("a", Rect(1, 1, 3, 3), {"p"}), Region("b", Circle((6, 6), 1.5)),
+                                    Region("c", Polygon(((6, 1), (9, 1), (8, 4))), {"p"}),
+                                    Region("d", Rect(3, 6, 4, 9))])
+    # exactly on the rims of a, b, d and c (1 m from them), and a random walk
+    return ws, [(4.0, 2.0), (6.0, 8.5), (2.0, 6.0 - 1e-12), (5.0, 1.0)], False
+
+
+def _many_cells():
+    from ltl_envs.scenarios import grid_scenario
+
+    ws = grid_scenario(7, seed=0).workspace  # 49 rectangles: the one-numpy-pass path
+    return ws, [(2.0, 1.5), (3.5, 3.5), (0.0, 1.0)], True
+
+
+@pytest.mark.parametrize("make", [_mixed_shapes, _many_cells])
+def test_perception_matches_the_reference(monkeypatch, make):
+    """RobotSensing's test and its Lipschitz skipping agree with perceived_regions (per-shape
+    distance_many) on rectangles, disks and polygons, few or many, on a random walk and exactly
+    on the rim; perceive runs at most once per distinct perceived set."""
+    import ltl_envs.envs.sensing as sensing_module
+    from ltl_envs.envs.sensing import RobotSensing
+    from ltl_envs.world.knowledge import KnowledgeSpec, perceived_regions
+
+    ws, rim, vectorised = make()
+    calls: list[tuple[str, ...]] = []
+    real = sensing_module.perceive
+
+    def counting(*args, **kwargs):
+        calls.append(tuple(kwargs["seen"]))
+        return real(*args, **kwargs)
+
+    monkeypatch.setattr(sensing_module, "perceive", counting)
+    first = ws.region_names[0]
+    s = RobotSensing(ws, KnowledgeSpec(labels={first: frozenset()}), 0.2, 1.0, "bot")
+    assert (s._box_arrays is not None) == vectorised
+    rng = np.random.default_rng(7)
+    lo, hi = np.array(ws.bounds[:2]), np.array(ws.bounds[2:])
+    pos = lo + 0.3 * (hi - lo)
+    s.reset(pos)
+    seen_sets = {perceived_regions(ws, pos, 1.0)}
+    for k in range(1000):
+        if k % 250 == 0 and rim:
+            pos = np.array(rim.pop())
+        else:
+            pos = np.clip(pos + rng.normal(0.0, 0.15, 2), lo, hi)
+        s.update(pos)
+        ref = perceived_regions(ws, pos, 1.0)
+        assert s.perceived_names == ref, (k, pos)
+        assert s.perceived.tolist() == [r in ref for r in ws.region_names]
+        seen_sets.add(ref)
+    assert len(seen_sets) >= 5
+    assert len(calls) == len(set(calls)) <= len(seen_sets)  # perceive once per new perceived set
+    if first in set().union(*seen_sets):
+        assert s.belief.label(first) == ws.regions[0].props  # seen, so its wrong label is corrected
+
+
+#: SurveillanceUnknown: centre to centre through every cell but s6 (a4) along true passages
+PATROL = [(1, 5), (1, 3), (1, 1), (3, 1), (1, 1), (1, 3), (1, 5), (3, 5), (5, 5), (7, 5), (7, 3), (5, 3), (5, 1),
+          (7, 1)]
+
+
+def test_surveillance_unknown_patrol_learns_the_whole_truth():
+    """Driving through every cell except s6 in SurveillanceUnknown: the robot learns a4 and the three
+    walls it did not know (s2|s3, s6|s10, s7|s11), each once, never violates, and its sensed belief
+    ends equal to the truth."""
+    env = gymnasium.make("ltl_envs/SurveillanceUnknown-v0")
+    raw = env.unwrapped
+    truth = Belief.from_workspace(raw.scenario.workspace, raw.scenario.robot.radius)
+    mine = raw.initial_belief()
+    no_edges, labels, trace = [], [], set()
+    for _obs, info in _drive(env, [(float(x), float(y)) for x, y in PATROL]):
+        assert not info["violation"]
+        assert mine.apply(info["sensed"]) == info["sensed"]
+        no_edges += sorted(info["sensed"].no_edges)
+        labels += [(r, p) for r, s, n in info["sensed"].labels for p in s | n]
+        trace |= info["label"]
+    assert sorted(no_edges) == [("s10", "s6"), ("s11", "s7"), ("s2", "s3")]
+    assert labels == [("s6", "a4")]  # the one wrong label, learnt once
+    assert mine == truth and raw._sensing.belief == truth
+    assert trace >= {"a1", "a2", "a3"} and "a4" not in trace  # the trace is the truth's
