@@ -1,9 +1,9 @@
 """TeamPlannerAgent's online mode (issue 11 item 3, thesis Sec. 4.2): independent agents plan on
 their beliefs, revise as they sense and as their neighbours' replies arrive.
 
-A 4 x 3 grid of 1 m cells, two independent robots that believe the workspace obstacle-free;
-cell c1_1 is an obstacle (``obs``) and a goal's place is unknown to r1 (it believes the goal is in
-c3_1; it is in c3_2). Checked against the env's own labels and monitors, and the plans against an
+A 4 x 3 grid of 1 m cells, two independent robots in the real TeamEnv sensing/messaging loop that
+believe the workspace obstacle-free; cell c1_1 is an obstacle (``obs``) and r1 is wrong about its
+goal (it believes the goal is in c3_1; it is in c2_1). Checked against the env's own labels and monitors, and the plans against an
 optimal plan computed from scratch on the true workspace.
 """
 
@@ -25,7 +25,7 @@ COLS, ROWS = 4, 3
 
 
 def _scenario(meet: bool = False):
-    props = {"c1_1": ["obs"], "c3_2": ["goal"], "c0_2": ["base"]}
+    props = {"c1_1": ["obs"], "c2_1": ["goal"], "c0_2": ["base"]}
     regions = [{"name": f"c{i}_{j}", "rect": [float(i), float(j), i + 1.0, j + 1.0],
                 **({"props": props[f"c{i}_{j}"]} if f"c{i}_{j}" in props else {})}
                for j in range(ROWS) for i in range(COLS)]
@@ -34,9 +34,9 @@ def _scenario(meet: bool = False):
             "team": {"collisions": False},  # the controllers do not avoid each other
             "workspace": {"bounds": [0.0, 0.0, float(COLS), float(ROWS)], "partition": True, "regions": regions},
             "robots": [
-                {"name": "r1", "start": "c0_1", "radius": 0.15, "sensing_radius": 0.6, "comm_range": 10.0,
+                {"name": "r1", "start": "c0_1", "radius": 0.15, "sensing_radius": 1.6, "comm_range": 10.0,
                  "task": {"hard": "[]!obs", "soft": "[]<> goal"},
-                 "knowledge": {"labels": {"c1_1": [], "c3_2": [], "c3_1": ["goal"]}}},
+                 "knowledge": {"labels": {"c1_1": [], "c2_1": [], "c3_1": ["goal"]}}},
                 {"name": "r2", "start": "c2_2", "radius": 0.15, "sensing_radius": 0.6, "comm_range": 10.0,
                  "task": {"formula": r2_task}, "knowledge": {"labels": {"c1_1": []}}}]}
     return team_from_dict(data)
@@ -109,8 +109,8 @@ def test_after_the_workspace_is_known_the_plan_is_the_offline_optimum_on_the_tru
 
 
 def test_with_transfer_the_workspace_is_known_no_later():
-    """r2 starts next to the goal and tells r1 (it subscribed to ``goal``, eq. 4.7) at once; on
-    its own r1 finds it when it gets there (seed 0: step 0 against step 57)."""
+    """r2 starts next to c2_1 and c3_1 and tells r1 (subscribed to ``goal``, eq. 4.7) at once; on
+    its own r1 finds out on the way (seed 0: step 0 against step 36)."""
     steps = {}
     for transfer in (True, False):
         env, agent, trace = _episode(transfer)
