@@ -19,7 +19,14 @@ from ltl_envs.scenarios.team import team_from_dict
 from ltl_envs.world.knowledge import Belief
 from planners.team_agent import TeamPlannerAgent
 
-from ._team_online_fakes import optimal_plan
+
+
+def optimal_plan(belief: Belief, task, initial: str, alpha: float, gamma: float):
+    """The offline optimum on ``belief`` from ``initial``, from scratch (hard/soft: the
+    safety-ensured product of planners.hardsoft; no online code)."""
+    from planners import plan
+
+    return plan(belief.region_graph(), hard=task.hard, soft=task.soft, alpha=alpha, gamma=gamma, initial=initial)
 
 COLS, ROWS = 4, 3
 
