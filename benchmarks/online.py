@@ -14,18 +14,20 @@ Per case (one row; per agent in the second table and the CSVs):
 - ``observes`` belief changes the planner took in; ``revisions`` those answered by a local repair
   of the run (Alg. 14), ``reopts`` by an optimal search (Alg. 17 lines 13-15: N_call changes or
   T_call simulated seconds since the last one, or an invalid run that cannot be repaired);
-- ``rev ms`` median and max wall time of ``OnlinePlanner.observe`` for the revisions, ``full ms``
-  median and max of a *full re-plan at the same moment on the same belief*: a fresh
-  ``OnlinePlanner`` (product built from scratch + optimal search) from the region the robot has
-  reached, timed right after the observe in the same run (``--replans`` caps how many per
-  agent); ``speed-up`` = median full / median revision;
+- ``rev ms`` median and max wall time of ``OnlinePlanner.observe`` for the revisions, ``upd ms``
+  for the observes that neither revised nor re-optimised (the incremental product update and the
+  run check: the plan stayed valid), ``full ms`` median and max of a *full re-plan at the same
+  moment on the same belief*: a fresh ``OnlinePlanner`` (product built from scratch + optimal
+  search) from the region the robot has reached, timed right after every observe in the same run
+  (``--replans`` caps how many per agent); ``rev x`` / ``upd x`` = median full / median rev / upd;
 - ``msgs`` mean messages received per agent (``infos[agent]["messages_received"]``: requests and
-  replies), ``known s`` the simulated time until every robot's belief equals the truth on the
-  propositions it senses and on every passage (the last robot's; ``-`` if some robot never gets
-  there within the episode), ``known max/med`` in env steps;
-- ``hard``/``soft`` after known: the fewest accepting visits of the hard / soft part (a plain
-  formula counts as ``hard``) by any robot after it knew its workspace (the env's labels read by
-  a monitor of that part), ``viol`` robots whose task the env reported violated;
+  replies; the env sends them whether or not the agents use them), ``known`` robots whose belief
+  came to equal the truth on the propositions they sense and on every passage, ``known s`` the
+  simulated time when the last of those did;
+- ``hard``/``soft``: the fewest accepting visits of the hard / soft part (a plain formula counts
+  as ``hard``) after it knew its workspace, over the robots that did (the env's labels read by a
+  monitor of that part; per robot also over the whole episode), ``viol`` robots whose task the
+  env reported violated;
 - ``cost fell``: robots whose last adopted plan is cheaper than their first.
 
 ``--out DIR``: ``online.csv`` (the rows), ``online_agents.csv``, ``online_events.csv`` (every
@@ -74,6 +76,7 @@ class AgentRun:
     messages: int = 0
     known_step: int | None = None
     visits_after: dict = field(default_factory=dict)   # part -> accepting visits after known
+    visits_all: dict = field(default_factory=dict)     # part -> accepting visits in the episode
     violation: bool = False
 
 
@@ -113,7 +116,8 @@ class _PartMonitors:
             if text:
                 b, tracking, exact = _automaton(unqualify(text, agent))
                 self.monitors[name] = (Monitor(b, tracking=tracking, exact=exact), frozenset(b.ap))
-        self.visits = {name: 0 for name in self.monitors}
+        self.visits = {name: 0 for name in self.monitors}       # after the workspace was known
+        self.visits_all = {name: 0 for name in self.monitors}   # over the whole episode
         self.started = False
         self._prefix = f"{agent}."
 
@@ -123,8 +127,10 @@ class _PartMonitors:
         for name, (m, ap) in self.monitors.items():
             letter = own & ap
             v = m.advance(letter) if self.started else m.reset(letter)
-            if counting and v.accepting:
-                self.visits[name] += 1
+            if v.accepting:
+                self.visits_all[name] += 1
+                if counting:
+                    self.visits[name] += 1
         self.started = True
 
 
@@ -186,6 +192,7 @@ def _drive(label: str, env, reset_fn: Callable, act_fn: Callable, members: Calla
     bar.close()
     for a, run in runs.items():
         run.members = ms[a]
+        run.visits_all = dict(parts[a].visits_all)
         run.visits_after = dict(parts[a].visits) if run.known_step is not None else {k: None for k in parts[a].visits}
     return CaseRun(label, dt, step, runs, time.perf_counter() - t_start)
 
@@ -305,38 +312,41 @@ def _max(xs):
 
 
 def _summary(run: CaseRun) -> list:
-    rev_s, full_s, ev_n, n_rev, n_opt = [], [], 0, 0, 0
+    rev_s, upd_s, full_s, ev_n, n_rev, n_opt = [], [], [], 0, 0, 0
     for r in run.agents.values():
         for e, fs in zip(r.members.events, r.full_s):
             ev_n += 1
             revised = bool(getattr(e.revision, "revised", False))
+            reopt = bool(getattr(e.revision, "reoptimised", False))
             n_rev += revised
-            n_opt += bool(getattr(e.revision, "reoptimised", False))
-            if revised and not getattr(e.revision, "reoptimised", False):
+            n_opt += reopt
+            if revised and not reopt:
                 rev_s.append(e.seconds)
+            elif not reopt:
+                upd_s.append(e.seconds)
             if fs is not None:
                 full_s.append(fs)
     known = [r.known_step for r in run.agents.values()]
-    all_known = None if any(k is None for k in known) else max(known)
-    med_known = _median(known) if all(k is not None for k in known) else None
-    hard = [r.visits_after.get("hard") for r in run.agents.values()]
-    soft = [r.visits_after.get("soft") for r in run.agents.values() if "soft" in r.visits_after]
+    n_known = sum(k is not None for k in known)
+    last_known = max((k for k in known if k is not None), default=None)
+    hard = [r.visits_after.get("hard") for r in run.agents.values() if r.known_step is not None]
+    soft = [r.visits_after.get("soft") for r in run.agents.values()
+            if r.known_step is not None and "soft" in r.visits_after]
     fell = sum(1 for r in run.agents.values() if r.members.history[-1][1] < r.members.history[0][1])
-    mr, mf = _median(rev_s), _median(full_s)
+    mr, mu, mf = _median(rev_s), _median(upd_s), _median(full_s)
     ms = lambda x: None if x is None else 1000.0 * x  # noqa: E731
-    return [run.case, len(run.agents), run.steps, ev_n, n_rev, n_opt, ms(mr), ms(_max(rev_s)), ms(mf),
-            ms(_max(full_s)), (mf / mr) if mr and mf else None,
-            statistics.mean(r.messages for r in run.agents.values()),
-            None if all_known is None else all_known * run.dt, all_known, med_known,
-            None if any(h is None for h in hard) else min(hard),
-            (None if any(s is None for s in soft) else min(soft)) if soft else None,
+    return [run.case, len(run.agents), run.steps, ev_n, n_rev, n_opt, ms(mr), ms(_max(rev_s)), ms(mu),
+            ms(_max(upd_s)), ms(mf), ms(_max(full_s)), (mf / mr) if mr and mf else None,
+            (mf / mu) if mu and mf else None, statistics.mean(r.messages for r in run.agents.values()),
+            f"{n_known}/{len(run.agents)}", None if last_known is None else last_known * run.dt,
+            min(hard) if hard else None, min(soft) if soft else None,
             sum(r.violation for r in run.agents.values()), f"{fell}/{len(run.agents)}"]
 
 
 _COLUMNS = ["case", "robots", "steps", "observes", "revisions", "reopts", "rev med ms", "rev max ms",
-            "full med ms", "full max ms", "speed-up", "msgs", "known s", "known max", "known med",
-            "hard", "soft", "viol", "cost fell"]
-_WIDTHS = [27, 7, 7, 9, 10, 7, 11, 11, 12, 12, 9, 7, 9, 10, 10, 6, 6, 5, 10]
+            "upd med ms", "upd max ms", "full med ms", "full max ms", "rev x", "upd x", "msgs", "known",
+            "known s", "hard", "soft", "viol", "cost fell"]
+_WIDTHS = [27, 7, 7, 9, 10, 7, 11, 11, 11, 11, 12, 12, 8, 8, 7, 7, 9, 6, 6, 5, 10]
 
 
 def plot_costs(run: CaseRun, path: Path) -> Path:
@@ -375,7 +385,8 @@ def _write_details(runs: list[CaseRun], out: Path) -> None:
     with open(out / "online_agents.csv", "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["case", "agent", "kind", "observes", "revisions", "reopts", "messages_received", "replies_used",
-                    "known_step", "known_s", "hard_visits_after", "soft_visits_after", "violation",
+                    "known_step", "known_s", "hard_visits_after", "soft_visits_after", "hard_visits",
+                    "soft_visits", "violation",
                     "first_cost", "last_cost", "plans"])
         for run in runs:
             for r in run.agents.values():
@@ -383,7 +394,8 @@ def _write_details(runs: list[CaseRun], out: Path) -> None:
                 w.writerow([run.case, r.agent, r.kind, len(evs), sum(bool(e.revision.revised) for e in evs),
                             sum(bool(e.revision.reoptimised) for e in evs), r.messages, r.members.replies_used,
                             r.known_step, None if r.known_step is None else r.known_step * run.dt,
-                            r.visits_after.get("hard"), r.visits_after.get("soft"), r.violation,
+                            r.visits_after.get("hard"), r.visits_after.get("soft"), r.visits_all.get("hard"),
+                            r.visits_all.get("soft"), r.violation,
                             h[0][1], h[-1][1], len(h)])
     with open(out / "online_events.csv", "w", newline="") as fh:
         w = csv.writer(fh)
@@ -405,7 +417,8 @@ def _agent_rows(run: CaseRun) -> list[list]:
         rows.append([run.case, r.agent, r.kind, len(evs), sum(bool(e.revision.revised) for e in evs),
                      sum(bool(e.revision.reoptimised) for e in evs), r.messages,
                      None if r.known_step is None else r.known_step * run.dt,
-                     r.visits_after.get("hard"), r.visits_after.get("soft"), h[0][1], h[-1][1]])
+                     r.visits_after.get("hard"), r.visits_after.get("soft"), r.visits_all.get("hard"),
+                     r.visits_all.get("soft"), r.violation, h[0][1], h[-1][1]])
     return rows
 
 
@@ -439,8 +452,9 @@ def main(argv: list[str] | None = None) -> int:
         runs.append(run)
         table.add(_summary(run))
     print()
-    agents = Table(["case", "agent", "kind", "observes", "revisions", "reopts", "msgs", "known s", "hard", "soft",
-                    "first cost", "last cost"], widths=[27, 10, 8, 9, 10, 7, 7, 9, 6, 6, 11, 11])
+    agents = Table(["case", "agent", "kind", "observes", "revisions", "reopts", "msgs", "known s", "hard",
+                    "soft", "hard all", "soft all", "viol", "first cost", "last cost"],
+                   widths=[27, 10, 8, 9, 10, 7, 7, 9, 6, 6, 9, 9, 6, 11, 11])
     agents.print_header()
     for run in runs:
         for row in _agent_rows(run):

@@ -13,7 +13,7 @@ def test_quick_run_prints_the_table_and_writes_csv_and_figures(tmp_path, capsys)
                  "--steps", "80", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     lines = out.splitlines()
-    assert lines[0].startswith("suite online") and "revisions" in lines[1] and "speed-up" in lines[1]
+    assert lines[0].startswith("suite online") and "revisions" in lines[1] and "full med ms" in lines[1]
     rows = list(csv.DictReader(open(tmp_path / "online.csv")))
     assert [r["case"] for r in rows] == ["SurveillanceUnknown", "OfficeBlockedDoor"]
     assert all(r["steps"] == "80" and r["robots"] == "1" for r in rows)
