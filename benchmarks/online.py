@@ -23,7 +23,8 @@ Per case (one row; per agent in the second table and the CSVs):
 - ``msgs`` mean messages received per agent (``infos[agent]["messages_received"]``: requests and
   replies; the env sends them whether or not the agents use them), ``known`` robots whose belief
   came to equal the truth on the propositions they sense and on every passage, ``known s`` the
-  simulated time when the last of those did;
+  simulated time when the last of those did; ``task kn`` / ``task kn s`` the same on the
+  propositions the robot's task uses only (what its replies are about, eq. 4.7);
 - ``hard``/``soft``: the fewest accepting visits of the hard / soft part (a plain formula counts
   as ``hard``) after it knew its workspace, over the robots that did (the env's labels read by a
   monitor of that part; per robot also over the whole episode), ``viol`` robots whose task the
@@ -75,6 +76,7 @@ class AgentRun:
     full_cost: list = field(default_factory=list)
     messages: int = 0
     known_step: int | None = None
+    task_known_step: int | None = None   # belief = truth on the propositions its task uses
     visits_after: dict = field(default_factory=dict)   # part -> accepting visits after known
     visits_all: dict = field(default_factory=dict)     # part -> accepting visits in the episode
     violation: bool = False
@@ -142,6 +144,14 @@ def _full_replan(member) -> tuple[float, float]:
     return time.perf_counter() - t0, float(fresh.plan.cost)
 
 
+def _task_props(agent: str, task) -> frozenset:
+    """The (unqualified) propositions of ``agent``'s task."""
+    from ltl_envs.logic import parse
+    from planners._team_online import unqualify
+
+    return frozenset().union(*(parse(unqualify(t, agent)).props for t in task.texts.values()))
+
+
 def _senses(ws, knowledge, blind=frozenset()) -> frozenset:
     props = frozenset(ws.propositions) if knowledge.senses is None else frozenset(knowledge.senses)
     return props - frozenset(blind)
@@ -156,6 +166,7 @@ def _drive(label: str, env, reset_fn: Callable, act_fn: Callable, members: Calla
     ms = members()
     runs = {a: AgentRun(a, kind) for a, (kind, _) in tasks.items()}
     parts = {a: _PartMonitors(a, task) for a, (_, task) in tasks.items()}
+    task_props = {a: _task_props(a, task) for a, (_, task) in tasks.items()}
     seen = {a: 0 for a in runs}
     t_start = time.perf_counter()
     dt = float(env.unwrapped.dt) if hasattr(env.unwrapped, "dt") else 0.1
@@ -177,6 +188,8 @@ def _drive(label: str, env, reset_fn: Callable, act_fn: Callable, members: Calla
             seen[a] = len(m.events)
             if run.known_step is None and m.known(truth[a], senses[a]):
                 run.known_step = step
+            if run.task_known_step is None and m.known(truth[a], task_props[a]):
+                run.task_known_step = step
             info = infos.get(a)
             if info is not None:
                 parts[a].read(info["label"], run.known_step is not None)
@@ -328,6 +341,9 @@ def _summary(run: CaseRun) -> list:
                 full_s.append(fs)
     known = [r.known_step for r in run.agents.values()]
     n_known = sum(k is not None for k in known)
+    task_known = [r.task_known_step for r in run.agents.values()]
+    n_task_known = sum(k is not None for k in task_known)
+    last_task = max((k for k in task_known if k is not None), default=None)
     last_known = max((k for k in known if k is not None), default=None)
     hard = [r.visits_after.get("hard") for r in run.agents.values() if r.known_step is not None]
     soft = [r.visits_after.get("soft") for r in run.agents.values()
@@ -339,14 +355,15 @@ def _summary(run: CaseRun) -> list:
             ms(_max(upd_s)), ms(mf), ms(_max(full_s)), (mf / mr) if mr and mf else None,
             (mf / mu) if mu and mf else None, statistics.mean(r.messages for r in run.agents.values()),
             f"{n_known}/{len(run.agents)}", None if last_known is None else last_known * run.dt,
+            f"{n_task_known}/{len(run.agents)}", None if last_task is None else last_task * run.dt,
             min(hard) if hard else None, min(soft) if soft else None,
             sum(r.violation for r in run.agents.values()), f"{fell}/{len(run.agents)}"]
 
 
 _COLUMNS = ["case", "robots", "steps", "observes", "revisions", "reopts", "rev med ms", "rev max ms",
             "upd med ms", "upd max ms", "full med ms", "full max ms", "rev x", "upd x", "msgs", "known",
-            "known s", "hard", "soft", "viol", "cost fell"]
-_WIDTHS = [27, 7, 7, 9, 10, 7, 11, 11, 11, 11, 12, 12, 8, 8, 7, 7, 9, 6, 6, 5, 10]
+            "known s", "task kn", "task kn s", "hard", "soft", "viol", "cost fell"]
+_WIDTHS = [27, 7, 7, 9, 10, 7, 11, 11, 11, 11, 12, 12, 8, 8, 7, 7, 9, 9, 11, 6, 6, 5, 10]
 
 
 def plot_costs(run: CaseRun, path: Path) -> Path:
@@ -385,7 +402,7 @@ def _write_details(runs: list[CaseRun], out: Path) -> None:
     with open(out / "online_agents.csv", "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["case", "agent", "kind", "observes", "revisions", "reopts", "messages_received", "replies_used",
-                    "known_step", "known_s", "hard_visits_after", "soft_visits_after", "hard_visits",
+                    "known_step", "known_s", "task_known_step", "hard_visits_after", "soft_visits_after", "hard_visits",
                     "soft_visits", "violation",
                     "first_cost", "last_cost", "plans"])
         for run in runs:
@@ -394,6 +411,7 @@ def _write_details(runs: list[CaseRun], out: Path) -> None:
                 w.writerow([run.case, r.agent, r.kind, len(evs), sum(bool(e.revision.revised) for e in evs),
                             sum(bool(e.revision.reoptimised) for e in evs), r.messages, r.members.replies_used,
                             r.known_step, None if r.known_step is None else r.known_step * run.dt,
+                            r.task_known_step,
                             r.visits_after.get("hard"), r.visits_after.get("soft"), r.visits_all.get("hard"),
                             r.visits_all.get("soft"), r.violation,
                             h[0][1], h[-1][1], len(h)])
@@ -417,6 +435,7 @@ def _agent_rows(run: CaseRun) -> list[list]:
         rows.append([run.case, r.agent, r.kind, len(evs), sum(bool(e.revision.revised) for e in evs),
                      sum(bool(e.revision.reoptimised) for e in evs), r.messages,
                      None if r.known_step is None else r.known_step * run.dt,
+                     None if r.task_known_step is None else r.task_known_step * run.dt,
                      r.visits_after.get("hard"), r.visits_after.get("soft"), r.visits_all.get("hard"),
                      r.visits_all.get("soft"), r.violation, h[0][1], h[-1][1]])
     return rows
@@ -452,9 +471,9 @@ def main(argv: list[str] | None = None) -> int:
         runs.append(run)
         table.add(_summary(run))
     print()
-    agents = Table(["case", "agent", "kind", "observes", "revisions", "reopts", "msgs", "known s", "hard",
-                    "soft", "hard all", "soft all", "viol", "first cost", "last cost"],
-                   widths=[27, 10, 8, 9, 10, 7, 7, 9, 6, 6, 9, 9, 6, 11, 11])
+    agents = Table(["case", "agent", "kind", "observes", "revisions", "reopts", "msgs", "known s", "task kn s",
+                    "hard", "soft", "hard all", "soft all", "viol", "first cost", "last cost"],
+                   widths=[27, 10, 8, 9, 10, 7, 7, 9, 11, 6, 6, 9, 9, 6, 11, 11])
     agents.print_header()
     for run in runs:
         for row in _agent_rows(run):
