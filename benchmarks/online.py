@@ -384,6 +384,9 @@ def plot_costs(run: CaseRun, path: Path) -> Path:
             xs = [t for t, _ in hist] + [end]
             ys = [c for _, c in hist] + [hist[-1][1]]
             ax.step(xs, ys, where="post", label=r.agent, lw=1.2)
+        costs = [c for r in run.agents.values() if r.kind == kind for _, c in r.members.history if c > 0]
+        if costs and max(costs) > 100 * min(costs):  # α-weighted relaxations dwarf the motion costs
+            ax.set_yscale("log")
         ax.set_xlabel("time (simulated s)")
         ax.set_ylabel("plan total cost")
         ax.set_title(f"{run.case}: {kind}")
