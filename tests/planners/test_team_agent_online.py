@@ -152,3 +152,22 @@ def test_online_mode_selection_and_errors():
         TeamPlannerAgent(env, online="yes")
     with pytest.raises(ParameterError, match="not planned online"):
         agent.belief("r1")
+
+
+def test_aerial_ground_online_agents_keep_their_hard_parts_and_costs_fall():
+    """The 15-robot Sec. 4.2 case for 300 joint steps (the full episode is `benchmarks online`):
+    every agent plans online, no agent violates its hard part, and every agent's adopted plans get
+    no dearer once its neighbours' replies arrive (the last adopted cost is at most the first)."""
+    from ltl_envs.multiagent import aerial_ground_v0
+
+    env = aerial_ground_v0.parallel_env()
+    obs, infos = env.reset(seed=0)
+    agent = TeamPlannerAgent(env)
+    agent.reset(obs, infos)
+    assert set(agent.plan_history) == set(env.possible_agents)
+    for _ in range(300):
+        obs, _, _, _, infos = env.step(agent.act(obs, infos))
+        assert not any(info["violation"] for info in infos.values())
+    for name, history in agent.plan_history.items():
+        assert len(history) >= 2, name  # the initial plan, then at least one re-optimisation
+        assert history[-1][1] <= history[0][1], (name, history)
