@@ -181,13 +181,17 @@ class TeamKnowledge:
         """Start an episode: beliefs back to the initial ones, channel empty; sense and talk once."""
         n = len(self.names)
         self.beliefs = [b.copy() for b in self._initial]
-        # facts a robot knows (what it may publish): what its initial belief says holds (absence
-        # in a belief is not knowledge), then everything its own sensing reports
+        # facts a robot knows (what it may publish): the scenario's knowledge — the propositions its
+        # initial belief puts where they really are (absence in a belief is not knowledge, and a
+        # wrong initial belief is an assumption, never passed on) — then everything its own
+        # sensing reports (always true: the workspace is static). So every published fact is
+        # true, and no reply can contradict what the receiver senses.
         self._facts: list[dict[str, tuple[frozenset[str], frozenset[str]]]] = []
         self._log: list[list[tuple[str, str, bool]]] = []
-        for b in self.beliefs:
-            self._facts.append({r: (b.labels[r], frozenset()) for r in b.regions})
-            self._log.append([(r, p, True) for r in b.regions for p in sorted(b.labels[r])])
+        for b, truth in zip(self.beliefs, self._true):
+            known = {r: b.labels[r] & truth.labels[r] for r in b.regions}
+            self._facts.append({r: (known[r], frozenset()) for r in b.regions})
+            self._log.append([(r, p, True) for r in b.regions for p in sorted(known[r])])
         self._seen: list[frozenset[int] | None] = [None] * n   # region indices seen last step
         self._anchor = [(math.inf, math.inf)] * n            # where the distances were last computed
         self._gaps: list[list[float]] = [[] for _ in range(n)]   # sorted |d_k - h| at the anchor

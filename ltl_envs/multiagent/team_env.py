@@ -24,6 +24,7 @@ from ltl_envs.envs._rendering import WorldRendering
 from ltl_envs.envs.monitor import Monitor
 from ltl_envs.errors import InvalidActionError, ParameterError, did_you_mean
 from ltl_envs.scenarios.team import TeamScenario
+from ltl_envs.world.knowledge import Belief
 
 __all__ = ["TeamEnv", "start_poses"]
 
@@ -506,7 +507,7 @@ class TeamEnv(WorldRendering, ParallelEnv):
         """A copy of ``agent``'s sensed belief now (initial belief + its own sensing; no messages)."""
         i = self._agent_index(agent)
         if not self.sensing or self.sim is None:
-            raise RuntimeError("sensed_belief needs a sensing env (sensing=True or partial knowledge) after reset()")
+            raise ParameterError("sensed_belief needs a sensing env (sensing=True or partial knowledge) after reset()")
         return self._knowledge.beliefs[i].copy()
 
     def belief_graph(self, agent: str, belief=None):
@@ -523,6 +524,11 @@ class TeamEnv(WorldRendering, ParallelEnv):
             belief = self.sensed_belief(agent) if self.sensing and self.sim is not None else self.initial_belief(agent)
         ws = sc.workspace
         keep = [ws.region_names[k] for k in r.regions]
+        if not isinstance(belief, Belief):
+            raise ParameterError(f"belief_graph: belief must be a Belief, got {type(belief).__name__}")
+        missing = [name for name in keep if name not in belief.labels]
+        if missing:
+            raise ParameterError(f"belief_graph: the belief has no region(s) {missing[:5]} of agent {agent!r}")
         g = belief.region_graph().subgraph(keep).copy()
         for name in keep:
             g.nodes[name]["label"] = frozenset(qualify(agent, p) for p in belief.labels[name] - r.blind_to)

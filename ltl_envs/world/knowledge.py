@@ -30,7 +30,7 @@ from typing import TYPE_CHECKING, Iterable, Mapping, Sequence
 
 import numpy as np
 
-from ltl_envs.errors import UnknownNameError, UnknownPropositionError, did_you_mean
+from ltl_envs.errors import ParameterError, UnknownNameError, UnknownPropositionError, did_you_mean
 
 if TYPE_CHECKING:
     import networkx as nx
@@ -46,6 +46,28 @@ def pair(u: str, v: str) -> Pair:
     return (u, v) if u <= v else (v, u)
 
 
+def _props(value, where: str) -> frozenset[str]:
+    if isinstance(value, frozenset) and all(isinstance(p, str) for p in value):
+        return value
+    if isinstance(value, (str, bytes)) or not isinstance(value, Iterable):
+        raise ParameterError(f"{where} must be a set of proposition names, got {value!r}")
+    out = frozenset(value)
+    if not all(isinstance(p, str) for p in out):
+        raise ParameterError(f"{where} must hold proposition names (str), got {sorted(map(repr, out))}")
+    return out
+
+
+def _pairs(value, where: str) -> frozenset[Pair]:
+    if isinstance(value, (str, bytes)) or not isinstance(value, Iterable):
+        raise ParameterError(f"{where} must be a set of region pairs, got {value!r}")
+    out = set()
+    for e in value:
+        if not (isinstance(e, tuple) and len(e) == 2 and all(isinstance(r, str) for r in e) and e[0] != e[1]):
+            raise ParameterError(f"{where}: {e!r} is not a pair of two different region names")
+        out.add(pair(*e))
+    return frozenset(out)
+
+
 @dataclass(frozen=True)
 class Sense:
     """One report ``((π, S, S¬), E, E¬)`` of eq. 3.17.
@@ -59,6 +81,34 @@ class Sense:
     edges: frozenset[Pair] = frozenset()
     no_edges: frozenset[Pair] = frozenset()
     source: str = ""
+
+    def __post_init__(self) -> None:
+        """Normalise (frozensets, sorted labels, :func:`pair` order) and refuse a report that
+        contradicts itself or is malformed, with a ``ParameterError`` naming the entry."""
+        labels = []
+        for k, fact in enumerate(self.labels):
+            if not (isinstance(fact, tuple) and len(fact) == 3 and isinstance(fact[0], str)):
+                raise ParameterError(f"Sense.labels[{k}] must be (region, holds, fails), got {fact!r}")
+            r, holds, fails = fact[0], _props(fact[1], f"Sense.labels[{k}] holds"), \
+                _props(fact[2], f"Sense.labels[{k}] fails")
+            if holds & fails:
+                raise ParameterError(f"Sense.labels[{k}]: {sorted(holds & fails)} both hold and fail in {r!r}")
+            if r in fails:
+                raise ParameterError(f"Sense.labels[{k}]: a region's own name {r!r} always holds there")
+            labels.append((r, holds, fails))
+        labels.sort(key=lambda f: f[0])
+        for a, b in zip(labels, labels[1:]):
+            if a[0] == b[0]:
+                raise ParameterError(f"Sense.labels: region {a[0]!r} appears twice")
+        object.__setattr__(self, "labels", tuple(labels))
+        edges = _pairs(self.edges, "Sense.edges")
+        no_edges = _pairs(self.no_edges, "Sense.no_edges")
+        if edges & no_edges:
+            raise ParameterError(f"Sense: passages {sorted(edges & no_edges)} both open and blocked")
+        object.__setattr__(self, "edges", edges)
+        object.__setattr__(self, "no_edges", no_edges)
+        if not isinstance(self.source, str):
+            raise ParameterError(f"Sense.source must be a robot name (str), got {self.source!r}")
 
     def __bool__(self) -> bool:
         return bool(self.labels or self.edges or self.no_edges)

@@ -2,7 +2,8 @@
 
 The references are brute force from the robots' true positions: neighbour sets by pairwise
 distances (or the fixed table), each robot's own knowledge as the facts its initial belief says
-hold plus everything ``knowledge.perceive`` reports for it, and the facts told so far per ordered
+hold *and are true* (a wrong initial belief is an assumption, never published) plus everything
+``knowledge.perceive`` reports for it, and the facts told so far per ordered
 pair, all kept by the test.
 """
 
@@ -41,7 +42,7 @@ class Reference:
         self.known = {}
         for n in self.names:
             b = env.initial_belief(n)
-            self.known[n] = {(r, p, True) for r in b.regions for p in b.labels[r]}
+            self.known[n] = {(r, p, True) for r in b.regions for p in b.labels[r] & self.truth[n].labels[r]}
         self.pairs_ever: set[tuple[str, str]] = set()   # (i, j): j was ever i's neighbour
         self.told: dict[tuple[str, str], set] = {}      # (j, i): facts j told i
         self.requests = {n: 0 for n in self.names}
@@ -183,3 +184,62 @@ def test_aerial_ground_counts_over_random_steps():
     env = raw_env()
     ref = _run(env, _random(0), 8)     # the reference is brute force: a few steps of 15 robots
     assert len(ref.pairs_ever) > 20 and sum(ref.replies.values()) > 20
+
+
+STALE = """
+name = "Stale"
+description = "j wrongly believes b has food"
+max_episode_steps = 600
+dt = 0.1
+[team]
+neighbours = { i = ["j"], j = ["i"] }
+[workspace]
+bounds = [0.0, 0.0, 8.0, 2.0]
+partition = true
+regions = [
+ { name = "a", rect = [0.0, 0.0, 2.0, 2.0] },
+ { name = "b", rect = [2.0, 0.0, 4.0, 2.0] },
+ { name = "c", rect = [4.0, 0.0, 6.0, 2.0], props = ["food"] },
+ { name = "d", rect = [6.0, 0.0, 8.0, 2.0] },
+]
+[[robots]]
+name = "i"
+start = "a"
+sensing_radius = 0.5
+task = { formula = "[]<>food && []<>a" }
+[[robots]]
+name = "j"
+start = "d"
+sensing_radius = 0.5
+task = { formula = "[]<>d" }
+knowledge = { labels = { b = ["food"] } }
+"""
+
+
+def test_a_wrong_initial_belief_is_never_published():
+    """j believes b has food (it has not): j must not tell i so, or i — whose own sensing of b
+    reports no change, since i already believed the truth — would keep j's error forever and
+    never look for the real food in c. Every published fact is true; i reaches c."""
+    import tomllib
+
+    from planners.team_agent import TeamPlannerAgent
+
+    sc = team_from_dict(tomllib.loads(STALE), path="stale.toml")
+    env = TeamEnv(sc)
+    truth = Belief.from_workspace(sc.workspace, sc.robot("i").spec.radius)
+    agent = TeamPlannerAgent(env, transfer=True)
+    obs, infos = env.reset(seed=0)
+    agent.reset(obs, infos)
+    entries, last = 0, None
+    for _ in range(600):
+        for m in infos.get("i", {}).get("messages", ()):
+            for r, holds, fails in m.sense.labels:
+                assert holds <= truth.labels[r] and not (fails & truth.labels[r]), (r, holds, fails)
+        obs, _, _, _, infos = env.step(agent.act(obs, infos))
+        if not env.agents:
+            break
+        region = env.initial_regions()["i"]
+        entries += region == "c" and last != "c"
+        last = region
+    assert "food" not in agent.members["i"].belief.labels["b"]
+    assert entries >= 2

@@ -223,8 +223,13 @@ def test_sensing_argument_is_checked_and_can_be_turned_off():
     env = _env(sensing=False)
     _, infos = env.reset(seed=0)
     assert "sensed" not in infos["r1"] and env.initial_belief("r1") == _env().initial_belief("r1")
-    with pytest.raises(RuntimeError):
+    with pytest.raises(ParameterError, match="sensing env"):
         env.sensed_belief("r1")
+    with pytest.raises(ParameterError, match="must be a Belief"):
+        env.belief_graph("r1", belief={"a": ["x"]})
+    other = Belief({"zz": frozenset()}, [], {"zz": (0.0, 0.0)})
+    with pytest.raises(ParameterError, match="has no region"):
+        env.belief_graph("r1", belief=other)
 
 
 def test_region_distance_of_one_point_equals_the_vectorised_pass():

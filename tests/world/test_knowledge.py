@@ -14,7 +14,7 @@ import math
 import numpy as np
 import pytest
 
-from ltl_envs.errors import UnknownNameError, UnknownPropositionError
+from ltl_envs.errors import ParameterError, UnknownNameError, UnknownPropositionError
 from ltl_envs.world import Rect, Region, Wall, Workspace
 from ltl_envs.world.knowledge import Belief, KnowledgeSpec, Sense, pair, perceive, perceived_regions
 
@@ -229,3 +229,30 @@ def test_sensing_sweep_on_random_grids(seed):
                 assert belief.has_edge(u, v) == before.has_edge(u, v)
     assert belief == true_graph  # every cell visited: the belief is the truth
     assert not belief.difference(true_graph)
+
+
+@pytest.mark.parametrize("kwargs, match", [
+    ({"labels": (("a", "goal"),)}, "must be"),                                  # a 2-tuple fact
+    ({"labels": (("a", "goal", frozenset()),)}, "set of proposition names"),    # a string, not a set
+    ({"labels": (("a", frozenset({"g"}), frozenset({"g"})),)}, "both hold and fail"),
+    ({"labels": (("a", frozenset(), frozenset({"a"})),)}, "own name"),
+    ({"labels": (("a", frozenset(), frozenset()), ("a", frozenset(), frozenset()))}, "twice"),
+    ({"edges": frozenset({("a",)})}, "pair of two"),
+    ({"edges": frozenset({("a", "a")})}, "pair of two"),
+    ({"edges": frozenset({("a", "b")}), "no_edges": frozenset({("b", "a")})}, "both open and blocked"),
+    ({"edges": "ab"}, "set of region pairs"),
+    ({"source": 3}, "robot name"),
+])
+def test_malformed_reports_are_refused(kwargs, match):
+    with pytest.raises(ParameterError, match=match):
+        Sense(**kwargs)
+
+
+def test_reports_are_normalised_so_no_passage_is_lost():
+    """A pair written the "wrong" way round (s6 > s10 as strings) is the same passage."""
+    s = Sense(labels=(("b", {"g"}, []), ("a", frozenset(), frozenset())), no_edges=frozenset({("s6", "s10")}))
+    assert s.no_edges == frozenset({("s10", "s6")}) and [r for r, *_ in s.labels] == ["a", "b"]
+    assert s.labels[1] == ("b", frozenset({"g"}), frozenset())
+    b = Belief({"s6": [], "s10": []}, [("s6", "s10")], {"s6": (0.0, 0.0), "s10": (1.0, 0.0)})
+    assert b.apply(Sense(no_edges=frozenset({("s6", "s10")}))).no_edges == {("s10", "s6")}
+    assert not b.has_edge("s6", "s10")
