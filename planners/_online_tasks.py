@@ -31,8 +31,13 @@ def split_invariants(formula: Formula) -> tuple[Formula | None, Formula | None]:
 
 
 def task_modes(task: Any, alpha: float, budgets: dict) -> tuple[list[Callable[[], TaskAutomaton]], str]:
-    """The automata to plan with, in order of preference, as factories."""
+    """The automata to plan with, in order of preference, as factories.
+
+    Raises :class:`~ltl_envs.errors.ParameterError` for a task (or a TaskSpec part) of another type."""
     if isinstance(task, TaskSpec):
+        for field, part in (("formula", task.formula), ("hard", task.hard), ("soft", task.soft)):
+            if part is not None and not isinstance(part, (str, Formula)):
+                raise ParameterError(f"task: TaskSpec.{field} must be LTL text, got {type(part).__name__} {part!r}")
         if not task.combined:
             raise ParameterError("the TaskSpec is empty: it has no formula, hard or soft part")
         if not task.formula:
@@ -40,6 +45,9 @@ def task_modes(task: Any, alpha: float, budgets: dict) -> tuple[list[Callable[[]
             soft = _to_buchi(task.soft, **budgets) if task.soft else None
             return [_hard_soft(hard, soft, alpha)], f"hard {task.hard!r}, soft {task.soft!r}"
         task = task.formula
+    if not isinstance(task, (str, Formula, Buchi)):
+        raise ParameterError(f"task must be LTL text, a Formula, a Buchi or a TaskSpec, got {type(task).__name__} "
+                             f"{task!r}")
     if isinstance(task, str):
         from ltl_envs.logic import parse
 

@@ -39,7 +39,8 @@ def update_fts(fts_or_belief: nx.DiGraph | Belief, sense: Sense) -> tuple[frozen
     UnknownNameError
         The report names a region the FTS does not have.
     ParameterError
-        A passage appears between regions of a graph without ``center`` attributes (no weight).
+        A passage appears between regions of a graph without ``center`` attributes (no weight);
+        arguments of the wrong type.
 
     Examples
     --------
@@ -51,13 +52,16 @@ def update_fts(fts_or_belief: nx.DiGraph | Belief, sense: Sense) -> tuple[frozen
     >>> g.has_edge("a", "b"), sorted(g.nodes["b"]["label"])
     (False, ['b', 'x'])
     """
+    if not isinstance(sense, Sense):
+        raise ParameterError(f"update_fts: sense must be a Sense (eq. 3.17), got {type(sense).__name__}")
     if isinstance(fts_or_belief, Belief):
         d = fts_or_belief.apply(sense)
         trans = {x for u, v in d.edges | d.no_edges for x in ((u, v), (v, u))}
         return frozenset(trans), frozenset(r for r, _, _ in d.labels)
     g = fts_or_belief
     if not isinstance(g, nx.DiGraph):
-        raise TypeError(f"update_fts needs a networkx.DiGraph or a Belief, got {type(g).__name__}")
+        raise ParameterError(f"update_fts: fts_or_belief must be a networkx.DiGraph or a Belief, "
+                             f"got {type(g).__name__}")
     for r in [r for r, _, _ in sense.labels] + [x for p in sense.edges | sense.no_edges for x in p]:
         if r not in g:
             raise UnknownNameError(f"the report names region {r!r}, which the believed FTS does not have")

@@ -43,7 +43,7 @@ from ._online_product import IncrementalProduct
 from ._online_run import RunCheck, bridge, corresponding_states, revise, validate_run
 from ._online_tasks import split_invariants, task_modes
 from ._online_update import update_fts
-from ._plan import Plan, _check_alpha, _check_gamma, _check_method
+from ._plan import Plan, _check_alpha, _check_gamma, _check_method, _number
 from .search import optimal_lasso
 
 __all__ = ["OnlinePlanner", "Revision", "RunCheck", "update_fts", "validate_run", "corresponding_states",
@@ -51,6 +51,16 @@ __all__ = ["OnlinePlanner", "Revision", "RunCheck", "update_fts", "validate_run"
 
 
 # ---- the planner --------------------------------------------------------------------------------
+def _check_budgets(max_states: Any, timeout: Any) -> None:
+    """The translation budgets of :func:`ltl_envs.logic.translate`, checked here too: a cached
+    translation would not look at them."""
+    if max_states is not None and (isinstance(max_states, bool) or not isinstance(max_states, int) or max_states < 1):
+        raise ParameterError(f"max_states must be None or a positive int (translation budget), got {max_states!r}")
+    if timeout is not None and (isinstance(timeout, bool) or not isinstance(timeout, (int, float)) or not timeout > 0):
+        raise ParameterError(f"timeout must be None or a positive number of seconds (translation budget), "
+                             f"got {timeout!r}")
+
+
 @dataclass
 class Revision:
     """What one :meth:`OnlinePlanner.observe` did.
@@ -92,6 +102,17 @@ class OnlinePlanner:
         Build every product block up front (Alg. 1) or only those of nodes a search reaches (Alg. 4).
     clock : callable
         Time source in seconds (inject one for deterministic tests).
+    max_states, timeout : int, float, optional
+        Budgets of the LTL translation (:func:`ltl_envs.logic.translate`; None: its defaults).
+
+    Raises
+    ------
+    ParameterError
+        A parameter of the wrong type or out of range (the message names it).
+    UnknownNameError
+        ``initial`` is not a node of the belief.
+    InfeasibleTaskError
+        The task (its hard part) has no plan on the initial belief.
 
     Attributes
     ----------
@@ -99,7 +120,9 @@ class OnlinePlanner:
         The current plan: the rest of the run from the robot's current product state (its
         prefix starts there; its cost is what remains).
     history : list of (float, float)
-        ``(seconds since construction, plan.cost)``, one entry per adopted plan.
+        ``(seconds since construction, plan.cost)``, one entry per adopted plan (a revision or
+        an optimal search) and per report that changes the current run's cost without changing
+        the run (relaxed / safety product: a report changed its Dist weights).
     mode : str
         ``"exact"``, ``"relaxed"`` or ``"safety"``: the product the plan lives in.
     stats : dict
@@ -127,9 +150,12 @@ class OnlinePlanner:
         self.method = _check_method(method)
         if isinstance(n_call, bool) or not isinstance(n_call, (int, np.integer)) or n_call < 1:
             raise ParameterError(f"n_call must be an integer >= 1 (changes between optimal searches), got {n_call!r}")
-        t_call = float(t_call)
+        t_call = _number("t_call", t_call)
         if not t_call > 0:
-            raise ParameterError(f"t_call must be > 0 seconds, got {t_call!r}")
+            raise ParameterError(f"t_call must be > 0 seconds (time between optimal searches), got {t_call!r}")
+        if not callable(clock):
+            raise ParameterError(f"clock must be a callable returning seconds, got {clock!r}")
+        _check_budgets(max_states, timeout)
         self.n_call, self.t_call, self.clock = int(n_call), t_call, clock
         if isinstance(belief, Belief):
             self.belief: Belief | None = belief.copy()
@@ -138,7 +164,7 @@ class OnlinePlanner:
             self.belief = None
             self.fts = belief.copy()
         else:
-            raise TypeError(f"belief must be a Belief or a networkx.DiGraph, got {type(belief).__name__}")
+            raise ParameterError(f"belief must be a Belief or a networkx.DiGraph, got {type(belief).__name__}")
         if initial not in self.fts:
             raise UnknownNameError(f"initial node {initial!r} is not a node of the believed FTS")
         for u, v, w in self.fts.edges(data="weight"):
@@ -300,9 +326,20 @@ class OnlinePlanner:
     # ---- the public loop ------------------------------------------------------------------------
     def observe(self, sense: Sense) -> Revision:
         """Take a report in (Alg. 11), adjust the product (Alg. 4 line 5), check the run
-        (Alg. 12), revise it locally (Alg. 14) or re-optimise (Alg. 17 lines 13-15)."""
+        (Alg. 12), revise it locally (Alg. 14) or re-optimise (Alg. 17 lines 13-15).
+
+        ``sense`` is a :class:`Sense` (an empty one for "nothing new": the T_call rule still
+        applies) or an object carrying one in ``.sense`` (a ``Reply``, eq. 4.8). A new plan, or
+        the same run at a new cost (Dist weights changed in the relaxed / safety product), is
+        recorded in :attr:`history`."""
         t0 = time.perf_counter()
-        sense = getattr(sense, "sense", sense)  # a Reply (eq. 4.8) carries its Sense
+        report = getattr(sense, "sense", sense)  # a Reply (eq. 4.8) carries its Sense
+        if not isinstance(report, Sense):
+            what = type(sense).__name__ if report is sense else \
+                f"{type(sense).__name__} whose .sense is a {type(report).__name__}"
+            raise ParameterError(f"observe(sense): sense must be a Sense (eq. 3.17) or an object with a "
+                                 f".sense (a Reply), got a {what}")
+        sense = report
         self.stats["observes"] += 1
         changed = False
         if sense:
@@ -334,7 +371,10 @@ class OnlinePlanner:
                 revised = True
                 self._adopt()
         elif changed and self.mode != "exact":  # still valid; Dist weights may have changed
+            before = self._cost()
             self._set_run(self._pre, self._cyc)
+            if self._cost() != before:  # the same run at a new cost: history records it (Fig. 4.9)
+                self._adopt()
         return Revision(changed, check.valid, revised, reopt, time.perf_counter() - t0, float(self._cost()))
 
     def next_goal(self) -> Hashable:
@@ -353,9 +393,10 @@ class OnlinePlanner:
         On the plan, the run moves one step. Off the plan (a region the plan did not go to next),
         the automaton reads the label left and the optimal search runs from the states reached.
         """
-        if region not in self.product.index:
-            raise UnknownNameError(f"region {region!r} is not a node of the believed FTS")
-        j = self.product.index[region]
+        try:
+            j = self.product.index[region]
+        except (KeyError, TypeError):  # TypeError: unhashable
+            raise UnknownNameError(f"advance(region): region {region!r} is not a node of the believed FTS") from None
         left = self.product.label(self._pre[0] // self.product.n_q)
         if region == self.next_goal():
             if len(self._pre) > 1:

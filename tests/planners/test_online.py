@@ -9,6 +9,7 @@ updated FTS, and the optimum of ``planners.plan`` on the test's belief from the 
 from __future__ import annotations
 
 import math
+from types import SimpleNamespace
 
 import networkx as nx
 import numpy as np
@@ -190,8 +191,6 @@ def test_on_the_fly_builds_only_the_blocks_a_search_reaches():
 
 
 def test_observe_takes_a_reply_carrying_a_sense():
-    from types import SimpleNamespace
-
     p = OnlinePlanner(line_belief(), "[]<>goal", "s", clock=Clock(), n_call=99)
     r = p.observe(SimpleNamespace(sender="r2", sense=Sense(no_edges=frozenset({("m", "s")}))))
     assert r.changed and r.revised and p.plan.prefix[:3] == ["s", "d", "g"]
@@ -338,8 +337,100 @@ def test_bad_parameters():
             OnlinePlanner(b, "[]<>goal", "s", **kw)
     with pytest.raises(UnknownNameError):
         OnlinePlanner(b, "[]<>goal", "nowhere")
-    with pytest.raises(TypeError):
+    with pytest.raises(ParameterError, match="belief"):
         OnlinePlanner({"s": 1}, "[]<>goal", "s")
+
+
+@pytest.mark.parametrize("kw, name", [
+    ({"t_call": "abc"}, "t_call"), ({"t_call": None}, "t_call"), ({"t_call": True}, "t_call"),
+    ({"t_call": float("nan")}, "t_call"), ({"alpha": "abc"}, "alpha"), ({"alpha": None}, "alpha"),
+    ({"gamma": "abc"}, "gamma"), ({"gamma": None}, "gamma"), ({"n_call": "3"}, "n_call"),
+    ({"n_call": None}, "n_call"), ({"n_call": 2.5}, "n_call"), ({"method": None}, "method"),
+    ({"method": ["full"]}, "method"), ({"clock": None}, "clock"), ({"clock": 5.0}, "clock"),
+    ({"max_states": "x"}, "max_states"), ({"max_states": 0}, "max_states"), ({"timeout": "x"}, "timeout"),
+    ({"timeout": -1.0}, "timeout"), ({"task": 5}, "task"), ({"task": None}, "task"),
+    ({"task": ["[]<>goal"]}, "task"), ({"task": TaskSpec(hard=5, soft="[]<>goal")}, "TaskSpec.hard"),
+    ({"belief": None}, "belief"), ({"belief": [("s", "m")]}, "belief"),
+])
+def test_bad_parameters_are_parameter_errors_naming_the_parameter(kw, name):
+    args = {"belief": line_belief(), "task": "[]<>goal", "initial": "s"}
+    args.update({k: kw.pop(k) for k in list(kw) if k in args})
+    with pytest.raises(ParameterError, match=name):
+        OnlinePlanner(args["belief"], args["task"], args["initial"], **kw)
+
+
+@pytest.mark.parametrize("initial", ["nowhere", None, ["s"]])
+def test_an_initial_region_not_in_the_belief_is_an_unknown_name(initial):
+    with pytest.raises(UnknownNameError, match="initial"):
+        OnlinePlanner(line_belief(), "[]<>goal", initial)
+
+
+@pytest.mark.parametrize("report", ["x", None, 5, {"labels": ()}, SimpleNamespace(sense="x"),
+                                    SimpleNamespace(sense=None)])
+def test_observe_refuses_what_is_not_a_sense(report):
+    p = OnlinePlanner(line_belief(), "[]<>goal", "s", clock=Clock())
+    with pytest.raises(ParameterError, match="observe.*Sense"):
+        p.observe(report)
+    assert p.stats["observes"] == 0 and p.history == [(0.0, 2.0)]  # nothing was taken in
+    with pytest.raises(ParameterError, match="sense must be a Sense"):
+        update_fts(line_belief().region_graph(), report)
+
+
+def test_update_fts_and_advance_refuse_bad_arguments():
+    with pytest.raises(ParameterError, match="fts_or_belief"):
+        update_fts([("s", "m")], Sense())
+    p = OnlinePlanner(line_belief(), "[]<>goal", "s", clock=Clock())
+    for region in ("nowhere", ["s"]):
+        with pytest.raises(UnknownNameError, match="advance.*region"):
+            p.advance(region)
+
+
+# ---- history (the plan cost over time of Fig. 4.9) -------------------------------------------------
+def _goal_at_a() -> Belief:
+    """Two regions 5 apart; the goal at a, where the robot starts."""
+    return Belief({"a": ("goal",), "b": ()}, [("a", "b")], {"a": (0, 0), "b": (3, 4)})
+
+
+def _label(region: str, holds=(), fails=()) -> Sense:
+    return Sense(labels=((region, frozenset(holds), frozenset(fails)),))
+
+
+@pytest.mark.parametrize("task, mode", [(TaskSpec(hard="[]!x", soft="[]<>goal"), "safety"), ("[]<>goal", "relaxed")])
+def test_history_records_a_new_cost_of_the_same_run(task, mode):
+    """Staying at a is the run throughout. Hand-worked costs: 0 while a has the goal; without it,
+    the cycle a -> a (motion 0) misses []<>goal once, Dist 1, so α·1 = 10 (the offline planner agrees).
+    Each cost change is a history entry at its time; a report that leaves the cost alone adds none."""
+    clock = Clock()
+    p = OnlinePlanner(_goal_at_a(), task, "a", alpha=10.0, n_call=1000, t_call=1e9, clock=clock)
+    assert p.history == [(0.0, 0.0)] and (p.plan.prefix, p.plan.suffix) == (["a"], ["a"])
+    clock.t = 1.0
+    r = p.observe(_label("a", fails={"goal"}))
+    assert p.mode == mode and (p.plan.prefix, p.plan.suffix) == (["a"], ["a"])
+    truth = _goal_at_a()
+    truth.apply(_label("a", fails={"goal"}))
+    offline = plan_offline(truth.region_graph(), hard="[]!x", soft="[]<>goal", alpha=10.0, initial="a")
+    assert r.cost == p.plan.cost == offline.cost == 10.0
+    assert p.history == [(0.0, 0.0), (1.0, 10.0)]
+    clock.t = 2.0
+    r = p.observe(_label("b", holds={"y"}))  # changes the belief, not this run's cost
+    assert r.changed and r.valid and p.history == [(0.0, 0.0), (1.0, 10.0)]
+    clock.t = 3.0
+    r = p.observe(_label("a", holds={"goal"}))  # the goal is back: the same run, valid, cost 0 again
+    assert r.changed and r.valid and not (r.revised or r.reoptimised)
+    assert r.cost == p.plan.cost == 0.0 and p.history == [(0.0, 0.0), (1.0, 10.0), (3.0, 0.0)]
+
+
+def test_history_follows_a_kept_run_that_became_dearer():
+    """The reviewer's case: the run to b is kept (n_call not reached) after b loses the goal; its
+    new cost is recorded, above the optimum on the new belief (offline: stay at a, 10)."""
+    b = Belief({"a": (), "b": ("goal",), "c": ()}, [("a", "b"), ("b", "c")], {"a": (0, 0), "b": (1, 0), "c": (5, 0)})
+    p = OnlinePlanner(b, TaskSpec(hard="[]!x", soft="[]<>goal"), "a", alpha=10.0, n_call=1000, clock=Clock())
+    assert p.mode == "safety" and p.history == [(0.0, 1.0)]
+    r = p.observe(_label("b", fails={"goal"}))
+    assert r.valid and not (r.revised or r.reoptimised)
+    assert p.history == [(0.0, 1.0), (0.0, r.cost)] and r.cost == p.plan.cost
+    b.apply(_label("b", fails={"goal"}))
+    assert r.cost > plan_offline(b.region_graph(), hard="[]!x", soft="[]<>goal", alpha=10.0, initial="a").cost
 
 
 def test_split_invariants():
@@ -474,6 +565,7 @@ def episode(data, task, n_call: int, method: str, cut_odds: int, max_props: int)
             sense = Sense(sense.labels, sense.edges - {cut}, sense.no_edges | {cut})
         mine.apply(sense)
         failed = planner.stats["failed_revisions"]
+        before, n_hist = planner.plan.cost, len(planner.history)
         rev = planner.observe(sense)
         event(f"{planner.mode}: " + ("revised" if rev.revised else "revision failed, re-optimised"
                                      if planner.stats["failed_revisions"] > failed else "re-optimised"
@@ -483,6 +575,8 @@ def episode(data, task, n_call: int, method: str, cut_odds: int, max_props: int)
             assert rev.changed and not rev.valid and (rev.revised or rev.reoptimised)
         check_plan(planner, mine)
         assert rev.cost == planner.plan.cost
+        if rev.cost != before:  # a new cost is always recorded (a new plan, or the same run re-weighed)
+            assert len(planner.history) == n_hist + 1 and planner.history[-1][1] == rev.cost
         ref = reference_optimum(planner, mine)
         if ref is not None:
             assert planner.plan.cost >= ref - 1e-9 * max(1.0, abs(ref)), "cheaper than the optimum (Thm. 3.5)"
