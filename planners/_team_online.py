@@ -137,7 +137,7 @@ class OnlineMember:
 
     @property
     def history(self) -> list[tuple[float, float]]:
-        """(simulated s, plan cost) per adopted plan: the planner's own record, on the sim clock."""
+        """(simulated s, plan cost) per adopted plan and per re-weighing of the kept run to a new cost: the planner's own record, on the sim clock."""
         return self.planner.history
 
     # ------------------------------------------------------------------ control
