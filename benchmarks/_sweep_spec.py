@@ -102,37 +102,32 @@ def job_key(params: dict, version: str) -> str:
 
 
 _VERSION: str | None = None
+#: the folders whose code (and the data it reads: scenario TOMLs, ``benchmarks/data``) the version covers
 _SOURCES = ("ltl_envs", "planners", "benchmarks")
+#: folders under the sources that are inputs or outputs of a sweep, not code: editing or adding a
+#: SPEC must not change the keys of the jobs it shares with the old SPEC (resuming a grown sweep)
+_NOT_CODE = ("benchmarks/specs", "benchmarks/results", "results")
+_SUFFIXES = (".py", ".toml", ".tsv")
+
+
+def _is_code(rel: Path) -> bool:
+    """Whether the file at ``rel`` (relative to the checkout root) is part of the code version."""
+    return (rel.suffix in _SUFFIXES and "__pycache__" not in rel.parts
+            and not any(rel.parts[:len(Path(x).parts)] == Path(x).parts for x in _NOT_CODE))
 
 
 def _source_hash(root: Path) -> str:
     h = hashlib.sha256()
     for pkg in _SOURCES:
         for f in sorted((root / pkg).rglob("*")):
-            if f.suffix in (".py", ".toml", ".tsv") and f.is_file() and "__pycache__" not in f.parts:
-                h.update(str(f.relative_to(root)).encode() + b"\0" + f.read_bytes() + b"\0")
+            rel = f.relative_to(root)
+            if _is_code(rel) and f.is_file():
+                h.update(rel.as_posix().encode() + b"\0" + f.read_bytes() + b"\0")
     return h.hexdigest()[:16]
 
 
-def code_version() -> str:
-    """``ltl-envs <version> git <commit>`` (``+dirty <source hash>`` when the sources differ from
-    the commit), or ``ltl-envs <version> src <hash>`` outside a git checkout: the sha256 of the
-    ``.py``/``.toml``/``.tsv`` files under ``ltl_envs``, ``planners`` and ``benchmarks``. Computed
-    once per process."""
-    global _VERSION
-    if _VERSION is not None:
-        return _VERSION
-    import ltl_envs
-
-    root = Path(__file__).resolve().parent.parent
-    version = getattr(ltl_envs, "__version__", None)
-    if version is None:
-        try:
-            from importlib.metadata import version as dist_version
-
-            version = dist_version("ltl-envs")
-        except Exception:  # not installed
-            version = "unknown"
+def _version_of(root: Path, version: str) -> str:
+    """The code version of the checkout at ``root`` (see :func:`code_version`)."""
 
     def git(*args: str) -> str | None:
         try:
@@ -143,11 +138,33 @@ def code_version() -> str:
 
     commit = git("rev-parse", "HEAD")
     if commit:
-        dirty = git("status", "--porcelain", "--untracked-files=all", "--", *_SOURCES)
+        dirty = git("status", "--porcelain", "--untracked-files=all", "--", *_SOURCES,
+                    *(f":(exclude){x}" for x in _NOT_CODE))
         tail = f" +dirty {_source_hash(root)}" if dirty else ""
-        _VERSION = f"ltl-envs {version} git {commit}{tail}"
-    else:
-        _VERSION = f"ltl-envs {version} src {_source_hash(root)}"
+        return f"ltl-envs {version} git {commit}{tail}"
+    return f"ltl-envs {version} src {_source_hash(root)}"
+
+
+def code_version() -> str:
+    """``ltl-envs <version> git <commit>`` (``+dirty <source hash>`` when the sources differ from
+    the commit), or ``ltl-envs <version> src <hash>`` outside a git checkout: the sha256 of the
+    ``.py``/``.toml``/``.tsv`` files under ``ltl_envs``, ``planners`` and ``benchmarks``, except the
+    sweep SPECs and results (``benchmarks/specs``, ``benchmarks/results``, ``results``), which are
+    not code. Computed once per process."""
+    global _VERSION
+    if _VERSION is not None:
+        return _VERSION
+    import ltl_envs
+
+    version = getattr(ltl_envs, "__version__", None)
+    if version is None:
+        try:
+            from importlib.metadata import version as dist_version
+
+            version = dist_version("ltl-envs")
+        except Exception:  # not installed
+            version = "unknown"
+    _VERSION = _version_of(Path(__file__).resolve().parent.parent, version)
     return _VERSION
 
 

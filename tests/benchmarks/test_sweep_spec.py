@@ -177,3 +177,71 @@ def test_entry_point_is_registered():
     assert target == "benchmarks.sweep:sweep_command"
     assert any(d.startswith("ray") for d in pyproject["project"]["optional-dependencies"]["dev"])
     assert run_command("ltl-envs sweep", sweep.sweep_command, ["--help"]) == 0
+
+
+# ---- the code version covers code, not SPECs (resuming a grown SPEC keeps the old jobs' keys) --------
+def _version_of_checkout(root: Path, monkeypatch) -> str:
+    """code_version() as computed by a process running from the checkout at ``root``."""
+    import benchmarks._sweep_spec as S
+
+    monkeypatch.setattr(S, "__file__", str(root / "benchmarks" / "_sweep_spec.py"))
+    monkeypatch.setattr(S, "_VERSION", None)
+    version = S.code_version()
+    monkeypatch.setattr(S, "_VERSION", None)
+    return version
+
+
+@pytest.fixture
+def clone(tmp_path):
+    import shutil
+    import subprocess
+
+    root = Path(__file__).resolve().parents[2]
+    if shutil.which("git") is None or not (root / ".git").exists():
+        pytest.fail("these tests need git and a git checkout (the project's CI runs on a clone)")
+    dest = tmp_path / "clone"
+    subprocess.run(["git", "clone", "-q", "--no-hardlinks", str(root), str(dest)], check=True, capture_output=True)
+    return dest
+
+
+def test_editing_or_adding_a_spec_keeps_the_keys_of_unchanged_jobs(clone, monkeypatch):
+    spec_path = clone / "benchmarks" / "specs" / "office_alpha.toml"
+    v0 = _version_of_checkout(clone, monkeypatch)
+    assert "+dirty" not in v0  # a fresh clone is clean
+    old = {j.params_json: j.key for j in expand(load_spec(spec_path), v0)}
+    # the reviewer's case: 3 -> 4 seeds, re-run to resume; plus a new SPEC and a results folder
+    spec_path.write_text(spec_path.read_text().replace("count = 3", "count = 4"))
+    write_spec(clone / "benchmarks" / "specs", name="added.toml")
+    (clone / "benchmarks" / "results").mkdir()
+    write_spec(clone / "benchmarks" / "results", name="out.toml")
+    v1 = _version_of_checkout(clone, monkeypatch)
+    assert v1 == v0
+    new = {j.params_json: j.key for j in expand(load_spec(spec_path), v1)}
+    assert len(new) == len(old) + 13  # one seed more for each of the 13 alphas
+    assert {p: new[p] for p in old} == old  # the 39 old jobs keep their keys: a resume skips them
+    assert {json.loads(p)["seed"] for p in set(new) - set(old)} == {3}
+
+
+@pytest.mark.parametrize("edit", ["planners/agents.py", "ltl_envs/scenarios/builtin/OfficeInfeasible.toml",
+                                  "benchmarks/data/ltl_corpus.tsv", "benchmarks/new_module.py"])
+def test_editing_code_or_the_data_it_reads_changes_the_keys(clone, monkeypatch, edit):
+    spec_path = clone / "benchmarks" / "specs" / "office_alpha.toml"
+    v0 = _version_of_checkout(clone, monkeypatch)
+    f = clone / edit
+    f.write_text((f.read_text() if f.exists() else "") + "\n# edited\n")
+    v1 = _version_of_checkout(clone, monkeypatch)
+    assert v1 != v0 and v1.startswith(v0 + " +dirty ")
+    old = {j.key for j in expand(load_spec(spec_path), v0)}
+    assert not old & {j.key for j in expand(load_spec(spec_path), v1)}
+
+
+def test_source_hash_outside_git_ignores_specs(clone, monkeypatch):
+    import shutil
+
+    shutil.rmtree(clone / ".git")
+    v0 = _version_of_checkout(clone, monkeypatch)
+    assert " src " in v0
+    write_spec(clone / "benchmarks" / "specs", name="added.toml")
+    assert _version_of_checkout(clone, monkeypatch) == v0
+    (clone / "planners" / "agents.py").write_text((clone / "planners" / "agents.py").read_text() + "\n# edited\n")
+    assert _version_of_checkout(clone, monkeypatch) != v0
