@@ -50,6 +50,7 @@ class Job:
     metrics: dict[str, float | None] = field(default_factory=dict)
     plan_history: list[tuple[float, float]] | None = None
     error: str | None = None
+    finished: float | None = None  # Unix time the job ended (the newest re-run of a seed wins)
 
     @property
     def env_label(self) -> str:
@@ -106,7 +107,7 @@ def _part(params: dict, name: str, label: str, where: str) -> tuple[str, dict]:
 
 
 def _decode(key: str, params_text: str, metrics_text: str | None, status: str, seconds: Any,
-            error: str | None, path: Path) -> Job:
+            error: str | None, path: Path, finished: Any = None) -> Job:
     where = f"results store {str(path)!r}, job {key!r}"
     try:
         params = json.loads(params_text)
@@ -128,7 +129,8 @@ def _decode(key: str, params_text: str, metrics_text: str | None, status: str, s
                seed=seed if isinstance(seed, int) else None,
                episodes=episodes if isinstance(episodes, int) else None,
                seconds=_number(seconds), metrics=numbers,
-               plan_history=None if history is None else _history(history, where), error=error)
+               plan_history=None if history is None else _history(history, where), error=error,
+               finished=_number(finished))
 
 
 def load_jobs(path: str | Path, *, timeout: float = LOCK_TIMEOUT) -> list[Job]:
@@ -160,8 +162,9 @@ def load_jobs(path: str | Path, *, timeout: float = LOCK_TIMEOUT) -> list[Job]:
                 raise ParameterError(f"results store {str(path)!r}: table 'jobs' lacks column(s) "
                                      f"{', '.join(missing)}; is it a sweep store?")
             error_col = "error" if "error" in cols else "NULL"
-            rows = con.execute(f"SELECT key, params, metrics, status, seconds, {error_col} FROM jobs "
-                               "ORDER BY key").fetchall()
+            finished_col = "finished" if "finished" in cols else "NULL"
+            rows = con.execute(f"SELECT key, params, metrics, status, seconds, {error_col}, {finished_col} "
+                               "FROM jobs ORDER BY key").fetchall()
         except sqlite3.OperationalError as exc:
             text = str(exc)
             if "locked" in text or "busy" in text:
@@ -173,8 +176,8 @@ def load_jobs(path: str | Path, *, timeout: float = LOCK_TIMEOUT) -> list[Job]:
     finally:
         con.close()
     jobs = []
-    for key, params, metrics, status, seconds, error in rows:
+    for key, params, metrics, status, seconds, error, finished in rows:
         if not isinstance(params, str):
             raise ParameterError(f"results store {str(path)!r}, job {key!r}: params is not JSON text")
-        jobs.append(_decode(str(key), params, metrics, str(status), seconds, error, path))
+        jobs.append(_decode(str(key), params, metrics, str(status), seconds, error, path, finished))
     return jobs

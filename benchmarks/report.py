@@ -14,6 +14,13 @@ done jobs have the metric). ``--group-by`` takes any of ``env`` (id or name with
 ``env.KWARG``, ``agent.KWARG``. ``--csv`` writes the same summaries in long form (one line per
 group and metric: n, mean, half-width, interval).
 
+Each seed counts once (:func:`count_seeds_once`): rows of one run — the same env configuration,
+agent configuration (kwargs equal in value: ``10`` and ``10.0`` are one), seed and episodes — that
+the store holds more than once (re-runs under another code version, or a SPEC grid listing one
+value twice) would pass for extra seeds and narrow the interval; the newest ``done`` row (by
+``finished``) is kept, the others are set aside with a one-line note. When the jobs of one group
+ran different numbers of episodes, the table is grouped by ``episodes`` too (with a note).
+
 Figures (``--out``, default ``<DB folder>/<DB stem>_report/``), each only when the store has its
 data (:mod:`benchmarks._report_figures`): per-env metric bars by agent with CI error bars; α/β
 Pareto fronts (cost_τ vs dist_φ, thesis Fig. 3.x / 4.4); plan cost over time of online runs
@@ -25,6 +32,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import math
 import os
 import sys
 from collections import Counter, defaultdict
@@ -36,7 +44,7 @@ from benchmarks._report_stats import CONFIDENCE, Summary, mean_ci, natural_key, 
 from benchmarks._report_store import Job, load_jobs
 from ltl_envs.errors import MissingDependencyError, ParameterError, UnknownNameError, did_you_mean
 
-__all__ = ["main", "summarise", "group_value", "DEFAULT_METRICS", "FIELDS"]
+__all__ = ["main", "summarise", "count_seeds_once", "run_identity", "group_value", "DEFAULT_METRICS", "FIELDS"]
 
 #: the table's metrics when ``--metrics`` is not given (those the store has, in this order)
 DEFAULT_METRICS = ("return", "is_success", "violation", "steps", "task_cost", "dist_phi", "plan_seconds")
@@ -59,6 +67,52 @@ def group_value(job: Job, field: str) -> Any:
         return getattr(job, field)
     part, _, kwarg = field.partition(".")
     return (job.env_kwargs if part == "env" else job.agent_kwargs).get(kwarg)
+
+
+def _frozen(value: Any) -> Any:
+    """A hashable copy of a JSON value that compares by value (``10 == 10.0``, dicts by items)."""
+    if isinstance(value, dict):
+        return tuple(sorted((k, _frozen(v)) for k, v in value.items()))
+    if isinstance(value, list):
+        return tuple(_frozen(v) for v in value)
+    return value
+
+
+def run_identity(job: Job) -> tuple | None:
+    """What makes two rows runs of the same seed: env and agent (kwargs by value), seed, episodes
+    (``None`` for a row without a seed, which is never merged)."""
+    if job.seed is None:
+        return None
+    return (job.env, _frozen(job.env_kwargs), job.agent, _frozen(job.agent_kwargs), job.seed, job.episodes)
+
+
+def count_seeds_once(jobs: Sequence[Job]) -> tuple[list[Job], list[Job]]:
+    """``(kept, set_aside)``: one row per :func:`run_identity` — the newest ``done`` row by
+    ``finished`` (the newest row when none is done) — and the older duplicates; ``kept`` keeps
+    the order of ``jobs``."""
+    best: dict[tuple, Job] = {}
+    for j in jobs:
+        ident = run_identity(j)
+        if ident is None:
+            continue
+        rank = (j.status == "done", -math.inf if j.finished is None else j.finished, j.key)
+        old = best.get(ident)
+        if old is None or rank > (old.status == "done", -math.inf if old.finished is None else old.finished,
+                                  old.key):
+            best[ident] = j
+    chosen = {id(j) for j in best.values()}
+    kept = [j for j in jobs if run_identity(j) is None or id(j) in chosen]
+    return kept, [j for j in jobs if run_identity(j) is not None and id(j) not in chosen]
+
+
+def _mixed_episodes(jobs: Sequence[Job], group_by: Sequence[str]) -> list[int | None]:
+    """The episode counts, when some group of ``group_by`` has jobs of different counts."""
+    per_group: dict[tuple, set] = defaultdict(set)
+    for j in jobs:
+        per_group[_group_key(j, group_by)].add(j.episodes)
+    if "episodes" in group_by or all(len(e) < 2 for e in per_group.values()):
+        return []
+    return sorted({j.episodes for j in jobs}, key=lambda e: (e is None, e or 0))
 
 
 def _check_fields(fields: Sequence[str], jobs: Sequence[Job]) -> None:
@@ -105,14 +159,19 @@ def _sort_key(value: Any) -> tuple:
     return (1, natural_key(short_value(value)))
 
 
+def _group_key(job: Job, group_by: Sequence[str]) -> tuple:
+    values = (group_value(job, f) for f in group_by)
+    return tuple(short_value(v) if isinstance(v, (dict, list)) else v for v in values)
+
+
 def summarise(jobs: Sequence[Job], group_by: Sequence[str], metrics: Sequence[str]) -> list[dict]:
     """One dict per group, sorted by its field values: ``fields`` (the values), ``status`` (a
     Counter), ``seconds`` (Summary of the done jobs' wall times) and ``metrics`` (name ->
-    :class:`~benchmarks._report_stats.Summary` over the done jobs)."""
+    :class:`~benchmarks._report_stats.Summary` over the done jobs). Each seed counts once: the
+    rows :func:`count_seeds_once` sets aside are left out."""
     groups: dict[tuple, list[Job]] = defaultdict(list)
-    for j in jobs:
-        values = (group_value(j, f) for f in group_by)
-        groups[tuple(short_value(v) if isinstance(v, (dict, list)) else v for v in values)].append(j)
+    for j in count_seeds_once(jobs)[0]:
+        groups[_group_key(j, group_by)].append(j)
     out = []
     for values in sorted(groups, key=lambda vs: tuple(_sort_key(v) for v in vs)):
         members = groups[values]
@@ -226,6 +285,8 @@ def main(argv: list[str] | None = None) -> int:
     if not jobs:
         raise ParameterError(f"results store {str(args.db)!r} has no jobs yet; run a sweep into it first")
     _check_fields(args.group_by, jobs)
+    status = Counter(j.status for j in jobs)
+    jobs, set_aside = count_seeds_once(jobs)
     metrics = _choose_metrics(args.metrics, jobs)
     out = args.out if args.out is not None else args.db.parent / f"{args.db.stem}_report"
     if not args.no_figures:
@@ -237,17 +298,27 @@ def main(argv: list[str] | None = None) -> int:
         _writable(out)
     if args.csv is not None and args.csv.is_dir():
         raise ParameterError(f"--csv {str(args.csv)!r} is a folder; give a file name")
-    status = Counter(j.status for j in jobs)
-    rows = summarise(jobs, args.group_by, metrics)
+    group_by = list(args.group_by)
+    episodes = _mixed_episodes(jobs, group_by)
+    if episodes:
+        group_by.append("episodes")
+    rows = summarise(jobs, group_by, metrics)
     print(header("report"))
-    print(f"store {args.db}: {len(jobs)} jobs (" + ", ".join(f"{k} {v}" for k, v in sorted(status.items()))
-          + f"), {len(rows)} groups by {' '.join(args.group_by)}")
-    _print_table(rows, args.group_by, metrics)
+    print(f"store {args.db}: {sum(status.values())} jobs (" + ", ".join(f"{k} {v}" for k, v in sorted(status.items()))
+          + f"), {len(rows)} groups by {' '.join(group_by)}")
+    if set_aside:
+        print(f"set aside {len(set_aside)} older duplicate rows: runs of one env, agent, seed and episodes "
+              f"stored more than once (another code version, or kwargs equal in value) count once, the "
+              f"newest done row kept")
+    if episodes:
+        print(f"grouped by episodes too: the jobs of a group ran different numbers of episodes "
+              f"({', '.join(map(str, episodes))})")
+    _print_table(rows, group_by, metrics)
     print(f"± = half-width of the {CONFIDENCE:.0%} confidence interval of the mean over the group's done "
-          f"jobs (seeds), Student t with n-1 degrees of freedom; (n=1): one value, no interval; "
+          f"jobs (seeds, each once), Student t with n-1 degrees of freedom; (n=1): one value, no interval; "
           f"(n=k): only k done jobs have the metric; '-': none has it.")
     if args.csv is not None:
-        _write_csv(args.csv, rows, args.group_by, metrics)
+        _write_csv(args.csv, rows, group_by, metrics)
         print(f"wrote {args.csv}")
     if not args.no_figures:
         written, skipped = _figures(jobs, metrics, out)

@@ -19,7 +19,7 @@ import pytest
 from benchmarks.__main__ import main as bench_main
 from benchmarks._report_stats import mean_ci, pareto_front
 from benchmarks._report_store import load_jobs
-from benchmarks.report import summarise
+from benchmarks.report import count_seeds_once, summarise
 from benchmarks._report_figures import pareto_points
 from ltl_envs.errors import ParameterError
 
@@ -345,3 +345,77 @@ def test_report_of_a_real_sweep(tmp_path, capsys):
     assert rows["random"][3:6] == ["2", "2", "0"] and rows["random"][-4:] == ["30.0", "±0", "-", "-"]
     assert _pngs(tmp_path / "f") == ["bars_OfficeInfeasible-v0_max_episode_steps=30.png",
                                      "pareto_OfficeInfeasible-v0_max_episode_steps=30_planner.png"]
+
+
+# ---- each seed counts once (re-runs are not extra seeds) --------------------------------------------
+def _store_runs(path, runs):
+    """Write ``runs`` = [(key, agent_kwargs, seed, episodes, return | None, status, finished, version)]
+    of random on Grid-v0: rows as the sweep writes them, keys chosen by the test."""
+    con = sqlite3.connect(path)
+    con.execute(SCHEMA)
+    for key, akw, seed, episodes, ret, status, finished, version in runs:
+        params = {"env": {"id": "ltl_envs/Grid-v0", "kwargs": {}}, "agent": {"name": "random", "kwargs": akw},
+                  "seed": seed, "episodes": episodes}
+        con.execute("INSERT INTO jobs VALUES (?,?,?,?,?,?,?,?,?,?,?)",
+                    (key, "test", json.dumps(params), None if ret is None else json.dumps({"return": ret}),
+                     status, finished - 1.0, finished, 1.0, "host", version,
+                     "ParameterError: boom" if status == "failed" else None))
+    con.commit()
+    con.close()
+    return path
+
+
+def test_reruns_under_another_code_version_count_each_seed_once(tmp_path, capsys):
+    # seeds 0 and 1 under code versions a and b; the newest row by `finished` wins, whatever the key
+    # order: seed 0 -> b's 3.0 (finished 20), seed 1 -> a's 5.0 (finished 30, newer than b's 21)
+    db = _store_runs(tmp_path / "s.sqlite", [
+        ("k1", {}, 0, 1, 1.0, "done", 10.0, "git a"), ("k4", {}, 1, 1, 5.0, "done", 30.0, "git a"),
+        ("k3", {}, 0, 1, 3.0, "done", 20.0, "git b"), ("k2", {}, 1, 1, 2.0, "done", 21.0, "git b")])
+    (row,) = summarise(load_jobs(db), ["env", "agent"], ["return"])
+    s = row["metrics"]["return"]
+    assert row["status"] == {"done": 2}
+    assert s.n == 2 and s.mean == 4.0
+    assert s.half == pytest.approx(T975[1] * statistics.stdev([3.0, 5.0]) / math.sqrt(2))  # 12.7, not pooled 4
+    assert bench_main(["report", str(db), "--no-figures", "--metrics", "return"]) == 0
+    out = capsys.readouterr().out
+    assert "4 jobs (done 4)" in out and "set aside 2 older duplicate rows" in out
+    line = next(line.split() for line in out.splitlines() if line.startswith("  Grid-v0"))
+    assert line[2:5] == ["2", "2", "0"] and line[-2:] == ["4.00", f"±{s.half:.1f}"]
+
+
+def test_a_done_row_outranks_a_newer_failed_rerun_and_equal_kwargs_are_one_run(tmp_path, capsys):
+    # seed 0: done, then a newer failed re-run; seed 1: a grid `alpha = [10, 10.0]` wrote two keys
+    # with one configuration; seed 2: only failed rows (the newest is kept, counted as failed)
+    db = _store_runs(tmp_path / "s.sqlite", [
+        ("a", {"alpha": 10}, 0, 1, 2.0, "done", 10.0, "v"), ("b", {"alpha": 10.0}, 0, 1, None, "failed", 50.0, "w"),
+        ("c", {"alpha": 10}, 1, 1, 6.0, "done", 12.0, "v"), ("d", {"alpha": 10.0}, 1, 1, 7.0, "done", 11.0, "v"),
+        ("e", {"alpha": 10}, 2, 1, None, "failed", 1.0, "v"), ("f", {"alpha": 10.0}, 2, 1, None, "failed", 2.0, "w")])
+    kept, aside = count_seeds_once(load_jobs(db))
+    assert sorted(j.key for j in kept) == ["a", "c", "f"] and sorted(j.key for j in aside) == ["b", "d", "e"]
+    (row,) = summarise(load_jobs(db), ["env", "agent"], ["return"])
+    assert row["status"] == {"done": 2, "failed": 1}
+    assert row["metrics"]["return"].mean == 4.0 and row["metrics"]["return"].n == 2
+    assert bench_main(["report", str(db), "--no-figures", "--metrics", "return"]) == 0
+    out = capsys.readouterr().out
+    assert "set aside 3 older duplicate rows" in out and "1 failed jobs" in out
+
+
+def test_jobs_of_different_episodes_are_grouped_apart(tmp_path, capsys):
+    # seeds 0, 1 at 3 episodes and again at 10: different runs (both kept), never pooled as 4 seeds
+    db = _store_runs(tmp_path / "s.sqlite", [
+        (f"k{e}{s}", {}, s, e, r, "done", 1.0, "v") for e, rets in ((3, (1.0, 2.0)), (10, (4.0, 8.0)))
+        for s, r in enumerate(rets)])
+    assert bench_main(["report", str(db), "--no-figures", "--metrics", "return", "--csv",
+                       str(tmp_path / "s.csv")]) == 0
+    out = capsys.readouterr().out
+    assert "set aside" not in out
+    assert "2 groups by env agent episodes" in out and "grouped by episodes too" in out and "(3, 10)" in out
+    table = {cells[2]: cells for cells in (line.split() for line in out.splitlines())
+             if cells[:2] == ["Grid-v0", "random"]}
+    assert table["3"][3:6] == ["2", "2", "0"] and table["3"][-2] == "1.50"
+    assert table["10"][3:6] == ["2", "2", "0"] and table["10"][-2] == "6.00"
+    csv_rows = (tmp_path / "s.csv").read_text().splitlines()
+    assert csv_rows[0].startswith("env,agent,episodes,jobs")
+    # one episode count per group: no extra column, no note
+    assert bench_main(["report", str(db), "--no-figures", "--metrics", "return", "--group-by", "episodes"]) == 0
+    assert "grouped by episodes too" not in capsys.readouterr().out
