@@ -41,12 +41,13 @@ def check_render_size(render_size: Any) -> tuple[int, int]:
     return int(width), int(height)
 
 
-def check_tracking(tracking: Any) -> str:
-    """``"auto"`` or one of :data:`~ltl_envs.envs.monitor.TRACKINGS`, else ParameterError."""
+def check_tracking(tracking: Any, extra: tuple[str, ...] = ()) -> str:
+    """``"auto"`` or one of :data:`~ltl_envs.envs.monitor.TRACKINGS` (or of ``extra``), else ParameterError."""
     from ltl_envs.envs.monitor import TRACKINGS
 
-    if not (isinstance(tracking, str) and tracking in ("auto",) + TRACKINGS):
-        raise ParameterError(f"tracking must be 'auto' or one of {TRACKINGS}, got {tracking!r}")
+    known = TRACKINGS + tuple(extra)
+    if not (isinstance(tracking, str) and tracking in ("auto",) + known):
+        raise ParameterError(f"tracking must be 'auto' or one of {known}, got {tracking!r}")
     return tracking
 
 

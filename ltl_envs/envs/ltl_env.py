@@ -264,7 +264,7 @@ class LtlEnv(WorldRendering, gymnasium.Env):
                                  f"got {render_mode!r}")
         if dynamics is not None and dynamics not in DYNAMICS:
             raise ParameterError(f"dynamics must be one of {DYNAMICS} or None, got {dynamics!r}")
-        check_tracking(tracking)
+        check_tracking(tracking, extra=("ldba",))
         rewards = {name: finite_number(value, name) for name, value in (
             ("violation_reward", violation_reward), ("success_reward", success_reward),
             ("accept_reward", accept_reward), ("step_reward", step_reward))}
@@ -316,10 +316,11 @@ class LtlEnv(WorldRendering, gymnasium.Env):
         if not self._default_task:
             raise ParameterError(f"scenario {sc.name!r} has no task; pass task='...'")
         self.buchi, self.monitor = self._task(self._default_task)
-        self.automaton_size = int(automaton_size if automaton_size is not None else self.buchi.n_states)
-        if self.automaton_size < self.buchi.n_states:
+        needed = self._automaton_states_needed(self.buchi, self.monitor)
+        self.automaton_size = int(automaton_size if automaton_size is not None else needed)
+        if self.automaton_size < needed:
             raise ParameterError(f"automaton_size={self.automaton_size} is smaller than the task automaton's "
-                             f"{self.buchi.n_states} states")
+                             f"{needed} states")
 
         # ---- spaces
         xmin, ymin, xmax, ymax = ws.bounds
@@ -347,6 +348,12 @@ class LtlEnv(WorldRendering, gymnasium.Env):
             self.action_space = spaces.Dict({"move": move, "action": choice})
         else:
             self.action_space = move
+        # tracking="ldba": the ε-jump is a discrete action component (ltl_envs.envs.ldba_tracking)
+        self._n_jump = 1 + self.monitor.max_jumps if tracking == "ldba" else 0
+        if self._n_jump:
+            parts = dict(self.action_space.spaces) if self._actions else {"move": move}
+            self.action_space = spaces.Dict({**parts, "jump": spaces.Discrete(self._n_jump)})
+        self._jump_failed = False
 
         # ---- per-step caches (filled lazily)
         self._label_arrays: dict[int, np.ndarray] = {}
@@ -394,8 +401,14 @@ class LtlEnv(WorldRendering, gymnasium.Env):
             if unknown:
                 self.scenario.with_task(text)  # raises UnknownPropositionError with a suggestion
             buchi = translate(formula, **self._translate_budget)
-            hit = (buchi, Monitor(buchi, self.propositions, formula=formula, tracking=self.tracking,
-                                   **self._monitor_budget))
+            if self.tracking == "ldba":
+                from ltl_envs.envs.ldba_tracking import LdbaTracker
+
+                budget = {k: v for k, v in self._monitor_budget.items() if k == "max_states"}
+                hit = (buchi, LdbaTracker(buchi, self.propositions, **budget))
+            else:
+                hit = (buchi, Monitor(buchi, self.propositions, formula=formula, tracking=self.tracking,
+                                       **self._monitor_budget))
             self._task_cache[text] = hit
         return hit
 
@@ -415,10 +428,15 @@ class LtlEnv(WorldRendering, gymnasium.Env):
             raise ParameterError(f"reset(options=...) has unknown key(s) {unknown}; known: {list(RESET_OPTIONS)}")
         task = options.get("task")
         buchi, monitor = self._task(task if task is not None else self._default_task)
-        if buchi.n_states > self.automaton_size:
-            raise ParameterError(f"task {task!r} has {buchi.n_states} automaton states but the `automaton` "
+        needed = self._automaton_states_needed(buchi, monitor)
+        if needed > self.automaton_size:
+            raise ParameterError(f"task {task!r} has {needed} automaton states but the `automaton` "
                              f"observation has room for {self.automaton_size}; create the env with "
-                             f"automaton_size={buchi.n_states} or more")
+                             f"automaton_size={needed} or more")
+        if self._n_jump and monitor.max_jumps >= self._n_jump:
+            raise ParameterError(f"task {task!r} has LDBA states with {monitor.max_jumps} jump candidates but "
+                                 f"the `jump` action has room for {self._n_jump - 1}; create the env with that "
+                                 f"task (the jump space is sized by the constructor's task)")
         self.buchi, self.monitor = buchi, monitor
         robots = self.scenario.robots
         if self.scenario.random_start:  # starts that name regions: a pose sampled from the seed
@@ -434,6 +452,7 @@ class LtlEnv(WorldRendering, gymnasium.Env):
         self._verdict = monitor.reset(self._letter)
         self._accepting_visits = 0
         self._action_failed = False
+        self._jump_failed = False
         self.task_score.reset(self._positions(), cosafe=is_cosafe(buchi))
         if self.render_mode is not None:
             self._trail = deque(maxlen=1000)
@@ -447,9 +466,11 @@ class LtlEnv(WorldRendering, gymnasium.Env):
         sim = self.sim
         if sim is None:
             raise RuntimeError("call reset() before step()")
-        # ---- action: motion, or one discrete action of the action model
+        # ---- action: motion, or one discrete action of the action model (and the LDBA's jump)
         performed = 0
         failed = False
+        if self._n_jump:
+            action, jump = self._split_jump(action)
         if self._actions:
             if action.__class__ is not dict and not isinstance(action, Mapping):
                 raise InvalidActionError(f"expected a dict {{'move': array of shape {self._move_shape}, 'action': "
@@ -490,6 +511,8 @@ class LtlEnv(WorldRendering, gymnasium.Env):
         self._region = region
         letter = region | self._internal | performed
         self._letter = letter
+        if self._n_jump:  # the ε-jump, before the step's letter is read
+            self._jump_failed = bool(jump) and not self.monitor.jump(jump)
         verdict = self.monitor.advance(letter)
         self._verdict = verdict
         self._action_failed = failed
@@ -515,6 +538,24 @@ class LtlEnv(WorldRendering, gymnasium.Env):
             info["episode_task"] = summary = self.task_score.summary()
             info["is_success"] = summary["is_success"]
         return self._get_obs(), reward, terminated, False, info
+
+    def _split_jump(self, action: Any) -> tuple[Any, int]:
+        """tracking="ldba": the action without its ``jump`` part (a move, or the move/action dict), and the jump."""
+        keys = "'move', 'action' and 'jump'" if self._actions else "'move' and 'jump'"
+        if not isinstance(action, Mapping) or "jump" not in action or "move" not in action \
+                or len(action) != 2 + bool(self._actions):
+            shown = f"keys {sorted(map(str, action))}" if isinstance(action, Mapping) else type(action).__name__
+            raise InvalidActionError(f"tracking='ldba' expects a dict with exactly the keys {keys} "
+                                     f"(jump: 0 = none, k = the k-th ε-candidate), got {shown}")
+        jump = _discrete(action["jump"], self._n_jump, "the jump")
+        if self._actions:
+            return {"move": action["move"], "action": action["action"]}, jump
+        return action["move"], jump
+
+    @staticmethod
+    def _automaton_states_needed(buchi: Buchi, monitor: Any) -> int:
+        """Length of the ``automaton`` observation a task needs: |Q|, or the LDBA's states under ldba."""
+        return monitor.n_states if getattr(monitor, "tracking", None) == "ldba" else buchi.n_states
 
     def _coerce_move(self, move: Any) -> np.ndarray:
         """The slow path of an action's motion part: a float array of the move shape, or InvalidActionError."""
@@ -585,7 +626,10 @@ class LtlEnv(WorldRendering, gymnasium.Env):
         hit = self._verdict_cache.get(key)
         if hit is None:
             auto = np.zeros(self.automaton_size, dtype=np.int8)
-            auto[list(v.states)] = 1
+            if self._n_jump:  # the one-hot LDBA state (none at its rejecting sink)
+                auto[[v.index] if v.index >= 0 else []] = 1
+            else:
+                auto[list(v.states)] = 1
             marks = np.zeros(self.automaton_size, dtype=np.int8)
             marks[list(self.monitor.marks(v))] = 1
             hit = (auto, marks, tuple(sorted(v.states)))
@@ -599,7 +643,7 @@ class LtlEnv(WorldRendering, gymnasium.Env):
         if labels is None:
             labels = frozenset(p for i, p in enumerate(self.propositions) if letter >> i & 1)
             self._label_sets[letter] = labels
-        return {
+        info = {
             "violation": v.violation,
             "satisfied": v.satisfied,
             "accepting": v.accepting,
@@ -609,6 +653,9 @@ class LtlEnv(WorldRendering, gymnasium.Env):
             "exact": self.monitor.exact,
             "action_failed": self._action_failed,
         }
+        if self._n_jump:
+            info.update(ldba_state=v.index, jump_candidates=self.monitor.candidates(v), jump_failed=self._jump_failed)
+        return info
 
     # ------------------------------------------------------------------ rendering
     def _render_robots(self):

@@ -68,6 +68,8 @@ class Ldba:
         The initial state (always 0; the initial part's S_0, before any letter).
     names : tuple of str
         ``{S}`` for initial-part states, ``{R}/{B}`` (``!`` appended when accepting) for the others.
+    tracked : tuple of frozenset
+        The Büchi states a state tracks: S in the initial part, R in the accepting part.
     """
 
     ap: tuple[str, ...]
@@ -77,6 +79,7 @@ class Ldba:
     initial_part: np.ndarray
     initial: int
     names: tuple[str, ...]
+    tracked: tuple[frozenset, ...] = ()
 
     @property
     def n_states(self) -> int:
@@ -173,4 +176,5 @@ def to_ldba(buchi: Buchi, *, max_states: int = MAX_LDBA_STATES, max_ap: int = MA
         initial_part=np.array([key[0] == "S" for key in order], dtype=bool),
         initial=0,
         names=tuple(name(key) for key in order),
+        tracked=tuple(key[1] for key in order),
     )
