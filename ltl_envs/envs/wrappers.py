@@ -20,11 +20,16 @@ from ltl_envs.errors import InvalidActionError, ParameterError
 __all__ = ["FlatActionWrapper", "DiscreteActionWrapper"]
 
 
-def _split(space: spaces.Space) -> tuple[spaces.Box, spaces.Space | None]:
+def _split(space: spaces.Space, jump: bool = False) -> tuple[spaces.Box, spaces.Space | None]:
     if isinstance(space, spaces.Box):
         return space, None
     if isinstance(space, spaces.Dict) and set(space.spaces) == {"move", "action"}:
         return space["move"], space["action"]
+    if isinstance(space, spaces.Dict) and "jump" in space.spaces and set(space.spaces) <= {"move", "action", "jump"}:
+        if jump:
+            return space["move"], space.spaces.get("action")
+        raise ParameterError("this wrapper cannot express the LDBA's jump (tracking='ldba'); use "
+                             "FlatActionWrapper, or another tracking")
     raise TypeError(f"expected a Box or Dict(move=Box, action=Discrete) action space, got {space}")
 
 
@@ -33,7 +38,9 @@ class FlatActionWrapper(gymnasium.ActionWrapper, gymnasium.utils.RecordConstruct
 
     The first ``move.size`` entries map linearly from [-1, 1] onto the move box; when the env has
     a discrete ``action`` component, the next ``n`` entries (``n = action.n``, or per robot for
-    ``MultiDiscrete``) are scores and their argmax is the choice (0 = no action).
+    ``MultiDiscrete``) are scores and their argmax is the choice (0 = no action). Under
+    ``tracking="ldba"`` the last ``jump.n`` entries are scores of the ``jump`` component the
+    same way (argmax 0 = no jump, k = the k-th ε-candidate).
 
     Examples
     --------
@@ -49,7 +56,9 @@ class FlatActionWrapper(gymnasium.ActionWrapper, gymnasium.utils.RecordConstruct
     def __init__(self, env: gymnasium.Env) -> None:
         gymnasium.utils.RecordConstructorArgs.__init__(self)
         gymnasium.ActionWrapper.__init__(self, env)
-        move, choice = _split(env.action_space)
+        move, choice = _split(env.action_space, jump=True)
+        jump = env.action_space.spaces.get("jump") if isinstance(env.action_space, spaces.Dict) else None
+        self._n_jump = 0 if jump is None else int(jump.n)
         self._move_shape = move.shape
         self._low = move.low.astype(np.float64).reshape(-1)
         self._span = (move.high.astype(np.float64) - move.low.astype(np.float64)).reshape(-1) / 2.0
@@ -66,6 +75,7 @@ class FlatActionWrapper(gymnasium.ActionWrapper, gymnasium.utils.RecordConstruct
         else:
             raise TypeError(f"the discrete action component must be Discrete or MultiDiscrete, got {choice}")
         self._multi = isinstance(choice, spaces.MultiDiscrete)
+        size += self._n_jump
         self.action_space = spaces.Box(-1.0, 1.0, (size,), np.float32)
 
     def action(self, action):
@@ -81,15 +91,22 @@ class FlatActionWrapper(gymnasium.ActionWrapper, gymnasium.utils.RecordConstruct
             raise InvalidActionError(f"the action must be finite, got {a.tolist()}")
         m = np.clip(a[: self._n_move], -1.0, 1.0)
         move = (self._low + (m + 1.0) * self._span).astype(np.float32).reshape(self._move_shape)
+        if self._n_jump:
+            out = {"move": move, "jump": np.int64(np.argmax(a[size - self._n_jump:]))}
+            if self._nvec is not None:
+                out["action"] = self._choice(a)
+            return out
         if self._nvec is None:
             return move
+        return {"move": move, "action": self._choice(a)}
+
+    def _choice(self, a: np.ndarray):
         picks = []
         k = self._n_move
         for n in self._nvec:
             picks.append(np.int64(np.argmax(a[k: k + n])))
             k += n
-        choice = np.array(picks, dtype=np.int64) if self._multi else picks[0]
-        return {"move": move, "action": choice}
+        return np.array(picks, dtype=np.int64) if self._multi else picks[0]
 
 
 class DiscreteActionWrapper(gymnasium.ActionWrapper, gymnasium.utils.RecordConstructorArgs):
