@@ -1,6 +1,6 @@
-"""PPO (stable-baselines3) raw and with each shaping wrapper against the planner, by the task score.
+"""PPO (stable-baselines3) raw, with each shaping wrapper and on the LDBA, against the planner, by the task score.
 
-For every id, method (``raw``, ``automaton``, ``product``) and seed, PPO (``MultiInputPolicy``,
+For every id, method (``raw``, ``automaton``, ``product``, ``ldba``) and seed, PPO (``MultiInputPolicy``,
 ``--n-envs`` envs) trains for ``--budget`` steps; every ``--eval-every`` steps the policy (its mean
 action, sampled actions or both: ``--eval-mode``) runs ``--eval-episodes`` evaluation episodes on
 the *unshaped* env with seeds
@@ -8,7 +8,15 @@ the *unshaped* env with seeds
 (:class:`ltl_envs.envs.score.TaskScore`): success rate, task cost (prefix + γ·suffix, steps and
 metres, mean over the episodes where it is defined), accepting visits. The planner agent
 (:class:`planners.agents.PlannerAgent`) runs the same evaluation episodes (same seeds) as the
-reference line. Writes ``<out>/rl.csv`` and one learning-curve PNG per id (``<out>/rl_<id>.png``)
+reference line.
+
+``ldba`` trains on ``tracking="ldba"`` (:mod:`ltl_envs.envs.ldba_tracking`): the observation holds
+the one-hot LDBA state and the action a ``jump`` component. SB3's PPO takes no ``Dict`` action,
+so every Dict action is flattened by :class:`~ltl_envs.envs.FlatActionWrapper` into one ``Box``:
+the move, then one score per discrete choice (argmax = the choice; for ``jump``, 0 = no jump) —
+the same flattening the action-model scenarios already use. Its evaluation runs on the unshaped
+``ldba`` env (the policy chooses the jumps), so its accepting visits and success are the LDBA's,
+exact for every task; violation there includes a wrong jump. Writes ``<out>/rl.csv`` and one learning-curve PNG per id (``<out>/rl_<id>.png``)
 and prints the final evaluation as a table. Needs the ``rl`` extra:
 ``pip install "ltl-envs[rl]"``.
 
@@ -35,7 +43,7 @@ from benchmarks._harness import Table, header
 __all__ = ["main", "make_env", "evaluate", "METHODS"]
 
 #: training methods: the wrapper applied to the training envs
-METHODS = ("raw", "automaton", "product")
+METHODS = ("raw", "automaton", "product", "ldba")
 _COLUMNS = ["env_id", "method", "seed", "timesteps", "wall_s", "episodes", "success_rate", "task_cost_steps",
             "task_cost_m", "cost_defined", "accepting_visits", "violation_rate", "eval_mode"]
 #: evaluation modes: PPO's mean action, or sampled actions (torch seeded with the episode's seed)
@@ -66,6 +74,8 @@ def make_env(name: str, method: str = "raw", *, gamma: float = 0.99, max_episode
     from ltl_envs.envs import FlatActionWrapper
 
     kw = {} if max_episode_steps is None else {"max_episode_steps": max_episode_steps}
+    if method == "ldba":
+        kw["tracking"] = "ldba"
     env = gymnasium.make(env_id(name), **kw)
     if method == "automaton":
         from ltl_envs.envs import AutomatonShaping
@@ -75,7 +85,7 @@ def make_env(name: str, method: str = "raw", *, gamma: float = 0.99, max_episode
         from planners.shaping import ProductShaping
 
         env = ProductShaping(env, gamma=gamma)
-    elif method != "raw":
+    elif method not in ("raw", "ldba"):
         from ltl_envs.errors import ParameterError
 
         raise ParameterError(f"method must be one of {METHODS}, got {method!r}")
@@ -85,14 +95,16 @@ def make_env(name: str, method: str = "raw", *, gamma: float = 0.99, max_episode
 
 
 def evaluate(policy: Callable[[Any, dict], Any] | None, name: str, seeds: list[int], *,
-             max_episode_steps: int | None = None, agent_factory=None, on_reset=None) -> list[dict]:
-    """``info["episode_task"]`` of one episode per seed, on the unshaped env.
+             max_episode_steps: int | None = None, agent_factory=None, on_reset=None,
+             method: str = "raw") -> list[dict]:
+    """``info["episode_task"]`` of one episode per seed, on the unshaped env (``tracking="ldba"``
+    for ``method="ldba"``, whose policies choose jumps).
 
     ``policy(obs, info) -> action`` (e.g. a PPO model's prediction), or ``agent_factory(env)``
     returning an agent with ``reset(obs, info)`` / ``act(obs, info)``; ``on_reset(seed)`` runs before
     each episode (e.g. to seed a stochastic policy).
     """
-    env = make_env(name, "raw", max_episode_steps=max_episode_steps)
+    env = make_env(name, "ldba" if method == "ldba" else "raw", max_episode_steps=max_episode_steps)
     out = []
     try:
         agent = agent_factory(env) if agent_factory is not None else None
@@ -158,7 +170,7 @@ def _train(args, name: str, method: str, seed: int, eval_seeds: list[int], rows:
                 return model.predict(obs, deterministic=det)[0]
 
             episodes = evaluate(policy, name, eval_seeds, max_episode_steps=args.max_episode_steps,
-                                on_reset=None if det else torch.manual_seed)
+                                on_reset=None if det else torch.manual_seed, method=method)
             row = _row(name, method, seed, steps, time.perf_counter() - t0, episodes, mode)
             rows.append(row)
             post[f"succ_{mode[:3]}"] = f"{row[6]:.2f}"

@@ -8,7 +8,13 @@ the median and maximum times, formula 186 (the thesis's scaling-study task), and
 every formula also translates within a twentieth of the default ``max_states`` and a tenth of
 the default ``timeout`` (the budget headroom of ``translate``).
 
-``python -m benchmarks translate [--corpus PATH] [--repeat K] [--csv PATH]``
+``--ldba`` adds the limit-deterministic automaton of every formula (:func:`ltl_envs.logic.ldba.to_ldba`,
+what ``LtlEnv(tracking="ldba")`` runs): its states, its largest number of jump candidates and the
+time of one build from the Büchi automaton. It is opt-in because it is slow on a few formulas
+(the subset part grows with the Büchi automaton's state sets: formula 137, 8 propositions, builds
+3,302 states in ~20 s; the whole corpus ~30 s on this machine, against ~1 s for the rest of the suite).
+
+``python -m benchmarks translate [--corpus PATH] [--repeat K] [--csv PATH] [--ldba]``
 """
 
 from __future__ import annotations
@@ -57,6 +63,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(prog="python -m benchmarks translate", description=__doc__.splitlines()[0])
     add_common_args(parser)
     parser.add_argument("--corpus", type=Path, default=DEFAULT_CORPUS, help="corpus TSV (default %(default)s)")
+    parser.add_argument("--ldba", action="store_true",
+                        help="also build each formula's LDBA (states, jump candidates, build time; ~30 s)")
     args = parser.parse_args(argv)
     if not args.corpus.is_file():
         print(f"corpus not found at {args.corpus}; pass --corpus PATH")
@@ -65,10 +73,12 @@ def main(argv: list[str] | None = None) -> int:
 
     rows = read_corpus(args.corpus)
     print(header("translate", seed=args.seed))
-    table = Table(["id", "family", "states", "trans", "ltl2ba st", "ltl2ba tr", "time ms"],
-                  widths=[5, 14, 8, 8, 11, 11, 10])
+    columns, widths = ["id", "family", "states", "trans", "ltl2ba st", "ltl2ba tr", "time ms"], [5, 14, 8, 8, 11, 11, 10]
+    if args.ldba:
+        columns, widths = columns + ["ldba st", "jumps", "ldba ms"], widths + [9, 7, 10]
+    table = Table(columns, widths=widths)
     table.print_header()
-    larger, times = [], {}
+    larger, times, ldba = [], {}, {}
     tot = [0, 0, 0, 0]
     for r in rows:
         a = translate(r["formula"])
@@ -78,7 +88,11 @@ def main(argv: list[str] | None = None) -> int:
         tot = [x + y for x, y in zip(tot, figs)]
         if a.n_states > r["ltl2ba_states"]:
             larger.append(f"{r['id']} ({a.n_states} > {r['ltl2ba_states']})")
-        table.add([r["id"], r["family"], *figs, ms])
+        extra = []
+        if args.ldba:
+            ldba[r["id"]] = _ldba(a)
+            extra = list(ldba[r["id"]])
+        table.add([r["id"], r["family"], *figs, ms, *extra])
     table.write_csv(args.csv)
     print(f"\ntotal states       ours {tot[0]:>6}   ltl2ba {tot[2]:>6}   ({tot[0] / max(tot[2], 1):.2f}x)")
     print(f"total transitions  ours {tot[1]:>6}   ltl2ba {tot[3]:>6}   ({tot[1] / max(tot[3], 1):.2f}x)")
@@ -92,7 +106,31 @@ def main(argv: list[str] | None = None) -> int:
             print(f"formula 186        {a.n_states} states / {a.n_transitions} transitions in "
                   f"{times['186']:.1f} ms (ltl2ba: {r['ltl2ba_states']} / {r['ltl2ba_transitions']})")
     print(f"budget headroom    {_headroom(rows)}")
+    if args.ldba:
+        built = {k: v for k, v in ldba.items() if v[0] is not None}
+        over = sorted(set(ldba) - set(built))
+        states = [v[0] for v in built.values()]
+        slow = max(built, key=lambda k: built[k][2]) if built else None
+        ratio = sum(states) / max(1, sum(translate(r["formula"]).n_states for r in rows if r["id"] in built))
+        print(f"ldba               {len(built)} built, total {sum(states)} states ({ratio:.1f}x the Büchi states), "
+              f"median {statistics.median(states) if states else 0:g}, max {max(states, default=0)}; "
+              f"build s total {sum(v[2] for v in built.values()) / 1000:.1f}, max {built[slow][2] / 1000 if slow else 0:.1f} "
+              f"(formula {slow}); over budget: {', '.join(over) if over else 'none'}")
     return 0
+
+
+def _ldba(buchi) -> tuple:
+    """(LDBA states, most jump candidates, build ms) of ``buchi``, or (None, None, ms) over the
+    default budgets of :func:`~ltl_envs.logic.ldba.to_ldba`."""
+    from ltl_envs.errors import ResourceLimitError
+    from ltl_envs.logic.ldba import to_ldba
+
+    t0 = time.perf_counter()
+    try:
+        a = to_ldba(buchi)
+    except ResourceLimitError:
+        return None, None, 1000 * (time.perf_counter() - t0)
+    return a.n_states, a.max_jumps, 1000 * (time.perf_counter() - t0)
 
 
 def _headroom(rows: list[dict]) -> str:
