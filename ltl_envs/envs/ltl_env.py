@@ -135,6 +135,11 @@ class LtlEnv(WorldRendering, gymnasium.Env):
     False for persistence such as ``F G p`` (no deterministic tracker can be exact there), None
     when undecided. Violation and satisfaction are always exact.
 
+    ``tracking="ldba"`` reads the trace with the task's limit-deterministic automaton instead
+    (:mod:`ltl_envs.envs.ldba_tracking`): the agent chooses its ε-jumps through a ``jump`` action
+    component, accepting visits are exact for every task (``info["exact"]`` is True), and a wrong
+    jump is a violation (the LDBA's rejecting sink).
+
     ## Observation Space
 
     A ``Dict`` (fresh arrays every step); with n robots ``state`` is ``(n, 3)``:
@@ -143,7 +148,7 @@ class LtlEnv(WorldRendering, gymnasium.Env):
     |-------------|-----------------------------------|-------------------------------------------------|
     | `state`     | `Box(3,)` float32                 | x (m), y (m) within the workspace bounds (the true position: robots cannot leave, see :mod:`ltl_envs.world.sim`), heading (rad) in [-π, π] |
     | `label`     | `MultiBinary(len(propositions))`  | the current letter over `scenario.propositions` (sorted) |
-    | `automaton` | `MultiBinary(automaton_size)`     | S_t as an indicator over automaton states        |
+    | `automaton` | `MultiBinary(automaton_size)`     | S_t as an indicator over automaton states (the one-hot LDBA state under `tracking="ldba"`) |
     | `marks`     | `MultiBinary(automaton_size)`     | O_t of breakpoint tracking (zeros under subset tracking): with S_t and the label it makes the reward Markov |
 
     ## Action Space
@@ -156,6 +161,12 @@ class LtlEnv(WorldRendering, gymnasium.Env):
     current letter; the robot then stays put that step, the effects update the internal state and
     the action's name is in that step's letter. A failed precondition is a no-op with
     ``info["action_failed"] = True``.
+
+    Under ``tracking="ldba"`` the action is a ``Dict`` with also ``"jump": Discrete(1 + max_jumps)``
+    (``{"move", "jump"}``, or ``{"move", "action", "jump"}``): 0 is no jump, k jumps into the k-th
+    ε-candidate of the current LDBA state (``info["jump_candidates"]``: the accepting Büchi states
+    they track) before the step's letter is read; a k without a candidate is a no-op with
+    ``info["jump_failed"] = True``. ``info["ldba_state"]`` is the LDBA state (−1 at its sink).
 
     ## Rewards
 
@@ -203,11 +214,11 @@ class LtlEnv(WorldRendering, gymnasium.Env):
     | `step_reward`      | `0.0`            | reward added every step                                     |
     | `dt`               | scenario's `dt`  | seconds per step, in [1e-4, 10]                             |
     | `substeps`         | `1`              | least physics steps per step; raised automatically so robots cannot tunnel (:func:`~ltl_envs.world.sim.required_substeps`) |
-    | `tracking`         | `"auto"`         | accepting visits by `"subset"` or `"breakpoint"` tracking; `"auto"` picks an exact one |
-    | `automaton_size`   | `|Q|`            | length of the `automaton` observation (room for other tasks given in `reset(options={"task": ...})`) |
+    | `tracking`         | `"auto"`         | accepting visits by `"subset"` or `"breakpoint"` tracking; `"auto"` picks an exact one; `"ldba"`: the task's LDBA with a `jump` action (exact for every task) |
+    | `automaton_size`   | `|Q|` (LDBA states under ldba) | length of the `automaton` observation (room for other tasks given in `reset(options={"task": ...})`) |
     | `render_size`      | `(480, 480)`     | frame size in pixels                                        |
     | `translate_budget` | `None`           | budgets of the task's LTL → Büchi translation, a dict with any of `max_states` (`DEFAULT_MAX_STATES`, 20,000) and `timeout` (`DEFAULT_TIMEOUT`, 10 s) of :func:`~ltl_envs.logic.translate`; past them `ResourceLimitError` |
-    | `monitor_budget`   | `None`           | budgets of the monitor's exactness test, a dict with any of `max_states` (50,000), `max_product` (200,000), `timeout` (10 s; past it `info["exact"]` is None, undecided, with a warning; `monitor.exact_reason`), see :class:`~ltl_envs.envs.monitor.Monitor` |
+    | `monitor_budget`   | `None`           | budgets of the monitor's exactness test, a dict with any of `max_states` (50,000), `max_product` (200,000), `timeout` (10 s; past it `info["exact"]` is None, undecided, with a warning; `monitor.exact_reason`), see :class:`~ltl_envs.envs.monitor.Monitor`; under `tracking="ldba"` only `max_states`, the LDBA's (:func:`~ltl_envs.logic.ldba.to_ldba`) |
     | `labels`           | `"footprint"`    | region membership: `"footprint"` (whole disk, hysteresis) or `"center"` (centre point) |
     | `task_gamma`       | `1.0`            | γ of `info["episode_task"]["task_cost_*"]` = prefix + γ·suffix (eq. 2.10) |
 
