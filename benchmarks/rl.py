@@ -17,7 +17,8 @@ the move, then one score per discrete choice (argmax = the choice; for ``jump``,
 the same flattening the action-model scenarios already use. Its evaluation runs on the unshaped
 ``ldba`` env (the policy chooses the jumps), so its accepting visits and success are the LDBA's,
 exact for every task; violation there includes a wrong jump. Writes ``<out>/rl.csv`` and one learning-curve PNG per id (``<out>/rl_<id>.png``)
-and prints the final evaluation as a table. Needs the ``rl`` extra:
+and prints the final evaluation as a table (every row is also appended to ``<out>/rl.partial.csv`` as it
+is made; ``--stop-success 0.9`` ends a run at its first evaluation that reaches 0.9). Needs the ``rl`` extra:
 ``pip install "ltl-envs[rl]"``.
 
 Example (the CI smoke run)::
@@ -173,6 +174,7 @@ def _train(args, name: str, method: str, seed: int, eval_seeds: list[int], rows:
                                 on_reset=None if det else torch.manual_seed, method=method)
             row = _row(name, method, seed, steps, time.perf_counter() - t0, episodes, mode)
             rows.append(row)
+            _append_partial(args, row)
             post[f"succ_{mode[:3]}"] = f"{row[6]:.2f}"
         bar.set_postfix(**post)
 
@@ -186,6 +188,8 @@ def _train(args, name: str, method: str, seed: int, eval_seeds: list[int], rows:
             if self.num_timesteps >= self.next_eval:
                 self.next_eval += args.eval_every
                 record(self.num_timesteps)
+                if args.stop_success is not None and rows[-1][6] >= args.stop_success:
+                    return False  # reached the target success rate: the run stops here
             return True
 
     with tqdm(total=args.budget, desc=f"{name} {method} s{seed}", unit="step", position=position,
@@ -199,6 +203,17 @@ def _train(args, name: str, method: str, seed: int, eval_seeds: list[int], rows:
         if args.norm_obs:
             venv.save(str(args.out / f"vecnormalize_{name}_{method}_s{seed}.pkl"))
     venv.close()
+
+
+def _append_partial(args, row: list) -> None:
+    """Append ``row`` to ``<out>/rl.partial.csv`` at once, so a run stopped midway keeps its evaluations."""
+    path = args.out / "rl.partial.csv"
+    new = not path.exists()
+    with open(path, "a", newline="") as fh:
+        w = csv.writer(fh)
+        if new:
+            w.writerow(_COLUMNS)
+        w.writerow(row)
 
 
 def _plot(rows: list, planner: dict[str, list], out: Path) -> list[Path]:
@@ -260,6 +275,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--eval-seed", type=int, default=1000, help="seed of the first evaluation episode")
     p.add_argument("--eval-mode", choices=EVAL_MODES + ("both",), default="deterministic",
                    help="PPO's mean action, or sampled actions (torch seeded with the episode's seed), or both")
+    p.add_argument("--stop-success", type=float, default=None,
+                   help="stop a run at the first evaluation whose success rate reaches this (e.g. 0.9)")
     p.add_argument("--save", action="store_true", help="save the final models (and VecNormalize) in --out")
     p.add_argument("--max-episode-steps", type=int, default=None, help="override the registered limit")
     p.add_argument("--threads", type=int, default=1, help="torch threads")
@@ -343,6 +360,7 @@ def main(argv: list[str] | None = None) -> int:
         episodes = evaluate(None, name, eval_seeds, max_episode_steps=args.max_episode_steps,
                             agent_factory=PlannerAgent)
         rows.append(_row(name, "planner", "-", 0, time.perf_counter() - t0, episodes))
+        _append_partial(args, rows[-1])
         for method in args.methods:
             for seed in args.seeds:
                 _train(args, name, method, seed, eval_seeds, rows, 0)

@@ -72,3 +72,17 @@ def test_from_csv_merges_runs(tmp_path, capsys):
     stoch = next(line for line in out.splitlines() if " product " in line and " stoch " in line).split()
     assert float(stoch[5]) == 0.0 and stoch[10] == "-"
     assert (tmp_path / "rl_Grid.png").exists()
+
+
+def test_stop_success_ends_a_run_and_partial_csv_keeps_rows(tmp_path):
+    code = rl.main(["--ids", "Grid", "--methods", "ldba", "--budget", "512", "--n-steps", "64", "--batch-size", "64",
+                    "--eval-every", "128", "--eval-episodes", "1", "--max-episode-steps", "40",
+                    "--stop-success", "0", "--out", str(tmp_path)])
+    assert code == 0
+    with open(tmp_path / "rl.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    # success >= 0 always holds: the run stops at its first evaluation during training
+    assert [int(r["timesteps"]) for r in rows if r["method"] == "ldba"] == [0, 128]
+    with open(tmp_path / "rl.partial.csv") as fh:
+        partial = list(csv.DictReader(fh))
+    assert [(r["method"], r["timesteps"]) for r in partial] == [(r["method"], r["timesteps"]) for r in rows]
