@@ -95,6 +95,9 @@ def test_some_jump_policy_accepts_iff_the_word_satisfies(f, words):
     ("F G a | G F b", [{"b"}], [{"a"}, {"a"}], True),
     ("G (a -> F b) & F G !c", [{"c"}], [{"a"}, {"b"}], True),
     ("G (a -> F b) & F G !c", [], [{"a"}, {"c"}], False),
+    # two candidates at once; only the second (the F G c run) accepts: a policy must pick k = 2
+    ("F (a & X G b) | F G c", [set()], [{"a", "c"}], True),
+    ("G F a & F G b | F G c", [set()], [{"b", "c"}], True),
 ])
 def test_scripted_lassos(text, prefix, cycle, expected):
     assert evaluate(text, prefix, cycle) is expected  # the hand-worked answer is the reference's ...
