@@ -4,6 +4,7 @@ Index
 -----
 LtlEnv                     the single-agent env, ``gymnasium.make("ltl_envs/<Scenario>-v0")`` (:mod:`.ltl_env`)
 Monitor, Verdict           run tracking of a trace through a Büchi automaton (:mod:`.monitor`)
+LdbaTracker                ``tracking="ldba"``: the task's LDBA with agent-chosen ε-jumps (:mod:`.ldba_tracking`)
 FlatActionWrapper          a flat ``Box`` action for Box-only learners (:mod:`.wrappers`)
 DiscreteActionWrapper      a ``Discrete`` action: stop, n headings, each scenario action (:mod:`.wrappers`)
 AutomatonShaping           potential-based shaping by automaton progress (:mod:`.shaping`)
@@ -18,13 +19,14 @@ from __future__ import annotations
 
 import importlib
 
-__all__ = ["LtlEnv", "Monitor", "Verdict", "FlatActionWrapper", "DiscreteActionWrapper",
+__all__ = ["LtlEnv", "Monitor", "Verdict", "LdbaTracker", "FlatActionWrapper", "DiscreteActionWrapper",
            "AutomatonShaping", "TaskScore", "check_determinism", "env_ids"]
 
 _LAZY = {
     "LtlEnv": ".ltl_env",
     "Monitor": ".monitor",
     "Verdict": ".monitor",
+    "LdbaTracker": ".ldba_tracking",
     "FlatActionWrapper": ".wrappers",
     "DiscreteActionWrapper": ".wrappers",
     "AutomatonShaping": ".shaping",
