@@ -162,6 +162,7 @@ def _train(args, name: str, method: str, seed: int, eval_seeds: list[int], rows:
 
     def record(steps: int) -> None:
         post = {}
+        rng = torch.get_rng_state()  # stochastic evaluation seeds torch: training resumes from its own state
         for mode in modes:
             det = mode == "deterministic"
 
@@ -176,6 +177,7 @@ def _train(args, name: str, method: str, seed: int, eval_seeds: list[int], rows:
             rows.append(row)
             _append_partial(args, row)
             post[f"succ_{mode[:3]}"] = f"{row[6]:.2f}"
+        torch.set_rng_state(rng)
         bar.set_postfix(**post)
 
     class _Progress(BaseCallback):
