@@ -1,6 +1,6 @@
-"""PPO (stable-baselines3) raw and with each shaping wrapper against the planner, by the task score.
+"""PPO (stable-baselines3) raw, with each shaping wrapper and on the LDBA, against the planner, by the task score.
 
-For every id, method (``raw``, ``automaton``, ``product``) and seed, PPO (``MultiInputPolicy``,
+For every id, method (``raw``, ``automaton``, ``product``, ``ldba``) and seed, PPO (``MultiInputPolicy``,
 ``--n-envs`` envs) trains for ``--budget`` steps; every ``--eval-every`` steps the policy (its mean
 action, sampled actions or both: ``--eval-mode``) runs ``--eval-episodes`` evaluation episodes on
 the *unshaped* env with seeds
@@ -8,8 +8,17 @@ the *unshaped* env with seeds
 (:class:`ltl_envs.envs.score.TaskScore`): success rate, task cost (prefix + γ·suffix, steps and
 metres, mean over the episodes where it is defined), accepting visits. The planner agent
 (:class:`planners.agents.PlannerAgent`) runs the same evaluation episodes (same seeds) as the
-reference line. Writes ``<out>/rl.csv`` and one learning-curve PNG per id (``<out>/rl_<id>.png``)
-and prints the final evaluation as a table. Needs the ``rl`` extra:
+reference line.
+
+``ldba`` trains on ``tracking="ldba"`` (:mod:`ltl_envs.envs.ldba_tracking`): the observation holds
+the one-hot LDBA state and the action a ``jump`` component. SB3's PPO takes no ``Dict`` action,
+so every Dict action is flattened by :class:`~ltl_envs.envs.FlatActionWrapper` into one ``Box``:
+the move, then one score per discrete choice (argmax = the choice; for ``jump``, 0 = no jump) —
+the same flattening the action-model scenarios already use. Its evaluation runs on the unshaped
+``ldba`` env (the policy chooses the jumps), so its accepting visits and success are the LDBA's,
+exact for every task; violation there includes a wrong jump. Writes ``<out>/rl.csv`` and one learning-curve PNG per id (``<out>/rl_<id>.png``)
+and prints the final evaluation as a table (every row is also appended to ``<out>/rl.partial.csv`` as it
+is made; ``--stop-success 0.9`` ends a run at its first evaluation that reaches 0.9). Needs the ``rl`` extra:
 ``pip install "ltl-envs[rl]"``.
 
 Example (the CI smoke run)::
@@ -35,7 +44,7 @@ from benchmarks._harness import Table, header
 __all__ = ["main", "make_env", "evaluate", "METHODS"]
 
 #: training methods: the wrapper applied to the training envs
-METHODS = ("raw", "automaton", "product")
+METHODS = ("raw", "automaton", "product", "ldba")
 _COLUMNS = ["env_id", "method", "seed", "timesteps", "wall_s", "episodes", "success_rate", "task_cost_steps",
             "task_cost_m", "cost_defined", "accepting_visits", "violation_rate", "eval_mode"]
 #: evaluation modes: PPO's mean action, or sampled actions (torch seeded with the episode's seed)
@@ -66,6 +75,8 @@ def make_env(name: str, method: str = "raw", *, gamma: float = 0.99, max_episode
     from ltl_envs.envs import FlatActionWrapper
 
     kw = {} if max_episode_steps is None else {"max_episode_steps": max_episode_steps}
+    if method == "ldba":
+        kw["tracking"] = "ldba"
     env = gymnasium.make(env_id(name), **kw)
     if method == "automaton":
         from ltl_envs.envs import AutomatonShaping
@@ -75,7 +86,7 @@ def make_env(name: str, method: str = "raw", *, gamma: float = 0.99, max_episode
         from planners.shaping import ProductShaping
 
         env = ProductShaping(env, gamma=gamma)
-    elif method != "raw":
+    elif method not in ("raw", "ldba"):
         from ltl_envs.errors import ParameterError
 
         raise ParameterError(f"method must be one of {METHODS}, got {method!r}")
@@ -85,14 +96,16 @@ def make_env(name: str, method: str = "raw", *, gamma: float = 0.99, max_episode
 
 
 def evaluate(policy: Callable[[Any, dict], Any] | None, name: str, seeds: list[int], *,
-             max_episode_steps: int | None = None, agent_factory=None, on_reset=None) -> list[dict]:
-    """``info["episode_task"]`` of one episode per seed, on the unshaped env.
+             max_episode_steps: int | None = None, agent_factory=None, on_reset=None,
+             method: str = "raw") -> list[dict]:
+    """``info["episode_task"]`` of one episode per seed, on the unshaped env (``tracking="ldba"``
+    for ``method="ldba"``, whose policies choose jumps).
 
     ``policy(obs, info) -> action`` (e.g. a PPO model's prediction), or ``agent_factory(env)``
     returning an agent with ``reset(obs, info)`` / ``act(obs, info)``; ``on_reset(seed)`` runs before
     each episode (e.g. to seed a stochastic policy).
     """
-    env = make_env(name, "raw", max_episode_steps=max_episode_steps)
+    env = make_env(name, "ldba" if method == "ldba" else "raw", max_episode_steps=max_episode_steps)
     out = []
     try:
         agent = agent_factory(env) if agent_factory is not None else None
@@ -149,6 +162,7 @@ def _train(args, name: str, method: str, seed: int, eval_seeds: list[int], rows:
 
     def record(steps: int) -> None:
         post = {}
+        rng = torch.get_rng_state()  # stochastic evaluation seeds torch: training resumes from its own state
         for mode in modes:
             det = mode == "deterministic"
 
@@ -158,10 +172,12 @@ def _train(args, name: str, method: str, seed: int, eval_seeds: list[int], rows:
                 return model.predict(obs, deterministic=det)[0]
 
             episodes = evaluate(policy, name, eval_seeds, max_episode_steps=args.max_episode_steps,
-                                on_reset=None if det else torch.manual_seed)
+                                on_reset=None if det else torch.manual_seed, method=method)
             row = _row(name, method, seed, steps, time.perf_counter() - t0, episodes, mode)
             rows.append(row)
+            _append_partial(args, row)
             post[f"succ_{mode[:3]}"] = f"{row[6]:.2f}"
+        torch.set_rng_state(rng)
         bar.set_postfix(**post)
 
     class _Progress(BaseCallback):
@@ -174,6 +190,8 @@ def _train(args, name: str, method: str, seed: int, eval_seeds: list[int], rows:
             if self.num_timesteps >= self.next_eval:
                 self.next_eval += args.eval_every
                 record(self.num_timesteps)
+                if args.stop_success is not None and rows[-1][6] >= args.stop_success:
+                    return False  # reached the target success rate: the run stops here
             return True
 
     with tqdm(total=args.budget, desc=f"{name} {method} s{seed}", unit="step", position=position,
@@ -187,6 +205,17 @@ def _train(args, name: str, method: str, seed: int, eval_seeds: list[int], rows:
         if args.norm_obs:
             venv.save(str(args.out / f"vecnormalize_{name}_{method}_s{seed}.pkl"))
     venv.close()
+
+
+def _append_partial(args, row: list) -> None:
+    """Append ``row`` to ``<out>/rl.partial.csv`` at once, so a run stopped midway keeps its evaluations."""
+    path = args.out / "rl.partial.csv"
+    new = not path.exists()
+    with open(path, "a", newline="") as fh:
+        w = csv.writer(fh)
+        if new:
+            w.writerow(_COLUMNS)
+        w.writerow(row)
 
 
 def _plot(rows: list, planner: dict[str, list], out: Path) -> list[Path]:
@@ -248,6 +277,8 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--eval-seed", type=int, default=1000, help="seed of the first evaluation episode")
     p.add_argument("--eval-mode", choices=EVAL_MODES + ("both",), default="deterministic",
                    help="PPO's mean action, or sampled actions (torch seeded with the episode's seed), or both")
+    p.add_argument("--stop-success", type=float, default=None,
+                   help="stop a run at the first evaluation whose success rate reaches this (e.g. 0.9)")
     p.add_argument("--save", action="store_true", help="save the final models (and VecNormalize) in --out")
     p.add_argument("--max-episode-steps", type=int, default=None, help="override the registered limit")
     p.add_argument("--threads", type=int, default=1, help="torch threads")
@@ -331,6 +362,7 @@ def main(argv: list[str] | None = None) -> int:
         episodes = evaluate(None, name, eval_seeds, max_episode_steps=args.max_episode_steps,
                             agent_factory=PlannerAgent)
         rows.append(_row(name, "planner", "-", 0, time.perf_counter() - t0, episodes))
+        _append_partial(args, rows[-1])
         for method in args.methods:
             for seed in args.seeds:
                 _train(args, name, method, seed, eval_seeds, rows, 0)
