@@ -138,6 +138,9 @@ class PlannerAgent:
     def __init__(self, env, *, gamma: float = 1.0, alpha: float = 100.0, method: str = "full",
                  online: bool | None = None, n_call: int = 3, t_call: float = 60.0, clock=None) -> None:
         self.env = env
+        if getattr(getattr(env, "unwrapped", env), "tracking", None) == "ldba":
+            raise ParameterError("PlannerAgent does not drive tracking='ldba' envs yet (it would never choose "
+                                 "the ε-jump, so it would get no accepting visits); use tracking='auto'")
         self.gamma = _check_gamma(gamma)
         self.alpha = _check_alpha(alpha)
         self.method = _check_method(method)

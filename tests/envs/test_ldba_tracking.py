@@ -258,7 +258,5 @@ def test_product_shaping_and_planner_agent_under_ldba():
     assert env.reset(seed=0)[1]["potential"] == plain.reset(seed=0)[1]["potential"] < 0
     obs, r, *_ = env.step({"move": np.zeros(2, np.float32), "jump": 0})
     assert np.isfinite(r)
-    agent = PlannerAgent(env)
-    agent.reset(obs, info)
-    with pytest.raises(InvalidActionError, match="ldba"):  # the planner does not choose jumps
-        env.step(agent.act(obs, info))
+    with pytest.raises(ParameterError, match="ldba"):  # the planner does not choose jumps yet
+        PlannerAgent(env)
