@@ -74,19 +74,23 @@ def _strip_metrics(params_json: str) -> str:
     return canonical_json(p)
 
 
-def test_parquet_export_or_a_clear_missing_dependency(tmp_path, capsys):
+def test_parquet_export_round_trips(tmp_path):
+    import pyarrow.parquet as pq   # in the dev extra (and the `parquet` extra)
+
     spec, db, out = write_spec(tmp_path), tmp_path / "s.sqlite", tmp_path / "rows.parquet"
-    try:
-        import pyarrow.parquet as pq
-    except ImportError:
-        pq = None
+    assert run_command(PROG, sweep.main, [str(spec), "--db", str(db), "--quiet", "--export", str(out)]) == 0
+    table = pq.read_table(out).to_pylist()
+    assert sorted(r["key"] for r in table) == sorted(r[0] for r in stored(db)) and len(table) == 8
+
+
+def test_parquet_export_without_pyarrow_is_refused_before_any_job(tmp_path, capsys, monkeypatch):
+    monkeypatch.setitem(sys.modules, "pyarrow", None)
+    monkeypatch.setitem(sys.modules, "pyarrow.parquet", None)
+    spec, db, out = write_spec(tmp_path), tmp_path / "s.sqlite", tmp_path / "rows.parquet"
     code = run_command(PROG, sweep.main, [str(spec), "--db", str(db), "--quiet", "--export", str(out)])
-    if pq is None:  # refused before any job ran
-        err = capsys.readouterr().err
-        assert code == 1 and err.count("\n") == 1 and "pip install pyarrow" in err and "MissingDependencyError" in err
-        assert not db.exists()
-    else:
-        assert code == 0 and pq.read_table(out).num_rows == 8
+    err = capsys.readouterr().err
+    assert code == 1 and err.count("\n") == 1 and "pip install pyarrow" in err and "MissingDependencyError" in err
+    assert not db.exists()
 
 
 def test_a_failed_job_is_stored_and_retried(tmp_path, monkeypatch):
