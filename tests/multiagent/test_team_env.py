@@ -260,7 +260,8 @@ def test_constructor_rejects_what_ltl_env_rejects_with_the_same_message(kwargs):
         LtlEnv("OfficeDeliver", **kwargs)
     with pytest.raises(ParameterError) as team:
         TeamEnv(_team("[]<>g", "[]<>g"), **kwargs)
-    assert str(team.value) == str(single.value)
+    # team envs have no LDBA tracking (docs/design.md, "Not built yet"): LtlEnv lists one option more
+    assert str(team.value) == str(single.value).replace(", 'ldba'", "")
 
 
 @pytest.mark.parametrize("max_cycles", [0, 1.7, "5", True])
