@@ -92,6 +92,8 @@ class LdbaTracker:
         self.ldba = ldba = to_ldba(buchi, max_states=max_states)
         self._delta = ldba.delta.tolist()  # plain lists: one index per step on the hot path
         self._jumps = [tuple(int(j) for j in js) for js in ldba.jumps]
+        # per state, the Büchi state each ε-candidate tracks (read by the env's info every step)
+        self._candidates = [tuple(min(ldba.tracked[j]) for j in js) for js in self._jumps]
         universal = buchi.universal
         self._verdicts = [Verdict(ldba.tracked[s], False, bool(ldba.tracked[s] & universal),
                                   bool(ldba.accepting[s]), s) for s in range(ldba.n_states)]
@@ -157,7 +159,7 @@ class LdbaTracker:
         v = self._current if verdict is None else verdict
         if v.violation:
             return ()
-        return tuple(min(self.ldba.tracked[j]) for j in self._jumps[v.index])
+        return self._candidates[v.index]
 
     def jump(self, k: int) -> bool:
         """Take the k-th ε-candidate of the current state (k ≥ 1); False (nothing changes) when

@@ -225,11 +225,6 @@ class TeamKnowledge:
         return sensed, self._talk(list(live), positions)
 
     # ------------------------------------------------------------------ sensing
-    def perceived(self, i: int, x: float, y: float) -> frozenset[str]:
-        """Regions meeting robot i's sensing disk at (x, y) (``knowledge.perceived_regions``)."""
-        d = self._distances(x, y)
-        return frozenset(self._region_names[k] for k in np.flatnonzero(d <= self._radii[i]).tolist())
-
     def _anchor_at(self, i: int, x: float, y: float, d: np.ndarray) -> frozenset[int]:
         """Robot i's seen regions from the distances ``d`` at (x, y); (x, y) becomes its anchor.
 
