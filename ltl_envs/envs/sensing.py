@@ -76,7 +76,7 @@ class RobotSensing:
                  sensing_radius: float, source: str = "") -> None:
         self.workspace = truth
         self.truth: Belief = Belief.from_workspace(truth, robot_radius)
-        self.initial: Belief = knowledge.belief(truth, robot_radius)
+        self.initial: Belief = knowledge.belief(truth, robot_radius, true_graph=self.truth)
         self.senses = knowledge.senses
         self.radius = float(sensing_radius)
         self.source = source

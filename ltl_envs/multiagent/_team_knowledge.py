@@ -24,12 +24,11 @@ from typing import Mapping, Sequence
 
 import numpy as np
 
-from ltl_envs.errors import UnknownNameError
 from ltl_envs.world.geometry import Circle
-from ltl_envs.world.knowledge import Belief, KnowledgeSpec, Reply, Request, Sense
+from ltl_envs.world.knowledge import Belief, Reply, Request, Sense
 from ltl_envs.world.workspace import Workspace
 
-__all__ = ["RegionDistances", "TeamKnowledge", "initial_belief"]
+__all__ = ["RegionDistances", "TeamKnowledge"]
 
 _ON_EDGE = 1e-9
 #: re-test at most this many regions one by one after a move; more: one numpy pass from a new anchor
@@ -120,19 +119,6 @@ class RegionDistances:
         for k, cx, cy, rad in self._disks:
             out[:, k] = np.maximum(np.hypot(points[:, 0] - cx, points[:, 1] - cy) - rad, 0.0)
         return out
-
-
-def initial_belief(workspace: Workspace, true_graph: Belief, spec: KnowledgeSpec, robot_radius: float,
-                   self_loop_weight: float = 0.0) -> Belief:
-    """``spec.belief(workspace, robot_radius, self_loop_weight)``, without rebuilding the workspace
-    when only labels differ (same geometry, so the same region graph as ``true_graph``)."""
-    if spec.walls is not None or spec.obstacles is not None:
-        return spec.belief(workspace, robot_radius, self_loop_weight)
-    unknown = set(spec.labels) - set(true_graph.regions)
-    if unknown:
-        raise UnknownNameError(f"knowledge names region(s) {sorted(unknown)}, which the workspace does not have")
-    labels = {r: spec.labels.get(r, true_graph.labels[r]) for r in true_graph.regions}
-    return Belief(labels, true_graph.edges, true_graph.centers, self_loop_weight)
 
 
 class TeamKnowledge:

@@ -466,7 +466,7 @@ class TeamEnv(WorldRendering, ParallelEnv):
 
     def _make_knowledge(self):
         """The sensing and communication state (:mod:`._team_knowledge`), built once per env."""
-        from ltl_envs.multiagent._team_knowledge import TeamKnowledge, initial_belief
+        from ltl_envs.multiagent._team_knowledge import TeamKnowledge
         from ltl_envs.world.knowledge import Belief
 
         sc = self.scenario
@@ -479,7 +479,7 @@ class TeamEnv(WorldRendering, ParallelEnv):
             if radius not in truths:
                 truths[radius] = Belief.from_workspace(ws, radius, sc.stay_weight)
             true_graphs.append(truths[radius])
-            initial.append(initial_belief(ws, truths[radius], r.knowledge, radius, sc.stay_weight))
+            initial.append(r.knowledge.belief(ws, radius, sc.stay_weight, true_graph=truths[radius]))
             senses.append((universe if r.knowledge.senses is None else r.knowledge.senses) - r.blind_to)
         return TeamKnowledge(ws, self.possible_agents, [r.spec.sensing_radius for r in sc.robots], senses,
                              [r.subscribed for r in sc.robots], initial, true_graphs,

@@ -244,13 +244,7 @@ class KnowledgeSpec:
         """True if the belief is the workspace itself (nothing unknown, nothing wrong)."""
         return self.walls is None and self.obstacles is None and not self.labels
 
-    def believed_workspace(self, truth: "Workspace") -> "Workspace":
-        """The workspace as the robot believes it (same regions and boundary)."""
-        from ltl_envs.world.geometry import Region
-        from ltl_envs.world.workspace import Workspace
-
-        if self.complete:
-            return truth
+    def _check_labels(self, truth: "Workspace") -> None:
         known = set(truth.propositions)
         for name, props in self.labels.items():
             if name not in truth.region_names:
@@ -260,14 +254,32 @@ class KnowledgeSpec:
             if unknown:  # sensing could never correct a proposition the workspace does not define
                 raise UnknownPropositionError(f"knowledge labels region {name!r} with {unknown[0]!r}, which the "
                                               f"workspace does not define{did_you_mean(unknown[0], known)}")
+
+    def believed_workspace(self, truth: "Workspace") -> "Workspace":
+        """The workspace as the robot believes it (same regions and boundary)."""
+        from ltl_envs.world.geometry import Region
+        from ltl_envs.world.workspace import Workspace
+
+        if self.complete:
+            return truth
+        self._check_labels(truth)
         regions = [Region(r.name, r.shape, self.labels.get(r.name, r.props)) for r in truth.regions]
         return Workspace(truth.bounds, regions, truth.walls if self.walls is None else self.walls,
                          truth.obstacles if self.obstacles is None else self.obstacles, truth.partition,
                          boundary=truth.boundary, extra_props=truth.extra_props | set(truth.propositions))
 
-    def belief(self, truth: "Workspace", robot_radius: float = 0.0, self_loop_weight: float = 0.0) -> Belief:
-        """The initial :class:`Belief` of a robot of this radius."""
-        return Belief.from_workspace(self.believed_workspace(truth), robot_radius, self_loop_weight)
+    def belief(self, truth: "Workspace", robot_radius: float = 0.0, self_loop_weight: float = 0.0, *,
+               true_graph: Belief | None = None) -> Belief:
+        """The initial :class:`Belief` of a robot of this radius.
+
+        ``true_graph``: the truth's :class:`Belief` for this radius, if already built; when only
+        labels differ the geometry is the truth's, so its passages are reused instead of building
+        the believed workspace's region graph again."""
+        if true_graph is None or self.walls is not None or self.obstacles is not None:
+            return Belief.from_workspace(self.believed_workspace(truth), robot_radius, self_loop_weight)
+        self._check_labels(truth)
+        labels = {r: self.labels.get(r, true_graph.labels[r]) for r in true_graph.regions}
+        return Belief(labels, true_graph.edges, true_graph.centers, self_loop_weight)
 
 
 def perceived_regions(workspace: "Workspace", position: Sequence[float], radius: float) -> tuple[str, ...]:
