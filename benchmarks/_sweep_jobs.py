@@ -269,7 +269,7 @@ def _train_ppo(env: dict, kwargs: dict, seed: int):
                 seed=int(seed), device="cpu", verbose=0)
     model.learn(total_timesteps=int(kw["budget"]))
     venv.close()
-    return model, rl.make_env(env["id"], "raw", max_episode_steps=steps)
+    return model, rl.evaluation_env(env["id"], kw["method"], max_episode_steps=steps)
 
 
 def run_job(params: dict) -> dict[str, Any]:

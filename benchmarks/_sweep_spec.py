@@ -427,8 +427,14 @@ def validate_spec(spec: Spec) -> None:
             for kw in _combos(a):
                 _check_names(kw, [], path, f"{where}.kwargs", "the random agent (seeded from the job's seed)")
         elif a["name"] == "ppo":
+            from benchmarks.rl import METHODS
+
             for kw in _combos(a):
                 _check_names(kw, list(PPO_KWARGS), path, f"{where}.kwargs", "the ppo agent")
+                method = kw.get("method", PPO_KWARGS["method"])
+                if method not in METHODS:
+                    raise SpecError(f"unknown ppo method {method!r}{did_you_mean(str(method), METHODS)} "
+                                    f"(one of {', '.join(METHODS)})", path, f"{where}.kwargs.method")
             if "team" in kinds:
                 raise SpecError("the ppo agent runs single-robot Gymnasium ids only (benchmarks.rl); "
                                 "the SPEC also has multi-robot envs", path, f"{where}.name")

@@ -95,6 +95,12 @@ def make_env(name: str, method: str = "raw", *, gamma: float = 0.99, max_episode
     return env
 
 
+def evaluation_env(name: str, method: str, *, max_episode_steps: int | None = None):
+    """The unshaped env a policy trained with ``method`` is scored on: ``tracking="ldba"`` for
+    ``"ldba"`` (its policies choose jumps, so its spaces differ), the raw env otherwise."""
+    return make_env(name, "ldba" if method == "ldba" else "raw", max_episode_steps=max_episode_steps)
+
+
 def evaluate(policy: Callable[[Any, dict], Any] | None, name: str, seeds: list[int], *,
              max_episode_steps: int | None = None, agent_factory=None, on_reset=None,
              method: str = "raw") -> list[dict]:
@@ -105,7 +111,7 @@ def evaluate(policy: Callable[[Any, dict], Any] | None, name: str, seeds: list[i
     returning an agent with ``reset(obs, info)`` / ``act(obs, info)``; ``on_reset(seed)`` runs before
     each episode (e.g. to seed a stochastic policy).
     """
-    env = make_env(name, "ldba" if method == "ldba" else "raw", max_episode_steps=max_episode_steps)
+    env = evaluation_env(name, method, max_episode_steps=max_episode_steps)
     out = []
     try:
         agent = agent_factory(env) if agent_factory is not None else None

@@ -92,3 +92,13 @@ def test_ppo_job_trains_and_is_reproducible():
     a, b = run_job(params), run_job(params)
     assert a["steps"] == 30.0 or a["is_success"] == 1.0
     assert {k: v for k, v in a.items() if k != "peak_mem_mb"} == {k: v for k, v in b.items() if k != "peak_mem_mb"}
+
+
+def test_an_ldba_ppo_job_is_scored_on_the_ldba_env():
+    """A policy trained with tracking="ldba" chooses jumps: it must be scored on the env it was
+    trained for (benchmarks.rl.evaluation_env), not the raw one whose spaces differ."""
+    params = {"env": {"id": "ltl_envs/Grid-v0", "kwargs": {"max_episode_steps": 30}},
+              "agent": {"name": "ppo", "kwargs": {"budget": 64, "n_steps": 32, "batch_size": 32, "method": "ldba"}},
+              "seed": 1, "episodes": 1}
+    out = run_job(params)
+    assert out["steps"] == 30.0 or out["is_success"] == 1.0

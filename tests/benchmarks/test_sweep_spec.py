@@ -76,6 +76,8 @@ def test_structural_errors_name_the_key(data, field, words):
      "did you mean 'n_steps'?"),
     (_with(envs=[{"id": "ltl_envs/Grid-v0", "kwargs": {"labels": "center"}}], agents=[{"name": "ppo"}]),
      "envs[0].kwargs.labels", "with the ppo agent"),
+    (_with(agents=[{"name": "ppo", "kwargs": {"method": "ldab"}}]), "agents[0].kwargs.method",
+     "unknown ppo method 'ldab'; did you mean 'ldba'?"),
 ])
 def test_unknown_names_and_bad_values_are_refused_before_running(data, field, words):
     spec = parse_spec(data, path="s.toml")
