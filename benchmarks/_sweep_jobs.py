@@ -272,6 +272,12 @@ def _train_ppo(env: dict, kwargs: dict, seed: int):
     return model, rl.evaluation_env(env["id"], kw["method"], max_episode_steps=steps)
 
 
+def peak_mem_mb() -> float:
+    """This process's peak resident memory so far, MB (``ru_maxrss``: KiB on Linux, bytes on macOS)."""
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return rss / (1024 * 1024) if sys.platform == "darwin" else rss / 1024
+
+
 def run_job(params: dict) -> dict[str, Any]:
     """The flat metrics of one job (module docstring); raises what the env or agent raises."""
     seed, episodes = int(params["seed"]), int(params["episodes"])
@@ -295,8 +301,7 @@ def run_job(params: dict) -> dict[str, Any]:
     for k in ("plan_cost", "cost_tau", "dist_phi", "product_states"):
         out[k] = _mean([f[k] for f in tracker.figures])
     out["plan_history"] = _plan_history(agent)
-    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    out["peak_mem_mb"] = rss / (1024 * 1024) if sys.platform == "darwin" else rss / 1024
+    out["peak_mem_mb"] = peak_mem_mb()
     wanted = params.get("metrics")
     if wanted:
         out = {k: out.get(k) for k in wanted}

@@ -224,7 +224,6 @@ def _single_case(name: str, steps: int, replans: int, seed: int, progress: bool,
     u = env.unwrapped
     sc = u.scenario
     ws = sc.workspace
-    robot = u.sim.robots[0] if getattr(u, "sim", None) is not None else sc.robot
     box: dict = {}
     clock_steps = [0]
 

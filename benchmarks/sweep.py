@@ -21,7 +21,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import resource
 import sys
 import time
 from pathlib import Path
@@ -86,11 +85,6 @@ def _validate_args(args: argparse.Namespace) -> None:
         check_address(args.address)
 
 
-def _peak_mb() -> float:
-    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    return rss / (1024 * 1024) if sys.platform == "darwin" else rss / 1024
-
-
 def run_sweep(spec_path: str | Path, *, db: str | Path = DEFAULT_DB, backend: str = "local",
               address: str | None = None, workers: int | None = None, force: bool = False,
               quiet: bool = True, retries: int = 2, lock_timeout: float = 10.0,
@@ -102,7 +96,7 @@ def run_sweep(spec_path: str | Path, *, db: str | Path = DEFAULT_DB, backend: st
     and the backend's own counters (``pool_restarts``/``worker_deaths``, or ``tasks``).
     """
     from benchmarks._sweep_backends import run_local, run_ray
-    from benchmarks._sweep_jobs import run_job
+    from benchmarks._sweep_jobs import peak_mem_mb, run_job
     from benchmarks._sweep_spec import code_version, expand, load_spec, validate_spec
     from benchmarks._sweep_store import Store
 
@@ -145,7 +139,7 @@ def run_sweep(spec_path: str | Path, *, db: str | Path = DEFAULT_DB, backend: st
             bar.close()
     summary.update(stats)
     summary["wall_s"] = time.perf_counter() - t0
-    summary["driver_peak_mb"] = _peak_mb()
+    summary["driver_peak_mb"] = peak_mem_mb()
     return summary
 
 
