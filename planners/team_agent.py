@@ -159,7 +159,7 @@ class TeamPlannerAgent:
         # the switch follows the env's region membership rule (team envs: the centre point)
         rule = getattr(getattr(u, "membership", None), "rule", "center")
         self._specs = {r.name: r.spec for r in u.scenario.robots}
-        self._ctl = {a: _controller(ws, self._specs[a], rule) for a in agents}
+        self._ctl = {a: RegionController(ws, self._specs[a], rule=rule) for a in agents}
         inside = {a: self._ctl[a].start(states[a]) >= 0 for a in agents}
         self._offline = offline
         self._cluster_of, self._members, self._runs = {}, [], {}
@@ -328,27 +328,6 @@ class TeamPlannerAgent:
                 move = ctl.move(states[a], self.node(a, k), self.node(a, t))
             out[a] = format_move(u.action_space(a), move)
         return {a: out[a] for a in live}
-
-
-#: (workspace id, radius, rule) -> a RegionController whose membership tables are shared (their
-#: set-up samples every polygon region: seconds per robot on the 57-region disk of aerial_ground_v0)
-_PROTOTYPES: dict = {}
-
-
-def _controller(ws, spec, rule: str) -> RegionController:
-    """A fresh :class:`RegionController` for ``spec``, its membership tables built once per radius."""
-    import copy
-
-    key = (id(ws), float(spec.radius), rule)
-    proto = _PROTOTYPES.get(key)
-    if proto is None or proto.workspace is not ws:
-        proto = _PROTOTYPES[key] = RegionController(ws, spec, rule=rule)
-    ctl = copy.copy(proto)
-    ctl.robot = spec
-    ctl.membership = copy.copy(proto.membership)
-    ctl.membership.current = [-1]
-    ctl.reset()
-    return ctl
 
 
 def _per_agent(name: str, value, agents: list, *, integer: bool) -> dict:
