@@ -13,9 +13,11 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
+from ltl_envs.envs.registration import ENV_METADATA
 from ltl_envs.envs.rendering import WorldRendering
 from ltl_envs.envs.validation import (INTEGER_KINDS, check_discrete, check_move, check_render_mode, check_reset_arguments,
-                                       check_render_size, check_substeps_needed, check_tracking, finite_number)
+                                       check_render_size, check_substeps_needed, check_tracking, finite_number,
+                                       check_episode_steps)
 from ltl_envs.envs.monitor import Monitor
 from ltl_envs.envs.progress import TaskProgress, TaskRewards
 from ltl_envs.envs.score import TaskScore, is_cosafe
@@ -215,12 +217,12 @@ class LtlEnv(WorldRendering, gymnasium.Env):
     At the last step of every episode ``info["episode_task"]`` holds the task score of
     :class:`~ltl_envs.envs.score.TaskScore` (prefix, suffix, ``task_cost`` = prefix + γ·suffix in
     steps and metres, violation, ``is_success``) and ``info["is_success"]`` its success flag
-    (co-safe task: satisfied; other tasks: an accepting visit and no violation). On truncation the
-    registered ``EpisodeTaskInfo`` wrapper adds them.
+    (co-safe task: satisfied; other tasks: an accepting visit and no violation), also at a truncation.
 
     - Termination: violation (S_t = ∅) or satisfaction (S_t holds a universal state).
-    - Truncation: only by the ``TimeLimit`` wrapper of registration (the scenario's
-      ``max_episode_steps``); the env itself always returns ``truncated=False``.
+    - Truncation: at ``max_episode_steps`` steps (registered ids: the loaded scenario's, or the
+      ``max_episode_steps`` given to ``gymnasium.make``; :mod:`ltl_envs.envs.registration`);
+      without a limit (``LtlEnv(...)`` built directly) ``truncated`` is always False.
 
     ## Arguments
 
@@ -250,6 +252,7 @@ class LtlEnv(WorldRendering, gymnasium.Env):
     | `sampler_kwargs`   | `None`           | the family's keywords (`{"depth": (1, 3)}`); only with a sampler name |
     | `task_obs`         | `"auto"`         | `obs["task"]`: `"reach_avoid"`, `"graph"`, `"tokens"` or None; `"auto"`: `"reach_avoid"` under a sampler, else None |
     | `task_obs_kwargs`  | `None`           | the encoder's caps (`steps`/`max_true`, `max_states`/`max_edges`, `max_len`) |
+    | `max_episode_steps`| `None`           | truncate after this many steps; `"scenario"`: the scenario's `max_episode_steps`; None: never (the registered ids pass the limit `gymnasium.make` resolved) |
 
     ``reset(options={"task": "F r3"})`` changes the task for that episode (translation cached); the
     task may be LTL text, a Formula or a TaskSpec, as for the constructor; it wins over a sampler
@@ -276,7 +279,7 @@ class LtlEnv(WorldRendering, gymnasium.Env):
     >>> env.close()
     """
 
-    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
+    metadata = ENV_METADATA
 
     def __init__(
         self,
@@ -305,6 +308,7 @@ class LtlEnv(WorldRendering, gymnasium.Env):
         sampler_kwargs: Mapping[str, Any] | None = None,
         task_obs: str | None = TASK_OBS_AUTO,
         task_obs_kwargs: Mapping[str, Any] | None = None,
+        max_episode_steps: int | str | None = None,
     ) -> None:
         # every argument is checked before anything is built, in the order of the signature's groups
         rewards = self._check_arguments(render_mode, dynamics, tracking, violation_reward,
@@ -316,6 +320,7 @@ class LtlEnv(WorldRendering, gymnasium.Env):
         self.substeps = check_substeps(substeps)
         self.scenario = sc = self._load(scenario, scenario_kwargs, dt, dynamics, task)
         self.render_mode = render_mode
+        self.max_episode_steps = check_episode_steps(max_episode_steps, sc.max_episode_steps)
         self.metadata = dict(self.metadata, render_fps=max(1, int(round(1.0 / self.dt))))
         self._compile_letters(sc)
         self.n_robots = len(sc.robots)
@@ -458,6 +463,20 @@ class LtlEnv(WorldRendering, gymnasium.Env):
         self._action_failed = False
         self._jump_failed = False
 
+    @property
+    def spec(self):
+        """The EnvSpec ``gymnasium.make`` set, with ``max_episode_steps`` the limit in force."""
+        spec = self._spec
+        if spec is not None and spec.max_episode_steps is None and self.max_episode_steps is not None:
+            spec = dataclasses.replace(spec, max_episode_steps=self.max_episode_steps)
+        return spec
+
+    @spec.setter
+    def spec(self, value) -> None:
+        self._spec = value
+
+    _spec = None
+
     # ------------------------------------------------------------------ rewards (TaskProgress holds them)
     def _reward(field: str, doc: str):  # noqa: N805 - a property factory used in the class body only
         """A reward attribute read from and written to ``self.progress.rewards`` (checked finite)."""
@@ -543,6 +562,7 @@ class LtlEnv(WorldRendering, gymnasium.Env):
         self.progress.reset(monitor, self._letter, self._positions(), cosafe=is_cosafe(buchi))
         self._action_failed = False
         self._jump_failed = False
+        self._elapsed = 0
         self._frames_reset()
         sensed = None if self._sensing is None else self._sensing.reset(self._positions()[0])
         info = self._get_info()
@@ -603,13 +623,16 @@ class LtlEnv(WorldRendering, gymnasium.Env):
         if self._n_jump:  # the ε-jump, before the step's letter is read
             self._jump_failed = bool(jump) and not self.monitor.jump(jump)
         reward, terminated = self.progress.advance(letter)  # termination and reward
+        self._elapsed += 1
+        limit = self.max_episode_steps
+        truncated = limit is not None and self._elapsed >= limit
         self._action_failed = failed
         self._frames_step()
         info = self._get_info()
         if self._sensing is not None:  # issue 11: the changes of the robot's sensed belief
             info["sensed"] = self._sensing.update(positions[0])
-        self.progress.record(info, positions, terminated)  # issue 10: the episode's task score
-        return self._get_obs(), reward, terminated, False, info
+        self.progress.record(info, positions, terminated or truncated)  # issue 10: the episode's task score
+        return self._get_obs(), reward, terminated, truncated, info
 
     def _split_jump(self, action: Any) -> tuple[Any, int]:
         """tracking="ldba": the action without its ``jump`` part (a move, or the move/action dict), and the jump."""

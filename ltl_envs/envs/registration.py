@@ -15,37 +15,41 @@ Ids
 
 Time limits follow the scenario
 -------------------------------
-No id has a fixed ``max_episode_steps``: a wrapper (:func:`scenario_time_limit`, the ids'
-``additional_wrappers``) puts a ``TimeLimit`` of the *loaded* scenario's ``max_episode_steps``
-around the env, so ``make(id, scenario=path)`` and ``make("ltl_envs/Grid-v0",
-scenario_kwargs={"n": 12})`` get their own scenario's limit. ``make(id, max_episode_steps=N)``
-overrides it (the wrapper then adds nothing); ``env.spec.max_episode_steps`` is the limit in force.
-To run without a limit pass a very large ``max_episode_steps`` (Gymnasium's ``-1`` cannot be
-told apart from "no argument" here).
+No id has a fixed ``max_episode_steps``: the env itself truncates at the *loaded* scenario's
+``max_episode_steps`` (``LtlEnv(max_episode_steps=...)``), so ``make(id, scenario=path)`` and
+``make("ltl_envs/Grid-v0", scenario_kwargs={"n": 12})`` get their own scenario's limit, and the
+truncating step carries ``info["episode_task"]`` and ``info["is_success"]`` as a terminating one
+does. ``make(id, max_episode_steps=N)`` overrides it; ``env.spec.max_episode_steps`` is the limit
+in force. To run without a limit pass a very large ``max_episode_steps`` (Gymnasium's ``-1``
+cannot be told apart from "no argument" here).
 
-Outside the ``TimeLimit`` every id has :class:`~ltl_envs.envs.score.EpisodeTaskInfo` (the last
-additional wrapper), so a truncated episode ends with ``info["episode_task"]`` and
-``info["is_success"]`` as a terminated one does; ``env.spec`` records it, so ``make(env.spec)``
-rebuilds the same stack.
+The limit is part of the env, not an ``additional_wrappers`` entry, because Gymnasium refuses
+``make_vec(..., vectorization_mode="vector_entry_point")`` for a spec with additional wrappers:
+every id's ``vector_entry_point`` is :class:`~ltl_envs.envs.vector.LtlVectorEnv`, which truncates
+the same way. Gymnasium's ``make`` keeps ``max_episode_steps`` for its own ``TimeLimit``, which it
+puts outside every wrapper and never passes to the entry point; :func:`make_env`, the entry point,
+therefore reads the limit ``make`` resolved (the caller's, else the spec's) from ``make``'s frame,
+so the env truncates on the same step as that ``TimeLimit`` and reports the task score there.
 """
 
 from __future__ import annotations
 
 import os
 import re
+import sys
 from typing import Any, Callable
 
 import gymnasium
-from gymnasium.envs.registration import WrapperSpec
 
-__all__ = ["ENTRY_POINT", "BUILTIN_ENVS", "GENERATOR_ENVS", "register_envs", "env_ids", "register_scenario",
-           "scenario_time_limit"]
+__all__ = ["ENTRY_POINT", "VECTOR_ENTRY_POINT", "ENV_METADATA", "BUILTIN_ENVS", "GENERATOR_ENVS", "register_envs",
+           "env_ids", "register_scenario", "make_env"]
 
-ENTRY_POINT = "ltl_envs.envs.ltl_env:LtlEnv"
-TIME_LIMIT = WrapperSpec(name="ScenarioTimeLimit", entry_point="ltl_envs.envs.registration:scenario_time_limit",
-                         kwargs={})
-#: outside the TimeLimit, so truncated episodes end with info["episode_task"] too (:mod:`.score`)
-EPISODE_TASK = WrapperSpec(name="EpisodeTaskInfo", entry_point="ltl_envs.envs.score:EpisodeTaskInfo", kwargs={})
+#: every id's entry point: :class:`~ltl_envs.envs.ltl_env.LtlEnv` with the time limit ``make`` resolved
+ENTRY_POINT = "ltl_envs.envs.registration:make_env"
+#: every id's ``vector_entry_point`` (``gymnasium.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")``)
+VECTOR_ENTRY_POINT = "ltl_envs.envs.vector.vector_env:LtlVectorEnv"
+#: :attr:`LtlEnv.metadata <ltl_envs.envs.ltl_env.LtlEnv.metadata>` (also the entry point's, which ``make`` reads)
+ENV_METADATA = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
 
 #: built-in scenario name -> default LtlEnv kwargs
 BUILTIN_ENVS: dict[str, dict] = {
@@ -72,21 +76,38 @@ GENERATOR_ENVS: dict[str, tuple[str, dict]] = {
 _NAME_RE = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
 
 
-def scenario_time_limit(env: gymnasium.Env) -> gymnasium.Env:
-    """``TimeLimit(env, scenario.max_episode_steps)``, unless ``env`` already has a TimeLimit
-    (the caller passed ``max_episode_steps``), which then stands."""
-    inner = env
-    while isinstance(inner, gymnasium.Wrapper):
-        if isinstance(inner, gymnasium.wrappers.TimeLimit):
-            return env
-        inner = inner.env
-    return gymnasium.wrappers.TimeLimit(env, int(env.unwrapped.scenario.max_episode_steps))
+def make_env(**kwargs: Any) -> gymnasium.Env:
+    """The ids' entry point: ``LtlEnv(**kwargs)`` truncating at the limit ``gymnasium.make`` resolved
+    (the caller's ``max_episode_steps``, else the spec's), else at the scenario's (module docstring).
+
+    A ``max_episode_steps`` in ``kwargs`` (``make_vec``'s vector path passes it so) wins."""
+    from ltl_envs.envs.ltl_env import LtlEnv
+
+    if kwargs.get("max_episode_steps") is None:
+        kwargs["max_episode_steps"] = _make_limit(sys._getframe(1)) or "scenario"
+    return LtlEnv(**kwargs)
+
+
+make_env.metadata = ENV_METADATA  # gymnasium.make reads the creator's render modes
+
+
+def _make_limit(frame) -> int | None:
+    """The time limit ``gymnasium.make`` applies, read from its frame (None when not called by it, or no limit)."""
+    from gymnasium.envs.registration import make
+
+    if frame is None or frame.f_code is not make.__code__:
+        return None
+    given = frame.f_locals.get("max_episode_steps")
+    if given is not None and given != -1:
+        return int(given)
+    spec = frame.f_locals.get("env_spec")
+    steps = getattr(spec, "max_episode_steps", None)
+    return None if steps is None else int(steps)
 
 
 def _register(name: str, kwargs: dict, max_episode_steps: int | None = None) -> None:
-    gymnasium.register(id=f"ltl_envs/{name}-v0", entry_point=ENTRY_POINT, kwargs=kwargs,
-                       max_episode_steps=max_episode_steps,
-                       additional_wrappers=(EPISODE_TASK,) if max_episode_steps else (TIME_LIMIT, EPISODE_TASK))
+    gymnasium.register(id=f"ltl_envs/{name}-v0", entry_point=ENTRY_POINT, vector_entry_point=VECTOR_ENTRY_POINT,
+                       kwargs=kwargs, max_episode_steps=max_episode_steps)
 
 
 def env_ids() -> tuple[str, ...]:

@@ -16,7 +16,8 @@ import numpy as np
 from ltl_envs.errors import InvalidActionError, ParameterError, did_you_mean
 
 __all__ = ["MAX_RENDER_SIDE", "INTEGER_KINDS", "finite_number", "check_render_mode", "check_render_size", "check_tracking",
-           "check_substeps_needed", "check_move", "check_discrete", "check_reset_arguments"]
+           "check_substeps_needed", "check_move", "check_discrete", "check_reset_arguments",
+           "check_episode_steps"]
 
 #: largest render frame side (pixels)
 MAX_RENDER_SIDE = 8192
@@ -135,3 +136,14 @@ def check_reset_arguments(seed: Any, options: Any, known: Sequence[str], *, unkn
 
         warnings.warn(message + "; they are not used", UserWarning, stacklevel=3)
     return {k: v for k, v in options.items() if k in known}
+
+
+def check_episode_steps(value: Any, scenario_steps: int) -> int | None:
+    """An env's ``max_episode_steps``: a positive integer, ``"scenario"`` (``scenario_steps``) or None (no limit)."""
+    if value is None:
+        return None
+    if isinstance(value, str) and value == "scenario":
+        return int(scenario_steps)
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise ParameterError(f"max_episode_steps must be a positive integer, 'scenario' or None, got {value!r:.80}")
+    return int(value)

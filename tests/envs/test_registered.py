@@ -12,7 +12,7 @@ from gymnasium.utils.env_checker import check_env
 
 import ltl_envs
 from ltl_envs.envs.checks import check_determinism
-from ltl_envs.envs.registration import BUILTIN_ENVS, ENTRY_POINT, GENERATOR_ENVS, env_ids
+from ltl_envs.envs.registration import BUILTIN_ENVS, ENTRY_POINT, GENERATOR_ENVS, VECTOR_ENTRY_POINT, env_ids
 from ltl_envs.errors import ParameterError, ScenarioError
 from ltl_envs.scenarios import builtin_names, grid_scenario, load_scenario, random_partition
 
@@ -40,6 +40,7 @@ def test_every_builtin_scenario_and_generator_is_registered():
     assert set(env_ids()) == {f"ltl_envs/{n}-v0" for n in [*builtin_names(), "Grid", "RandomPartition", "Scenario"]}
     for spec in SPECS:
         assert spec.entry_point == ENTRY_POINT  # a string: importing ltl_envs stays light
+        assert spec.vector_entry_point == VECTOR_ENTRY_POINT and spec.additional_wrappers == ()
 
 
 def _wrapper_names(env) -> list[str]:
@@ -66,8 +67,9 @@ def test_time_limit_is_the_scenarios(spec):
     env = gymnasium.make(spec.id)
     try:
         assert env.spec.max_episode_steps == expected
-        assert _wrapper_names(env) == ["EpisodeTaskInfo", "TimeLimit", "OrderEnforcing", "PassiveEnvChecker"]
-        assert isinstance(env.env, gymnasium.wrappers.TimeLimit) and env.env._max_episode_steps == expected
+        # the limit is the env's own (no additional wrappers, so make_vec's vector_entry_point works)
+        assert _wrapper_names(env) == ["OrderEnforcing", "PassiveEnvChecker"]
+        assert env.unwrapped.max_episode_steps == expected
     finally:
         env.close()
 
@@ -95,13 +97,14 @@ def test_time_limit_follows_another_scenario_and_grid_size(tmp_path):
     again = gymnasium.make(env.spec)
     assert again.spec.max_episode_steps == 7 and again.unwrapped.scenario.name == "Longer"
     assert _wrapper_names(again) == _wrapper_names(env)
-    assert _wrapper_names(again) == ["EpisodeTaskInfo", "TimeLimit", "OrderEnforcing", "PassiveEnvChecker"]
+    assert _wrapper_names(again) == ["TimeLimit", "OrderEnforcing", "PassiveEnvChecker"]
+    assert again.unwrapped.max_episode_steps == env.unwrapped.max_episode_steps == 7  # the env truncates there too
 
 
 @pytest.mark.parametrize("max_episode_steps", [None, 9])
 def test_truncated_episodes_end_with_the_task_score(tmp_path, max_episode_steps):
-    """EpisodeTaskInfo sits outside the TimeLimit, whichever sets the limit (the scenario's or the
-    caller's), so the truncating step carries info["episode_task"]; a rebuilt spec does too."""
+    """The env truncates at the limit in force, whichever sets it (the scenario's or the caller's),
+    so the truncating step carries info["episode_task"]; a rebuilt spec does too."""
     path = tmp_path / "short.toml"
     path.write_text(OFFICE.replace("3210", "6"))
     kwargs = {} if max_episode_steps is None else {"max_episode_steps": max_episode_steps}
