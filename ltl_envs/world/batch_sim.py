@@ -1,0 +1,228 @@
+"""N copies of a one-robot :class:`~ltl_envs.world.sim.Simulation` stepped as one pymunk space.
+
+The vector env (:mod:`ltl_envs.envs.vector`) keeps N independent worlds of the same workspace.
+They share ONE ``pymunk.Space``: one copy of the static geometry, N robot bodies whose shapes are
+all in the same ``ShapeFilter`` group, so robots never touch each other, only the walls and
+obstacles. Bodies are read and written with ``pymunk.batch`` into preallocated numpy buffers, and
+the contact projection of :meth:`Simulation._project <ltl_envs.world.sim.Simulation>` (remove the
+commanded velocity's component into a contact, push out of a penetration) runs in numpy over the
+arbiters ``pymunk.batch.get_space_arbiters`` reports. The projection is sequential over a body's
+contacts (each one sees the velocity the previous one left), so the few bodies with more than one
+contact are projected by the single simulation's own per-arbiter function in their own arbiter
+order; every other body gets the same arithmetic in numpy. Each robot's trajectory is therefore
+the one a :class:`Simulation` of that robot alone computes, to the last bit (tested against it).
+
+A reset teleports one robot (position, heading, zero velocity) and re-adds its shape, which drops
+the contacts cached at the old pose, as a fresh Simulation has none; the space is never rebuilt.
+"""
+
+from __future__ import annotations
+
+from typing import Sequence
+
+import numpy as np
+
+from ltl_envs.errors import ParameterError
+from ltl_envs.world.robot import RobotSpec
+from ltl_envs.world.sim import (_ROBOT_COLLISION_TYPE, COLLISION_SLOP, Simulation, check_dt, check_substeps,
+                                required_substeps)
+from ltl_envs.world.workspace import Workspace
+
+__all__ = ["BatchSimulation"]
+
+
+class BatchSimulation:
+    """``n`` one-robot worlds of ``workspace`` in one pymunk space (module docstring).
+
+    Parameters
+    ----------
+    workspace : Workspace
+    robot : RobotSpec
+        The robot of every world (dynamics, radius, speed limits); poses come from :meth:`teleport`.
+    n : int
+        Number of worlds.
+    dt, substeps :
+        As for :class:`~ltl_envs.world.sim.Simulation` (the substeps needed against tunnelling are
+        the same, since every robot is the same).
+    """
+
+    def __init__(self, workspace: Workspace, robot: RobotSpec, n: int, *, dt: float = 0.1, substeps: int = 1) -> None:
+        import pymunk
+        import pymunk.batch as pb
+
+        if isinstance(n, bool) or not isinstance(n, (int, np.integer)) or n < 1:
+            raise ParameterError(f"num_envs must be a positive integer, got {n!r}")
+        self.n = n = int(n)
+        self.dt = check_dt(dt)
+        self.substeps = max(check_substeps(substeps), required_substeps([robot], self.dt))
+        self.robot = robot
+        # one robot's Simulation builds the space and its static geometry exactly as the single env does
+        template = Simulation(workspace, [robot], dt=self.dt, substeps=self.substeps)
+        space = template.space
+        first = template._bodies[0]
+        space.remove(first, *first.shapes)  # the space keeps its static geometry only
+        group = pymunk.ShapeFilter(group=1)  # one group: robots never collide with each other
+        self._bodies, self._shapes = [], []
+        for _ in range(n):
+            body = pymunk.Body(1.0, float("inf"))
+            circle = pymunk.Circle(body, robot.radius)
+            circle.friction = 0.0
+            circle.elasticity = 0.0
+            circle.collision_type = _ROBOT_COLLISION_TYPE
+            circle.filter = group
+            space.add(body, circle)
+            self._bodies.append(body)
+            self._shapes.append(circle)
+        self.space = space
+        self._template = template
+        self._h = template._h
+        self._push = template._push
+        self._limit = np.array(robot.action_high, dtype=float)
+        self.unicycle = robot.dynamics == "unicycle"
+        # pymunk.batch buffers and layouts
+        self._pb = pb
+        B, A = pb.BodyFields, pb.ArbiterFields
+        self._read_fields = B.ANGLE | B.POSITION
+        self._write_fields = B.VELOCITY | (B.ANGULAR_VELOCITY if self.unicycle else B(0))
+        self._pose_fields = B.ANGLE | B.POSITION | B.VELOCITY | B.ANGULAR_VELOCITY
+        self._arb_fields = A.BODY_A_ID | A.BODY_B_ID | A.NORMAL | A.CONTACT_COUNT | A.DISTANCE_1 | A.DISTANCE_2
+        self._read_buf, self._arb_buf, self._write_buf = pb.Buffer(), pb.Buffer(), pb.Buffer()
+        ids = pb.Buffer()
+        pb.get_space_bodies(space, B.BODY_ID, ids)
+        native = np.frombuffer(ids.int_buf(), dtype=np.uintp).copy()
+        # records follow native order: the robots as added, then the static body (kept at rest)
+        if native[:n].tolist() != [b.id for b in self._bodies] or native[n:].tolist() != [space.static_body.id]:
+            raise RuntimeError("pymunk.batch's body records are not the robots in the order added, then the static body")
+        self._records = len(native)
+        self._write_all = np.zeros((self._records, 3 if self.unicycle else 2))
+        self._write = self._write_all[:n]
+        self._pose_all = np.zeros((self._records, 6))  # angle, x, y, vx, vy, ω
+        self._pose = self._pose_all[:n]
+        self._write_buf.set_float_buf(self._write_all)
+        native = native[:n]
+        order = np.argsort(native)
+        self._sorted_ids, self._sorted_env = native[order], order
+        self.heading = np.zeros(n)  # single integrators: the direction of the last motion
+        self.positions = np.zeros((n, 2))
+        self.angles = np.zeros(n)
+
+    # ------------------------------------------------------------------ poses
+    def teleport(self, mask: np.ndarray, poses: np.ndarray) -> None:
+        """Put the robots of ``mask`` at ``poses`` (k × 3: x, y, heading), at rest, without contacts."""
+        idx = np.flatnonzero(mask)
+        if not len(idx):
+            return
+        pose = self._pose
+        pose[:, 0] = self.angles
+        pose[:, 1:3] = self.positions
+        self._read_velocities()
+        pose[idx, 0] = poses[:, 2]
+        pose[idx, 1:3] = poses[:, :2]
+        pose[idx, 3:] = 0.0
+        buf = self._pb.Buffer()
+        buf.set_float_buf(self._pose_all)
+        self._pb.set_space_bodies(self.space, self._pose_fields, buf)
+        space = self.space
+        for i in idx.tolist():  # drop the contacts cached at the old pose (a fresh Simulation has none)
+            shape = self._shapes[i]
+            space.remove(shape)
+            space.add(shape)
+        self.heading[idx] = poses[:, 2]
+        self.positions[idx] = poses[:, :2]
+        self.angles[idx] = poses[:, 2]
+
+    def _read_velocities(self) -> None:
+        B = self._pb.BodyFields
+        buf = self._pb.Buffer()
+        self._pb.get_space_bodies(self.space, B.VELOCITY | B.ANGULAR_VELOCITY, buf)
+        self._pose[:, 3:] = np.frombuffer(buf.float_buf(), dtype=float).reshape(-1, 3)[:self.n]
+
+    def _read(self) -> None:
+        buf = self._read_buf
+        buf.clear()
+        self._pb.get_space_bodies(self.space, self._read_fields, buf)
+        rec = np.frombuffer(buf.float_buf(), dtype=float).reshape(-1, 3)[:self.n]
+        self.angles[:] = rec[:, 0]
+        self.positions[:] = rec[:, 1:]
+
+    def states(self) -> np.ndarray:
+        """A fresh ``(n, 3)`` array of x, y, heading (rad), as :meth:`Simulation.states`."""
+        out = np.empty((self.n, 3))
+        out[:, :2] = self.positions
+        out[:, 2] = self.angles if self.unicycle else self.heading
+        return out
+
+    # ------------------------------------------------------------------ stepping
+    def step(self, actions: np.ndarray, active: np.ndarray | None = None) -> None:
+        """One step of ``dt`` for every world: ``actions`` (n × 2, finite) clipped to the robot's
+        bounds; worlds outside ``active`` (a bool mask) get a zero command (they are not stepped by
+        the caller's episode logic; the caller teleports them afterwards)."""
+        h0, h1 = self._limit
+        u = np.empty((self.n, 2))
+        np.clip(actions[:, 0], -h0, h0, out=u[:, 0])
+        np.clip(actions[:, 1], -h1, h1, out=u[:, 1])
+        if active is not None:
+            u[~active] = 0.0
+        if not self.unicycle:
+            moving = (u[:, 0] != 0.0) | (u[:, 1] != 0.0)
+            if moving.any():
+                self.heading[moving] = np.arctan2(u[moving, 1], u[moving, 0])
+        write = self._write
+        for _ in range(self.substeps):
+            if self.unicycle:
+                th = self.angles
+                write[:, 0] = u[:, 0] * np.cos(th)
+                write[:, 1] = u[:, 0] * np.sin(th)
+                write[:, 2] = u[:, 1]
+            else:
+                write[:, :2] = u
+            self._project(write)
+            self._pb.set_space_bodies(self.space, self._write_fields, self._write_buf)
+            self.space.step(self._h)
+            self._read()
+
+    def _project(self, v: np.ndarray) -> None:
+        """:meth:`Simulation._project` for every body's contacts, in place on ``v`` (n × 2+)."""
+        buf = self._arb_buf
+        buf.clear()
+        self._pb.get_space_arbiters(self.space, self._arb_fields, buf)
+        ints = np.frombuffer(buf.int_buf(), dtype=np.uintp)
+        if not len(ints):
+            return
+        ints = ints.reshape(-1, 3)  # body a, body b, contact count
+        fl = np.frombuffer(buf.float_buf(), dtype=float).reshape(-1, 4)  # nx, ny, depth 1, depth 2
+        touching = ints[:, 2] > 0  # the space also lists arbiters without contacts, which no body iterates
+        if not touching.all():
+            ints, fl = ints[touching], fl[touching]
+            if not len(ints):
+                return
+        a_pos = np.searchsorted(self._sorted_ids, ints[:, 0])
+        a_pos[a_pos >= self.n] = 0
+        a_is_robot = self._sorted_ids[a_pos] == ints[:, 0]
+        b_pos = np.searchsorted(self._sorted_ids, ints[:, 1])
+        b_pos[b_pos >= self.n] = 0
+        env = np.where(a_is_robot, self._sorted_env[a_pos], self._sorted_env[b_pos])
+        sign = np.where(a_is_robot, 1.0, -1.0)  # the normal from this robot toward the other shape
+        counts = np.bincount(env, minlength=self.n)
+        single = counts[env] == 1
+        e = env[single]
+        nx = fl[single, 0] * sign[single]
+        ny = fl[single, 1] * sign[single]
+        vx, vy = v[e, 0], v[e, 1]
+        dot = vx * nx + vy * ny
+        press = dot > 0.0
+        if press.any():
+            depth1 = fl[single, 2]
+            depth2 = np.where(ints[single, 2] > 1, fl[single, 3], 0.0)
+            pen = np.minimum(np.minimum(depth1, 0.0), depth2)  # the single loop's running minimum from 0
+            d = dot + np.maximum(0.0, -pen - COLLISION_SLOP) * self._push
+            ep, dp = e[press], d[press]
+            v[ep, 0] = vx[press] - dp * nx[press]
+            v[ep, 1] = vy[press] - dp * ny[press]
+        many = np.flatnonzero(counts > 1)
+        if len(many):  # sequential over the body's own arbiters, in its own order: the single env's code
+            project = self._template._project
+            for i in many.tolist():
+                row = [float(v[i, 0]), float(v[i, 1])]
+                self._bodies[i].each_arbiter(project, row)
+                v[i, 0], v[i, 1] = row
