@@ -275,6 +275,14 @@ class Monitor:
         self._current = v
         return v
 
+    def successor(self, index: int, letter: int) -> Verdict:
+        """The verdict after reading ``letter`` (an int mask) from the tracker state interned as
+        ``index`` (0: the pre-initial Q_0, so ``successor(0, σ_0)`` is :meth:`reset`'s), without
+        moving the monitor: the same memo :meth:`advance` reads and fills (the vector env's tables
+        are filled from it, :mod:`ltl_envs.envs.vector`)."""
+        hit = self._next[index].get(letter)
+        return hit if hit is not None else self._transition(self._verdicts[index], letter)
+
     @property
     def verdict(self) -> Verdict:
         """The verdict of the last letter read (before :meth:`reset`: the pre-initial set Q_0)."""

@@ -45,7 +45,7 @@ from ltl_envs.envs.monitor import Verdict
 from ltl_envs.envs.score import TaskScore
 from ltl_envs.envs.validation import finite_number
 
-__all__ = ["TaskProgress", "TaskRewards"]
+__all__ = ["TaskProgress", "TaskRewards", "verdict_outcome", "verdict_arrays"]
 
 
 class TaskRewards(NamedTuple):
@@ -61,6 +61,31 @@ class TaskRewards(NamedTuple):
         """The rewards as the envs take them (``violation_reward`` ...), each checked finite."""
         return cls(finite_number(violation, "violation_reward"), finite_number(success, "success_reward"),
                    finite_number(accept, "accept_reward"), finite_number(step, "step_reward"))
+
+
+def verdict_outcome(rewards: TaskRewards, v: Verdict) -> tuple[float, bool]:
+    """A verdict's ``(reward, terminated)`` (module docstring): the one rule of both envs and the vector env's tables."""
+    if v.violation:
+        terminated, reward = True, rewards.violation
+    elif v.satisfied:
+        terminated, reward = True, rewards.success
+    elif v.accepting:
+        terminated, reward = False, rewards.accept
+    else:
+        terminated, reward = False, 0.0
+    return reward + rewards.step, terminated
+
+
+def verdict_arrays(v: Verdict, tracker: Any, size: int, one_hot: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    """A verdict's ``automaton`` and ``marks`` observation parts (int8 arrays of ``size``)."""
+    auto = np.zeros(size, dtype=np.int8)
+    if one_hot:  # the one-hot LDBA state (none at its rejecting sink)
+        auto[[v.index] if v.index >= 0 else []] = 1
+    else:
+        auto[list(v.states)] = 1
+    marks = np.zeros(size, dtype=np.int8)
+    marks[list(tracker.marks(v))] = 1
+    return auto, marks
 
 
 class TaskProgress:
@@ -106,18 +131,9 @@ class TaskProgress:
     def advance(self, letter: int) -> tuple[float, bool]:
         """Read σ_t: the step's ``(reward, terminated)``."""
         v = self.verdict = self.tracker.advance(letter)
-        r = self.rewards
-        if v.violation:
-            terminated, reward = True, r.violation
-        elif v.satisfied:
-            terminated, reward = True, r.success
-        elif v.accepting:
-            terminated, reward = False, r.accept
-        else:
-            terminated, reward = False, 0.0
         if v.accepting:
             self.accepting_visits += 1
-        return reward + r.step, terminated
+        return verdict_outcome(self.rewards, v)
 
     # ------------------------------------------------------------------ what the agent is told
     def _entry(self) -> tuple[np.ndarray, np.ndarray, tuple]:
@@ -126,13 +142,7 @@ class TaskProgress:
         key = (id(self.tracker), v.index)
         hit = self._entries.get(key)
         if hit is None:
-            auto = np.zeros(self.size, dtype=np.int8)
-            if self.one_hot:  # the one-hot LDBA state (none at its rejecting sink)
-                auto[[v.index] if v.index >= 0 else []] = 1
-            else:
-                auto[list(v.states)] = 1
-            marks = np.zeros(self.size, dtype=np.int8)
-            marks[list(self.tracker.marks(v))] = 1
+            auto, marks = verdict_arrays(v, self.tracker, self.size, self.one_hot)
             hit = (auto, marks, tuple(sorted(v.states)))
             self._entries[key] = hit
         return hit

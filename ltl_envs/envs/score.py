@@ -44,7 +44,7 @@ from typing import Any
 import gymnasium
 import numpy as np
 
-__all__ = ["TaskScore", "EpisodeTaskInfo", "is_cosafe"]
+__all__ = ["TaskScore", "ScoreArrays", "EpisodeTaskInfo", "is_cosafe", "score_summary"]
 
 _COSAFE: dict[str, bool] = {}
 
@@ -90,9 +90,10 @@ class TaskScore:
         self._pos = None if position is None else _as_positions(position)
         self._steps = 0
         self._dist = 0.0
-        self._events: list[tuple[int, float]] = []  # (step, metres travelled so far)
+        self._n = 0  # accepting events, and the (step, metres so far) of the first and the last
+        self._first = self._last = (0, 0.0)
         self._violation = False
-        self._satisfied_at: int | None = None
+        self._satisfied = False
 
     def record(self, info: dict, position: Any) -> None:
         """One env step: the env's ``info`` and the position(s) after the step."""
@@ -104,10 +105,13 @@ class TaskScore:
         if info.get("violation", False):
             self._violation = True
         satisfied = bool(info.get("satisfied", False))
-        if satisfied and self._satisfied_at is None:
-            self._satisfied_at = self._steps
+        if satisfied:
+            self._satisfied = True
         if info.get("accepting", False) or satisfied:
-            self._events.append((self._steps, self._dist))
+            self._last = (self._steps, self._dist)
+            if not self._n:
+                self._first = self._last
+            self._n += 1
 
     @property
     def steps(self) -> int:
@@ -115,39 +119,96 @@ class TaskScore:
 
     def summary(self) -> dict[str, Any]:
         """The episode's score so far (module docstring for the fields)."""
-        ev = self._events
-        n = len(ev)
-        first = ev[0][0] if n else None
-        prefix_m = ev[0][1] if n else None
-        satisfied = self._satisfied_at is not None
-        if satisfied:
-            suffix_steps, suffix_m = 0.0, 0.0
-        elif n >= 2:
-            suffix_steps = (ev[-1][0] - ev[0][0]) / (n - 1)
-            suffix_m = (ev[-1][1] - ev[0][1]) / (n - 1)
-        else:
-            suffix_steps = suffix_m = None
-        g = self.gamma
-        cost_steps = None if first is None or suffix_steps is None else first + g * suffix_steps
-        cost_m = None if prefix_m is None or suffix_m is None else prefix_m + g * suffix_m
-        if self.cosafe:
-            success = satisfied
-        else:
-            success = satisfied or (n >= 1 and not self._violation)
-        return {
-            "steps": self._steps,
-            "first_accept_step": first,
-            "suffix_steps": suffix_steps,
-            "prefix_m": prefix_m,
-            "suffix_m": suffix_m,
-            "task_cost_steps": cost_steps,
-            "task_cost_m": cost_m,
-            "gamma": g,
-            "accepting_visits": n,
-            "violation": self._violation,
-            "satisfied": satisfied,
-            "is_success": bool(success),
-        }
+        return score_summary(self._steps, self._n, self._first, self._last, self._violation, self._satisfied,
+                             self.gamma, self.cosafe)
+
+
+def score_summary(steps: int, n: int, first: tuple[int, float], last: tuple[int, float], violation: bool,
+                  satisfied: bool, gamma: float, cosafe: bool) -> dict[str, Any]:
+    """The summary of an episode's score (module docstring) from its counters: ``n`` accepting
+    events, the first and the last as (step, metres travelled by then); one rule for
+    :class:`TaskScore` and :class:`ScoreArrays`."""
+    if n:
+        first_step, prefix_m = int(first[0]), float(first[1])
+    else:
+        first_step = prefix_m = None
+    if satisfied:
+        suffix_steps, suffix_m = 0.0, 0.0
+    elif n >= 2:
+        suffix_steps = (int(last[0]) - int(first[0])) / (n - 1)
+        suffix_m = (float(last[1]) - float(first[1])) / (n - 1)
+    else:
+        suffix_steps = suffix_m = None
+    cost_steps = None if first_step is None or suffix_steps is None else first_step + gamma * suffix_steps
+    cost_m = None if prefix_m is None or suffix_m is None else prefix_m + gamma * suffix_m
+    success = satisfied if cosafe else (satisfied or (n >= 1 and not violation))
+    return {
+        "steps": int(steps),
+        "first_accept_step": first_step,
+        "suffix_steps": suffix_steps,
+        "prefix_m": prefix_m,
+        "suffix_m": suffix_m,
+        "task_cost_steps": cost_steps,
+        "task_cost_m": cost_m,
+        "gamma": gamma,
+        "accepting_visits": int(n),
+        "violation": bool(violation),
+        "satisfied": bool(satisfied),
+        "is_success": bool(success),
+    }
+
+
+class ScoreArrays:
+    """:class:`TaskScore` of ``n`` one-robot episodes at once, as arrays (the vector env's).
+
+    The same counters and the same arithmetic as :class:`TaskScore` (metres as
+    ``sqrt(dx² + dy²)`` summed step by step, in the same order), and the same
+    :func:`score_summary`, so an episode's summary is identical to the single env's.
+    """
+
+    def __init__(self, n: int, gamma: float = 1.0) -> None:
+        self.gamma = float(gamma)
+        self.pos = np.zeros((n, 2))
+        self.steps = np.zeros(n, dtype=np.int64)
+        self.dist = np.zeros(n)
+        self.n = np.zeros(n, dtype=np.int64)
+        self.first_step = np.zeros(n, dtype=np.int64)
+        self.first_dist = np.zeros(n)
+        self.last_step = np.zeros(n, dtype=np.int64)
+        self.last_dist = np.zeros(n)
+        self.violation = np.zeros(n, dtype=bool)
+        self.satisfied = np.zeros(n, dtype=bool)
+
+    def reset(self, mask: np.ndarray, positions: np.ndarray) -> None:
+        """Start the episodes of ``mask`` at ``positions`` (k × 2)."""
+        self.pos[mask] = positions
+        for a in (self.steps, self.dist, self.n, self.first_step, self.first_dist, self.last_step, self.last_dist,
+                  self.violation, self.satisfied):
+            a[mask] = 0
+
+    def record(self, mask: np.ndarray, positions: np.ndarray, violation: np.ndarray, satisfied: np.ndarray,
+               accepting: np.ndarray) -> None:
+        """One step of the episodes of ``mask``: positions after it (n × 2) and the verdict flags (n,)."""
+        d = positions[mask] - self.pos[mask]
+        self.dist[mask] += np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1])
+        self.pos[mask] = positions[mask]
+        self.steps[mask] += 1
+        self.violation |= violation & mask
+        self.satisfied |= satisfied & mask
+        event = mask & (accepting | satisfied)
+        if event.any():
+            new = event & (self.n == 0)
+            self.first_step[new] = self.steps[new]
+            self.first_dist[new] = self.dist[new]
+            self.last_step[event] = self.steps[event]
+            self.last_dist[event] = self.dist[event]
+            self.n[event] += 1
+
+    def summary(self, i: int, cosafe: bool) -> dict[str, Any]:
+        """Episode ``i``'s :func:`score_summary`."""
+        return score_summary(self.steps[i], self.n[i], (self.first_step[i], self.first_dist[i]),
+                             (self.last_step[i], self.last_dist[i]), self.violation[i], self.satisfied[i],
+                             self.gamma, cosafe)
 
 
 class EpisodeTaskInfo(gymnasium.Wrapper, gymnasium.utils.RecordConstructorArgs):
@@ -186,7 +247,8 @@ def _as_positions(position: Any) -> tuple[float, float] | np.ndarray:
 
 def _travelled(a: tuple[float, float] | np.ndarray, b: tuple[float, float] | np.ndarray) -> float:
     """Metres between two position records of :func:`_as_positions` (summed over robots)."""
-    if isinstance(a, tuple) and isinstance(b, tuple):
-        return math.hypot(b[0] - a[0], b[1] - a[1])
+    if isinstance(a, tuple) and isinstance(b, tuple):  # sqrt, not hypot: ScoreArrays computes the same bits
+        dx, dy = b[0] - a[0], b[1] - a[1]
+        return math.sqrt(dx * dx + dy * dy)
     d = np.asarray(b, dtype=float).reshape(-1, 2) - np.asarray(a, dtype=float).reshape(-1, 2)
     return float(np.sqrt((d * d).sum(axis=1)).sum())

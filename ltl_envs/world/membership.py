@@ -50,7 +50,7 @@ from ltl_envs.errors import ParameterError
 from ltl_envs.world.geometry import Circle, Rect, segment_distance_many
 from ltl_envs.world.workspace import Workspace
 
-__all__ = ["RegionMembership", "RULES", "region_depth", "inradius"]
+__all__ = ["RegionMembership", "RULES", "region_depth", "region_depth_many", "inradius"]
 
 #: membership rules (module docstring)
 RULES = ("footprint", "center")
@@ -65,12 +65,27 @@ def region_depth(shape, x: float, y: float) -> float:
             return inner
         dx = max(shape.xmin - x, x - shape.xmax, 0.0)
         dy = max(shape.ymin - y, y - shape.ymax, 0.0)
-        return -math.hypot(dx, dy)
+        return -math.sqrt(dx * dx + dy * dy)  # sqrt, not hypot: region_depth_many computes the same bits
     if isinstance(shape, Circle):
-        return shape.radius - math.hypot(x - shape.center[0], y - shape.center[1])
+        dx, dy = x - shape.center[0], y - shape.center[1]
+        return shape.radius - math.sqrt(dx * dx + dy * dy)
     p = np.array([[x, y]])
     edge = min(float(segment_distance_many(p, a, b)[0]) for a, b in shape.edges())
     return edge if shape.contains(x, y) else -edge
+
+
+def region_depth_many(shape, points: np.ndarray) -> np.ndarray:
+    """:func:`region_depth` at each row of ``points`` (k × 2), bit for bit (polygons: per point)."""
+    x, y = points[:, 0], points[:, 1]
+    if isinstance(shape, Rect):
+        inner = np.minimum(np.minimum(x - shape.xmin, shape.xmax - x), np.minimum(y - shape.ymin, shape.ymax - y))
+        dx = np.maximum(np.maximum(shape.xmin - x, x - shape.xmax), 0.0)
+        dy = np.maximum(np.maximum(shape.ymin - y, y - shape.ymax), 0.0)
+        return np.where(inner >= 0.0, inner, -np.sqrt(dx * dx + dy * dy))
+    if isinstance(shape, Circle):
+        dx, dy = x - shape.center[0], y - shape.center[1]
+        return shape.radius - np.sqrt(dx * dx + dy * dy)
+    return np.array([region_depth(shape, float(a), float(b)) for a, b in zip(x.tolist(), y.tolist())])
 
 
 @functools.lru_cache(maxsize=4096)   # shapes are immutable; every robot's membership asks again
@@ -118,6 +133,7 @@ class RegionMembership:
         self.enter_radius = tuple(tuple(min(r, h) for h in half_in) for r in self.radii)
         self._shapes = [reg.shape for reg in workspace.regions]
         self._partition = workspace.partition
+        self._numpy_regions = all(isinstance(sh, (Rect, Circle)) for sh in self._shapes)
         self.current: list[int] = [-1] * len(self.radii)
 
     def _fresh(self, i: int, x: float, y: float) -> int:
@@ -136,8 +152,67 @@ class RegionMembership:
             self.current = [self._fresh(i, float(p[0]), float(p[1])) for i, p in enumerate(positions)]
         return self.current
 
+    # ---- the batched rule: many robots of the same radius (the vector env's worlds), numpy arrays
+    def regions_many(self, points: np.ndarray) -> np.ndarray:
+        """:meth:`Workspace.region_at` at each row of ``points`` (k × 2): numpy for rectangles and
+        disks, the scalar lookup per point when the workspace has polygons."""
+        if self._numpy_regions:
+            return self.workspace.regions_at_many(points)
+        at = self.workspace.region_at
+        return np.array([at(a, b) for a, b in points.tolist()], dtype=np.int64)
+
+    def _depth_many(self, regions: np.ndarray, points: np.ndarray) -> np.ndarray:
+        """region_depth of region ``regions[j]`` at ``points[j]`` (regions >= 0)."""
+        out = np.empty(len(regions))
+        for k in np.unique(regions).tolist():
+            sel = regions == k
+            out[sel] = region_depth_many(self._shapes[k], points[sel])
+        return out
+
+    def reset_many(self, points: np.ndarray, robot: int = 0) -> np.ndarray:
+        """:meth:`reset` of many robots of robot ``robot``'s radius at ``points`` (k × 2): their regions."""
+        c = self.regions_many(points)
+        if self.rule == "center" or self._partition:
+            return c
+        out = np.full(len(c), -1, dtype=np.int64)
+        inside = np.flatnonzero(c >= 0)
+        if len(inside):
+            enter = np.array(self.enter_radius[robot])[c[inside]]
+            ok = self._depth_many(c[inside], points[inside]) >= enter
+            out[inside[ok]] = c[inside[ok]]
+        return out
+
+    def update_many(self, points: np.ndarray, current: np.ndarray, robot: int = 0) -> np.ndarray:
+        """:meth:`update` of many robots of robot ``robot``'s radius: their new regions, from
+        ``current`` (k,) and the new ``points`` (k × 2); the same rule, in numpy (tested equal)."""
+        c = self.regions_many(points)
+        if self.rule == "center":
+            return c
+        k = current
+        out = k.copy()
+        enter_radius = np.array(self.enter_radius[robot])
+        cand = np.flatnonzero((c >= 0) & (c != k))
+        entered = np.zeros(len(c), dtype=bool)
+        if len(cand):  # rule 1: the footprint is wholly inside c
+            ok = self._depth_many(c[cand], points[cand]) >= enter_radius[c[cand]]
+            entered[cand[ok]] = True
+        rest = np.flatnonzero(~entered)
+        leave = np.zeros(len(c), dtype=bool)
+        if len(rest):  # rule 2: wholly outside k (or in free space)
+            free = k[rest] < 0
+            leave[rest[free]] = True
+            held = rest[~free]
+            if len(held):
+                leave[held] = self._depth_many(k[held], points[held]) <= -self.radii[robot]
+        out[entered] = c[entered]
+        out[leave] = c[leave] if self._partition else -1
+        return out
+
     def update(self, positions) -> list[int]:
-        """Advance every robot to its new position; returns :attr:`current` (updated in place)."""
+        """Advance every robot to its new position; returns :attr:`current` (updated in place).
+
+        The single env's scalar fast path of :meth:`update_many` (a few numpy calls on one row cost
+        more than this loop): the same rule and arithmetic, tested equal on random walks."""
         at = self.workspace.region_at
         cur = self.current
         if self.rule == "center":

@@ -1,0 +1,375 @@
+"""N single-robot LTL envs as one Gymnasium vector env, stepped in one batched call.
+
+``gymnasium.make_vec("ltl_envs/X-v0", num_envs=N, vectorization_mode="vector_entry_point", **kwargs)``
+builds an :class:`LtlVectorEnv`: the same episodes as N ``gymnasium.make("ltl_envs/X-v0", **kwargs)``
+envs reset with seeds s, s+1, …, s+N−1, through autoresets (tested against Gymnasium's
+``SyncVectorEnv`` of the single env).
+
+The batched kernel (``env.batched`` is True)
+-------------------------------------------
+For a one-robot scenario with a fixed task, no action model, no sensing and subset or breakpoint
+tracking (every built-in id's default, and ``task=``, ``dynamics=``, ``labels=``, ``tracking=``
+"subset"/"breakpoint"/"auto"), one :meth:`LtlVectorEnv.step` is a handful of numpy calls over
+all N worlds, with nothing per env in Python:
+
+- physics: :class:`~ltl_envs.world.batch_sim.BatchSimulation` (robots in shared pymunk spaces,
+  ``pymunk.batch`` reads and writes, the contact projection in numpy);
+- labels: :meth:`RegionMembership.update_many <ltl_envs.world.membership.RegionMembership.update_many>`,
+  the footprint-hysteresis rule in numpy;
+- task: :class:`~ltl_envs.envs.vector.verdicts.VerdictTable`, integer tables (verdict × letter →
+  verdict, and per verdict the reward, termination, ``automaton``/``marks`` rows) filled lazily
+  from the single env's own :class:`~ltl_envs.envs.monitor.Monitor`;
+- task score: :class:`~ltl_envs.envs.score.ScoreArrays` (its summary is the single env's rule).
+
+Python runs per env only where an episode starts or ends (a start pose sampled from that env's
+generator by :func:`~ltl_envs.world.start.sample_starts`, as the single env does; the
+``episode_task`` summary).
+
+The fallback (``env.batched`` is False)
+---------------------------------------
+Every other configuration (action models such as PickDrop's, ``tracking="ldba"``, sensing
+envs, task samplers, ``observe_belief``, several robots, ``reset(options={"task": ...})``)
+steps N single-env kernels through Gymnasium's own ``SyncVectorEnv``: the same API and results,
+at the single env's speed. :attr:`LtlVectorEnv.batched` and :attr:`LtlVectorEnv.fallback_reason`
+say which path is in use.
+
+Conventions
+-----------
+- ``autoreset_mode`` (keyword; ``metadata["autoreset_mode"]``): Gymnasium's NextStep (default),
+  SameStep (``info["final_obs"]``/``info["final_info"]``) or Disabled (reset ended envs with
+  ``reset(options={"reset_mask": mask})``).
+- ``info``: a dict of arrays with ``_key`` masks, as ``SyncVectorEnv`` builds it. The batched
+  kernel gives the single env's per-step scalar keys (``violation``, ``satisfied``,
+  ``accepting``, ``accepting_visits``, ``exact``, ``action_failed``, ``task``), not the set-valued
+  ``label`` and ``automaton_states`` (the observation has both); ``episode_task`` and
+  ``is_success`` at episode ends, masked.
+- ``reset(seed=s)``: env i is seeded s + i (a list gives one seed per env).
+- ``render()`` draws env 0; ``close()`` frees the spaces.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import gymnasium
+import numpy as np
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from ltl_envs.envs.ltl_env import LtlEnv
+from ltl_envs.envs.score import ScoreArrays, is_cosafe
+from ltl_envs.envs.validation import check_move
+from ltl_envs.envs.vector.verdicts import VerdictTable
+from ltl_envs.errors import InvalidActionError, ParameterError
+
+__all__ = ["LtlVectorEnv", "DEFAULT_SHARD"]
+
+#: robots per pymunk space in the batched kernel (measured: :mod:`ltl_envs.world.batch_sim`)
+DEFAULT_SHARD = 256
+_TWO_PI = 2.0 * math.pi
+_MODES = {m.value: m for m in AutoresetMode}
+
+
+def _autoreset_mode(mode: Any) -> AutoresetMode:
+    if isinstance(mode, AutoresetMode):
+        return mode
+    if isinstance(mode, str) and mode in _MODES:
+        return _MODES[mode]
+    raise ParameterError(f"autoreset_mode must be a gymnasium.vector.AutoresetMode or one of {sorted(_MODES)}, "
+                         f"got {mode!r:.80}")
+
+
+class LtlVectorEnv(VectorEnv):
+    """``num_envs`` copies of :class:`~ltl_envs.envs.ltl_env.LtlEnv` (module docstring).
+
+    Parameters
+    ----------
+    num_envs : int
+    autoreset_mode : AutoresetMode or str
+        ``"NextStep"`` (default), ``"SameStep"`` or ``"Disabled"``.
+    max_episode_steps : int, optional
+        The time limit; default the scenario's (as the registered ids).
+    shard_size : int
+        Robots per pymunk space in the batched kernel.
+    **env_kwargs
+        The single env's arguments (``scenario=``, ``task=``, ``dynamics=``, ...).
+
+    Examples
+    --------
+    >>> import gymnasium, numpy as np, ltl_envs
+    >>> envs = gymnasium.make_vec("ltl_envs/OfficeDeliver-v0", num_envs=4, vectorization_mode="vector_entry_point")
+    >>> envs.unwrapped.batched, envs.single_action_space.shape, envs.action_space.shape
+    (True, (2,), (4, 2))
+    >>> obs, info = envs.reset(seed=0)
+    >>> obs["state"].shape, info["violation"].tolist()
+    ((4, 3), [False, False, False, False])
+    >>> obs, reward, terminated, truncated, info = envs.step(np.zeros((4, 2), np.float32))
+    >>> reward.tolist(), terminated.tolist()
+    ([0.0, 0.0, 0.0, 0.0], [False, False, False, False])
+    >>> envs.close()
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "autoreset_mode": AutoresetMode.NEXT_STEP}
+
+    def __init__(self, num_envs: int = 1, *, autoreset_mode: Any = AutoresetMode.NEXT_STEP,
+                 max_episode_steps: int | None = None, shard_size: int = DEFAULT_SHARD, **env_kwargs: Any) -> None:
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise ParameterError(f"num_envs must be a positive integer, got {num_envs!r}")
+        if isinstance(shard_size, bool) or not isinstance(shard_size, (int, np.integer)) or shard_size < 1:
+            raise ParameterError(f"shard_size must be a positive integer, got {shard_size!r}")
+        self.num_envs = n = int(num_envs)
+        self.autoreset_mode = _autoreset_mode(autoreset_mode)
+        self.metadata = dict(self.metadata, autoreset_mode=self.autoreset_mode)
+        limit = "scenario" if max_episode_steps is None else max_episode_steps
+        self._env_kwargs = dict(env_kwargs, max_episode_steps=limit)
+        self.render_mode = env_kwargs.get("render_mode")
+        kernel = LtlEnv(**self._env_kwargs)  # the single env: spaces, scenario, task, monitor, letters
+        self.kernel = kernel
+        self.single_observation_space = kernel.observation_space
+        self.single_action_space = kernel.action_space
+        self.observation_space = batch_space(self.single_observation_space, n)
+        self.action_space = batch_space(self.single_action_space, n)
+        self.max_episode_steps = kernel.max_episode_steps
+        self.fallback_reason = self._fallback_reason(kernel)
+        self.batched = self.fallback_reason is None
+        self._renderer = None
+        if self.batched:
+            self._build(int(shard_size))
+        else:
+            kwargs = self._env_kwargs
+            self._sync = gymnasium.vector.SyncVectorEnv([lambda: LtlEnv(**kwargs) for _ in range(n)],
+                                                        autoreset_mode=self.autoreset_mode)
+        self._ready = False
+
+    @staticmethod
+    def _fallback_reason(env: LtlEnv) -> str | None:
+        """Why ``env``'s configuration is stepped by single-env kernels, or None when it is batched."""
+        if env.n_robots != 1:
+            return f"{env.n_robots} robots"
+        if env._actions:
+            return "an action model"
+        if env.tracking == "ldba":
+            return "tracking='ldba'"
+        if env._sensing is not None:
+            return "sensing"
+        if env.tasks.sampler is not None or env.tasks.space is not None:
+            return "a task sampler / task observation"
+        return None
+
+    # ------------------------------------------------------------------ batched kernel: construction
+    def _build(self, shard: int) -> None:
+        from ltl_envs.world.batch_sim import BatchSimulation
+
+        k, n = self.kernel, self.num_envs
+        sc = k.scenario
+        self._robot = sc.robots[0]
+        self._shards = [(lo, min(n, lo + shard)) for lo in range(0, n, shard)]
+        self._sims = [BatchSimulation(sc.workspace, self._robot, hi - lo, dt=k.dt, substeps=k.substeps)
+                      for lo, hi in self._shards]
+        # letters by region column: 0 = free space, 1 + k = region k (no actions: the internal state is fixed)
+        masks = k._region_masks
+        self._col_letters = [masks[-1] | k._initial_internal] + [m | k._initial_internal for m in masks[:-1]]
+        n_props = len(k.propositions)
+        self._label_rows = np.array([[(x >> i) & 1 for i in range(n_props)] for x in self._col_letters],
+                                    dtype=np.int8).reshape(len(self._col_letters), n_props)
+        self._table = VerdictTable(k.monitor, self._col_letters, k.progress.rewards, k.automaton_size)
+        self._cosafe = is_cosafe(k.buchi)
+        self._exact = k.monitor.exact
+        self._task_text = k.tasks.current.text
+        self._score = ScoreArrays(n, k.task_score.gamma)
+        self._rngs: list[np.random.Generator | None] = [None] * n
+        self._region = np.full(n, -1, dtype=np.int64)
+        self._verdict = np.zeros(n, dtype=np.int64)
+        self._visits = np.zeros(n, dtype=np.int64)
+        self._elapsed = np.zeros(n, dtype=np.int64)
+        self._pending = np.zeros(n, dtype=bool)
+        self._positions = np.zeros((n, 2))
+        self._states = np.zeros((n, 3))
+
+    # ------------------------------------------------------------------ gymnasium API
+    def reset(self, *, seed: int | list[int | None] | None = None, options: dict[str, Any] | None = None):
+        """Reset every env (or those of ``options["reset_mask"]``); seed s gives env i the seed s + i."""
+        if not self.batched:
+            self._ready = True
+            return self._sync.reset(seed=seed, options=options)
+        n = self.num_envs
+        if seed is None:
+            seeds: list = [None] * n
+        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+            seeds = [int(seed) + i for i in range(n)]
+        elif isinstance(seed, (list, tuple)) and len(seed) == n:
+            seeds = list(seed)
+        else:
+            raise ParameterError(f"seed must be None, an int or a list of {n} seeds, got {seed!r:.80}")
+        options = dict(options or {})
+        mask = options.pop("reset_mask", None)
+        if options:
+            raise ParameterError(f"the batched vector env takes only options['reset_mask'], got {sorted(options)} "
+                                 f"(a per-episode task: use a task sampler, which the fallback path steps)")
+        if mask is None:
+            mask = np.ones(n, dtype=bool)
+        elif not (isinstance(mask, np.ndarray) and mask.shape == (n,) and mask.dtype == np.bool_ and mask.any()):
+            raise ParameterError(f"options['reset_mask'] must be a bool array of shape ({n},) with a True, got "
+                                 f"{mask!r:.80}")
+        from gymnasium.utils import seeding
+
+        for i in np.flatnonzero(mask).tolist():
+            if seeds[i] is not None or self._rngs[i] is None:
+                self._rngs[i], _ = seeding.np_random(seeds[i])
+        self._reset_worlds(mask)
+        self._pending &= ~mask
+        self._ready = True
+        obs = self._obs()
+        info = self._info()
+        if not mask.all():  # only the reset envs' info (as SyncVectorEnv gives it)
+            info = {key: (np.where(mask, value, False) if key.startswith("_") else value)
+                    for key, value in info.items()}
+        return obs, info
+
+    def _reset_worlds(self, mask: np.ndarray) -> None:
+        """New episodes in the worlds of ``mask``: start poses from each env's generator, σ_0, S_0."""
+        k = self.kernel
+        sc = k.scenario
+        idx = np.flatnonzero(mask)
+        poses = np.empty((len(idx), 3))
+        for j, i in enumerate(idx.tolist()):  # per episode start: the single env's own sampler
+            rng = self._rngs[i]
+            k.tasks.episode(rng)  # the single env draws its task first (nothing for a fixed task)
+            robots = sc.robots
+            if sc.random_start:
+                from ltl_envs.world.start import sample_starts
+
+                robots = sample_starts(sc.workspace, robots, sc.starts, rng)
+            r = robots[0]
+            poses[j] = (r.start[0], r.start[1], r.heading)
+        for (lo, hi), sim in zip(self._shards, self._sims):
+            sub = mask[lo:hi]
+            if sub.any():
+                sel = (idx >= lo) & (idx < hi)
+                sim.teleport(sub, poses[sel])
+                self._positions[lo:hi] = sim.positions
+                self._states[lo:hi] = sim.states()
+        pts = poses[:, :2]
+        self._region[idx] = k.membership.reset_many(pts)
+        self._verdict[idx] = self._table.reset(self._region[idx] + 1)
+        self._visits[idx] = 0
+        self._elapsed[idx] = 0
+        self._score.reset(mask, pts)
+
+    def step(self, actions: Any):
+        """One step of every env (module docstring for autoreset and info)."""
+        if not self.batched:
+            return self._sync.step(actions)
+        if not self._ready:
+            raise RuntimeError("call reset() before step()")
+        n = self.num_envs
+        pending = self._pending
+        active = ~pending
+        a = actions
+        if not (a.__class__ is np.ndarray and a.shape == (n, 2) and a.dtype.kind == "f"):
+            a = check_move(a, (n, 2), f"the actions of the {n} envs")
+        bad = ~np.isfinite(a).all(axis=1) & active
+        if bad.any():
+            i = int(np.flatnonzero(bad)[0])
+            raise InvalidActionError(f"action of env {i} must be finite, got {a[i].tolist()}")
+        # ---- physics, labels, automaton: every active world at once
+        for (lo, hi), sim in zip(self._shards, self._sims):
+            sim.step(a[lo:hi], active[lo:hi])
+            self._positions[lo:hi] = sim.positions
+            self._states[lo:hi] = sim.states()
+        pos = self._positions
+        region = self.kernel.membership.update_many(pos, self._region)
+        self._region = np.where(active, region, self._region)
+        table = self._table
+        verdict = np.where(active, table.advance(self._verdict, self._region + 1), self._verdict)
+        self._verdict = verdict
+        reward = np.where(active, table.reward[verdict], 0.0)
+        terminated = active & table.terminal[verdict]
+        accepting = table.accepting[verdict]
+        self._visits += active & accepting
+        self._elapsed += active
+        truncated = active & (self._elapsed >= self.max_episode_steps) if self.max_episode_steps else \
+            np.zeros(n, dtype=bool)
+        self._score.record(active, pos, table.violation[verdict], table.satisfied[verdict], accepting)
+        ended = terminated | truncated
+        mode = self.autoreset_mode
+        if mode == AutoresetMode.SAME_STEP and ended.any():
+            final_obs, final_info = self._obs(), self._info(ended, only=ended)
+        if pending.any():  # NextStep: the envs that ended last step start anew instead of stepping
+            self._reset_worlds(pending)
+        if mode == AutoresetMode.SAME_STEP:
+            if ended.any():
+                self._reset_worlds(ended)
+            info = self._info()
+            if ended.any():
+                info["final_obs"] = np.array([None] * n, dtype=object)
+                for i in np.flatnonzero(ended).tolist():
+                    info["final_obs"][i] = {key: value[i] for key, value in final_obs.items()}
+                info["_final_obs"] = ended.copy()
+                info["final_info"] = final_info
+                info["_final_info"] = ended.copy()
+            self._pending = np.zeros(n, dtype=bool)
+        else:
+            info = self._info(ended)
+            self._pending = ended if mode == AutoresetMode.NEXT_STEP else np.zeros(n, dtype=bool)
+        return self._obs(), reward, terminated, truncated, info
+
+    # ------------------------------------------------------------------ observation / info
+    def _obs(self) -> dict[str, np.ndarray]:
+        st = self._states.copy()
+        st[:, 2] = (st[:, 2] + math.pi) % _TWO_PI - math.pi
+        v = self._verdict
+        return {"state": st.astype(np.float32), "label": self._label_rows[self._region + 1],
+                "automaton": self._table.auto[v], "marks": self._table.marks[v]}
+
+    def _info(self, ended: np.ndarray | None = None, only: np.ndarray | None = None) -> dict[str, Any]:
+        """The per-step keys of every env (or those of ``only``), and ``episode_task``/``is_success``
+        of the ``ended`` ones."""
+        n, v, t = self.num_envs, self._verdict, self._table
+        every = np.ones(n, dtype=bool) if only is None else only
+        info: dict[str, Any] = {}
+        for key, value in (("violation", t.violation[v]), ("satisfied", t.satisfied[v]),
+                           ("accepting", t.accepting[v]), ("accepting_visits", self._visits.copy()),
+                           ("exact", np.full(n, self._exact, dtype=bool if isinstance(self._exact, bool) else object)),
+                           ("action_failed", np.zeros(n, dtype=bool)),
+                           ("task", np.full(n, self._task_text, dtype=object))):
+            info[key] = value
+            info["_" + key] = every.copy()
+        if ended is not None and ended.any():
+            for i in np.flatnonzero(ended).tolist():
+                summary = self._score.summary(i, self._cosafe)
+                info = self._add_info(info, {"episode_task": summary, "is_success": summary["is_success"]}, i)
+        return info
+
+    # ------------------------------------------------------------------ rendering / closing
+    def render(self) -> np.ndarray | None:
+        """An RGB frame of env 0 (``render_mode="rgb_array"``)."""
+        if not self.batched:
+            frames = self._sync.call("render")
+            return frames[0]
+        if self.render_mode is None:
+            gymnasium.logger.warn("render() called without a render_mode; pass render_mode='rgb_array'")
+            return None
+        if not self._ready:
+            raise RuntimeError("call reset() before render()")
+        if self._renderer is None:
+            from ltl_envs.world.render import EnvRenderer
+
+            k = self.kernel
+            self._renderer = EnvRenderer("rgb_array", title=f"ltl_envs {k.scenario.name}",
+                                         fps=k.metadata["render_fps"], size=k.render_size)
+        k = self.kernel
+        return self._renderer.render(k.scenario.workspace, self._states[:1].copy(), k.scenario.robots, None)
+
+    def close_extras(self, **kwargs: Any) -> None:
+        """Free the pymunk spaces (and the fallback's envs)."""
+        if self.batched:
+            self._sims = []
+        else:
+            self._sync.close()
+        if self._renderer is not None:
+            self._renderer.close()
+            self._renderer = None
+        self.kernel.close()
+        self._ready = False

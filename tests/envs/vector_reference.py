@@ -1,0 +1,67 @@
+"""Step an LtlVectorEnv and Gymnasium's SyncVectorEnv of the single env side by side (the tests' reference)."""
+
+from __future__ import annotations
+
+import gymnasium
+import numpy as np
+
+import ltl_envs  # noqa: F401  (registers the ids)
+
+
+def _equal(a, b, path: str) -> None:
+    if isinstance(a, dict):
+        assert isinstance(b, dict), path
+        for key in a:
+            assert key in b, f"{path}.{key} missing from the reference"
+            _equal(a[key], b[key], f"{path}.{key}")
+        return
+    a, b = np.asarray(a), np.asarray(b)
+    assert a.shape == b.shape, (path, a.shape, b.shape)
+    if a.dtype.kind == "f" and b.dtype.kind == "f":
+        assert np.allclose(a, b, rtol=0, atol=1e-9), (path, np.abs(a - b).max())
+    else:
+        assert a.tolist() == b.tolist(), (path, a, b)
+
+
+def run_both(env_id: str, num_envs: int, steps: int, seed: int, *, mode: str = "NextStep", **kwargs):
+    """Same seeds and actions into both; every step's outputs compared; returns counts of what happened."""
+    autoreset = gymnasium.vector.AutoresetMode(mode)
+    ref = gymnasium.make_vec(env_id, num_envs=num_envs, vectorization_mode="sync",
+                             vector_kwargs={"autoreset_mode": autoreset}, **kwargs)
+    vec = gymnasium.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point",
+                             autoreset_mode=autoreset, **kwargs)
+    assert vec.metadata["autoreset_mode"] == autoreset
+    assert vec.single_observation_space == ref.single_observation_space
+    assert vec.single_action_space == ref.single_action_space
+    counts = {"violation": 0, "satisfied": 0, "truncated": 0, "episodes": 0}
+    try:
+        obs_v, info_v = vec.reset(seed=seed)
+        obs_r, info_r = ref.reset(seed=seed)
+        _equal(obs_v, obs_r, "reset obs")
+        _equal(info_v, info_r, "reset info")
+        space = ref.action_space
+        space.seed(seed)
+        for t in range(steps):
+            action = space.sample()
+            out_v = vec.step(action)
+            out_r = ref.step(action)
+            for name, a, b in zip(("obs", "reward", "terminated", "truncated", "info"), out_v, out_r):
+                _equal(a, b, f"step {t} {name}")
+            assert vec.observation_space.contains(out_v[0]), t
+            _, _, term, trunc, info = out_v
+            ended = term | trunc
+            if mode == "Disabled" and ended.any():
+                vec.reset(options={"reset_mask": ended.copy()})
+                ref.reset(options={"reset_mask": ended.copy()})
+            where = info.get("final_info", info) if mode == "SameStep" else info
+            if ended.any():
+                counts["episodes"] += int(ended.sum())
+                counts["truncated"] += int((trunc & ~term).sum())
+                task = where["episode_task"]
+                m = where["_episode_task"]
+                counts["violation"] += int((task["violation"] & m).sum())
+                counts["satisfied"] += int((task["satisfied"] & m).sum())
+    finally:
+        vec.close()
+        ref.close()
+    return counts
