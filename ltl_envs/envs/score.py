@@ -189,10 +189,15 @@ class ScoreArrays:
     def record(self, mask: np.ndarray, positions: np.ndarray, violation: np.ndarray, satisfied: np.ndarray,
                accepting: np.ndarray) -> None:
         """One step of the episodes of ``mask``: positions after it (n × 2) and the verdict flags (n,)."""
-        d = positions[mask] - self.pos[mask]
-        self.dist[mask] += np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1])
-        self.pos[mask] = positions[mask]
-        self.steps[mask] += 1
+        d = positions - self.pos
+        step = np.sqrt(d[:, 0] * d[:, 0] + d[:, 1] * d[:, 1])
+        if mask.all():
+            self.dist += step
+            self.pos[:] = positions
+        else:
+            self.dist[mask] += step[mask]
+            self.pos[mask] = positions[mask]
+        self.steps += mask
         self.violation |= violation & mask
         self.satisfied |= satisfied & mask
         event = mask & (accepting | satisfied)

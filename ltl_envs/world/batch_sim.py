@@ -1,9 +1,12 @@
-"""N copies of a one-robot :class:`~ltl_envs.world.sim.Simulation` stepped as one pymunk space.
+"""N copies of a one-robot :class:`~ltl_envs.world.sim.Simulation` stepped as a few pymunk spaces.
 
 The vector env (:mod:`ltl_envs.envs.vector`) keeps N independent worlds of the same workspace.
-They share ONE ``pymunk.Space``: one copy of the static geometry, N robot bodies whose shapes are
-all in the same ``ShapeFilter`` group, so robots never touch each other, only the walls and
-obstacles. Bodies are read and written with ``pymunk.batch`` into preallocated numpy buffers, and
+They share pymunk spaces of up to ``shard`` robots each: one copy of the static geometry per
+space, robot bodies whose shapes are all in the same ``ShapeFilter`` group, so robots never touch
+each other, only the walls and obstacles. (One space for all N is slower: robots starting in the
+same region overlap, and chipmunk's broadphase pairs every overlapping pair before the group
+filter drops it, O(N²) at the start of episodes; OfficeDeliver at N = 4,096 steps about 5× faster
+in spaces of 256 than in one space.) Bodies are read and written with ``pymunk.batch`` into preallocated numpy buffers, and
 the contact projection of :meth:`Simulation._project <ltl_envs.world.sim.Simulation>` (remove the
 commanded velocity's component into a contact, push out of a penetration) runs in numpy over the
 arbiters ``pymunk.batch.get_space_arbiters`` reports. The projection is sequential over a body's
@@ -32,7 +35,7 @@ __all__ = ["BatchSimulation"]
 
 
 class BatchSimulation:
-    """``n`` one-robot worlds of ``workspace`` in one pymunk space (module docstring).
+    """``n`` one-robot worlds of ``workspace`` in pymunk spaces of up to ``shard`` robots (module docstring).
 
     Parameters
     ----------
@@ -44,9 +47,26 @@ class BatchSimulation:
     dt, substeps :
         As for :class:`~ltl_envs.world.sim.Simulation` (the substeps needed against tunnelling are
         the same, since every robot is the same).
+    shard : int
+        Robots per pymunk space.
+
+    Examples
+    --------
+    Two worlds of the office: one robot drives east into the wall x = 4, the other stays (as the
+    :class:`~ltl_envs.world.sim.Simulation` example, whose result it reproduces):
+
+    >>> import numpy as np
+    >>> from ltl_envs.scenarios import load_scenario
+    >>> sim = BatchSimulation(load_scenario("OfficeDeliver").workspace, RobotSpec(radius=0.2), 2, dt=0.1)
+    >>> sim.teleport(np.array([True, True]), np.array([[3.0, 5.75, 0.0], [1.0, 5.75, 0.0]]))
+    >>> for _ in range(30):
+    ...     sim.step(np.array([[1.0, 0.0], [0.0, 0.0]]))
+    >>> [f"{x:.2f} {y:.2f}" for x, y in sim.positions]
+    ['3.78 5.75', '1.00 5.75']
     """
 
-    def __init__(self, workspace: Workspace, robot: RobotSpec, n: int, *, dt: float = 0.1, substeps: int = 1) -> None:
+    def __init__(self, workspace: Workspace, robot: RobotSpec, n: int, *, dt: float = 0.1, substeps: int = 1,
+                 shard: int = 256) -> None:
         import pymunk
         import pymunk.batch as pb
 
@@ -56,55 +76,58 @@ class BatchSimulation:
         self.dt = check_dt(dt)
         self.substeps = max(check_substeps(substeps), required_substeps([robot], self.dt))
         self.robot = robot
-        # one robot's Simulation builds the space and its static geometry exactly as the single env does
-        template = Simulation(workspace, [robot], dt=self.dt, substeps=self.substeps)
-        space = template.space
-        first = template._bodies[0]
-        space.remove(first, *first.shapes)  # the space keeps its static geometry only
-        group = pymunk.ShapeFilter(group=1)  # one group: robots never collide with each other
-        self._bodies, self._shapes = [], []
-        for _ in range(n):
-            body = pymunk.Body(1.0, float("inf"))
-            circle = pymunk.Circle(body, robot.radius)
-            circle.friction = 0.0
-            circle.elasticity = 0.0
-            circle.collision_type = _ROBOT_COLLISION_TYPE
-            circle.filter = group
-            space.add(body, circle)
-            self._bodies.append(body)
-            self._shapes.append(circle)
-        self.space = space
-        self._template = template
-        self._h = template._h
-        self._push = template._push
-        self._limit = np.array(robot.action_high, dtype=float)
         self.unicycle = robot.dynamics == "unicycle"
-        # pymunk.batch buffers and layouts
         self._pb = pb
         B, A = pb.BodyFields, pb.ArbiterFields
         self._read_fields = B.ANGLE | B.POSITION
         self._write_fields = B.VELOCITY | (B.ANGULAR_VELOCITY if self.unicycle else B(0))
         self._pose_fields = B.ANGLE | B.POSITION | B.VELOCITY | B.ANGULAR_VELOCITY
         self._arb_fields = A.BODY_A_ID | A.BODY_B_ID | A.NORMAL | A.CONTACT_COUNT | A.DISTANCE_1 | A.DISTANCE_2
-        self._read_buf, self._arb_buf, self._write_buf = pb.Buffer(), pb.Buffer(), pb.Buffer()
-        ids = pb.Buffer()
-        pb.get_space_bodies(space, B.BODY_ID, ids)
-        native = np.frombuffer(ids.int_buf(), dtype=np.uintp).copy()
-        # records follow native order: the robots as added, then the static body (kept at rest)
-        if native[:n].tolist() != [b.id for b in self._bodies] or native[n:].tolist() != [space.static_body.id]:
-            raise RuntimeError("pymunk.batch's body records are not the robots in the order added, then the static body")
-        self._records = len(native)
-        self._write_all = np.zeros((self._records, 3 if self.unicycle else 2))
-        self._write = self._write_all[:n]
-        self._pose_all = np.zeros((self._records, 6))  # angle, x, y, vx, vy, ω
-        self._pose = self._pose_all[:n]
-        self._write_buf.set_float_buf(self._write_all)
-        native = native[:n]
+        group = pymunk.ShapeFilter(group=1)  # one group: robots never collide with each other
+        self._bodies, self._shapes, self._spaces = [], [], []
+        ids = []
+        for lo in range(0, n, shard):
+            size = min(n, lo + shard) - lo
+            # one robot's Simulation builds the space and its static geometry exactly as the single env does
+            template = Simulation(workspace, [robot], dt=self.dt, substeps=self.substeps)
+            space = template.space
+            first = template._bodies[0]
+            space.remove(first, *first.shapes)  # the space keeps its static geometry only
+            bodies = []
+            for _ in range(size):
+                body = pymunk.Body(1.0, float("inf"))
+                circle = pymunk.Circle(body, robot.radius)
+                circle.friction = 0.0
+                circle.elasticity = 0.0
+                circle.collision_type = _ROBOT_COLLISION_TYPE
+                circle.filter = group
+                space.add(body, circle)
+                bodies.append(body)
+                self._shapes.append(circle)
+            buf = pb.Buffer()
+            pb.get_space_bodies(space, B.BODY_ID, buf)
+            native = np.frombuffer(buf.int_buf(), dtype=np.uintp).tolist()
+            # records follow native order: the robots as added, then the static body (kept at rest)
+            if native != [b.id for b in bodies] + [space.static_body.id]:
+                raise RuntimeError("pymunk.batch's body records are not the robots in the order added, then the "
+                                   "static body")
+            write = np.zeros((size + 1, 3 if self.unicycle else 2))
+            wbuf = pb.Buffer()
+            wbuf.set_float_buf(write)
+            self._spaces.append((lo, lo + size, space, write, wbuf, pb.Buffer(), pb.Buffer()))
+            self._bodies.extend(bodies)
+            ids.extend(native[:-1])
+        self._template = template
+        self._h = template._h
+        self._push = template._push
+        self._limit = np.array(robot.action_high, dtype=float)
+        native = np.array(ids, dtype=np.uintp)
         order = np.argsort(native)
         self._sorted_ids, self._sorted_env = native[order], order
         self.heading = np.zeros(n)  # single integrators: the direction of the last motion
         self.positions = np.zeros((n, 2))
         self.angles = np.zeros(n)
+        self._v = np.zeros((n, 2))
 
     # ------------------------------------------------------------------ poses
     def teleport(self, mask: np.ndarray, poses: np.ndarray) -> None:
@@ -112,38 +135,28 @@ class BatchSimulation:
         idx = np.flatnonzero(mask)
         if not len(idx):
             return
-        pose = self._pose
-        pose[:, 0] = self.angles
-        pose[:, 1:3] = self.positions
-        self._read_velocities()
-        pose[idx, 0] = poses[:, 2]
-        pose[idx, 1:3] = poses[:, :2]
-        pose[idx, 3:] = 0.0
-        buf = self._pb.Buffer()
-        buf.set_float_buf(self._pose_all)
-        self._pb.set_space_bodies(self.space, self._pose_fields, buf)
-        space = self.space
-        for i in idx.tolist():  # drop the contacts cached at the old pose (a fresh Simulation has none)
-            shape = self._shapes[i]
-            space.remove(shape)
-            space.add(shape)
+        pb, B = self._pb, self._pb.BodyFields
         self.heading[idx] = poses[:, 2]
         self.positions[idx] = poses[:, :2]
         self.angles[idx] = poses[:, 2]
-
-    def _read_velocities(self) -> None:
-        B = self._pb.BodyFields
-        buf = self._pb.Buffer()
-        self._pb.get_space_bodies(self.space, B.VELOCITY | B.ANGULAR_VELOCITY, buf)
-        self._pose[:, 3:] = np.frombuffer(buf.float_buf(), dtype=float).reshape(-1, 3)[:self.n]
-
-    def _read(self) -> None:
-        buf = self._read_buf
-        buf.clear()
-        self._pb.get_space_bodies(self.space, self._read_fields, buf)
-        rec = np.frombuffer(buf.float_buf(), dtype=float).reshape(-1, 3)[:self.n]
-        self.angles[:] = rec[:, 0]
-        self.positions[:] = rec[:, 1:]
+        for lo, hi, space, *_ in self._spaces:
+            if not mask[lo:hi].any():
+                continue
+            vel = pb.Buffer()
+            pb.get_space_bodies(space, B.VELOCITY | B.ANGULAR_VELOCITY, vel)
+            pose = np.zeros((hi - lo + 1, 6))  # angle, x, y, vx, vy, ω; the static body's row stays zero
+            pose[:-1, 3:] = np.frombuffer(vel.float_buf(), dtype=float).reshape(-1, 3)[:-1]
+            pose[:-1, 0] = self.angles[lo:hi]
+            pose[:-1, 1:3] = self.positions[lo:hi]
+            pose[:-1][mask[lo:hi], 3:] = 0.0
+            buf = pb.Buffer()
+            buf.set_float_buf(pose)
+            pb.set_space_bodies(space, self._pose_fields, buf)
+        for i in idx.tolist():  # drop the contacts cached at the old pose (a fresh Simulation has none)
+            shape = self._shapes[i]
+            space = shape.space
+            space.remove(shape)
+            space.add(shape)
 
     def states(self) -> np.ndarray:
         """A fresh ``(n, 3)`` array of x, y, heading (rad), as :meth:`Simulation.states`."""
@@ -155,8 +168,8 @@ class BatchSimulation:
     # ------------------------------------------------------------------ stepping
     def step(self, actions: np.ndarray, active: np.ndarray | None = None) -> None:
         """One step of ``dt`` for every world: ``actions`` (n × 2, finite) clipped to the robot's
-        bounds; worlds outside ``active`` (a bool mask) get a zero command (they are not stepped by
-        the caller's episode logic; the caller teleports them afterwards)."""
+        bounds; worlds outside ``active`` (a bool mask) get a zero command (the caller teleports
+        them afterwards)."""
         h0, h1 = self._limit
         u = np.empty((self.n, 2))
         np.clip(actions[:, 0], -h0, h0, out=u[:, 0])
@@ -165,32 +178,42 @@ class BatchSimulation:
             u[~active] = 0.0
         if not self.unicycle:
             moving = (u[:, 0] != 0.0) | (u[:, 1] != 0.0)
-            if moving.any():
-                self.heading[moving] = np.arctan2(u[moving, 1], u[moving, 0])
-        write = self._write
+            self.heading = np.where(moving, np.arctan2(u[:, 1], u[:, 0]), self.heading)
+        pb, v, h = self._pb, self._v, self._h
         for _ in range(self.substeps):
             if self.unicycle:
                 th = self.angles
-                write[:, 0] = u[:, 0] * np.cos(th)
-                write[:, 1] = u[:, 0] * np.sin(th)
-                write[:, 2] = u[:, 1]
+                v[:, 0] = u[:, 0] * np.cos(th)
+                v[:, 1] = u[:, 0] * np.sin(th)
             else:
-                write[:, :2] = u
-            self._project(write)
-            self._pb.set_space_bodies(self.space, self._write_fields, self._write_buf)
-            self.space.step(self._h)
-            self._read()
+                v[:] = u
+            self._project(v)
+            for lo, hi, space, write, wbuf, rbuf, _ in self._spaces:
+                write[:-1, :2] = v[lo:hi]
+                if self.unicycle:
+                    write[:-1, 2] = u[lo:hi, 1]
+                pb.set_space_bodies(space, self._write_fields, wbuf)
+                space.step(h)
+                rbuf.clear()
+                pb.get_space_bodies(space, self._read_fields, rbuf)
+                rec = np.frombuffer(rbuf.float_buf(), dtype=float).reshape(-1, 3)
+                self.angles[lo:hi] = rec[:-1, 0]
+                self.positions[lo:hi] = rec[:-1, 1:]
 
     def _project(self, v: np.ndarray) -> None:
-        """:meth:`Simulation._project` for every body's contacts, in place on ``v`` (n × 2+)."""
-        buf = self._arb_buf
-        buf.clear()
-        self._pb.get_space_arbiters(self.space, self._arb_fields, buf)
-        ints = np.frombuffer(buf.int_buf(), dtype=np.uintp)
-        if not len(ints):
+        """:meth:`Simulation._project` for every body's contacts, in place on ``v`` (n × 2)."""
+        pb, ints, fls = self._pb, [], []
+        for _, _, space, _, _, _, abuf in self._spaces:
+            abuf.clear()
+            pb.get_space_arbiters(space, self._arb_fields, abuf)
+            i = np.frombuffer(abuf.int_buf(), dtype=np.uintp)
+            if len(i):
+                ints.append(i)
+                fls.append(np.frombuffer(abuf.float_buf(), dtype=float))
+        if not ints:
             return
-        ints = ints.reshape(-1, 3)  # body a, body b, contact count
-        fl = np.frombuffer(buf.float_buf(), dtype=float).reshape(-1, 4)  # nx, ny, depth 1, depth 2
+        ints = np.concatenate(ints).reshape(-1, 3)  # body a, body b, contact count
+        fl = np.concatenate(fls).reshape(-1, 4)  # nx, ny, depth 1, depth 2
         touching = ints[:, 2] > 0  # the space also lists arbiters without contacts, which no body iterates
         if not touching.all():
             ints, fl = ints[touching], fl[touching]

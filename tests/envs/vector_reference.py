@@ -15,6 +15,13 @@ def _equal(a, b, path: str) -> None:
             assert key in b, f"{path}.{key} missing from the reference"
             _equal(a[key], b[key], f"{path}.{key}")
         return
+    if isinstance(a, np.ndarray) and a.dtype == object and any(isinstance(x, dict) for x in a.tolist()):
+        assert isinstance(b, np.ndarray) and a.shape == b.shape, path
+        for j, (x, y) in enumerate(zip(a.tolist(), b.tolist())):
+            assert (x is None) == (y is None), (path, j)
+            if x is not None:
+                _equal(x, y, f"{path}[{j}]")
+        return
     a, b = np.asarray(a), np.asarray(b)
     assert a.shape == b.shape, (path, a.shape, b.shape)
     if a.dtype.kind == "f" and b.dtype.kind == "f":
@@ -23,13 +30,13 @@ def _equal(a, b, path: str) -> None:
         assert a.tolist() == b.tolist(), (path, a, b)
 
 
-def run_both(env_id: str, num_envs: int, steps: int, seed: int, *, mode: str = "NextStep", **kwargs):
+def run_both(env_id: str, num_envs: int, steps: int, seed: int, *, mode: str = "NextStep", vec_kwargs=None, **kwargs):
     """Same seeds and actions into both; every step's outputs compared; returns counts of what happened."""
     autoreset = gymnasium.vector.AutoresetMode(mode)
     ref = gymnasium.make_vec(env_id, num_envs=num_envs, vectorization_mode="sync",
                              vector_kwargs={"autoreset_mode": autoreset}, **kwargs)
     vec = gymnasium.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point",
-                             autoreset_mode=autoreset, **kwargs)
+                             autoreset_mode=autoreset, **(vec_kwargs or {}), **kwargs)
     assert vec.metadata["autoreset_mode"] == autoreset
     assert vec.single_observation_space == ref.single_observation_space
     assert vec.single_action_space == ref.single_action_space

@@ -164,9 +164,7 @@ class LtlVectorEnv(VectorEnv):
         k, n = self.kernel, self.num_envs
         sc = k.scenario
         self._robot = sc.robots[0]
-        self._shards = [(lo, min(n, lo + shard)) for lo in range(0, n, shard)]
-        self._sims = [BatchSimulation(sc.workspace, self._robot, hi - lo, dt=k.dt, substeps=k.substeps)
-                      for lo, hi in self._shards]
+        self.sim = BatchSimulation(sc.workspace, self._robot, n, dt=k.dt, substeps=k.substeps, shard=shard)
         # letters by region column: 0 = free space, 1 + k = region k (no actions: the internal state is fixed)
         masks = k._region_masks
         self._col_letters = [masks[-1] | k._initial_internal] + [m | k._initial_internal for m in masks[:-1]]
@@ -184,7 +182,6 @@ class LtlVectorEnv(VectorEnv):
         self._visits = np.zeros(n, dtype=np.int64)
         self._elapsed = np.zeros(n, dtype=np.int64)
         self._pending = np.zeros(n, dtype=bool)
-        self._positions = np.zeros((n, 2))
         self._states = np.zeros((n, 3))
 
     # ------------------------------------------------------------------ gymnasium API
@@ -243,13 +240,8 @@ class LtlVectorEnv(VectorEnv):
                 robots = sample_starts(sc.workspace, robots, sc.starts, rng)
             r = robots[0]
             poses[j] = (r.start[0], r.start[1], r.heading)
-        for (lo, hi), sim in zip(self._shards, self._sims):
-            sub = mask[lo:hi]
-            if sub.any():
-                sel = (idx >= lo) & (idx < hi)
-                sim.teleport(sub, poses[sel])
-                self._positions[lo:hi] = sim.positions
-                self._states[lo:hi] = sim.states()
+        self.sim.teleport(mask, poses)
+        self._states = self.sim.states()
         pts = poses[:, :2]
         self._region[idx] = k.membership.reset_many(pts)
         self._verdict[idx] = self._table.reset(self._region[idx] + 1)
@@ -274,11 +266,9 @@ class LtlVectorEnv(VectorEnv):
             i = int(np.flatnonzero(bad)[0])
             raise InvalidActionError(f"action of env {i} must be finite, got {a[i].tolist()}")
         # ---- physics, labels, automaton: every active world at once
-        for (lo, hi), sim in zip(self._shards, self._sims):
-            sim.step(a[lo:hi], active[lo:hi])
-            self._positions[lo:hi] = sim.positions
-            self._states[lo:hi] = sim.states()
-        pos = self._positions
+        self.sim.step(a, active)
+        self._states = self.sim.states()
+        pos = self.sim.positions
         region = self.kernel.membership.update_many(pos, self._region)
         self._region = np.where(active, region, self._region)
         table = self._table
@@ -365,7 +355,7 @@ class LtlVectorEnv(VectorEnv):
     def close_extras(self, **kwargs: Any) -> None:
         """Free the pymunk spaces (and the fallback's envs)."""
         if self.batched:
-            self._sims = []
+            self.sim = None
         else:
             self._sync.close()
         if self._renderer is not None:
