@@ -5,8 +5,8 @@ They share pymunk spaces of up to ``shard`` robots each: one copy of the static 
 space, robot bodies whose shapes are all in the same ``ShapeFilter`` group, so robots never touch
 each other, only the walls and obstacles. (One space for all N is slower: robots starting in the
 same region overlap, and chipmunk's broadphase pairs every overlapping pair before the group
-filter drops it, O(N²) at the start of episodes; OfficeDeliver at N = 4,096 steps about 5× faster
-in spaces of 256 than in one space.) Bodies are read and written with ``pymunk.batch`` into preallocated numpy buffers, and
+filter drops it, O(N²) at the start of episodes; OfficeDeliver at N = 4,096 steps about 4× faster
+in spaces of 64 than in one space.) Bodies are read and written with ``pymunk.batch`` into preallocated numpy buffers, and
 the contact projection of :meth:`Simulation._project <ltl_envs.world.sim.Simulation>` (remove the
 commanded velocity's component into a contact, push out of a penetration) runs in numpy over the
 arbiters ``pymunk.batch.get_space_arbiters`` reports. The projection is sequential over a body's
@@ -15,8 +15,10 @@ contact are projected by the single simulation's own per-arbiter function in the
 order; every other body gets the same arithmetic in numpy. Each robot's trajectory is therefore
 the one a :class:`Simulation` of that robot alone computes, to the last bit (tested against it).
 
-A reset teleports one robot (position, heading, zero velocity) and re-adds its shape, which drops
-the contacts cached at the old pose, as a fresh Simulation has none; the space is never rebuilt.
+A reset gives one world a fresh robot body at its start pose, as a fresh Simulation has: the
+space is never rebuilt, but the body is, because chipmunk keeps per-body solver state that pymunk
+cannot clear (the bias velocity of the last penetration correction, applied in the next step, and
+the cached contacts); a teleported old body moves differently in its first step.
 """
 
 from __future__ import annotations
@@ -66,7 +68,7 @@ class BatchSimulation:
     """
 
     def __init__(self, workspace: Workspace, robot: RobotSpec, n: int, *, dt: float = 0.1, substeps: int = 1,
-                 shard: int = 256) -> None:
+                 shard: int = 64) -> None:
         import pymunk
         import pymunk.batch as pb
 
@@ -114,49 +116,69 @@ class BatchSimulation:
             write = np.zeros((size + 1, 3 if self.unicycle else 2))
             wbuf = pb.Buffer()
             wbuf.set_float_buf(write)
-            self._spaces.append((lo, lo + size, space, write, wbuf, pb.Buffer(), pb.Buffer()))
+            rows = np.arange(lo, lo + size)  # native record -> world (changes as bodies are replaced)
+            self._spaces.append([lo, lo + size, space, write, wbuf, pb.Buffer(), pb.Buffer(), rows])
             self._bodies.extend(bodies)
             ids.extend(native[:-1])
         self._template = template
         self._h = template._h
         self._push = template._push
         self._limit = np.array(robot.action_high, dtype=float)
-        native = np.array(ids, dtype=np.uintp)
-        order = np.argsort(native)
-        self._sorted_ids, self._sorted_env = native[order], order
+        self._ids = np.array(ids, dtype=np.uintp)
+        self._index_ids()
+        self._group = group
         self.heading = np.zeros(n)  # single integrators: the direction of the last motion
         self.positions = np.zeros((n, 2))
         self.angles = np.zeros(n)
         self._v = np.zeros((n, 2))
 
+    def _index_ids(self) -> None:
+        order = np.argsort(self._ids)
+        self._sorted_ids, self._sorted_env = self._ids[order], order
+
     # ------------------------------------------------------------------ poses
     def teleport(self, mask: np.ndarray, poses: np.ndarray) -> None:
-        """Put the robots of ``mask`` at ``poses`` (k × 3: x, y, heading), at rest, without contacts."""
+        """Start the worlds of ``mask`` afresh: a new robot body at ``poses`` (k × 3: x, y, heading),
+        at rest, without contacts or solver state (module docstring)."""
+        import pymunk
+
         idx = np.flatnonzero(mask)
         if not len(idx):
             return
-        pb, B = self._pb, self._pb.BodyFields
         self.heading[idx] = poses[:, 2]
         self.positions[idx] = poses[:, :2]
         self.angles[idx] = poses[:, 2]
-        for lo, hi, space, *_ in self._spaces:
-            if not mask[lo:hi].any():
+        pb = self._pb
+        radius = self.robot.radius
+        for shard in self._spaces:
+            lo, hi, space = shard[0], shard[1], shard[2]
+            mine = idx[(idx >= lo) & (idx < hi)]
+            if not len(mine):
                 continue
-            vel = pb.Buffer()
-            pb.get_space_bodies(space, B.VELOCITY | B.ANGULAR_VELOCITY, vel)
-            pose = np.zeros((hi - lo + 1, 6))  # angle, x, y, vx, vy, ω; the static body's row stays zero
-            pose[:-1, 3:] = np.frombuffer(vel.float_buf(), dtype=float).reshape(-1, 3)[:-1]
-            pose[:-1, 0] = self.angles[lo:hi]
-            pose[:-1, 1:3] = self.positions[lo:hi]
-            pose[:-1][mask[lo:hi], 3:] = 0.0
+            for i in mine.tolist():  # as Simulation builds its robot
+                old = self._bodies[i]
+                space.remove(old, *old.shapes)
+                body = pymunk.Body(1.0, float("inf"))
+                body.position = (float(self.positions[i, 0]), float(self.positions[i, 1]))
+                body.angle = float(self.angles[i])
+                circle = pymunk.Circle(body, radius)
+                circle.friction = 0.0
+                circle.elasticity = 0.0
+                circle.collision_type = _ROBOT_COLLISION_TYPE
+                circle.filter = self._group
+                space.add(body, circle)
+                self._bodies[i] = body
+                self._shapes[i] = circle
+                self._ids[i] = body.id
             buf = pb.Buffer()
-            buf.set_float_buf(pose)
-            pb.set_space_bodies(space, self._pose_fields, buf)
-        for i in idx.tolist():  # drop the contacts cached at the old pose (a fresh Simulation has none)
-            shape = self._shapes[i]
-            space = shape.space
-            space.remove(shape)
-            space.add(shape)
+            pb.get_space_bodies(space, pb.BodyFields.BODY_ID, buf)
+            native = np.frombuffer(buf.int_buf(), dtype=np.uintp)[:-1]
+            self._index_ids()
+            rows = self._sorted_env[np.searchsorted(self._sorted_ids, native)]
+            if not (self._ids[rows] == native).all():
+                raise RuntimeError("pymunk.batch's body records are not this simulation's robots")
+            shard[7] = rows
+        self._index_ids()
 
     def states(self) -> np.ndarray:
         """A fresh ``(n, 3)`` array of x, y, heading (rad), as :meth:`Simulation.states`."""
@@ -188,22 +210,22 @@ class BatchSimulation:
             else:
                 v[:] = u
             self._project(v)
-            for lo, hi, space, write, wbuf, rbuf, _ in self._spaces:
-                write[:-1, :2] = v[lo:hi]
+            for lo, hi, space, write, wbuf, rbuf, _, rows in self._spaces:
+                write[:-1, :2] = v[rows]
                 if self.unicycle:
-                    write[:-1, 2] = u[lo:hi, 1]
+                    write[:-1, 2] = u[rows, 1]
                 pb.set_space_bodies(space, self._write_fields, wbuf)
                 space.step(h)
                 rbuf.clear()
                 pb.get_space_bodies(space, self._read_fields, rbuf)
                 rec = np.frombuffer(rbuf.float_buf(), dtype=float).reshape(-1, 3)
-                self.angles[lo:hi] = rec[:-1, 0]
-                self.positions[lo:hi] = rec[:-1, 1:]
+                self.angles[rows] = rec[:-1, 0]
+                self.positions[rows] = rec[:-1, 1:]
 
     def _project(self, v: np.ndarray) -> None:
         """:meth:`Simulation._project` for every body's contacts, in place on ``v`` (n × 2)."""
         pb, ints, fls = self._pb, [], []
-        for _, _, space, _, _, _, abuf in self._spaces:
+        for _, _, space, _, _, _, abuf, _ in self._spaces:
             abuf.clear()
             pb.get_space_arbiters(space, self._arb_fields, abuf)
             i = np.frombuffer(abuf.int_buf(), dtype=np.uintp)

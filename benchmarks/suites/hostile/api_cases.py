@@ -284,7 +284,37 @@ def c_random_partition_at_cap(tmp):
     return f"{DEFAULT_MAX_REGIONS} regions"
 
 
+# ---- the vector env (issue 21): bad actions are refused, and the env steps on afterwards --------
+
+def _vector_action(make_action, env_id: str = "ltl_envs/OfficeDeliver-v0"):
+    def c_case(tmp):
+        import gymnasium
+        import numpy as np
+
+        from ltl_envs.errors import InvalidActionError
+
+        envs = gymnasium.make_vec(env_id, num_envs=3, vectorization_mode="vector_entry_point")
+        envs.reset(seed=0)
+        try:
+            envs.step(make_action(np))
+        except InvalidActionError:
+            envs.step(envs.action_space.sample())  # still usable
+            raise
+        raise Unrefused(f"accepted a bad action for {env_id}")
+    return c_case
+
+
 CASES: list[tuple[str, str, object]] = [
+    # the vector env's actions
+    ("actions of shape (2, 2) for 3 envs", "LtlVectorEnv.step", _vector_action(lambda np: np.zeros((2, 2)))),
+    ("actions of shape (3,)", "LtlVectorEnv.step", _vector_action(lambda np: np.zeros(3))),
+    ("a NaN action", "LtlVectorEnv.step", _vector_action(lambda np: np.array([[0, 0], [np.nan, 0], [0, 0]]))),
+    ("an inf action", "LtlVectorEnv.step", _vector_action(lambda np: np.array([[0, 0], [0, 0], [0, -np.inf]]))),
+    ("string actions", "LtlVectorEnv.step", _vector_action(lambda np: np.array([["a", "b"]] * 3))),
+    ("a dict action", "LtlVectorEnv.step", _vector_action(lambda np: {"move": np.zeros((3, 2))})),
+    ("a NaN move, fallback path", "LtlVectorEnv.step PickDrop",
+     _vector_action(lambda np: {"move": np.full((3, 2), np.nan), "action": np.zeros(3, dtype=np.int64)},
+                    "ltl_envs/PickDrop-v0")),
     # parallel_env / env kwargs and the team env's arguments
     ("n=[4]", "parallel_env team_grid_v0", _team(n=[4])),
     ("n=4.0", "parallel_env team_grid_v0", _team(n=4.0)),

@@ -66,7 +66,7 @@ from ltl_envs.errors import InvalidActionError, ParameterError
 __all__ = ["LtlVectorEnv", "DEFAULT_SHARD"]
 
 #: robots per pymunk space in the batched kernel (measured: :mod:`ltl_envs.world.batch_sim`)
-DEFAULT_SHARD = 256
+DEFAULT_SHARD = 64
 _TWO_PI = 2.0 * math.pi
 _MODES = {m.value: m for m in AutoresetMode}
 
