@@ -13,8 +13,7 @@ import gymnasium
 import numpy as np
 from gymnasium import spaces
 
-from ltl_envs.envs.registration import ENV_METADATA
-from ltl_envs.envs.rendering import WorldRendering
+from ltl_envs.envs.rendering import ENV_METADATA, WorldRendering
 from ltl_envs.envs.validation import (INTEGER_KINDS, check_discrete, check_move, check_render_mode, check_reset_arguments,
                                        check_render_size, check_substeps_needed, check_tracking, finite_number,
                                        check_episode_steps)

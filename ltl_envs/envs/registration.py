@@ -41,15 +41,15 @@ from typing import Any, Callable
 
 import gymnasium
 
-__all__ = ["ENTRY_POINT", "VECTOR_ENTRY_POINT", "ENV_METADATA", "BUILTIN_ENVS", "GENERATOR_ENVS", "register_envs",
+from ltl_envs.envs.rendering import ENV_METADATA
+
+__all__ = ["ENTRY_POINT", "VECTOR_ENTRY_POINT", "BUILTIN_ENVS", "GENERATOR_ENVS", "register_envs",
            "env_ids", "register_scenario", "make_env"]
 
 #: every id's entry point: :class:`~ltl_envs.envs.ltl_env.LtlEnv` with the time limit ``make`` resolved
 ENTRY_POINT = "ltl_envs.envs.registration:make_env"
 #: every id's ``vector_entry_point`` (``gymnasium.make_vec(id, num_envs=N, vectorization_mode="vector_entry_point")``)
 VECTOR_ENTRY_POINT = "ltl_envs.envs.vector.vector_env:LtlVectorEnv"
-#: :attr:`LtlEnv.metadata <ltl_envs.envs.ltl_env.LtlEnv.metadata>` (also the entry point's, which ``make`` reads)
-ENV_METADATA = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
 
 #: built-in scenario name -> default LtlEnv kwargs
 BUILTIN_ENVS: dict[str, dict] = {

@@ -11,7 +11,10 @@ from typing import Sequence
 
 import numpy as np
 
-__all__ = ["WorldRendering"]
+__all__ = ["WorldRendering", "ENV_METADATA"]
+
+#: the single-agent env's ``metadata`` (:class:`~ltl_envs.envs.ltl_env.LtlEnv` and its registered entry point)
+ENV_METADATA = {"render_modes": ["human", "rgb_array"], "render_fps": 10}
 
 
 class WorldRendering:
