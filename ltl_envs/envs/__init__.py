@@ -3,12 +3,13 @@
 Index
 -----
 LtlEnv                     the single-agent env, ``gymnasium.make("ltl_envs/<Scenario>-v0")`` (:mod:`.ltl_env`)
+LtlVectorEnv               N envs in one batched step, ``gymnasium.make_vec(id, N, vectorization_mode="vector_entry_point")`` (:mod:`.vector`)
 Monitor, Verdict           run tracking of a trace through a Büchi automaton (:mod:`.monitor`)
 LdbaTracker                ``tracking="ldba"``: the task's LDBA with agent-chosen ε-jumps (:mod:`.ldba_tracking`)
 FlatActionWrapper          a flat ``Box`` action for Box-only learners (:mod:`.wrappers`)
 DiscreteActionWrapper      a ``Discrete`` action: stop, n headings, each scenario action (:mod:`.wrappers`)
 AutomatonShaping           potential-based shaping by automaton progress (:mod:`.shaping`)
-TaskScore                  per-episode task score, ``info["episode_task"]`` (:mod:`.score`)
+TaskScore                  per-episode task score, ``info["episode_task"]`` (:mod:`.score`; ``ScoreArrays``: N at once)
 TaskProgress, TaskRewards  one robot's verdicts -> reward, termination, observation parts, info (:mod:`.progress`)
 check_determinism          same seed, same actions => same everything, every step (:mod:`.checks`)
 env_ids()                  the registered ids (:mod:`.registration`)
@@ -18,18 +19,20 @@ test), :mod:`.letters`, :mod:`.validation` (argument and action checks), :mod:`.
 (``render()`` of both envs), :mod:`.sensing`, :mod:`.task_source` (per-episode tasks: the
 sampler, the cache by formula, ``obs["task"]``).
 
-Everything is imported lazily: ``import ltl_envs`` only runs :mod:`.registration` (plain data).
+Everything is imported lazily: ``import ltl_envs`` only runs :mod:`.registration` (plain data)
+and :mod:`.rendering` (for the envs' ``metadata``).
 """
 
 from __future__ import annotations
 
 import importlib
 
-__all__ = ["LtlEnv", "Monitor", "Verdict", "LdbaTracker", "FlatActionWrapper", "DiscreteActionWrapper",
+__all__ = ["LtlEnv", "LtlVectorEnv", "Monitor", "Verdict", "LdbaTracker", "FlatActionWrapper", "DiscreteActionWrapper",
            "AutomatonShaping", "TaskScore", "TaskProgress", "TaskRewards", "check_determinism", "env_ids"]
 
 _LAZY = {
     "LtlEnv": ".ltl_env",
+    "LtlVectorEnv": ".vector",
     "Monitor": ".monitor",
     "Verdict": ".monitor",
     "LdbaTracker": ".ldba_tracking",

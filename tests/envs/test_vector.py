@@ -177,3 +177,23 @@ def test_membership_update_many_is_update():
             many = m.update_many(pts, many)
             assert many.tolist() == expected
             scalar = expected
+
+
+@pytest.mark.parametrize("kwargs, reason", [
+    ({"tracking": "ldba"}, "tracking='ldba'"),
+    ({"task_sampler": "reach_avoid"}, "a task sampler / task observation"),
+    ({"observe_belief": True}, "sensing"),
+], ids=["ldba", "sampler", "belief"])
+def test_fallback_configurations_match_too(kwargs, reason):
+    counts = run_both("ltl_envs/Grid-v0", 3, 120, 4, max_episode_steps=40, **kwargs)
+    assert counts["episodes"] >= 6
+    envs = gymnasium.make_vec("ltl_envs/Grid-v0", num_envs=2, vectorization_mode="vector_entry_point", **kwargs)
+    assert not envs.unwrapped.batched and envs.unwrapped.fallback_reason == reason
+    envs.close()
+
+
+def test_batched_reset_refuses_a_task_option():
+    envs = gymnasium.make_vec("ltl_envs/Grid-v0", num_envs=2, vectorization_mode="vector_entry_point")
+    with pytest.raises(ParameterError, match="reset_mask"):
+        envs.reset(seed=0, options={"task": "<> p0"})
+    envs.close()
