@@ -51,6 +51,8 @@ class BatchSimulation:
         the same, since every robot is the same).
     shard : int
         Robots per pymunk space.
+    threads : int
+        Threads stepping the spaces (chipmunk releases the GIL; each space steps exactly as alone).
 
     Examples
     --------
@@ -68,7 +70,7 @@ class BatchSimulation:
     """
 
     def __init__(self, workspace: Workspace, robot: RobotSpec, n: int, *, dt: float = 0.1, substeps: int = 1,
-                 shard: int = 64) -> None:
+                 shard: int = 64, threads: int = 1) -> None:
         import pymunk
         import pymunk.batch as pb
 
@@ -127,6 +129,16 @@ class BatchSimulation:
         self._ids = np.array(ids, dtype=np.uintp)
         self._index_ids()
         self._group = group
+        if isinstance(threads, bool) or not isinstance(threads, (int, np.integer)) or threads < 1:
+            raise ParameterError(f"threads must be a positive integer, got {threads!r}")
+        self.threads = min(int(threads), len(self._spaces))
+        self._pool = None
+        if self.threads > 1:
+            from concurrent.futures import ThreadPoolExecutor
+
+            self._pool = ThreadPoolExecutor(self.threads, thread_name_prefix="ltl_envs-batch-sim")
+            spaces = [shard[2] for shard in self._spaces]
+            self._groups = [spaces[k::self.threads] for k in range(self.threads)]
         self.heading = np.zeros(n)  # single integrators: the direction of the last motion
         self.positions = np.zeros((n, 2))
         self.angles = np.zeros(n)
@@ -215,12 +227,30 @@ class BatchSimulation:
                 if self.unicycle:
                     write[:-1, 2] = u[rows, 1]
                 pb.set_space_bodies(space, self._write_fields, wbuf)
-                space.step(h)
+            if self._pool is None:
+                for shard in self._spaces:
+                    shard[2].step(h)
+            else:  # chipmunk runs without the GIL: the spaces step in parallel, each as it would alone
+                list(self._pool.map(self._step_spaces, self._groups))
+            for lo, hi, space, write, wbuf, rbuf, _, rows in self._spaces:
                 rbuf.clear()
                 pb.get_space_bodies(space, self._read_fields, rbuf)
                 rec = np.frombuffer(rbuf.float_buf(), dtype=float).reshape(-1, 3)
                 self.angles[rows] = rec[:-1, 0]
                 self.positions[rows] = rec[:-1, 1:]
+
+    def _step_spaces(self, spaces) -> None:
+        h = self._h
+        for space in spaces:
+            space.step(h)
+
+    def close(self) -> None:
+        """Stop the stepping threads (if any) and drop the spaces."""
+        if self._pool is not None:
+            self._pool.shutdown()
+            self._pool = None
+        self._spaces = []
+        self._bodies = []
 
     def _project(self, v: np.ndarray) -> None:
         """:meth:`Simulation._project` for every body's contacts, in place on ``v`` (n × 2)."""

@@ -197,3 +197,9 @@ def test_batched_reset_refuses_a_task_option():
     with pytest.raises(ParameterError, match="reset_mask"):
         envs.reset(seed=0, options={"task": "<> p0"})
     envs.close()
+
+
+def test_small_shards_and_threads_change_nothing():
+    counts = run_both("ltl_envs/OfficeDeliver-v0", 6, 150, 7, max_episode_steps=50, task="[] !c1",
+                      vec_kwargs={"shard_size": 2, "threads": 2})
+    assert counts["episodes"] >= 12

@@ -92,6 +92,8 @@ class LtlVectorEnv(VectorEnv):
         The time limit; default the scenario's (as the registered ids).
     shard_size : int
         Robots per pymunk space in the batched kernel.
+    threads : int
+        Threads stepping those spaces (:class:`~ltl_envs.world.batch_sim.BatchSimulation`).
     **env_kwargs
         The single env's arguments (``scenario=``, ``task=``, ``dynamics=``, ...).
 
@@ -113,7 +115,8 @@ class LtlVectorEnv(VectorEnv):
     metadata = {"render_modes": ["rgb_array"], "autoreset_mode": AutoresetMode.NEXT_STEP}
 
     def __init__(self, num_envs: int = 1, *, autoreset_mode: Any = AutoresetMode.NEXT_STEP,
-                 max_episode_steps: int | None = None, shard_size: int = DEFAULT_SHARD, **env_kwargs: Any) -> None:
+                 max_episode_steps: int | None = None, shard_size: int = DEFAULT_SHARD, threads: int = 1,
+                 **env_kwargs: Any) -> None:
         if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
             raise ParameterError(f"num_envs must be a positive integer, got {num_envs!r}")
         if isinstance(shard_size, bool) or not isinstance(shard_size, (int, np.integer)) or shard_size < 1:
@@ -135,7 +138,7 @@ class LtlVectorEnv(VectorEnv):
         self.batched = self.fallback_reason is None
         self._renderer = None
         if self.batched:
-            self._build(int(shard_size))
+            self._build(int(shard_size), threads)
         else:
             kwargs = self._env_kwargs
             self._sync = gymnasium.vector.SyncVectorEnv([lambda: LtlEnv(**kwargs) for _ in range(n)],
@@ -158,13 +161,14 @@ class LtlVectorEnv(VectorEnv):
         return None
 
     # ------------------------------------------------------------------ batched kernel: construction
-    def _build(self, shard: int) -> None:
+    def _build(self, shard: int, threads: int) -> None:
         from ltl_envs.world.batch_sim import BatchSimulation
 
         k, n = self.kernel, self.num_envs
         sc = k.scenario
         self._robot = sc.robots[0]
-        self.sim = BatchSimulation(sc.workspace, self._robot, n, dt=k.dt, substeps=k.substeps, shard=shard)
+        self.sim = BatchSimulation(sc.workspace, self._robot, n, dt=k.dt, substeps=k.substeps, shard=shard,
+                                   threads=threads)
         # letters by region column: 0 = free space, 1 + k = region k (no actions: the internal state is fixed)
         masks = k._region_masks
         self._col_letters = [masks[-1] | k._initial_internal] + [m | k._initial_internal for m in masks[:-1]]
@@ -175,6 +179,9 @@ class LtlVectorEnv(VectorEnv):
         self._cosafe = is_cosafe(k.buchi)
         self._exact = k.monitor.exact
         self._task_text = k.tasks.current.text
+        # info keys that are the same every step (the single env's types: bool, or None when undecided)
+        self._constant_info = (np.full(n, self._exact, dtype=bool if isinstance(self._exact, bool) else object),
+                               np.zeros(n, dtype=bool), np.full(n, self._task_text, dtype=object))
         self._score = ScoreArrays(n, k.task_score.gamma)
         self._rngs: list[np.random.Generator | None] = [None] * n
         self._region = np.full(n, -1, dtype=np.int64)
@@ -319,11 +326,10 @@ class LtlVectorEnv(VectorEnv):
         n, v, t = self.num_envs, self._verdict, self._table
         every = np.ones(n, dtype=bool) if only is None else only
         info: dict[str, Any] = {}
+        exact, failed, task = self._constant_info
         for key, value in (("violation", t.violation[v]), ("satisfied", t.satisfied[v]),
                            ("accepting", t.accepting[v]), ("accepting_visits", self._visits.copy()),
-                           ("exact", np.full(n, self._exact, dtype=bool if isinstance(self._exact, bool) else object)),
-                           ("action_failed", np.zeros(n, dtype=bool)),
-                           ("task", np.full(n, self._task_text, dtype=object))):
+                           ("exact", exact.copy()), ("action_failed", failed.copy()), ("task", task.copy())):
             info[key] = value
             info["_" + key] = every.copy()
         if ended is not None and ended.any():
@@ -355,6 +361,8 @@ class LtlVectorEnv(VectorEnv):
     def close_extras(self, **kwargs: Any) -> None:
         """Free the pymunk spaces (and the fallback's envs)."""
         if self.batched:
+            if self.sim is not None:
+                self.sim.close()
             self.sim = None
         else:
             self._sync.close()
