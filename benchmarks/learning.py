@@ -4,23 +4,35 @@
 (``automaton``); :class:`planners.shaping.ProductShaping` with Φ = −cost-to-go (``product``) or
 the value potential (``product_value``); ``tracking="ldba"`` (``ldba``) — and :func:`make_env` builds
 one (a Dict action flattened by :class:`~ltl_envs.envs.FlatActionWrapper`, since SB3's PPO takes
-no Dict action). :func:`evaluation_env` is the unshaped env a policy is scored on;
+no Dict action). :func:`make_vector_env` is the same recipe over N envs as one Gymnasium vector env
+(for :class:`ltl_envs.envs.vector.SB3VecEnv`): the id's batched ``vector_entry_point`` env where the
+method needs no per-env wrapper, else a ``SyncVectorEnv`` of :func:`make_env`'s stack, both in SameStep
+autoreset where the env allows it. :func:`evaluation_env` is the unshaped env a policy is scored on;
 :func:`require_sb3` checks the ``rl`` extra.
 """
 
 from __future__ import annotations
 
+import inspect
+from typing import Callable
+
 import gymnasium
+from gymnasium.envs.registration import load_env_creator
+from gymnasium.vector import AutoresetMode
 
 import ltl_envs  # noqa: F401  (registers the ids)
 from ltl_envs.envs import AutomatonShaping, FlatActionWrapper
+from ltl_envs.envs.vector import EpisodeTaskObject
 from ltl_envs.errors import MissingDependencyError, ParameterError
 from planners.shaping import ProductShaping
 
-__all__ = ["METHODS", "env_id", "make_env", "evaluation_env", "require_sb3"]
+__all__ = ["METHODS", "VECTORIZATION", "env_id", "make_env", "make_vector_env", "evaluation_env", "require_sb3"]
 
 #: training methods: the wrapper applied to the training envs
 METHODS = ("raw", "automaton", "product", "product_value", "ldba")
+#: how :func:`make_vector_env` builds N envs; ``auto``: the batched env when the id has a
+#: ``vector_entry_point`` and the method needs no per-env wrapper, else ``sync``
+VECTORIZATION = ("auto", "vector_entry_point", "sync", "async")
 
 
 def require_sb3() -> None:
@@ -40,22 +52,84 @@ def env_id(name: str) -> str:
     return name if "/" in name else f"ltl_envs/{name}-v0"
 
 
-def make_env(name: str, method: str = "raw", *, gamma: float = 0.99, max_episode_steps: int | None = None,
-             letters: str = "scenario", scale: float = 1.0) -> gymnasium.Env:
-    """The env of ``name`` with ``method``'s shaping wrapper (and a flat action for Dict actions)."""
+def _make_kwargs(method: str, max_episode_steps: int | None) -> dict:
     kw = {} if max_episode_steps is None else {"max_episode_steps": max_episode_steps}
     if method == "ldba":
         kw["tracking"] = "ldba"
-    env = gymnasium.make(env_id(name), **kw)
+    return kw
+
+
+def _wrappers(method: str, gamma: float, letters: str, scale: float) -> list[Callable[[gymnasium.Env], gymnasium.Env]]:
+    """The per-env wrappers of ``method`` (its shaping, then a flat action for a Dict action)."""
     if method == "automaton":
-        env = AutomatonShaping(env, gamma=gamma, letters=letters, scale=scale)
+        shaping = [lambda env: AutomatonShaping(env, gamma=gamma, letters=letters, scale=scale)]
     elif method in ("product", "product_value"):
-        env = ProductShaping(env, gamma=gamma, scale=scale, potential="value" if method == "product_value" else "cost")
-    elif method not in ("raw", "ldba"):
+        potential = "value" if method == "product_value" else "cost"
+        shaping = [lambda env: ProductShaping(env, gamma=gamma, scale=scale, potential=potential)]
+    elif method in ("raw", "ldba"):
+        shaping = []
+    else:
         raise ParameterError(f"method must be one of {METHODS}, got {method!r}")
-    if isinstance(env.action_space, gymnasium.spaces.Dict):
-        env = FlatActionWrapper(env)
+    return shaping + [_flat_action]
+
+
+def _flat_action(env: gymnasium.Env) -> gymnasium.Env:
+    return FlatActionWrapper(env) if isinstance(env.action_space, gymnasium.spaces.Dict) else env
+
+
+def make_env(name: str, method: str = "raw", *, gamma: float = 0.99, max_episode_steps: int | None = None,
+             letters: str = "scenario", scale: float = 1.0) -> gymnasium.Env:
+    """The env of ``name`` with ``method``'s shaping wrapper (and a flat action for Dict actions)."""
+    wrappers = _wrappers(method, gamma, letters, scale)
+    env = gymnasium.make(env_id(name), **_make_kwargs(method, max_episode_steps))
+    for wrap in wrappers:
+        env = wrap(env)
     return env
+
+
+def make_vector_env(name: str, method: str = "raw", num_envs: int = 2, *, gamma: float = 0.99,
+                    max_episode_steps: int | None = None, letters: str = "scenario", scale: float = 1.0,
+                    vectorization: str = "auto") -> tuple[gymnasium.vector.VectorEnv, str]:
+    """``num_envs`` envs of :func:`make_env`'s recipe as one vector env, and the vectorization used.
+
+    ``vector_entry_point``: ``gymnasium.make_vec(id, vectorization_mode="vector_entry_point")``, the
+    batched env; it takes no per-env wrapper, so a shaping method or a Dict action (which needs
+    :class:`~ltl_envs.envs.FlatActionWrapper`) is a :class:`~ltl_envs.errors.ParameterError`
+    (``auto`` takes ``sync`` for them instead). ``sync``/``async``: Gymnasium's Sync/AsyncVectorEnv
+    of make_env's stack plus :class:`~ltl_envs.envs.vector.EpisodeTaskObject`, in SameStep autoreset.
+    """
+    if vectorization not in VECTORIZATION:
+        raise ParameterError(f"vectorization must be one of {VECTORIZATION}, got {vectorization!r}")
+    wrappers = _wrappers(method, gamma, letters, scale)
+    full = env_id(name)
+    kw = _make_kwargs(method, max_episode_steps)
+    batched = gymnasium.spec(full).vector_entry_point
+    mode = vectorization
+    if mode in ("auto", "vector_entry_point"):
+        why = (f"{full} has no vector_entry_point" if batched is None else
+               f"method {method!r} shapes each env with a wrapper, which the batched env cannot take"
+               if len(wrappers) > 1 else None)
+        if why is None:
+            creator = batched if callable(batched) else load_env_creator(batched)
+            try:
+                accepts = "autoreset_mode" in inspect.signature(creator).parameters
+            except (TypeError, ValueError):
+                accepts = False
+            extra = {"autoreset_mode": AutoresetMode.SAME_STEP} if accepts else {}
+            venv = gymnasium.make_vec(full, num_envs=num_envs, vectorization_mode="vector_entry_point", **kw, **extra)
+            if isinstance(venv.single_action_space, gymnasium.spaces.Dict):
+                venv.close()
+                why = f"{full}'s Dict action needs FlatActionWrapper on each env, which the batched env cannot take"
+            else:
+                return venv, "vector_entry_point"
+        if mode == "vector_entry_point":
+            raise ParameterError(f"vectorization 'vector_entry_point' is not possible: {why}; use 'sync' (or "
+                                 f"'auto', which falls back to it)")
+        mode = "sync"
+    venv = gymnasium.make_vec(full, num_envs=num_envs, vectorization_mode=mode,
+                              vector_kwargs={"autoreset_mode": AutoresetMode.SAME_STEP},
+                              wrappers=wrappers + [EpisodeTaskObject], **kw)
+    return venv, mode
 
 
 def evaluation_env(name: str, method: str, *, max_episode_steps: int | None = None):

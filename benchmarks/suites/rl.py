@@ -30,6 +30,11 @@ atomically, and none may be a ``--from-csv`` input or another output. Every flag
 training (registered ids, counts >= 1, a finite positive ``--lr``, ``--from-csv`` columns). Needs the ``rl`` extra:
 ``pip install "ltl-envs[rl]"``.
 
+``--vector N`` trains over N envs as one Gymnasium vector env (:func:`benchmarks.learning.make_vector_env`,
+``--vectorization``: ``auto`` takes the id's batched ``vector_entry_point`` env when the method needs no
+per-env wrapper, else a SyncVectorEnv of the same recipe) through :class:`ltl_envs.envs.vector.SB3VecEnv`
+instead of SB3's DummyVecEnv of ``--n-envs`` envs; each run's progress bar names the vectorization.
+
 Example (the CI smoke run)::
 
     python -m benchmarks rl --ids Grid --budget 256 --n-steps 64 --eval-every 128 \\
@@ -50,7 +55,8 @@ import numpy as np
 
 import ltl_envs  # noqa: F401  (registers the ids)
 from benchmarks.episodes import run_episode
-from benchmarks.learning import METHODS, env_id, evaluation_env, make_env, require_sb3  # noqa: F401 - re-exported
+from benchmarks.learning import (METHODS, VECTORIZATION, env_id, evaluation_env, make_env,  # noqa: F401 - re-exported
+                                 make_vector_env, require_sb3)
 from benchmarks.harness import Table, atomic_path, check_outputs, header, stems
 from ltl_envs.envs.registration import ENTRY_POINT
 from ltl_envs.errors import MissingDependencyError, ParameterError, UnknownNameError, did_you_mean
@@ -155,9 +161,20 @@ def _train(args, name: str, method: str, seed: int, eval_seeds: list[int], rows:
 
     torch.set_num_threads(args.threads)
     shaping_gamma = args.gamma if args.shaping_gamma is None else args.shaping_gamma
-    venv = make_vec_env(lambda: make_env(name, method, gamma=shaping_gamma, max_episode_steps=args.max_episode_steps,
-                                         scale=args.shaping_scale),
-                        n_envs=args.n_envs, seed=seed)
+    if args.vector is None:
+        venv = make_vec_env(lambda: make_env(name, method, gamma=shaping_gamma, max_episode_steps=args.max_episode_steps,
+                                             scale=args.shaping_scale),
+                            n_envs=args.n_envs, seed=seed)
+        how = f"{args.n_envs} DummyVecEnv"
+    else:
+        from ltl_envs.envs.vector import SB3VecEnv
+
+        vector, mode = make_vector_env(name, method, args.vector, gamma=shaping_gamma, scale=args.shaping_scale,
+                                       max_episode_steps=args.max_episode_steps, vectorization=args.vectorization)
+        venv = SB3VecEnv(vector)
+        venv.seed(seed)
+        venv.action_space.seed(seed)
+        how = f"{args.vector} {mode}"
     if args.norm_obs:  # running mean/std of the continuous state (the binary keys stay as they are)
         venv = VecNormalize(venv, norm_obs=True, norm_reward=False, norm_obs_keys=["state"], gamma=args.gamma)
     model = PPO("MultiInputPolicy", venv, n_steps=args.n_steps, batch_size=args.batch_size, gamma=args.gamma,
@@ -200,7 +217,7 @@ def _train(args, name: str, method: str, seed: int, eval_seeds: list[int], rows:
                     return False  # reached the target success rate: the run stops here
             return True
 
-    with tqdm(total=args.budget, desc=f"{name} {method} s{seed}", unit="step", position=position,
+    with tqdm(total=args.budget, desc=f"{name} {method} s{seed} ({how})", unit="step", position=position,
               leave=True, dynamic_ncols=True, mininterval=2.0) as bar:
         record(0)
         model.learn(total_timesteps=args.budget, callback=_Progress())
@@ -279,7 +296,12 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--methods", nargs="+", default=list(METHODS), choices=METHODS)
     p.add_argument("--budget", type=int, default=100_000, help="training steps per run (default %(default)s)")
     p.add_argument("--seeds", type=int, nargs="+", default=[0])
-    p.add_argument("--n-envs", type=int, default=2)
+    p.add_argument("--n-envs", type=int, default=2, help="envs of SB3's DummyVecEnv (without --vector)")
+    p.add_argument("--vector", type=int, default=None, metavar="N",
+                   help="train over N envs as one Gymnasium vector env through SB3VecEnv (instead of --n-envs)")
+    p.add_argument("--vectorization", choices=VECTORIZATION, default="auto",
+                   help="with --vector: the id's batched vector_entry_point env, sync or async (default %(default)s: "
+                        "the batched env when the id has one and the method needs no per-env wrapper, else sync)")
     p.add_argument("--n-steps", type=int, default=1024, help="PPO rollout length per env")
     p.add_argument("--batch-size", type=int, default=256)
     p.add_argument("--lr", type=float, default=3e-4)
@@ -396,6 +418,20 @@ def _check_args(args) -> None:
                              ("--threads", args.threads, 1)):
         if value < low:
             raise ParameterError(f"{flag} must be >= {low}, got {value}")
+    if args.vector is not None and args.vector < 1:
+        raise ParameterError(f"--vector must be >= 1, got {args.vector}")
+    if args.vectorization != "auto" and args.vector is None:
+        raise ParameterError(f"--vectorization {args.vectorization} needs --vector N")
+    if args.vectorization == "vector_entry_point":  # refused before any training, as every flag
+        for name in args.ids:
+            spec = gymnasium.registry.get(env_id(name))
+            if spec is not None and spec.vector_entry_point is None:
+                raise ParameterError(f"--vectorization vector_entry_point: {env_id(name)} has no vector_entry_point; "
+                                     f"use --vectorization sync (or auto)")
+        shaped = [m for m in args.methods if m in _SHAPED]
+        if shaped:
+            raise ParameterError(f"--vectorization vector_entry_point: the batched env takes no per-env wrapper, so "
+                                 f"not the shaping of {', '.join(shaped)}; use --vectorization auto or sync")
     if args.max_episode_steps is not None and args.max_episode_steps < 1:
         raise ParameterError(f"--max-episode-steps must be >= 1, got {args.max_episode_steps}")
     for seed in args.seeds:
@@ -445,7 +481,8 @@ def main(argv: list[str] | None = None) -> int:
     except OSError as exc:
         raise ParameterError(f"--out {str(args.out)!r}: cannot create it ({exc.strerror or exc})") from None
     print(header("rl", seed=args.seeds[0]))
-    print(f"budget {args.budget} steps, seeds {args.seeds}, {args.n_envs} envs, methods {args.methods}, "
+    envs = f"{args.n_envs} envs" if args.vector is None else f"{args.vector} envs ({args.vectorization} vector env)"
+    print(f"budget {args.budget} steps, seeds {args.seeds}, {envs}, methods {args.methods}, "
           f"gamma {args.gamma}, shaping gamma {args.shaping_gamma or args.gamma} scale {args.shaping_scale}, "
           f"eval every {args.eval_every} steps on {args.eval_episodes} {args.eval_mode} episodes", flush=True)
     eval_seeds = [args.eval_seed + k for k in range(args.eval_episodes)]

@@ -173,3 +173,33 @@ def test_from_csv_with_wrong_columns_names_the_missing_ones(tmp_path):
     with pytest.raises(ParameterError, match="is the same file as --from-csv"):
         rl.main(["--from-csv", str(bad), "--csv", str(bad), "--out", str(tmp_path)])
     assert bad.read_text() == "env_id,method,seed\nGrid,raw,0\n"
+
+
+def test_vector_flag_trains_over_a_vector_env_through_sb3vecenv(tmp_path, capsys):
+    """``--vector 2``: raw takes the id's batched vector_entry_point env when it has one (else sync, as the
+    progress bar says), automaton's shaping wrapper needs per-env wrappers and so a SyncVectorEnv."""
+    code = rl.main(["--ids", "Grid", "--methods", "raw", "automaton", "--vector", "2", "--budget", "128",
+                    "--n-steps", "32", "--batch-size", "64", "--eval-every", "128", "--eval-episodes", "1",
+                    "--max-episode-steps", "40", "--out", str(tmp_path)])
+    assert code == 0
+    with open(tmp_path / "rl.csv") as fh:
+        rows = list(csv.DictReader(fh))
+    for m in ("raw", "automaton"):
+        assert sorted(int(r["timesteps"]) for r in rows if r["method"] == m) == [0, 128]
+    captured = capsys.readouterr()
+    batched = gymnasium.spec("ltl_envs/Grid-v0").vector_entry_point is not None
+    assert f"Grid raw s0 (2 {'vector_entry_point' if batched else 'sync'})" in captured.err
+    assert "Grid automaton s0 (2 sync)" in captured.err
+    assert "2 envs (auto vector env)" in captured.out
+
+
+@pytest.mark.parametrize("argv, what", [
+    (["--vector", "0"], "--vector must be >= 1"),
+    (["--vectorization", "sync"], "needs --vector"),
+    (["--vector", "2", "--vectorization", "vector_entry_point", "--methods", "automaton"], "per-env wrapper|no vector_entry_point"),
+])
+def test_vector_flags_are_checked_before_any_training(tmp_path, argv, what):
+    from ltl_envs.errors import ParameterError
+
+    with pytest.raises(ParameterError, match=what):
+        rl.main(["--ids", "Grid", "--budget", "64", "--out", str(tmp_path)] + argv)

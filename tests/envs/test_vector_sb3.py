@@ -184,3 +184,21 @@ def test_ppo_runs_two_iterations(how):
     assert model.num_timesteps == 128 and model._n_updates == 2
     assert len(model.ep_success_buffer) >= 4  # is_success reached SB3 at the episode ends (20-step limit)
     venv.close()
+
+
+@pytest.mark.parametrize("mode", MODES, ids=lambda m: m.value)
+def test_ppo_learns_the_same_weights_as_over_dummy_vec_env(mode):
+    """2 PPO iterations with episodes truncated (bootstrapped from terminal_observation) and
+    terminated inside the rollout: the same weights, to the bit, as over SB3's DummyVecEnv."""
+    import torch
+    from stable_baselines3 import PPO
+
+    kw = {"task": "G !c1_0", "max_episode_steps": 7}
+    weights = []
+    for venv in (_dummy(3, **kw), _sync(mode, 3, **kw)):
+        venv.seed(5)
+        model = PPO("MultiInputPolicy", venv, n_steps=16, batch_size=24, n_epochs=2, seed=0, device="cpu", verbose=0)
+        model.learn(total_timesteps=96)
+        weights.append(torch.cat([p.detach().flatten() for p in model.policy.parameters()]))
+        venv.close()
+    assert torch.equal(weights[0], weights[1])
