@@ -49,6 +49,9 @@ SUITES: dict[str, tuple[str, str]] = {
                   "MPE2's simple_spread."),
     "translate": ("benchmarks.suites.translate",
                   "LTL -> Büchi translation over the corpus: our sizes and times against ltl2ba's sizes."),
+    "vector": ("benchmarks.suites.vector",
+               "Vector env throughput: env-steps/s against N of the single env, Sync/AsyncVectorEnv, the batched env, "
+               "bare pymunk."),
     "world_step": ("benchmarks.suites.world_step",
                    "Cost of one world step: ``sim.step(a); sim.label(0)`` for one robot in each built-in workspace."),
 }
