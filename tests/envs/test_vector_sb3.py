@@ -202,3 +202,15 @@ def test_ppo_learns_the_same_weights_as_over_dummy_vec_env(mode):
         weights.append(torch.cat([p.detach().flatten() for p in model.policy.parameters()]))
         venv.close()
     assert torch.equal(weights[0], weights[1])
+
+
+def test_readme_vector_block_runs():
+    import re
+    from pathlib import Path
+
+    readme = (Path(__file__).resolve().parents[2] / "README.md").read_text(encoding="utf-8")
+    section = re.search(r"^## Vector environments\n(.*?)(?=^## )", readme, re.S | re.M).group(1)
+    ns: dict = {}
+    for code in re.findall(r"```python\n(.*?)```", section, re.S):
+        exec(compile(code, "README:Vector environments", "exec"), ns)  # noqa: S102
+    assert ns["model"].num_timesteps == 256
