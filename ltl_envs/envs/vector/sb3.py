@@ -12,7 +12,9 @@ vector env's ``metadata["autoreset_mode"]``:
   ``info["_final_obs"]``), the ending step's info ``info["final_info"]``;
 - ``NextStep`` (Gymnasium's default) and ``Disabled``: the step's ``obs[i]`` is the final
   observation, and the ended envs are reset at once with ``reset(options={"reset_mask": done})``
-  (so the next ``step`` never wastes an action on a NextStep autoreset).
+  (so the next ``step`` never wastes an action on a NextStep autoreset); a vector env that
+  ignores ``reset_mask`` and resets envs that had not ended (Gymnasium's CartPoleVectorEnv does) is
+  a :class:`~ltl_envs.errors.ParameterError`, not a silent wrong episode.
 
 Each step builds the info dicts cheaply: empty for every env, except at episode ends
 (``terminal_observation``, ``TimeLimit.truncated``) and for the ``info_keys`` whose mask is set
