@@ -21,7 +21,7 @@ from ltl_envs.envs.vector import EpisodeTaskObject, SB3VecEnv
 from ltl_envs.errors import ParameterError
 
 GRID = "ltl_envs/Grid-v0"
-MODES = [AutoresetMode.SAME_STEP, AutoresetMode.NEXT_STEP]
+MODES = [AutoresetMode.SAME_STEP, AutoresetMode.NEXT_STEP, AutoresetMode.DISABLED]
 #: per-env actions of the scripted runs: straight into c1_0 (an end at step 6), slower and
 #: diagonally (an end near the time limit, or by it), into the wall (truncation only)
 SCRIPT = np.array([[1.0, 0.0], [0.5, 0.2], [-1.0, 0.0]], dtype=np.float32)
@@ -186,7 +186,7 @@ def test_ppo_runs_two_iterations(how):
     venv.close()
 
 
-@pytest.mark.parametrize("mode", MODES, ids=lambda m: m.value)
+@pytest.mark.parametrize("mode", MODES[:2], ids=lambda m: m.value)
 def test_ppo_learns_the_same_weights_as_over_dummy_vec_env(mode):
     """2 PPO iterations with episodes truncated (bootstrapped from terminal_observation) and
     terminated inside the rollout: the same weights, to the bit, as over SB3's DummyVecEnv."""
