@@ -75,6 +75,9 @@ def test_steps_exactly_as_dummy_vec_env_through_episode_ends(mode, task):
             ends["terminated_success"] += mine["is_success"] and not mine["TimeLimit.truncated"]
         for i in np.flatnonzero(~done):
             assert infos[i] == {}  # nothing per env but what SB3 reads
+            with pytest.raises(TypeError, match="shared empty info"):
+                infos[i]["x"] = 1  # one dict shared by the envs without news: writes are refused
+            assert dict(infos[i]) == {} and infos[i].copy() == {}
     assert ends["terminated"] >= 3 and ends["truncated"] >= 3, ends  # both kinds of end were checked
     # terminations are by violation under G !c1_0, by success under F c1_0
     assert ends["terminated_success"] == (ends["terminated"] if task == "F c1_0" else 0), ends

@@ -16,7 +16,8 @@ vector env's ``metadata["autoreset_mode"]``:
   ignores ``reset_mask`` and resets envs that had not ended (Gymnasium's CartPoleVectorEnv does) is
   a :class:`~ltl_envs.errors.ParameterError`, not a silent wrong episode.
 
-Each step builds the info dicts cheaply: empty for every env, except at episode ends
+Each step builds the info dicts cheaply: one shared read-only empty dict for every env with nothing
+to report (a write to it is a ``TypeError``; copy it first), a fresh dict at episode ends
 (``terminal_observation``, ``TimeLimit.truncated``) and for the ``info_keys`` whose mask is set
 (default ``episode_task`` and ``is_success``, which SB3's success-rate logger and our callbacks
 read). Seeds and options follow SB3: ``seed(s)`` seeds the next ``reset()`` with s, s + 1, …; the
@@ -54,6 +55,21 @@ __all__ = ["SB3VecEnv", "INFO_KEYS"]
 
 #: info keys copied into the per-env dicts (where their mask is set) unless told otherwise
 INFO_KEYS = ("episode_task", "is_success")
+
+
+class _NoInfo(dict):
+    """The info of an env with nothing to report at a step: one empty dict shared by all such envs
+    (a list of N fresh dicts costs more than a batched step at N = 4,096), which refuses writes, since a
+    write would reach every env sharing it. ``copy()`` gives a fresh, writable dict."""
+
+    def _refuse(self, *args, **kwargs):
+        raise TypeError("SB3VecEnv: this env's info is the shared empty info of a step without news for it; "
+                        "copy it (info = dict(info)) before writing")
+
+    __setitem__ = __delitem__ = __ior__ = update = setdefault = pop = popitem = clear = _refuse
+
+
+_NO_INFO = _NoInfo()
 
 
 def _row(batch: Any, i: int) -> Any:
@@ -159,8 +175,10 @@ class SB3VecEnv(VecEnv):
         terminated = np.asarray(terminated, dtype=bool)
         truncated = np.asarray(truncated, dtype=bool)
         dones = terminated | truncated
-        infos: list[dict] = [{} for _ in range(self.num_envs)]
+        infos: list[dict] = [_NO_INFO] * self.num_envs  # a fresh dict only where an env has news
         ended = np.flatnonzero(dones)
+        for i in ended:
+            infos[i] = {}
         if self.autoreset_mode is AutoresetMode.SAME_STEP:
             self._copy_keys(info, infos, ~dones)  # an ended env's top-level info is its reset info
             if ended.size:
