@@ -8,7 +8,7 @@ no Dict action). :func:`make_vector_env` is the same recipe over N envs as one G
 (for :class:`ltl_envs.envs.vector.SB3VecEnv`): the id's batched ``vector_entry_point`` env where the
 method needs no per-env wrapper, else a ``SyncVectorEnv`` of :func:`make_env`'s stack, both in SameStep
 autoreset where the env allows it. :func:`evaluation_env` is the unshaped env a policy is scored on;
-:func:`require_sb3` checks the ``rl`` extra.
+:func:`require_sb3` checks the ``rl`` extra, :func:`check_ids` the ``--ids`` of a suite.
 """
 
 from __future__ import annotations
@@ -23,10 +23,12 @@ from gymnasium.vector import AutoresetMode
 import ltl_envs  # noqa: F401  (registers the ids)
 from ltl_envs.envs import AutomatonShaping, FlatActionWrapper
 from ltl_envs.envs.vector import EpisodeTaskObject
-from ltl_envs.errors import MissingDependencyError, ParameterError
+from ltl_envs.envs.registration import ENTRY_POINT
+from ltl_envs.errors import MissingDependencyError, ParameterError, UnknownNameError, did_you_mean
 from planners.shaping import ProductShaping
 
-__all__ = ["METHODS", "VECTORIZATION", "env_id", "make_env", "make_vector_env", "evaluation_env", "require_sb3"]
+__all__ = ["METHODS", "VECTORIZATION", "env_id", "check_ids", "make_env", "make_vector_env", "evaluation_env",
+           "require_sb3"]
 
 #: training methods: the wrapper applied to the training envs
 METHODS = ("raw", "automaton", "product", "product_value", "ldba")
@@ -50,6 +52,20 @@ def require_sb3() -> None:
 def env_id(name: str) -> str:
     """``OfficeDeliver`` -> ``ltl_envs/OfficeDeliver-v0`` (full ids pass through)."""
     return name if "/" in name else f"ltl_envs/{name}-v0"
+
+
+def check_ids(ids: list[str]) -> None:
+    """Every ``--ids`` entry names a registered ltl_envs id (``Grid`` or ``ltl_envs/Grid-v0``),
+    else an :class:`~ltl_envs.errors.UnknownNameError` with a suggestion."""
+    known = sorted(i for i, s in gymnasium.registry.items() if s.entry_point == ENTRY_POINT)
+    short = [i.split("/", 1)[-1].rsplit("-v", 1)[0] for i in known]
+    for name in ids:
+        full = env_id(name)
+        spec = gymnasium.registry.get(full)
+        if spec is None or spec.entry_point != ENTRY_POINT:
+            raise UnknownNameError(f"--ids: {name!r} is not a registered ltl_envs id"
+                                   f"{did_you_mean(name, short + known)} (ids: {', '.join(short)}, "
+                                   f"or the full ltl_envs/NAME-v0)")
 
 
 def _make_kwargs(method: str, max_episode_steps: int | None) -> dict:

@@ -55,11 +55,10 @@ import numpy as np
 
 import ltl_envs  # noqa: F401  (registers the ids)
 from benchmarks.episodes import run_episode
-from benchmarks.learning import (METHODS, VECTORIZATION, env_id, evaluation_env, make_env,  # noqa: F401 - re-exported
-                                 make_vector_env, require_sb3)
+from benchmarks.learning import (METHODS, VECTORIZATION, check_ids, env_id, evaluation_env,  # noqa: F401 - re-exported
+                                 make_env, make_vector_env, require_sb3)
 from benchmarks.harness import Table, atomic_path, check_outputs, header, stems
-from ltl_envs.envs.registration import ENTRY_POINT
-from ltl_envs.errors import MissingDependencyError, ParameterError, UnknownNameError, did_you_mean
+from ltl_envs.errors import MissingDependencyError, ParameterError
 from planners.agents import PlannerAgent
 
 __all__ = ["main", "check_ids", "make_env", "evaluation_env", "evaluate", "plot_curves", "require_sb3", "METHODS"]
@@ -394,20 +393,6 @@ def _report(rows: list, out: Path, csv_path: Path | None) -> None:
                        _mean([r[8] for r in fin]), _mean([r[10] for r in fin]), max(by_step.values()),
                        reached[0] if reached else None, float(max(r[4] for r in sel))])
     print(f"\nCSV {csv_path}; curves {', '.join(str(p) for p in pngs)}")
-
-
-def check_ids(ids: list[str]) -> None:
-    """Every ``--ids`` entry names a registered ltl_envs id (``Grid`` or ``ltl_envs/Grid-v0``),
-    else an :class:`~ltl_envs.errors.UnknownNameError` with a suggestion."""
-    known = sorted(i for i, s in gymnasium.registry.items() if s.entry_point == ENTRY_POINT)
-    short = [i.split("/", 1)[-1].rsplit("-v", 1)[0] for i in known]
-    for name in ids:
-        full = env_id(name)
-        spec = gymnasium.registry.get(full)
-        if spec is None or spec.entry_point != ENTRY_POINT:
-            raise UnknownNameError(f"--ids: {name!r} is not a registered ltl_envs id"
-                                   f"{did_you_mean(name, short + known)} (ids: {', '.join(short)}, "
-                                   f"or the full ltl_envs/NAME-v0)")
 
 
 def _check_args(args) -> None:

@@ -39,7 +39,7 @@ import numpy as np
 
 import ltl_envs  # noqa: F401  (registers the ids)
 from benchmarks.harness import Table, atomic_path, atomic_write, check_outputs, header
-from benchmarks.learning import env_id, make_env, make_vector_env, require_sb3
+from benchmarks.learning import check_ids, env_id, make_env, make_vector_env, require_sb3
 from ltl_envs.envs.vector import EpisodeTaskObject
 from ltl_envs.errors import ParameterError
 
@@ -224,8 +224,6 @@ def main(argv: list[str] | None = None) -> int:
             raise ParameterError(f"{flag} must be >= 1, got {value}")
     if min(args.n) < 1:
         raise ParameterError(f"--n must be >= 1, got {min(args.n)}")
-    from benchmarks.suites.rl import check_ids
-
     check_ids(args.ids + ([args.ppo_id] if args.ppo_id else []))
     if not args.no_ppo:
         require_sb3()
