@@ -22,8 +22,8 @@ from gymnasium.vector import AutoresetMode
 
 import ltl_envs  # noqa: F401  (registers the ids)
 from ltl_envs.envs import AutomatonShaping, FlatActionWrapper
-from ltl_envs.envs.vector import EpisodeTaskObject
 from ltl_envs.envs.registration import ENTRY_POINT
+from ltl_envs.envs.vector import EpisodeTaskObject
 from ltl_envs.errors import MissingDependencyError, ParameterError, UnknownNameError, did_you_mean
 from planners.shaping import ProductShaping
 
