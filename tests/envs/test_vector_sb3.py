@@ -27,9 +27,9 @@ MODES = [AutoresetMode.SAME_STEP, AutoresetMode.NEXT_STEP, AutoresetMode.DISABLE
 SCRIPT = np.array([[1.0, 0.0], [0.5, 0.2], [-1.0, 0.0]], dtype=np.float32)
 
 
-def _sync(mode, n, **kwargs) -> SB3VecEnv:
+def _sync(mode, n, info_keys=("episode_task", "is_success"), **kwargs) -> SB3VecEnv:
     return SB3VecEnv(gymnasium.make_vec(GRID, num_envs=n, vectorization_mode="sync", wrappers=[EpisodeTaskObject],
-                                        vector_kwargs={"autoreset_mode": mode}, **kwargs))
+                                        vector_kwargs={"autoreset_mode": mode}, **kwargs), info_keys=info_keys)
 
 
 def _dummy(n, **kwargs) -> DummyVecEnv:
@@ -81,6 +81,29 @@ def test_steps_exactly_as_dummy_vec_env_through_episode_ends(mode, task):
     assert ends["terminated"] >= 3 and ends["truncated"] >= 3, ends  # both kinds of end were checked
     # terminations are by violation under G !c1_0, by success under F c1_0
     assert ends["terminated_success"] == (ends["terminated"] if task == "F c1_0" else 0), ends
+    ours.close()
+    ref.close()
+
+
+@pytest.mark.parametrize("mode", MODES, ids=lambda m: m.value)
+def test_info_keys_of_every_step_are_the_single_envs(mode):
+    """``info_keys`` present at every step reach every env's dict; at an end, the ending step's."""
+    keys = ("accepting", "violation", "label")
+    kw = {"task": "G !c1_0", "max_episode_steps": 9}
+    ours, ref = _sync(mode, 3, info_keys=keys, **kw), _dummy(3, **kw)
+    ours.seed(2)
+    ref.seed(2)
+    ours.reset()
+    ref.reset()
+    ends = 0
+    for a in _actions(30, 3, seed=4):
+        _, _, done, infos = ours.step(a)
+        _, _, _, r_infos = ref.step(a)
+        ends += done.sum()
+        for i in range(3):
+            assert set(infos[i]) - {"terminal_observation", "TimeLimit.truncated"} == set(keys)
+            assert all(np.array_equal(infos[i][k], r_infos[i][k]) for k in keys), (i, infos[i], r_infos[i])
+    assert ends >= 6
     ours.close()
     ref.close()
 

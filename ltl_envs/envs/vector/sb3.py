@@ -9,7 +9,8 @@ and an ``info`` dict of arrays with ``_key`` masks; :class:`SB3VecEnv` translate
 vector env's ``metadata["autoreset_mode"]``:
 
 - ``SameStep`` (preferred): the final observation is ``info["final_obs"][i]`` (mask
-  ``info["_final_obs"]``), the ending step's info ``info["final_info"]``;
+  ``info["_final_obs"]``), the ending step's info ``info["final_info"]`` (an info key it lacks is
+  taken from the step's ``info``);
 - ``NextStep`` (Gymnasium's default) and ``Disabled``: the step's ``obs[i]`` is the final
   observation, and the ended envs are reset at once with ``reset(options={"reset_mask": done})``
   (so the next ``step`` never wastes an action on a NextStep autoreset); a vector env that
@@ -180,12 +181,13 @@ class SB3VecEnv(VecEnv):
         for i in ended:
             infos[i] = {}
         if self.autoreset_mode is AutoresetMode.SAME_STEP:
-            self._copy_keys(info, infos, ~dones)  # an ended env's top-level info is its reset info
             if ended.size:
                 final_obs, final_info = info["final_obs"], info.get("final_info", {})
                 for i in ended:
                     infos[i]["terminal_observation"] = _row(final_obs, i)
                 self._copy_keys(final_info, infos, dones)
+            # an ended env's top-level info is its reset info: a key from there only if final_info lacks it
+            self._copy_keys(info, infos, None, keep=True)
         else:
             self._copy_keys(info, infos, None)
             if ended.size:
@@ -203,9 +205,9 @@ class SB3VecEnv(VecEnv):
             infos[i]["TimeLimit.truncated"] = bool(truncated[i] and not terminated[i])
         return _copy(obs), np.asarray(rewards, dtype=np.float32), dones, infos
 
-    def _copy_keys(self, info: dict, infos: list[dict], where: np.ndarray | None) -> None:
+    def _copy_keys(self, info: dict, infos: list[dict], where: np.ndarray | None, keep: bool = False) -> None:
         """``info_keys`` of the vector ``info`` into the per-env dicts, for the envs whose mask is set
-        (and ``where``)."""
+        (and ``where``); ``keep``: not over a key an env's dict already has."""
         for key in self.info_keys:
             if key not in info:
                 continue
@@ -215,6 +217,10 @@ class SB3VecEnv(VecEnv):
                 mask = mask & where
             value = info[key]
             for i in np.flatnonzero(mask):
+                if infos[i] is _NO_INFO:
+                    infos[i] = {}
+                elif keep and key in infos[i]:
+                    continue
                 infos[i][key] = _item(value, i)
 
     def close(self) -> None:
