@@ -69,7 +69,7 @@ def test_info_masks_and_episode_task_at_ends():
         assert info["_violation"].all() and info["accepting_visits"].dtype.kind == "i"
         assert ("episode_task" in info) == (t == 5)
     assert truncated.all() and not terminated.any()
-    assert info["_episode_task"].all() and info["episode_task"]["steps"].tolist() == [5, 5, 5]
+    assert info["_episode_task"].all() and [d["steps"] for d in info["episode_task"]] == [5, 5, 5]
     assert info["is_success"].tolist() == [False] * 3
     # NextStep: the next step resets, ignoring the action, with reward 0
     obs, reward, terminated, truncated, info = envs.step(np.full((3, 2), 0.5, np.float32))

@@ -16,7 +16,6 @@ from stable_baselines3.common.env_checker import _check_obs
 from stable_baselines3.common.vec_env import DummyVecEnv, VecCheckNan, VecMonitor
 
 import ltl_envs  # noqa: F401  (registers the ids)
-from ltl_envs.envs.score import EpisodeTaskInfo
 from ltl_envs.envs.vector import EpisodeTaskObject, SB3VecEnv
 from ltl_envs.errors import ParameterError
 
@@ -144,7 +143,7 @@ def test_sb3_wrappers_monitor_check_nan_and_wrapper_queries():
         episodes += [infos[i]["episode"] for i in np.flatnonzero(done)]
     assert [e["l"] for e in episodes] == [5, 5, 5, 5]  # VecMonitor read the ends
     inner = venv.unwrapped
-    assert inner.env_is_wrapped(EpisodeTaskInfo) == [True, True]
+    assert inner.env_is_wrapped(gymnasium.wrappers.OrderEnforcing) == [True, True]  # gymnasium.make adds it
     assert inner.env_is_wrapped(gymnasium.wrappers.RecordEpisodeStatistics) == [False, False]
     assert inner.get_attr("render_mode") == [None, None]
     assert len(inner.get_attr("scenario", indices=[1])) == 1

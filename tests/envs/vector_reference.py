@@ -6,6 +6,7 @@ import gymnasium
 import numpy as np
 
 import ltl_envs  # noqa: F401  (registers the ids)
+from ltl_envs.envs.vector import EpisodeTaskObject
 
 
 def _equal(a, b, path: str) -> None:
@@ -17,7 +18,9 @@ def _equal(a, b, path: str) -> None:
         return
     if isinstance(a, np.ndarray) and a.dtype == object and any(isinstance(x, dict) for x in a.tolist()):
         assert isinstance(b, np.ndarray) and a.shape == b.shape, path
-        for j, (x, y) in enumerate(zip(a.tolist(), b.tolist())):
+        # EpisodeTaskObject's cells; Gymnasium fills the envs that did not end with 0
+        cells = [y.item() if isinstance(y, np.ndarray) else (y if isinstance(y, dict) else None) for y in b.tolist()]
+        for j, (x, y) in enumerate(zip(a.tolist(), cells)):
             assert (x is None) == (y is None), (path, j)
             if x is not None:
                 _equal(x, y, f"{path}[{j}]")
@@ -33,7 +36,8 @@ def _equal(a, b, path: str) -> None:
 def run_both(env_id: str, num_envs: int, steps: int, seed: int, *, mode: str = "NextStep", vec_kwargs=None, **kwargs):
     """Same seeds and actions into both; every step's outputs compared; returns counts of what happened."""
     autoreset = gymnasium.vector.AutoresetMode(mode)
-    ref = gymnasium.make_vec(env_id, num_envs=num_envs, vectorization_mode="sync",
+    # EpisodeTaskObject: Gymnasium's SyncVectorEnv cannot batch episode_task's int-or-None fields
+    ref = gymnasium.make_vec(env_id, num_envs=num_envs, vectorization_mode="sync", wrappers=[EpisodeTaskObject],
                              vector_kwargs={"autoreset_mode": autoreset}, **kwargs)
     vec = gymnasium.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point",
                              autoreset_mode=autoreset, **(vec_kwargs or {}), **kwargs)
@@ -66,8 +70,9 @@ def run_both(env_id: str, num_envs: int, steps: int, seed: int, *, mode: str = "
                 counts["truncated"] += int((trunc & ~term).sum())
                 task = where["episode_task"]
                 m = where["_episode_task"]
-                counts["violation"] += int((task["violation"] & m).sum())
-                counts["satisfied"] += int((task["satisfied"] & m).sum())
+                ends = [task[i] for i in np.flatnonzero(m)]
+                counts["violation"] += sum(bool(d["violation"]) for d in ends)
+                counts["satisfied"] += sum(bool(d["satisfied"]) for d in ends)
     finally:
         vec.close()
         ref.close()

@@ -41,8 +41,10 @@ Conventions
 - ``info``: a dict of arrays with ``_key`` masks, as ``SyncVectorEnv`` builds it. The batched
   kernel gives the single env's per-step scalar keys (``violation``, ``satisfied``,
   ``accepting``, ``accepting_visits``, ``exact``, ``action_failed``, ``task``), not the set-valued
-  ``label`` and ``automaton_states`` (the observation has both); ``episode_task`` and
-  ``is_success`` at episode ends, masked.
+  ``label`` and ``automaton_states`` (the observation has both). At episode ends, masked:
+  ``is_success`` (bool) and ``episode_task``, an object array of the single env's summary dicts
+  (None where the episode goes on) on both paths — whole dicts, since Gymnasium's field-by-field
+  batching cannot hold their int-or-None fields (:class:`~ltl_envs.envs.vector.EpisodeTaskObject`).
 - ``reset(seed=s)``: env i is seeded s + i (a list gives one seed per env).
 - ``render()`` draws env 0; ``close()`` frees the spaces.
 """
@@ -60,6 +62,7 @@ from gymnasium.vector.utils import batch_space
 from ltl_envs.envs.ltl_env import LtlEnv
 from ltl_envs.envs.score import ScoreArrays, is_cosafe
 from ltl_envs.envs.validation import check_move
+from ltl_envs.envs.vector.sync import EpisodeTaskObject
 from ltl_envs.envs.vector.verdicts import VerdictTable
 from ltl_envs.errors import InvalidActionError, ParameterError
 
@@ -141,7 +144,9 @@ class LtlVectorEnv(VectorEnv):
             self._build(int(shard_size), threads)
         else:
             kwargs = self._env_kwargs
-            self._sync = gymnasium.vector.SyncVectorEnv([lambda: LtlEnv(**kwargs) for _ in range(n)],
+            # each summary as one object cell: Gymnasium would batch its int-or-None fields into
+            # typed arrays and fail (EpisodeTaskObject); _whole_summaries turns the cells into dicts
+            self._sync = gymnasium.vector.SyncVectorEnv([lambda: EpisodeTaskObject(LtlEnv(**kwargs)) for _ in range(n)],
                                                         autoreset_mode=self.autoreset_mode)
         self._ready = False
 
@@ -196,7 +201,8 @@ class LtlVectorEnv(VectorEnv):
         """Reset every env (or those of ``options["reset_mask"]``); seed s gives env i the seed s + i."""
         if not self.batched:
             self._ready = True
-            return self._sync.reset(seed=seed, options=options)
+            obs, info = self._sync.reset(seed=seed, options=options)
+            return obs, _whole_summaries(info)
         n = self.num_envs
         if seed is None:
             seeds: list = [None] * n
@@ -259,7 +265,8 @@ class LtlVectorEnv(VectorEnv):
     def step(self, actions: Any):
         """One step of every env (module docstring for autoreset and info)."""
         if not self.batched:
-            return self._sync.step(actions)
+            obs, reward, terminated, truncated, info = self._sync.step(actions)
+            return obs, reward, terminated, truncated, _whole_summaries(info)
         if not self._ready:
             raise RuntimeError("call reset() before step()")
         n = self.num_envs
@@ -333,9 +340,13 @@ class LtlVectorEnv(VectorEnv):
             info[key] = value
             info["_" + key] = every.copy()
         if ended is not None and ended.any():
+            summaries = np.full(n, None, dtype=object)
+            success = np.zeros(n, dtype=bool)
             for i in np.flatnonzero(ended).tolist():
-                summary = self._score.summary(i, self._cosafe)
-                info = self._add_info(info, {"episode_task": summary, "is_success": summary["is_success"]}, i)
+                summaries[i] = self._score.summary(i, self._cosafe)
+                success[i] = summaries[i]["is_success"]
+            info.update(episode_task=summaries, _episode_task=ended.copy(), is_success=success,
+                        _is_success=ended.copy())
         return info
 
     # ------------------------------------------------------------------ rendering / closing
@@ -371,3 +382,17 @@ class LtlVectorEnv(VectorEnv):
             self._renderer = None
         self.kernel.close()
         self._ready = False
+
+
+def _whole_summaries(info: dict[str, Any]) -> dict[str, Any]:
+    """``info["episode_task"]`` (and its ``final_info``'s) as an object array of summary dicts,
+    the batched path's layout, from EpisodeTaskObject's 0-d cells."""
+    cells = info.get("episode_task")
+    if cells is not None:
+        info["episode_task"] = np.empty(len(cells), dtype=object)
+        # Gymnasium fills the envs that did not end with 0
+        info["episode_task"][:] = [c.item() if isinstance(c, np.ndarray) else (c if isinstance(c, dict) else None) for c in cells]
+    final = info.get("final_info")
+    if isinstance(final, dict):
+        _whole_summaries(final)
+    return info
