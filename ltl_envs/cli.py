@@ -2,9 +2,10 @@
 
 Subcommands
 -----------
-``ltl-envs translate FORMULA [--format never|hoa|dot] [--stats] [--no-simplify]``
+``ltl-envs translate FORMULA [--format never|hoa|dot] [--stats] [--no-simplify] [--backend own|spot]``
     Translate an LTL formula (Spot or ltl2ba syntax) to a Büchi automaton and print it on
     stdout: a Spin never claim as ltl2ba prints it (default), HOA v1, or Graphviz dot.
+    ``--backend spot`` uses Spot's translator (extra ``ltl-envs[spot]``) instead of ours.
     ``--stats`` prints one line ``states N transitions T seconds S`` on **stderr**, so
     stdout stays a valid automaton file (``transitions`` counts guard cubes, as ltl2ba does).
 ``ltl-envs plan``, ``ltl-envs export-fts``
@@ -49,6 +50,8 @@ _FORMATS = ("never", "hoa", "dot")
 
 def _translate(argv: Sequence[str]) -> int:
     """translate an LTL formula to a Büchi automaton (never claim, HOA or dot)"""
+    from .logic.translate import BACKENDS
+
     p = command_parser("ltl-envs translate",
                        "Translate an LTL formula (Spot or ltl2ba syntax, e.g. '[]<>a && !b U c') to a "
                        "state-based Büchi automaton.")
@@ -62,13 +65,16 @@ def _translate(argv: Sequence[str]) -> int:
                    help="refuse automata larger than N states (default: translate's DEFAULT_MAX_STATES)")
     p.add_argument("--timeout", type=float, default=None, metavar="S",
                    help="give up after S seconds (default: translate's DEFAULT_TIMEOUT)")
+    p.add_argument("--backend", choices=BACKENDS, default="own",
+                   help="translator: own (in-process, default) or spot (Spot 2.13, pip install 'ltl-envs[spot]')")
     ns = p.parse_args(list(argv))
     from .logic.parse import parse
     from .logic.translate import translate
 
     formula = parse(ns.formula)
     start = time.perf_counter()
-    buchi = translate(formula, simplify=ns.simplify, max_states=ns.max_states, timeout=ns.timeout)
+    buchi = translate(formula, backend=ns.backend, simplify=ns.simplify, max_states=ns.max_states,
+                      timeout=ns.timeout)
     seconds = time.perf_counter() - start
     text = {"never": buchi.to_never_claim, "hoa": buchi.to_hoa, "dot": buchi.to_dot}[ns.format]()
     sys.stdout.write(text)

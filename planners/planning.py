@@ -27,7 +27,7 @@ import networkx as nx
 from ltl_envs.errors import InfeasibleTaskError, ParameterError
 from ltl_envs.scenarios.schema import TaskSpec
 
-from .validation import check_alpha, check_gamma, check_method
+from .validation import check_alpha, check_gamma, check_method, check_translator
 from .fts import CompiledFTS
 from .hardsoft import plan_hard_soft
 from .plans import (Plan, TaskLike, as_compiled, assemble_plan, cost_scale, scale_value, scale_weights, to_buchi,
@@ -42,7 +42,7 @@ __all__ = ["plan"]
 def plan(fts: nx.DiGraph | CompiledFTS, task: TaskLike | TaskSpec | None = None, *, gamma: float = 1.0,
          initial: Hashable | Iterable[Hashable] | None = None, method: str = "full",
          alpha: float | None = None, hard: TaskLike | None = None, soft: TaskLike | None = None,
-         max_states: int | None = None, timeout: float | None = None) -> Plan:
+         max_states: int | None = None, timeout: float | None = None, translator: str = "own") -> Plan:
     """Optimal prefix-suffix plan of an FTS for an LTL task (thesis Alg. 1 / Alg. 4, eq. 2.10).
 
     Parameters
@@ -69,6 +69,9 @@ def plan(fts: nx.DiGraph | CompiledFTS, task: TaskLike | TaskSpec | None = None,
     max_states, timeout : int and float (s), optional
         Translation budgets of :func:`ltl_envs.logic.translate` (None: its defaults,
         ``DEFAULT_MAX_STATES`` and ``DEFAULT_TIMEOUT``); past them ResourceLimitError.
+    translator : {"own", "spot"}
+        The translation backend (``translate(..., backend=translator)``; ``"spot"`` needs the
+        extra ``ltl-envs[spot]``); recorded in ``plan.stats["translator"]``. Ignored for a ``Buchi`` task.
 
     Returns
     -------
@@ -102,6 +105,8 @@ def plan(fts: nx.DiGraph | CompiledFTS, task: TaskLike | TaskSpec | None = None,
     """
     gamma = check_gamma(gamma)
     method = check_method(method)
+    translator = check_translator(translator)
+    budgets = {"max_states": max_states, "timeout": timeout, "translator": translator}
     if alpha is not None:
         alpha = check_alpha(alpha)
     hs = hard is not None or soft is not None
@@ -123,15 +128,16 @@ def plan(fts: nx.DiGraph | CompiledFTS, task: TaskLike | TaskSpec | None = None,
     t_compile = time.perf_counter() - t0
     if hs:
         a = 1.0 if alpha is None else alpha
-        hb = None if hard is None else to_buchi(hard, max_states=max_states, timeout=timeout)
-        sb = None if soft is None else to_buchi(soft, max_states=max_states, timeout=timeout)
+        hb = None if hard is None else to_buchi(hard, **budgets)
+        sb = None if soft is None else to_buchi(soft, **budgets)
         n_q = 2 * (hb.n_states if hb else 1) * (sb.n_states if sb else 1)
         n_props = len(sb.ap) if sb else 0
         s = cost_scale(cfts, n_q, gamma=gamma, alpha=a, n_props=n_props)
         p = plan_hard_soft(scale_weights(cfts, s), hb, sb, alpha=scale_value(a, s), gamma=gamma, method=method)
+        p.stats.setdefault("translator", translator)
         return unscale_plan(p, s, a)
     t1 = time.perf_counter()
-    buchi = to_buchi(task, max_states=max_states, timeout=timeout)
+    buchi = to_buchi(task, **budgets)
     t_translate = time.perf_counter() - t1
     used = set().union(*cfts.labels) if cfts.labels else set()
     unused = sorted(p for p in buchi.ap if p not in used)
@@ -141,6 +147,7 @@ def plan(fts: nx.DiGraph | CompiledFTS, task: TaskLike | TaskSpec | None = None,
         p = plan_relaxed(cfts, buchi, alpha=scale_value(alpha, s), gamma=gamma, method=method)
         p.stats.setdefault("unused_props", unused)
         p.stats.setdefault("translate_s", t_translate)
+        p.stats.setdefault("translator", translator)
         return unscale_plan(p, s, alpha)
     t2 = time.perf_counter()
     product = build_product(cfts, buchi, method=method)
@@ -155,7 +162,7 @@ def plan(fts: nx.DiGraph | CompiledFTS, task: TaskLike | TaskSpec | None = None,
                                   f"contains (they are always false here)") from exc
     t_search = time.perf_counter() - t3
     p = assemble_plan(cfts, product, lasso, buchi.n_states, gamma=gamma, stats={
-        "method": method, "unused_props": unused, "buchi_states": buchi.n_states,
+        "method": method, "translator": translator, "unused_props": unused, "buchi_states": buchi.n_states,
         "buchi_edges": buchi.n_edges, "product_states": product.stats["states"],
         "product_edges": product.stats["edges"], "compile_s": t_compile, "translate_s": t_translate,
         "build_s": t_build, "search_s": t_search, "total_s": time.perf_counter() - t0})

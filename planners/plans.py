@@ -96,15 +96,17 @@ class Plan:
 
 
 # ---- tasks and FTSs --------------------------------------------------------------------------------
-def to_buchi(task: TaskLike, *, max_states: int | None = None, timeout: float | None = None) -> Buchi:
-    """The task's Büchi automaton; text and formulas are translated within the budgets of
-    :func:`ltl_envs.logic.translate` (``None``: its documented defaults)."""
+def to_buchi(task: TaskLike, *, max_states: int | None = None, timeout: float | None = None,
+             translator: str = "own") -> Buchi:
+    """The task's Büchi automaton; text and formulas are translated by :func:`ltl_envs.logic.translate`
+    with ``backend=translator`` (``"own"`` or ``"spot"``) within its budgets (``None``: its documented
+    defaults); a ``Buchi`` is used as it is."""
     if isinstance(task, Buchi):
         return task
     if isinstance(task, (str, Formula)):
         from ltl_envs.logic.translate import translate
 
-        return translate(task, max_states=max_states, timeout=timeout)
+        return translate(task, backend=translator, max_states=max_states, timeout=timeout)
     raise TypeError(f"a task is LTL text, a Formula or a Buchi, got {type(task).__name__}")
 
 

@@ -29,7 +29,7 @@ from ltl_envs.errors import InfeasibleTaskError, ParameterError
 from ltl_envs.logic.buchi import Buchi, Label
 from ltl_envs.logic.guards import simplify_guard
 
-from .validation import check_alpha, check_gamma, check_method
+from .validation import check_alpha, check_gamma, check_method, check_translator
 from .fts import CompiledFTS, label_masks
 from .plans import Plan, TaskLike, as_compiled, assemble_plan, to_buchi
 from .product import Product, build_product
@@ -190,7 +190,7 @@ def plan_relaxed(cfts: CompiledFTS, buchi: Buchi, *, alpha: float, gamma: float 
 
 
 def pareto(fts: nx.DiGraph | CompiledFTS, task: TaskLike, alphas: Iterable[float], *, gamma: float = 1.0,
-           initial: Any = None, method: str = "full") -> list[Plan]:
+           initial: Any = None, method: str = "full", translator: str = "own") -> list[Plan]:
     """The distinct balanced plans over a sweep of α (thesis Example 3.2).
 
     Parameters
@@ -204,6 +204,8 @@ def pareto(fts: nx.DiGraph | CompiledFTS, task: TaskLike, alphas: Iterable[float
         Initial FTS nodes (passed to ``compile_fts``).
     method : {"full", "on-the-fly"}
         Product construction (Alg. 1 or Alg. 4), as in :func:`plan_relaxed`.
+    translator : {"own", "spot"}
+        Translation backend of a text or formula task (:func:`planners.plan`).
 
     Returns
     -------
@@ -222,7 +224,7 @@ def pareto(fts: nx.DiGraph | CompiledFTS, task: TaskLike, alphas: Iterable[float
     [(0.1, 3.0, 2.0), (10.0, 4.0, 1.0)]
     """
     cfts = as_compiled(fts, initial)  # the entry point's own handling of graphs and compiled FTSs
-    buchi = to_buchi(task)
+    buchi = to_buchi(task, translator=check_translator(translator))
     out, seen = [], set()
     for a in sorted(check_alpha(x) for x in alphas):
         p = plan_relaxed(cfts, buchi, alpha=a, gamma=gamma, method=method)

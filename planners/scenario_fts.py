@@ -111,17 +111,18 @@ def env_task(env) -> TaskSpec:
 
 
 def plan_or_relax(fts: nx.DiGraph, initial: Hashable, task: TaskLike | TaskSpec, *, gamma: float = 1.0,
-                  alpha: float = 100.0, method: str = "full") -> tuple[Plan, bool]:
+                  alpha: float = 100.0, method: str = "full", translator: str = "own") -> tuple[Plan, bool]:
     """``(plan, relaxed)``: the exact optimum if one exists, else the least-violating plan.
 
     ``task`` is what :func:`planners.plan` accepts (text, Formula, Buchi or TaskSpec). A hard/soft
     TaskSpec is first planned exactly as ``(hard) && (soft)``; only when that is infeasible does the
     safety-ensured product (Def. 3.4) relax the soft part with ``alpha``, never the hard one
-    (Thm. 3.3). A plain task falls back to the relaxed product (Def. 3.1).
+    (Thm. 3.3). A plain task falls back to the relaxed product (Def. 3.1). ``translator`` is
+    :func:`planners.plan`'s translation backend.
     """
     from .planning import plan
 
-    kw: dict = dict(gamma=gamma, initial=initial, method=method)
+    kw: dict = dict(gamma=gamma, initial=initial, method=method, translator=translator)
     try:
         return plan(fts, task, **kw), False
     except InfeasibleTaskError:

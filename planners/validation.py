@@ -21,7 +21,7 @@ import numpy as np
 
 from ltl_envs.errors import ParameterError, did_you_mean
 
-__all__ = ["METHODS", "check_gamma", "check_alpha", "check_method", "check_calls", "check_budgets"]
+__all__ = ["METHODS", "check_gamma", "check_alpha", "check_method", "check_calls", "check_budgets", "check_translator"]
 
 #: the product constructions: every state (Alg. 1) or the reachable ones (Alg. 4)
 METHODS = ("full", "on-the-fly")
@@ -82,3 +82,11 @@ def check_budgets(max_states: Any, timeout: Any) -> None:
     if timeout is not None and (isinstance(timeout, bool) or not isinstance(timeout, (int, float)) or not timeout > 0):
         raise ParameterError(f"timeout must be None or a positive number of seconds (translation budget), "
                              f"got {timeout!r}")
+
+
+def check_translator(translator: Any) -> str:
+    """The translation backend, ``"own"`` or ``"spot"`` (:data:`ltl_envs.logic.translate.BACKENDS`),
+    checked before any translation; ParameterError naming ``translator`` otherwise."""
+    from ltl_envs.logic.translate import check_backend
+
+    return check_backend(translator, "translator")

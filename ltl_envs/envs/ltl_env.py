@@ -241,6 +241,7 @@ class LtlEnv(WorldRendering, gymnasium.Env):
     | `automaton_size`   | `|Q|` (LDBA states under ldba) | length of the `automaton` observation (room for other tasks given in `reset(options={"task": ...})`) |
     | `render_size`      | `(480, 480)`     | frame size in pixels                                        |
     | `translate_budget` | `None`           | budgets of the task's LTL → Büchi translation, a dict with any of `max_states` (`DEFAULT_MAX_STATES`, 20,000) and `timeout` (`DEFAULT_TIMEOUT`, 10 s) of :func:`~ltl_envs.logic.translate`; past them `ResourceLimitError` |
+    | `translator`       | `"own"`          | LTL → Büchi backend of :func:`~ltl_envs.logic.translate`: `"own"` (in-process) or `"spot"` (Spot 2.13, extra `ltl-envs[spot]`; same budgets, errors and caching); recorded in `env.spec.kwargs` when given to `gymnasium.make` |
     | `monitor_budget`   | `None`           | budgets of the monitor's exactness test, a dict with any of `max_states` (50,000), `max_product` (200,000), `timeout` (10 s; past it `info["exact"]` is None, undecided, with a warning; `monitor.exact_reason`), see :class:`~ltl_envs.envs.monitor.Monitor`; under `tracking="ldba"` only `max_states`, the LDBA's (:func:`~ltl_envs.logic.ldba.to_ldba`) |
     | `labels`           | `"footprint"`    | region membership: `"footprint"` (whole disk, hysteresis) or `"center"` (centre point) |
     | `task_gamma`       | `1.0`            | γ of `info["episode_task"]["task_cost_*"]` = prefix + γ·suffix (eq. 2.10) |
@@ -297,6 +298,7 @@ class LtlEnv(WorldRendering, gymnasium.Env):
         render_size: tuple[int, int] = (480, 480),
         monitor_budget: Mapping[str, Any] | None = None,
         translate_budget: Mapping[str, Any] | None = None,
+        translator: str = "own",
         labels: str = "footprint",
         task_gamma: float = 1.0,
         sensing: bool | None = None,
@@ -325,6 +327,9 @@ class LtlEnv(WorldRendering, gymnasium.Env):
         self.task_score = TaskScore(finite_number(task_gamma, "task_gamma"))
         self.tracking = tracking
         self._translate_budget = _budget(translate_budget, "translate_budget", ("max_states", "timeout"))
+        from ltl_envs.logic.translate import check_backend
+
+        self.translator = check_backend(translator, "translator")
         self._monitor_budget = _budget(monitor_budget, "monitor_budget", ("max_states", "max_product", "timeout"))
         self._task_cache: dict[str, tuple[Buchi, Monitor]] = {}
         self._default_task = sc.task.combined
@@ -500,7 +505,7 @@ class LtlEnv(WorldRendering, gymnasium.Env):
             unknown = sorted(formula.props - set(self.propositions))
             if unknown:
                 self.scenario.with_task(text)  # raises UnknownPropositionError with a suggestion
-            buchi = translate(formula, **self._translate_budget)
+            buchi = translate(formula, backend=self.translator, **self._translate_budget)
             if self.tracking == "ldba":
                 from ltl_envs.envs.ldba_tracking import LdbaTracker
 

@@ -49,7 +49,8 @@ def spot_module():
             import spot
     except ImportError as exc:
         raise MissingDependencyError(
-            f'translate(..., backend="spot") needs Spot\'s Python bindings: pip install "{SPOT_EXTRA}"'
+            f'the "spot" translator (backend="spot", translator="spot") needs Spot\'s Python bindings '
+            f'(spottl): pip install "{SPOT_EXTRA}"'
         ) from exc
     return spot
 

@@ -38,11 +38,25 @@ from ._reduce import reduce_buchi, trim
 from ._tgba import build_tgba, degeneralize
 from ._vwaa import build_vwaa
 
-__all__ = ["translate", "BACKENDS", "DEFAULT_MAX_STATES", "DEFAULT_TIMEOUT"]
+__all__ = ["translate", "check_backend", "BACKENDS", "DEFAULT_MAX_STATES", "DEFAULT_TIMEOUT"]
 
 BACKENDS = ("own", "spot")
 """Values of ``translate(..., backend=)``: ``"own"`` (this module, the default) and ``"spot"``
 (Spot's ``translate(f, "BA", "small", "high")``, extra ``ltl-envs[spot]``; :mod:`._spot`)."""
+
+
+
+def check_backend(backend: object, name: str = "backend") -> str:
+    """``backend`` if it is one of :data:`BACKENDS`, else a :class:`~ltl_envs.errors.ParameterError`
+    naming the argument ``name`` (``translator`` in the envs and planners).
+
+    >>> check_backend("spot", "translator")
+    'spot'
+    """
+    if not isinstance(backend, str) or backend not in BACKENDS:
+        raise ParameterError(f"{name} must be one of {', '.join(map(repr, BACKENDS))}, got {backend!r}")
+    return backend
+
 
 _BY_INPUT: dict[tuple[object, bool, bool, str], Buchi] = {}
 _BY_FORMULA: dict[tuple[Formula, tuple[str, ...], str, bool], tuple] = {}
@@ -124,9 +138,7 @@ def translate(formula: str | Formula, *, backend: str = "own", simplify: bool = 
     >>> a.accepts([set()], [{"goal"}]), a.accepts([], [set()])
     (True, False)
     """
-    if backend not in BACKENDS:
-        raise ParameterError(f"translate: backend must be one of {', '.join(map(repr, BACKENDS))}, "
-                             f"got {backend!r}")
+    check_backend(backend, "translate: backend")
     own = backend == "own"
     key = (formula, simplify if own else True, bool(deterministic) and own, backend)
     hit = _BY_INPUT.get(key)

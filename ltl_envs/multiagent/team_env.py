@@ -60,12 +60,12 @@ def start_poses(scenario: TeamScenario, rng: np.random.Generator) -> list[tuple[
 
 
 @functools.lru_cache(maxsize=256)
-def _automaton(text: str, tracking: str):
-    """(Buchi, tracking, exact) of a task text, translated and tested once per process."""
+def _automaton(text: str, tracking: str, translator: str = "own"):
+    """(Buchi, tracking, exact) of a task text, translated (``backend=translator``) and tested once per process."""
     from ltl_envs.logic import parse, translate
 
     formula = parse(text)
-    buchi = translate(formula)
+    buchi = translate(formula, backend=translator)
     probe = Monitor(buchi, formula=formula, tracking=tracking)
     return buchi, probe.tracking, probe.exact
 
@@ -73,7 +73,7 @@ def _automaton(text: str, tracking: str):
 _SELF = "_."  # stands for "this robot." in a task over its own propositions only
 
 
-def _robot_automaton(robot: str, text: str, tracking: str):
+def _robot_automaton(robot: str, text: str, tracking: str, translator: str = "own"):
     """:func:`_automaton` of robot ``robot``'s task; a task over its own propositions only is
     translated once per team for all robots with the same task up to the robot's name (the
     15 robots of ``aerial_ground_v0`` have 3 tasks), and its automaton renamed to ``robot``."""
@@ -84,9 +84,9 @@ def _robot_automaton(robot: str, text: str, tracking: str):
     head = f"{robot}."
     formula = parse(text)
     if not formula.props or not all(p.startswith(head) for p in formula.props):
-        return _automaton(text, tracking)
+        return _automaton(text, tracking, translator)
     canonical = str(rename_propositions(formula, {p: _SELF + p[len(head):] for p in formula.props}))
-    buchi, trk, exact = _automaton(canonical, tracking)
+    buchi, trk, exact = _automaton(canonical, tracking, translator)
     ap = tuple(head + p[len(_SELF):] for p in buchi.ap)
     return Buchi(ap, buchi.edges, buchi.initial, buchi.accepting, names=buchi.names, formula=text), trk, exact
 
@@ -169,6 +169,11 @@ class TeamEnv(WorldRendering, ParallelEnv):
     :meth:`region_graph` (agent's FTS with qualified labels and the scenario's weights),
     :meth:`region_graphs` (all of them), :attr:`tasks` (agent -> TaskSpec over qualified names),
     :meth:`initial_regions` (agent -> the region it is in now).
+
+    ## Translator
+
+    ``translator="own"`` (default) or ``"spot"`` (extra ``ltl-envs[spot]``): the backend of
+    :func:`~ltl_envs.logic.translate` for every agent's task, as in :class:`~ltl_envs.envs.LtlEnv`.
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "name": "team_v0", "render_fps": 10,
@@ -192,6 +197,7 @@ class TeamEnv(WorldRendering, ParallelEnv):
         sensing: bool | None = None,
         labels: str = "footprint",
         task_gamma: float = 1.0,
+        translator: str = "own",
     ) -> None:
         if isinstance(scenario, (str, os.PathLike)):
             from ltl_envs.scenarios.team import load_team_scenario
@@ -204,6 +210,9 @@ class TeamEnv(WorldRendering, ParallelEnv):
         from ltl_envs.world.sim import check_dt, check_substeps
 
         check_tracking(tracking)
+        from ltl_envs.logic.translate import check_backend
+
+        self.translator = check_backend(translator, "translator")
         self.rewards_of = TaskRewards.checked(violation_reward, success_reward, accept_reward, step_reward)
         self.render_size = check_render_size(render_size)
         self.substeps = check_substeps(substeps)
@@ -264,7 +273,7 @@ class TeamEnv(WorldRendering, ParallelEnv):
             self._label_arrays.append(arrays)
             self._label_sets.append(sets)
             text = r.task.combined
-            buchi, trk, exact = _robot_automaton(r.name, text, tracking)
+            buchi, trk, exact = _robot_automaton(r.name, text, tracking, self.translator)
             self._monitors.append(Monitor(buchi, self.propositions_all, tracking=trk, exact=exact))
             q = buchi.n_states
             self._progress.append(TaskProgress(self.rewards_of, q, score=TaskScore(gamma)))

@@ -226,7 +226,8 @@ class PlannerAgent:
 
     def _solve(self, fts, initial, spec):
         """(plan, relaxed) of :func:`planners.scenario_fts.plan_or_relax` for the env's task."""
-        return plan_or_relax(fts, initial, self._task(spec), gamma=self.gamma, alpha=self.alpha, method=self.method)
+        return plan_or_relax(fts, initial, self._task(spec), gamma=self.gamma, alpha=self.alpha, method=self.method,
+                             translator=getattr(self._u, "translator", "own"))
 
     @property
     def plan_history(self) -> list[tuple[float, float]]:
@@ -315,7 +316,8 @@ class PlannerAgent:
         t0 = time.perf_counter()
         self.member = OnlineMember(str(getattr(self.robot, "name", "robot")), task, belief, region, self._ctl,
                                    transfer=False, clock=clock, qualified=False, alpha=self.alpha,
-                                   gamma=self.gamma, method=self.method, n_call=self.n_call, t_call=self.t_call)
+                                   gamma=self.gamma, method=self.method, n_call=self.n_call, t_call=self.t_call,
+                                   translator=getattr(u, "translator", "own"))
         self.member.entered_first = inside
         self.planner = self.member.planner
         self.plan = self.planner.plan  # the initial plan (kept if the reset's report stops the robot)

@@ -211,7 +211,8 @@ class TeamPlannerAgent:
             beta = None if self.beta is None else {a: b for a, b in self.beta.items() if a in offline}
             self.plan = plan_team({a: graphs[a] for a in offline}, {a: u.tasks[a] for a in offline},
                                   alpha=self.alpha, beta=beta, gamma=self.gamma,
-                                  initial={a: initial[a] for a in offline}, method=self.method)
+                                  initial={a: initial[a] for a in offline}, method=self.method,
+                                  translator=getattr(u, "translator", "own"))
             self.stats["plan_s"] = time.perf_counter() - t0
             if self._plan_key is not None:
                 self.stats["replans"] += 1
@@ -255,7 +256,8 @@ class TeamPlannerAgent:
         m = OnlineMember(agent, own, self._u.initial_belief(agent), initial, self._ctl[agent],
                          transfer=self.transfer, clock=self.sim_time, factory=self._planner_factory,
                          alpha=self.alpha, gamma=self.gamma, method=self.method,
-                         n_call=self.n_call[agent], t_call=self.t_call[agent])
+                         n_call=self.n_call[agent], t_call=self.t_call[agent],
+                         translator=getattr(self._u, "translator", "own"))
         m.entered_first = inside
         return m
 

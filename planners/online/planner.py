@@ -41,7 +41,7 @@ from ltl_envs.errors import InfeasibleTaskError, ParameterError, UnknownNameErro
 from ltl_envs.world.knowledge import Belief, Sense
 
 from ..fts import edge_weight
-from ..validation import check_alpha, check_budgets, check_calls, check_gamma, check_method
+from ..validation import check_alpha, check_budgets, check_calls, check_gamma, check_method, check_translator
 from ..plans import Plan
 from ..search import optimal_lasso
 from .product import IncrementalProduct
@@ -100,6 +100,8 @@ class OnlinePlanner:
         Time source in seconds (inject one for deterministic tests).
     max_states, timeout : int, float, optional
         Budgets of the LTL translation (:func:`ltl_envs.logic.translate`; None: its defaults).
+    translator : {"own", "spot"}
+        The translation backend (:func:`planners.plan`'s ``translator``).
 
     Raises
     ------
@@ -140,7 +142,7 @@ class OnlinePlanner:
     def __init__(self, belief: Belief | nx.DiGraph, task: Any, initial: Hashable, *, alpha: float = 100.0,
                  gamma: float = 1.0, n_call: int = 3, t_call: float = 60.0, method: str = "full",
                  clock: Callable[[], float] = time.monotonic, max_states: int | None = None,
-                 timeout: float | None = None) -> None:
+                 timeout: float | None = None, translator: str = "own") -> None:
         self.alpha = check_alpha(alpha)
         self.gamma = check_gamma(gamma)
         self.method = check_method(method)
@@ -148,6 +150,7 @@ class OnlinePlanner:
         if not callable(clock):
             raise ParameterError(f"clock must be a callable returning seconds, got {clock!r}")
         check_budgets(max_states, timeout)
+        translator = check_translator(translator)
         self.n_call, self.t_call, self.clock = int(n_call), t_call, clock
         if isinstance(belief, Belief):
             self.belief: Belief | None = belief.copy()
@@ -161,7 +164,8 @@ class OnlinePlanner:
             raise UnknownNameError(f"initial node {initial!r} is not a node of the believed FTS")
         for u, v, w in self.fts.edges(data="weight"):
             edge_weight(u, v, w)  # the planners' one weight check (ParameterError naming the edge)
-        self._factories, self.task_text = task_modes(task, self.alpha, {"max_states": max_states, "timeout": timeout})
+        self._factories, self.task_text = task_modes(task, self.alpha, {"max_states": max_states, "timeout": timeout,
+                                                                       "translator": translator})
         self._mode_k = 0
         self._t0 = self._now()
         self.history: list[tuple[float, float]] = []

@@ -66,7 +66,7 @@ def plan_cluster(members: list, inp: TeamInputs, k: int) -> tuple[dict, tuple, d
     autos = []
     for a in members:
         t = inp.tasks[a]
-        f, h, s = part_automaton(t.formula), part_automaton(t.hard), part_automaton(t.soft)
+        f, h, s = (part_automaton(x, inp.translator) for x in (t.formula, t.hard, t.soft))
         for part, b in (("task", f), ("hard part", h), ("soft part", s)):
             if b is not None and b.is_empty:
                 raise InfeasibleTaskError(f"the {part} of agent {a!r}, {b.formula or b!r}, is unsatisfiable "

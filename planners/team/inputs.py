@@ -19,7 +19,7 @@ import numpy as np
 from ltl_envs.errors import ParameterError, UnknownNameError
 from ltl_envs.logic.buchi import Buchi
 
-from ..validation import check_alpha, check_gamma, check_method
+from ..validation import check_alpha, check_gamma, check_method, check_translator
 from ..fts import CompiledFTS, compile_fts
 from ..plans import to_buchi
 from .deps import agent_task, dependency_clusters, dependency_graph
@@ -65,7 +65,7 @@ class TeamInputs:
 
     ``agents`` in the caller's order; ``cfts``, ``tasks`` (:class:`~planners.team.deps.AgentTask`)
     and ``beta`` per agent; ``graph`` the dependency graph (Def. 4.2) and ``clusters`` its
-    clusters (Def. 4.3).
+    clusters (Def. 4.3); ``translator`` the translation backend of the tasks (``"own"`` or ``"spot"``).
     """
 
     agents: list
@@ -77,11 +77,12 @@ class TeamInputs:
     method: str
     graph: nx.DiGraph
     clusters: list
+    translator: str = "own"
 
 
 def validate_inputs(ftss: Mapping[Any, nx.DiGraph], tasks: Mapping[Any, Any], alpha: Any,
                     beta: Mapping[Any, float] | None, gamma: Any, initial: Mapping[Any, Any] | None,
-                    method: Any) -> TeamInputs:
+                    method: Any, translator: Any = "own") -> TeamInputs:
     """Check :func:`planners.team.plan_team`'s arguments (same meaning, same errors) and derive the
     clusters: every agent's compiled FTS from its initial node, its task, its β_i, the dependency
     graph of the FTS labels' propositions (Def. 4.1-4.2) and the clusters (Def. 4.3).
@@ -109,6 +110,7 @@ def validate_inputs(ftss: Mapping[Any, nx.DiGraph], tasks: Mapping[Any, Any], al
         raise ParameterError(f"agent(s) {missing!r} have an FTS but no task; give every agent a task "
                              f"(e.g. 'true' for none)")
     method = check_method(method)
+    translator = check_translator(translator)
     a = check_alpha(alpha)
     g = check_gamma(gamma)
     b = {x: _number(f"beta[{x!r}]", (beta or {}).get(x, 1.0)) for x in agents}
@@ -116,9 +118,9 @@ def validate_inputs(ftss: Mapping[Any, nx.DiGraph], tasks: Mapping[Any, Any], al
     ts = {x: agent_task(x, tasks[x]) for x in agents}
     aps = {x: sorted(set().union(*c.labels)) if c.labels else [] for x, c in cfts.items()}
     graph = dependency_graph(aps, {x: ts[x] for x in agents})
-    return TeamInputs(agents, cfts, ts, b, a, g, method, graph, dependency_clusters(graph))
+    return TeamInputs(agents, cfts, ts, b, a, g, method, graph, dependency_clusters(graph), translator)
 
 
-def part_automaton(x: Any) -> Buchi | None:
-    """The Büchi automaton of a task part (:func:`planners.plans.to_buchi`); None for no part."""
-    return None if x is None else to_buchi(x)
+def part_automaton(x: Any, translator: str = "own") -> Buchi | None:
+    """The Büchi automaton of a task part (:func:`planners.plans.to_buchi` with ``translator``); None for no part."""
+    return None if x is None else to_buchi(x, translator=translator)

@@ -47,14 +47,15 @@ __all__ = ["plan_team", "ParetoRow", "pareto"]
 
 
 # ---- planning ------------------------------------------------------------------------------------
-def _plan_alone(cfts: CompiledFTS, task: AgentTask, alpha: float, gamma: float, method: str):
+def _plan_alone(cfts: CompiledFTS, task: AgentTask, alpha: float, gamma: float, method: str, translator: str):
     """An independent agent (Sec. 3.2-3.3): exact if feasible, else least-violating; hard/soft as given.
 
     Every call goes through :func:`planners.plan`, so its costs follow the one scaling rule of
     :func:`planners.plans.cost_scale` (huge weights are planned, not overflowed)."""
     if task.formula is None:
-        return plan(cfts, hard=part_automaton(task.hard), soft=part_automaton(task.soft), alpha=alpha, gamma=gamma)
-    b = part_automaton(task.formula)
+        return plan(cfts, hard=part_automaton(task.hard, translator), soft=part_automaton(task.soft, translator),
+                    alpha=alpha, gamma=gamma)
+    b = part_automaton(task.formula, translator)
     try:
         p = plan(cfts, b, gamma=gamma, method=method)
     except InfeasibleTaskError:
@@ -65,7 +66,7 @@ def _plan_alone(cfts: CompiledFTS, task: AgentTask, alpha: float, gamma: float, 
 
 def plan_team(ftss: Mapping[Any, nx.DiGraph], tasks: Mapping[Any, Any], *, alpha: float = 10.0,
               beta: Mapping[Any, float] | None = None, gamma: float = 1.0,
-              initial: Mapping[Any, Any] | None = None, method: str = "full") -> TeamPlan:
+              initial: Mapping[Any, Any] | None = None, method: str = "full", translator: str = "own") -> TeamPlan:
     """Plan a team under local LTL tasks: clusters, balanced runs, Alg. 15 (thesis Ch. 4.1).
 
     Parameters
@@ -88,6 +89,8 @@ def plan_team(ftss: Mapping[Any, nx.DiGraph], tasks: Mapping[Any, Any], *, alpha
         Initial nodes (default each FTS's ``graph["initial"]``).
     method : {"full", "on-the-fly"}
         Build T_Θ and A_r,Θ fully, or only their reachable parts (same plans).
+    translator : {"own", "spot"}
+        Translation backend of the tasks (:func:`planners.plan`); recorded in ``stats["translator"]``.
 
     Returns
     -------
@@ -127,7 +130,7 @@ def plan_team(ftss: Mapping[Any, nx.DiGraph], tasks: Mapping[Any, Any], *, alpha
     (['u', 'v', 'v', 'v'], ['v'])
     """
     t0 = time.perf_counter()
-    inp = validate_inputs(ftss, tasks, alpha, beta, gamma, initial, method)
+    inp = validate_inputs(ftss, tasks, alpha, beta, gamma, initial, method, translator)
     agents: dict = {}
     joint: list = []
     cstats: list = []
@@ -136,7 +139,7 @@ def plan_team(ftss: Mapping[Any, nx.DiGraph], tasks: Mapping[Any, Any], *, alpha
         t1 = time.perf_counter()
         if len(members) == 1:
             a = members[0]
-            p = _plan_alone(inp.cfts[a], inp.tasks[a], inp.alpha, inp.gamma, inp.method)
+            p = _plan_alone(inp.cfts[a], inp.tasks[a], inp.alpha, inp.gamma, inp.method, inp.translator)
             agents[a] = AgentPlan(list(p.prefix), list(p.suffix), float(p.cost), float(p.cost_tau),
                                   float(p.dist_phi), k, p.relaxed_buchi, p)
             joint.append(([{a: n} for n in p.prefix], [{a: n} for n in p.suffix]))
@@ -153,7 +156,7 @@ def plan_team(ftss: Mapping[Any, nx.DiGraph], tasks: Mapping[Any, Any], *, alpha
     agents = {a: agents[a] for a in inp.agents}
     return TeamPlan(list(inp.clusters), agents, joint, inp.alpha, dict(inp.beta), inp.gamma,
                     {"clusters": cstats, "dependency_edges": sorted(inp.graph.edges),
-                     "total_s": time.perf_counter() - t0})
+                     "translator": inp.translator, "total_s": time.perf_counter() - t0})
 
 
 # ---- the α/β sweep (Fig. 4.4) --------------------------------------------------------------------
@@ -170,7 +173,8 @@ class ParetoRow:
 
 def pareto(ftss: Mapping[Any, nx.DiGraph], tasks: Mapping[Any, Any], *, alphas: Iterable[float],
            betas: Iterable[Mapping[Any, float] | None] = (None,), gamma: float = 1.0,
-           initial: Mapping[Any, Any] | None = None, method: str = "full") -> list[ParetoRow]:
+           initial: Mapping[Any, Any] | None = None, method: str = "full",
+           translator: str = "own") -> list[ParetoRow]:
     """Sweep α and β and keep the distinct candidate plans (thesis Fig. 4.4).
 
     Every ``(α, β)`` in ``sorted(alphas) × betas`` is planned with :func:`plan_team`; a row is
@@ -187,7 +191,8 @@ def pareto(ftss: Mapping[Any, nx.DiGraph], tasks: Mapping[Any, Any], *, alphas: 
         raise ParameterError("alphas is empty; give at least one violation weight")
     for a in alphas:
         for b in betas:
-            tp = plan_team(ftss, tasks, alpha=a, beta=b, gamma=gamma, initial=initial, method=method)
+            tp = plan_team(ftss, tasks, alpha=a, beta=b, gamma=gamma, initial=initial, method=method,
+                           translator=translator)
             key = tuple((x, tuple(p.prefix), tuple(p.suffix)) for x, p in tp.agents.items())
             if key in seen:
                 continue
