@@ -16,7 +16,8 @@ Registered as subcommands of ``ltl-envs`` through the entry-point group ``ltl_en
     ``graph.initial`` the start node), so ``plan --fts`` of the export prints the same plan.
 
 Options of ``plan``: ``--gamma``, ``--alpha`` (relaxed product, Sec. 3.2), ``--hard``/``--soft``
-(Sec. 3.3), ``--method full|on-the-fly``, ``--initial NODE`` (JSON). The output lists the prefix,
+(Sec. 3.3), ``--method full|on-the-fly``, ``--translator own|spot`` (the LTL translation
+backend, :func:`planners.plan`), ``--initial NODE`` (JSON). The output lists the prefix,
 the suffix (repeated forever), the actions of a composed FTS, the costs and the statistics.
 Exit status as for every ``ltl-envs`` command: 0 ok, 1 user error (one line), 2 usage.
 """
@@ -120,7 +121,7 @@ def _print_plan(p: Any, note: str | None = None) -> None:
 
 
 # ---- scenarios ------------------------------------------------------------------------------------------
-def scenario_problem(name_or_path: str, *, task: str | None = None, seed: int = 0):
+def scenario_problem(name_or_path: str, *, task: str | None = None, seed: int = 0, translator: str = "own"):
     """``(fts, initial node, task)`` of a scenario as :class:`~planners.agents.PlannerAgent` sees it
     after ``env.reset(seed=seed)``: the FTS of :func:`planners.scenario_fts.scenario_fts` for the
     simulated robot's radius, the node of the region the robot stands in, and the env's task."""
@@ -128,7 +129,7 @@ def scenario_problem(name_or_path: str, *, task: str | None = None, seed: int = 
 
     from .scenario_fts import env_task, initial_node, scenario_fts, start_region
 
-    env = LtlEnv(scenario=name_or_path, task=task)
+    env = LtlEnv(scenario=name_or_path, task=task, translator=translator)
     try:
         obs, _ = env.reset(seed=seed)
         scen = env.scenario
@@ -142,6 +143,8 @@ def scenario_problem(name_or_path: str, *, task: str | None = None, seed: int = 
 
 # ---- plan ---------------------------------------------------------------------------------------------
 def _plan_parser():
+    from ltl_envs.logic.translate import BACKENDS
+
     p = command_parser("ltl-envs plan", "Optimal prefix-suffix plan (thesis Alg. 1, eq. 2.10) of a scenario's "
                        "FTS or of an FTS file for an LTL task.")
     src = p.add_mutually_exclusive_group()
@@ -162,6 +165,8 @@ def _plan_parser():
     p.add_argument("--hard", default=None, help="hard task (never relaxed, Sec. 3.3)")
     p.add_argument("--soft", default=None, help="soft task (relaxed with --alpha, Sec. 3.3)")
     p.add_argument("--method", default="full", choices=["full", "on-the-fly"], help="product construction")
+    p.add_argument("--translator", default="own", choices=BACKENDS,
+                   help="LTL translator: own (default) or spot (pip install 'ltl-envs[spot]')")
     p.add_argument("--initial", default=None,
                    help="initial node as JSON (e.g. '[0, 0]' or '\"base\"'); default: the file's graph.initial "
                         "or the scenario's start region")
@@ -205,18 +210,19 @@ def plan_command(argv: Sequence[str]) -> int:
     alpha = None if ns.alpha is None else check_alpha(ns.alpha)
     note = None
     if ns.scenario is not None:
-        fts, initial, scen_task = scenario_problem(ns.scenario, task=task, seed=ns.seed)
+        fts, initial, scen_task = scenario_problem(ns.scenario, task=task, seed=ns.seed, translator=ns.translator)
         if ns.initial is not None:
             initial = _parse_initial(ns.initial, fts)
         if ns.hard or ns.soft or alpha is not None:
             from .planning import plan
 
             p = plan(fts, None if (ns.hard or ns.soft) else scen_task, gamma=gamma, initial=initial,
-                     method=ns.method, alpha=alpha, hard=ns.hard, soft=ns.soft)
+                     method=ns.method, alpha=alpha, hard=ns.hard, soft=ns.soft, translator=ns.translator)
         else:
             from .scenario_fts import plan_or_relax
 
-            p, relaxed = plan_or_relax(fts, initial, scen_task, gamma=gamma, alpha=_AGENT_ALPHA, method=ns.method)
+            p, relaxed = plan_or_relax(fts, initial, scen_task, gamma=gamma, alpha=_AGENT_ALPHA, method=ns.method,
+                                       translator=ns.translator)
             if relaxed:
                 note = (f"the task is infeasible on this workspace: the least-violating plan "
                         f"(relaxed product, alpha = {_AGENT_ALPHA:g}, as PlannerAgent)")
@@ -229,7 +235,7 @@ def plan_command(argv: Sequence[str]) -> int:
         if not (ns.hard or ns.soft or task):
             raise ParameterError("no task: give FORMULA, --task or --hard/--soft")
         p = plan(fts, task, gamma=gamma, initial=initial, method=ns.method, alpha=alpha,
-                 hard=ns.hard, soft=ns.soft)
+                 hard=ns.hard, soft=ns.soft, translator=ns.translator)
     _print_plan(p, note)
     return 0
 
