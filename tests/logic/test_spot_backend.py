@@ -114,23 +114,21 @@ def test_empty_and_universal():
     assert t.n_states == 1 and 0 in t.universal
 
 
-# the translator cases of the hostile suite (benchmarks/hostile.py), under both backends
-F14 = " & ".join(f"F p{i}" for i in range(1, 15))
-FG10 = " & ".join(f"(F p{i} | G q{i})" for i in range(10))
+def test_the_hostile_suite_runs_its_translator_cases_under_both_backends():
+    """benchmarks/suites/hostile: each ``translate`` case (and one ``ltl-envs translate`` case) is
+    listed again with entry point ``... backend=spot``, the same case function run with
+    ``backend="spot"``; the whole suite runs in CI (tests/test_hostile_suite.py), so the budgets and
+    errors of both backends are checked on the same inputs in the same limited children."""
+    from benchmarks.suites.hostile import runner
 
-
-@needs_spot
-@pytest.mark.parametrize("backend", BACKENDS)
-@pytest.mark.parametrize("text", [F14, FG10], ids=["F p1 & ... & F p14", "(F p | G q) x10"])
-def test_hostile_translations_stop_within_the_budget(backend, text):
-    import time
-
-    T.cache_clear()
-    t = time.monotonic()
-    with pytest.raises(ResourceLimitError) as err:
-        translate(text, backend=backend, timeout=1.0)
-    assert err.value.limit in ("timeout", "max_states")
-    assert time.monotonic() - t < 5  # Spot runs in a child killed at the deadline
+    entries = {(n, e) for n, e, _ in runner.CASES}
+    python_cases = [(n, e) for n, e in entries if e == "translate" and not n.startswith("BLAS")]
+    assert len(python_cases) >= 6
+    for name, entry in python_cases:
+        assert (name, "translate backend=spot") in entries, name
+    assert any(e == "ltl-envs translate backend=spot" for _, e in entries)
+    twin = next(fn for n, e, fn in runner.CASES if e == "ltl-envs translate backend=spot")
+    assert twin(None)[-2:] == ["--backend", "spot"]
 
 
 @needs_spot

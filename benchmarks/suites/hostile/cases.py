@@ -158,9 +158,9 @@ def c_bare_import(tmp):
     return f"ltl_envs(.envs), planners, numpy, pymunk, gymnasium, networkx: address space {vm:.0f} MB of the limit"
 
 
-def c_translate_f14(tmp):
+def c_translate_f14(tmp, backend="own"):
     from ltl_envs.logic import translate
-    return _summary(translate(_F14))
+    return _summary(translate(_F14, backend=backend))
 
 
 def c_plan_f14(tmp):
@@ -169,9 +169,9 @@ def c_plan_f14(tmp):
     return f"plan cost {p.cost}"
 
 
-def c_translate_fg10(tmp):
+def c_translate_fg10(tmp, backend="own"):
     from ltl_envs.logic import translate
-    return _summary(translate(_FG10))
+    return _summary(translate(_FG10, backend=backend))
 
 
 def c_plan_fg10(tmp):
@@ -306,31 +306,31 @@ def c_never_inject(tmp):
     raise Unrefused("written and read back")
 
 
-def c_1000_props(tmp):
+def c_1000_props(tmp, backend="own"):
     from ltl_envs.logic import evaluate, translate
     f = "(" + " | ".join(f"p{i}" for i in range(1000)) + ") & G (" + " | ".join(f"!p{i}" for i in range(1000)) + ")"
-    a = translate(f)
+    a = translate(f, backend=backend)
     for word in (([], [{"p3"}]), ([], [set()]), ([], [{f"p{i}" for i in range(1000)}])):
         assert a.accepts(*word) == evaluate(f, *word)
     return f"{a.n_states} states, agrees with evaluate"
 
 
-def c_1000_props_and(tmp):
+def c_1000_props_and(tmp, backend="own"):
     from ltl_envs.logic import evaluate, translate
     f = " & ".join(f"(p{i} | !p{i + 1})" for i in range(999))
-    a = translate(f)
+    a = translate(f, backend=backend)
     for word in (([], [{f"p{i}" for i in range(1000)}]), ([], [set()]), ([{"p500"}], [set()])):
         assert a.accepts(*word) == evaluate(f, *word)
     return f"{a.n_states} states, agrees with evaluate"
 
 
-def c_next_20000(tmp):
+def c_next_20000(tmp, backend="own"):
     from ltl_envs.logic import formula as F
     from ltl_envs.logic import translate
     f = F.Ap("p")
     for _ in range(20_000):
         f = F.Next(f)
-    return _summary(translate(f))
+    return _summary(translate(f, backend=backend))
 
 
 def c_load_latin1(tmp):
@@ -497,9 +497,9 @@ def c_never_1500(tmp):
     return "read, accepts p7 and not {}"
 
 
-def c_translate_1500(tmp):
+def c_translate_1500(tmp, backend="own"):
     from ltl_envs.logic import translate
-    a = translate("G (" + " | ".join(f"p{i}" for i in range(1500)) + ")")
+    a = translate("G (" + " | ".join(f"p{i}" for i in range(1500)) + ")", backend=backend)
     assert a.accepts([], [{"p7"}]) and not a.accepts([], [set()])
     return "translated, accepts p7 and not {}"
 
@@ -785,13 +785,35 @@ def _bench_out_unwritable(tmp):
     return [str(Path(sys.executable).with_name("ltl-envs")), "bench", "--out", str(blocker / "results")]
 
 
+def _spot_backend(fn):
+    """Translator case ``fn`` under ``backend="spot"`` (issue 23: budgets and errors are the own
+    backend's): a case function taking ``backend=``, or an ``ltl-envs translate`` argv builder."""
+    if fn.__name__.startswith("c_"):
+        def case(tmp):
+            return fn(tmp, backend="spot")
+        case.__name__ = f"{fn.__name__}_spot"
+    else:
+        def case(tmp):
+            return [*fn(tmp), "--backend", "spot"]
+        case.__name__ = "cli_spot"
+    return case
+
+
+def _both_backends(name: str, entry: str, fn) -> list:
+    """A translator case, then the same case under Spot's backend, its entry point marked
+    ``backend=spot`` (parametrised, not copied). Every ``translate`` case but the BLAS checks
+    (about the own translator's code) and one ``ltl-envs translate`` case run under both; the
+    Spot variants add ~65 s of child time, most of it Spot running into the 10 s timeout."""
+    return [(name, entry, fn), (name, f"{entry} backend=spot", _spot_backend(fn))]
+
+
 #: (case, entry point, callable name or argv builder)
 CASES: list[tuple[str, str, object]] = [
     ("bare import (RSS floor)", "import", c_bare_import),
-    ("F p1 & … & F p14", "translate", c_translate_f14),
-    ("F p1 & … & F p14", "ltl-envs translate", _cli("translate", _F14)),
+    *_both_backends("F p1 & … & F p14", "translate", c_translate_f14),
+    *_both_backends("F p1 & … & F p14", "ltl-envs translate", _cli("translate", _F14)),
     ("F p1 & … & F p14", "planners.plan", c_plan_f14),
-    ("(F p | G q) ×10", "translate", c_translate_fg10),
+    *_both_backends("(F p | G q) ×10", "translate", c_translate_fg10),
     ("(F p | G q) ×10", "ltl-envs translate", _cli("translate", _FG10)),
     ("(F p | G q) ×10", "planners.plan", c_plan_fg10),
     ("task of 10 F conjuncts", "gymnasium.make Grid-v0", c_make_f10),
@@ -804,10 +826,10 @@ CASES: list[tuple[str, str, object]] = [
     ("dt=inf", "LtlEnv", c_dt_inf),
     ("max_speed=1e300", "load_scenario", c_max_speed),
     ("never-claim injection name", "to/from_never_claim", c_never_inject),
-    ("1,000 propositions (| and G)", "translate", c_1000_props),
-    ("1,000 propositions (999 &)", "translate", c_1000_props_and),
+    *_both_backends("1,000 propositions (| and G)", "translate", c_1000_props),
+    *_both_backends("1,000 propositions (999 &)", "translate", c_1000_props_and),
     ("1,000 propositions", "ltl-envs translate", _cli("translate", " & ".join(f"(p{i} | !p{i + 1})" for i in range(999)))),
-    ("20,000-deep Next", "translate", c_next_20000),
+    *_both_backends("20,000-deep Next", "translate", c_next_20000),
     ("non-UTF-8 file", "load_scenario", c_load_latin1),
     ("401-digit integer", "load_scenario", c_load_401),
     ("deep TOML nesting (100k)", "load_scenario", c_load_deep_toml),
@@ -831,7 +853,7 @@ CASES: list[tuple[str, str, object]] = [
     ("14-pair negated guard", "from_never_claim", c_never_14pairs),
     ("1,500-way disjunction", "from_hoa", c_hoa_1500),
     ("1,500-way disjunction", "from_never_claim", c_never_1500),
-    ("1,500-way disjunction", "translate", c_translate_1500),
+    *_both_backends("1,500-way disjunction", "translate", c_translate_1500),
     ("duplicate HOA header", "from_hoa", c_hoa_dup_header),
     ("duplicate HOA State block", "from_hoa", c_hoa_dup_state),
     ("duplicate never-claim state", "from_never_claim", c_never_dup_state),
