@@ -71,7 +71,8 @@ def plan(fts: nx.DiGraph | CompiledFTS, task: TaskLike | TaskSpec | None = None,
         ``DEFAULT_MAX_STATES`` and ``DEFAULT_TIMEOUT``); past them ResourceLimitError.
     translator : {"own", "spot"}
         The translation backend (``translate(..., backend=translator)``; ``"spot"`` needs the
-        extra ``ltl-envs[spot]``); recorded in ``plan.stats["translator"]``. Ignored for a ``Buchi`` task.
+        extra ``ltl-envs[spot]``); recorded in ``plan.stats["translator"]`` (None when every task
+        part is a ``Buchi``, which is used as it is).
 
     Returns
     -------
@@ -134,7 +135,7 @@ def plan(fts: nx.DiGraph | CompiledFTS, task: TaskLike | TaskSpec | None = None,
         n_props = len(sb.ap) if sb else 0
         s = cost_scale(cfts, n_q, gamma=gamma, alpha=a, n_props=n_props)
         p = plan_hard_soft(scale_weights(cfts, s), hb, sb, alpha=scale_value(a, s), gamma=gamma, method=method)
-        p.stats.setdefault("translator", translator)
+        p.stats.setdefault("translator", _used(translator, hard, soft))
         return unscale_plan(p, s, a)
     t1 = time.perf_counter()
     buchi = to_buchi(task, **budgets)
@@ -147,7 +148,7 @@ def plan(fts: nx.DiGraph | CompiledFTS, task: TaskLike | TaskSpec | None = None,
         p = plan_relaxed(cfts, buchi, alpha=scale_value(alpha, s), gamma=gamma, method=method)
         p.stats.setdefault("unused_props", unused)
         p.stats.setdefault("translate_s", t_translate)
-        p.stats.setdefault("translator", translator)
+        p.stats.setdefault("translator", _used(translator, task))
         return unscale_plan(p, s, alpha)
     t2 = time.perf_counter()
     product = build_product(cfts, buchi, method=method)
@@ -162,8 +163,15 @@ def plan(fts: nx.DiGraph | CompiledFTS, task: TaskLike | TaskSpec | None = None,
                                   f"contains (they are always false here)") from exc
     t_search = time.perf_counter() - t3
     p = assemble_plan(cfts, product, lasso, buchi.n_states, gamma=gamma, stats={
-        "method": method, "translator": translator, "unused_props": unused, "buchi_states": buchi.n_states,
+        "method": method, "translator": _used(translator, task), "unused_props": unused, "buchi_states": buchi.n_states,
         "buchi_edges": buchi.n_edges, "product_states": product.stats["states"],
         "product_edges": product.stats["edges"], "compile_s": t_compile, "translate_s": t_translate,
         "build_s": t_build, "search_s": t_search, "total_s": time.perf_counter() - t0})
     return unscale_plan(p, s, None)
+
+
+def _used(translator: str, *tasks) -> str | None:
+    """The backend that translated some of ``tasks``, or None when none is text or a Formula."""
+    from ltl_envs.logic.formula import Formula
+
+    return translator if any(isinstance(t, (str, Formula)) for t in tasks) else None

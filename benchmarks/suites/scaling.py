@@ -13,7 +13,10 @@ Peak memory: ``peak MB`` is ``tracemalloc``'s peak of traced allocations (Python
 numpy buffers) during one ``plan()`` call; ``rss MB`` is ``resource.getrusage`` maxrss of a
 fresh worker process per n (interpreter, numpy/scipy/networkx, the graph and the planner).
 
-``python -m benchmarks scaling --n 5 10 20 50 100 [200 300] [--method full|on-the-fly] [--stretch K]``
+``--translator own|spot`` picks the task's translator (the ``translator`` column; Spot's backend
+runs in a forked child for this 7-proposition task, so its ``translate s`` includes the fork).
+
+``python -m benchmarks scaling --n 5 10 20 50 100 [200 300] [--method full|on-the-fly] [--stretch K] [--translator own|spot]``
 """
 
 from __future__ import annotations
@@ -30,7 +33,7 @@ import tracemalloc
 
 from benchmarks.harness import CHECKOUT, Table, add_common_args, header
 from ltl_envs.logic.buchi import Buchi
-from ltl_envs.logic.translate import translate
+from ltl_envs.logic.translate import BACKENDS, translate
 from planners import plan
 from planners.fts import compile_fts, grid_fts, label_cells
 from planners.product import build_product
@@ -75,15 +78,15 @@ def _clear_translations() -> None:
     translate.cache_clear()
 
 
-def run_one(n: int, seed: int, repeat: int, method: str, stretch: int = 1) -> dict:
-    """Measure one grid size; returns the row as a dict."""
+def run_one(n: int, seed: int, repeat: int, method: str, stretch: int = 1, translator: str = "own") -> dict:
+    """Measure one grid size, the task translated by ``translator``; returns the row as a dict."""
     g = task_fts(n, seed)
     stages = {"translate": [], "compile": [], "build": [], "search": [], "total": []}
     result = None
     for k in range(repeat + 1):  # run 0 is the warm-up
         _clear_translations()
         t0 = time.perf_counter()
-        buchi = stretched(translate(TASK), stretch)
+        buchi = stretched(translate(TASK, backend=translator), stretch)
         t1 = time.perf_counter()
         cfts = compile_fts(g)
         t2 = time.perf_counter()
@@ -94,26 +97,26 @@ def run_one(n: int, seed: int, repeat: int, method: str, stretch: int = 1) -> di
         del product
         _clear_translations()
         t5 = time.perf_counter()
-        result = plan(g, stretched(translate(TASK), stretch), gamma=GAMMA, method=method)
+        result = plan(g, stretched(translate(TASK, backend=translator), stretch), gamma=GAMMA, method=method)
         t6 = time.perf_counter()
         if k:
             for name, dt in zip(stages, (t1 - t0, t2 - t1, t3 - t2, t4 - t3, t6 - t5)):
                 stages[name].append(dt)
     _clear_translations()
     tracemalloc.start()
-    plan(g, stretched(translate(TASK), stretch), gamma=GAMMA, method=method)
+    plan(g, stretched(translate(TASK, backend=translator), stretch), gamma=GAMMA, method=method)
     _, peak = tracemalloc.get_traced_memory()
     tracemalloc.stop()
     st = result.stats
-    row = {"n": n, "fts": g.number_of_nodes(), "q": st["buchi_states"], "states": st["product_states"],
+    row = {"n": n, "fts": g.number_of_nodes(), "translator": translator, "q": st["buchi_states"], "states": st["product_states"],
            "edges": st["product_edges"], "peak_mb": peak / 2**20, "cost": result.cost,
            "examined": st.get("examined")}
     row.update({f"{k}_s": statistics.median(v) for k, v in stages.items()})
     return row
 
 
-def _worker(n: int, seed: int, repeat: int, method: str, stretch: int) -> dict:
-    row = run_one(n, seed, repeat, method, stretch)
+def _worker(n: int, seed: int, repeat: int, method: str, stretch: int, translator: str = "own") -> dict:
+    row = run_one(n, seed, repeat, method, stretch, translator)
     row["rss_mb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024  # KiB on Linux
     return row
 
@@ -127,24 +130,27 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--stretch", type=int, default=1,
                         help="multiply the automaton by a K-state step counter (same language) to "
                              "reach ltl2ba's 75 states: K=3 -> 66, K=4 -> 88 (default 1)")
+    parser.add_argument("--translator", choices=BACKENDS, default="own",
+                        help="LTL translator of the task (default own; spot needs ltl-envs[spot])")
     parser.add_argument("--in-process", action="store_true",
                         help="measure in this process (rss MB is then the maximum so far)")
     parser.add_argument("--worker", type=int, default=None, help=argparse.SUPPRESS)
     args = parser.parse_args(argv)
     if args.worker is not None:
-        print(json.dumps(_worker(args.worker, args.seed, args.repeat, args.method, args.stretch)))
+        print(json.dumps(_worker(args.worker, args.seed, args.repeat, args.method, args.stretch, args.translator)))
         return 0
-    print(header("scaling", seed=args.seed) + f"   method {args.method}   gamma {GAMMA:g}   stretch {args.stretch}")
-    table = Table(["n", "|FTS|", "|Q|", "product st", "product ed", "translate s", "compile s", "build s",
+    print(header("scaling", seed=args.seed) + f"   method {args.method}   gamma {GAMMA:g}   stretch {args.stretch}"
+          f"   translator {args.translator}")
+    table = Table(["n", "|FTS|", "translator", "|Q|", "product st", "product ed", "translate s", "compile s", "build s",
                    "search s", "total s", "peak MB", "rss MB", "cost"],
-                  widths=[5, 9, 5, 12, 12, 13, 11, 9, 10, 9, 9, 8, 10])
+                  widths=[5, 9, 11, 5, 12, 12, 13, 11, 9, 10, 9, 9, 8, 10])
     table.print_header()
     for n in args.n:
         if args.in_process:
-            row = _worker(n, args.seed, args.repeat, args.method, args.stretch)
+            row = _worker(n, args.seed, args.repeat, args.method, args.stretch, args.translator)
         else:
             cmd = [sys.executable, "-m", "benchmarks.suites.scaling", "--worker", str(n), "--seed", str(args.seed),
-                   "--repeat", str(args.repeat), "--method", args.method, "--stretch", str(args.stretch)]
+                   "--repeat", str(args.repeat), "--method", args.method, "--stretch", str(args.stretch), "--translator", args.translator]
             root = str(CHECKOUT)
             env = dict(os.environ, PYTHONPATH=os.pathsep.join(filter(None, [root, os.environ.get("PYTHONPATH")])))
             out = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=root)
@@ -152,7 +158,7 @@ def main(argv: list[str] | None = None) -> int:
                 print(f"n={n}: worker failed:\n{out.stderr}", file=sys.stderr)
                 return 1
             row = json.loads(out.stdout.strip().splitlines()[-1])
-        table.add([row["n"], row["fts"], row["q"], row["states"], row["edges"], row["translate_s"],
+        table.add([row["n"], row["fts"], row["translator"], row["q"], row["states"], row["edges"], row["translate_s"],
                    row["compile_s"], row["build_s"], row["search_s"], row["total_s"], row["peak_mb"],
                    row["rss_mb"], row["cost"]])
     table.write_csv(args.csv)

@@ -27,7 +27,8 @@ Last, the four-robot candidates (thesis Sec. 4.1, :func:`planners.team.pareto` o
 robots 1 and 4 meet on the joint run, and robot 3's dist_φ3 / cost_τ3 (its least-violating plan).
 
 ``python -m benchmarks team [--robots 2 3 4 8 16] [--grid 3] [--pairs 1] [--method full|on-the-fly]
-[--part all|synthetic|builtins] [--team-robots 2 4 8 16] [--alpha 100] [--alphas 10 30 100]``
+[--part all|synthetic|builtins] [--team-robots 2 4 8 16] [--alpha 100] [--alphas 10 30 100]
+[--translator own|spot]``; the last column of the cluster tables is the tasks' translator.
 """
 
 from __future__ import annotations
@@ -39,6 +40,7 @@ import tracemalloc
 
 from benchmarks.harness import Table, add_common_args, header
 from ltl_envs.logic import translate
+from ltl_envs.logic.translate import BACKENDS
 from ltl_envs.multiagent import parallel_env
 from planners.fts import grid_fts, label_cells
 
@@ -61,17 +63,17 @@ def team(robots: int, k: int, pairs: int, chain: bool, seed: int):
     return ftss, tasks, initial
 
 
-def _central(ftss, tasks, initial, method, alpha=None):
+def _central(ftss, tasks, initial, method, alpha=None, translator="own"):
     """Alg. 15 on the whole team as one cluster (the centralised product), same tasks."""
     from planners.team import plan_cluster, validate_inputs
 
-    inp = validate_inputs(ftss, tasks, 10.0 if alpha is None else alpha, None, 1.0, initial, method)
+    inp = validate_inputs(ftss, tasks, 10.0 if alpha is None else alpha, None, 1.0, initial, method, translator)
     return plan_cluster(list(ftss), inp, 0)
 
 
-def _sizes(ftss, tasks):
+def _sizes(ftss, tasks, translator="own"):
     """|T_N|, its edges, |Ã_N| and its edges for the whole team as one cluster (eq. 4.3, Def. 4.4)."""
-    autos = [translate(getattr(t, "combined", t)) for t in tasks.values()]
+    autos = [translate(getattr(t, "combined", t), backend=translator) for t in tasks.values()]
     return (math.prod(g.number_of_nodes() for g in ftss.values()),
             math.prod(g.number_of_edges() for g in ftss.values()),
             math.prod(b.n_states for b in autos) * len(autos),
@@ -99,8 +101,8 @@ def _measure(fn, repeat):
 
 
 _COLUMNS = ["clusters", "max |T_Θ|", "max |Ã_Θ|", "product st", "product ed", "plan s", "peak MB", "|T_N|",
-            "|Ã_N|", "central st", "central s", "cost", "central cost"]
-_WIDTHS = [12, 11, 11, 12, 12, 9, 9, 10, 10, 12, 11, 9, 14]
+            "|Ã_N|", "central st", "central s", "cost", "central cost", "translator"]
+_WIDTHS = [12, 11, 11, 12, 12, 9, 9, 10, 10, 12, 11, 9, 14, 11]
 
 
 def _row(ftss, tasks, initial, args, alpha=None):
@@ -108,26 +110,27 @@ def _row(ftss, tasks, initial, args, alpha=None):
     from planners.team import plan_team, validate_inputs
 
     kw = {} if alpha is None else {"alpha": alpha}
-    inp = validate_inputs(ftss, tasks, 10.0 if alpha is None else alpha, None, 1.0, initial, args.method)
+    tr = args.translator
+    inp = validate_inputs(ftss, tasks, 10.0 if alpha is None else alpha, None, 1.0, initial, args.method, tr)
     sizes = sorted((len(c) for c in inp.clusters), reverse=True)
     shape = "+".join(f"{sizes.count(s)}x{s}" for s in sorted(set(sizes), reverse=True))
-    n_t, e_t, n_q, e_q = _sizes(ftss, tasks)
+    n_t, e_t, n_q, e_q = _sizes(ftss, tasks, tr)
     central_st = n_t * n_q
     big = [c for c in inp.clusters if len(c) > 1]
-    est = [_sizes({a: ftss[a] for a in c}, {a: tasks[a] for a in c}) for c in big]
+    est = [_sizes({a: ftss[a] for a in c}, {a: tasks[a] for a in c}, tr) for c in big]
     if any(e_t1 * e_q1 > args.central_edges for _, e_t1, _, e_q1 in est):  # too big to build here
         return None, [shape, _big(max(n for n, *_ in est)), _big(max(q for _, _, q, _ in est)), None, None,
-                      None, None, _big(n_t), _big(n_q), _big(central_st), None, None, None]
-    tp, secs, peak = _measure(lambda: plan_team(ftss, tasks, initial=initial, method=args.method, **kw),
+                      None, None, _big(n_t), _big(n_q), _big(central_st), None, None, None, tr]
+    tp, secs, peak = _measure(lambda: plan_team(ftss, tasks, initial=initial, method=args.method, translator=tr, **kw),
                               args.repeat)
     cs = tp.stats["clusters"]
     central_s = central_cost = None
     if central_st <= args.central_budget and e_t * e_q <= args.central_edges:
-        out, central_s, _ = _measure(lambda: _central(ftss, tasks, initial, args.method, alpha), 1)
+        out, central_s, _ = _measure(lambda: _central(ftss, tasks, initial, args.method, alpha, tr), 1)
         central_cost = out[2]["cost"]
     return tp, [shape, max(c["joint_states"] for c in cs), max((c.get("intersection_states") or 0) for c in cs),
                 sum(c["product_states"] or 0 for c in cs), sum(c["product_edges"] or 0 for c in cs),
-                secs, peak, _big(n_t), _big(n_q), _big(central_st), central_s, tp.cost, central_cost]
+                secs, peak, _big(n_t), _big(n_q), _big(central_st), central_s, tp.cost, central_cost, tr]
 
 
 def builtin_cases(team_robots, meet: float, seed: int):
@@ -171,6 +174,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--pairs", type=int, default=1, help="meeting pairs (clusters of two)")
     parser.add_argument("--chain", action="store_true", help="link every robot to the next: one cluster")
     parser.add_argument("--method", choices=["full", "on-the-fly"], default="full")
+    parser.add_argument("--translator", choices=BACKENDS, default="own",
+                        help="LTL translator of the tasks (default own; spot needs ltl-envs[spot])")
     parser.add_argument("--central-budget", type=int, default=200_000,
                         help="build the centralised product only up to this many states")
     parser.add_argument("--central-edges", type=int, default=10_000_000,

@@ -259,13 +259,14 @@ class Store:
 
     # ------------------------------------------------------------------ export
     def table(self) -> tuple[list[str], list[list]]:
-        """Flat columns and rows: the job's identity, its parameters split out, then its metrics."""
+        """Flat columns and rows: the job's identity, its parameters split out (``translator``: the
+        env's LTL translator, its ``translator`` kwarg or the default ``"own"``), then its metrics."""
         rows = list(self.rows().values())
         from benchmarks.sweep.jobs import METRICS  # lazy: jobs loads the envs and planners; a report needs neither
 
         extra = sorted({k for r in rows for k in (r["metrics"] or {}) if k not in METRICS})
         metric_cols = [m for m in METRICS if any(m in (r["metrics"] or {}) for r in rows)] + extra
-        head = ["key", "spec", "status", "env", "env_kwargs", "agent", "agent_kwargs", "seed", "episodes"]
+        head = ["key", "spec", "status", "env", "env_kwargs", "translator", "agent", "agent_kwargs", "seed", "episodes"]
         cols = head + metric_cols + ["started", "finished", "seconds", "host", "code_version", "error"]
         out = []
         for r in rows:
@@ -274,7 +275,8 @@ class Store:
             agent = p.get("agent", {})
             m = r["metrics"] or {}
             vals = [r["key"], r["spec"], r["status"], env.get("id", env.get("name")),
-                    json.dumps(env.get("kwargs", {}), sort_keys=True), agent.get("name"),
+                    json.dumps(env.get("kwargs", {}), sort_keys=True),
+                    (env.get("kwargs") or {}).get("translator", "own"), agent.get("name"),
                     json.dumps(agent.get("kwargs", {}), sort_keys=True), p.get("seed"), p.get("episodes")]
             vals += [json.dumps(m[c]) if isinstance(m.get(c), (list, dict)) else m.get(c) for c in metric_cols]
             vals += [r[c] for c in ("started", "finished", "seconds", "host", "code_version", "error")]
