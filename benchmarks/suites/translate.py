@@ -14,23 +14,38 @@ time of one build from the Büchi automaton. It is opt-in because it is slow on 
 (the subset part grows with the Büchi automaton's state sets: formula 137, 8 propositions, builds
 3,302 states in ~20 s; the whole corpus ~30 s on this machine, against ~1 s for the rest of the suite).
 
-``python -m benchmarks translate [--corpus PATH] [--repeat K] [--csv PATH] [--ldba]``
+``--vs spot`` compares, in the same run, our automata with Spot's (:mod:`ltl_envs.logic.spot_backend`:
+``spot.translate(f, "BA", "sbacc", "small", "high")``, state-based Büchi automata, as sizes are
+comparable only between state-based automata): per formula the states, transitions (guard cubes,
+as above) and determinism of ``translate(f)``, of ``translate(f, deterministic=True)`` and of
+Spot's automaton (read through our HOA reader), and the median wall time of ``--repeat`` fresh
+translations of each after one warm-up: ours from the text on cleared caches
+(:func:`~ltl_envs.logic.translate.cache_clear`: parser, rewriting and translation caches), Spot's
+the bare ``spot.translate`` call on a prebuilt ``spot.formula`` (Spot keeps no translation cache
+across calls), and ``spot via`` the whole ``translate(f, backend="spot")`` on cleared caches
+(formula conversion, HOA text both ways, and for formulas beyond 6 propositions or 48 nodes the
+forked child that enforces the timeout). Then per-family and overall totals, the formulas where we
+are larger or smaller, and the deterministic counts among the formulas where Spot's automaton is
+deterministic. ``--json OUT`` writes every figure; without spottl the suite stops with one line.
+
+``python -m benchmarks translate [--corpus PATH] [--repeat K] [--csv PATH] [--ldba] [--vs spot [--json OUT]]``
 """
 
 from __future__ import annotations
 
 import argparse
+import json
 import statistics
 import time
 from pathlib import Path
 
 from benchmarks.data import corpus_path
-from benchmarks.harness import Table, add_common_args, header
-from ltl_envs.errors import ResourceLimitError
+from benchmarks.harness import Table, add_common_args, atomic_write, check_outputs, header
+from ltl_envs.errors import MissingDependencyError, ResourceLimitError
 from ltl_envs.logic.ldba import to_ldba
 from ltl_envs.logic.translate import DEFAULT_MAX_STATES, DEFAULT_TIMEOUT, translate
 
-__all__ = ["main", "read_corpus", "DEFAULT_CORPUS"]
+__all__ = ["main", "read_corpus", "compare_with_spot", "family_totals", "DEFAULT_CORPUS"]
 
 DEFAULT_CORPUS = corpus_path()
 
@@ -48,15 +63,135 @@ def read_corpus(path: Path) -> list[dict]:
     return rows
 
 
-def _time(text: str, repeat: int) -> float:
+def _time(text: str, repeat: int, **kwargs) -> float:
+    """Median seconds of ``repeat`` fresh ``translate(text, **kwargs)`` calls after one warm-up."""
     times = []
     for k in range(repeat + 1):  # run 0 is the warm-up
         translate.cache_clear()
         t0 = time.perf_counter()
-        translate(text)
+        translate(text, **kwargs)
         if k:
             times.append(time.perf_counter() - t0)
     return statistics.median(times)
+
+
+def _time_call(fn, repeat: int) -> float:
+    times = []
+    for k in range(repeat + 1):
+        t0 = time.perf_counter()
+        fn()
+        if k:
+            times.append(time.perf_counter() - t0)
+    return statistics.median(times)
+
+
+def compare_with_spot(rows: list[dict], repeat: int) -> list[dict]:
+    """Per corpus row: our default and ``deterministic=True`` automata and Spot's, sizes,
+    determinism and median milliseconds (module docstring), as dicts. Needs spottl."""
+    from ltl_envs.logic.parse import parse
+    from ltl_envs.logic.spot_backend import spot_translate, to_spot_formula
+
+    out = []
+    for r in rows:
+        text = r["formula"]
+        translate.cache_clear()
+        own, det, spot = translate(text), translate(text, deterministic=True), translate(text, backend="spot")
+        sf = to_spot_formula(parse(text))
+        out.append({
+            "id": r["id"], "family": r["family"], "formula": text,
+            "own_states": own.n_states, "own_transitions": own.n_transitions, "own_det": own.is_deterministic,
+            "det_states": det.n_states, "det_transitions": det.n_transitions, "det_det": det.is_deterministic,
+            "spot_states": spot.n_states, "spot_transitions": spot.n_transitions, "spot_det": spot.is_deterministic,
+            "own_ms": 1000 * _time(text, repeat), "det_ms": 1000 * _time(text, repeat, deterministic=True),
+            "spot_ms": 1000 * _time_call(lambda: spot_translate(sf), repeat),
+            "spot_via_ms": 1000 * _time(text, repeat, backend="spot")})
+    return out
+
+
+def family_totals(results: list[dict]) -> dict[str, dict]:
+    """Family -> totals of :func:`compare_with_spot` rows (and ``"all"``): formulas, states and
+    transitions of each automaton, formulas where ours is larger/smaller than Spot's, Spot-
+    deterministic formulas and how many of them ours is deterministic on, median milliseconds."""
+    groups: dict[str, list[dict]] = {}
+    for x in results:
+        groups.setdefault(x["family"], []).append(x)
+    groups["all"] = list(results)
+    out = {}
+    for fam, xs in groups.items():
+        spot_det = [x for x in xs if x["spot_det"]]
+        t = {"formulas": len(xs)}
+        for who in ("own", "det", "spot"):
+            t[f"{who}_states"] = sum(x[f"{who}_states"] for x in xs)
+            t[f"{who}_transitions"] = sum(x[f"{who}_transitions"] for x in xs)
+            t[f"{who}_det"] = sum(x[f"{who}_det"] for x in xs)
+            t[f"{who}_ms_median"] = statistics.median(x[f"{who}_ms"] for x in xs)
+        t["spot_via_ms_median"] = statistics.median(x["spot_via_ms"] for x in xs)
+        t["spot_det_formulas"] = len(spot_det)
+        t["own_det_where_spot_det"] = sum(x["own_det"] for x in spot_det)
+        t["det_det_where_spot_det"] = sum(x["det_det"] for x in spot_det)
+        for who in ("own", "det"):
+            t[f"{who}_larger"] = sum(x[f"{who}_states"] > x["spot_states"] for x in xs)
+            t[f"{who}_smaller"] = sum(x[f"{who}_states"] < x["spot_states"] for x in xs)
+            t[f"{who}_ratio"] = t[f"{who}_states"] / max(1, t["spot_states"])
+        out[fam] = t
+    return out
+
+
+def _vs_spot(args, rows: list[dict]) -> int:
+    """``--vs spot``: the comparison table, the family totals and the targets of issue 23."""
+    try:
+        from ltl_envs.logic.spot_backend import spot_module
+
+        spot = spot_module()
+    except MissingDependencyError as exc:
+        print(f"benchmarks translate --vs spot: {exc}")
+        return 1
+    print(header("translate", seed=args.seed) + f"   vs Spot {spot.version()}   repeat {args.repeat}")
+    cols = ["id", "family", "ours st", "ours tr", "det", "det=T st", "det=T det", "spot st", "spot tr",
+            "spot det", "ours ms", "det=T ms", "spot ms", "spot via ms"]
+    table = Table(cols, widths=[5, 13, 8, 8, 4, 9, 10, 8, 8, 9, 8, 9, 8, 12])
+    table.print_header()
+    results = []
+    for r in rows:
+        (x,) = compare_with_spot([r], args.repeat)
+        results.append(x)
+        yn = {True: "y", False: "n"}
+        table.add([x["id"], x["family"], x["own_states"], x["own_transitions"], yn[x["own_det"]], x["det_states"],
+                   yn[x["det_det"]], x["spot_states"], x["spot_transitions"], yn[x["spot_det"]], x["own_ms"],
+                   x["det_ms"], x["spot_ms"], x["spot_via_ms"]])
+    table.write_csv(args.csv)
+    totals = family_totals(results)
+    print()
+    fam = Table(["family", "n", "ours st", "det=T st", "spot st", "ratio", "det=T ratio", "larger", "smaller",
+                 "spot det", "ours det", "det=T det", "ours ms", "spot ms"],
+                widths=[13, 4, 8, 9, 8, 6, 12, 7, 8, 9, 9, 10, 8, 8])
+    fam.print_header()
+    for name in sorted(totals, key=lambda k: (k == "all", k)):
+        t = totals[name]
+        fam.add([name, t["formulas"], t["own_states"], t["det_states"], t["spot_states"], f"{t['own_ratio']:.2f}",
+                 f"{t['det_ratio']:.2f}", t["own_larger"], t["own_smaller"], t["spot_det_formulas"],
+                 t["own_det_where_spot_det"], t["det_det_where_spot_det"], t["own_ms_median"], t["spot_ms_median"]])
+    a = totals["all"]
+    print("\n(ours st / det=T st: translate(f) / translate(f, deterministic=True); spot det: formulas where Spot's "
+          "automaton is deterministic; ours det / det=T det: how many of those ours is deterministic on)")
+    larger = [f"{x['id']} ({x['own_states']} > {x['spot_states']})" for x in results
+              if x["own_states"] > x["spot_states"]]
+    print(f"larger than Spot's: {', '.join(larger) if larger else 'none'}")
+    n_det = max(1, a["spot_det_formulas"])
+    print("issue 23 targets (default translate):")
+    print(f"  total states <= 1.05x Spot's:   {a['own_states']} vs {a['spot_states']} = {a['own_ratio']:.3f}x   "
+          f"{'met' if a['own_ratio'] <= 1.05 else 'NOT met'}")
+    print(f"  deterministic >= 90% of Spot's: {a['own_det_where_spot_det']} of {a['spot_det_formulas']} = "
+          f"{a['own_det_where_spot_det'] / n_det:.0%}   {'met' if a['own_det_where_spot_det'] >= 0.9 * n_det else 'NOT met'}"
+          f"   (deterministic=True: {a['det_det_where_spot_det']} of {a['spot_det_formulas']})")
+    print(f"  median time <= Spot's:          {a['own_ms_median']:.2f} ms vs {a['spot_ms_median']:.2f} ms   "
+          f"{'met' if a['own_ms_median'] <= a['spot_ms_median'] else 'NOT met'}   "
+          f"(through translate(backend='spot'): {a['spot_via_ms_median']:.2f} ms)")
+    if args.json is not None:
+        atomic_write(args.json, json.dumps({"spot_version": spot.version(), "repeat": args.repeat,
+                                            "spot_options": ["BA", "sbacc", "small", "high"],
+                                            "formulas": results, "families": totals}, indent=1) + "\n")
+    return 0
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -66,11 +201,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--corpus", type=Path, default=DEFAULT_CORPUS, help="corpus TSV (default %(default)s)")
     parser.add_argument("--ldba", action="store_true",
                         help="also build each formula's LDBA (states, jump candidates, build time; ~30 s)")
+    parser.add_argument("--vs", choices=["spot"], default=None,
+                        help="compare with Spot's automata and times in the same run (needs ltl-envs[spot])")
+    parser.add_argument("--json", type=Path, default=None, metavar="OUT", help="with --vs spot: every figure as JSON")
     args = parser.parse_args(argv)
     if not args.corpus.is_file():
         print(f"corpus not found at {args.corpus}; pass --corpus PATH")
         return 2
+    if args.json is not None and args.vs is None:
+        parser.error("--json is for --vs spot")
+    check_outputs({"--corpus": args.corpus}, {"--csv": args.csv, "--json": args.json})
     rows = read_corpus(args.corpus)
+    if args.vs == "spot":
+        return _vs_spot(args, rows)
     print(header("translate", seed=args.seed))
     columns, widths = ["id", "family", "states", "trans", "ltl2ba st", "ltl2ba tr", "time ms"], [5, 14, 8, 8, 11, 11, 10]
     if args.ldba:

@@ -42,7 +42,7 @@ __all__ = ["translate", "check_backend", "BACKENDS", "DEFAULT_MAX_STATES", "DEFA
 
 BACKENDS = ("own", "spot")
 """Values of ``translate(..., backend=)``: ``"own"`` (this module, the default) and ``"spot"``
-(Spot's ``translate(f, "BA", "small", "high")``, extra ``ltl-envs[spot]``; :mod:`._spot`)."""
+(Spot's ``translate(f, "BA", "small", "high")``, extra ``ltl-envs[spot]``; :mod:`.spot_backend`)."""
 
 
 
@@ -77,7 +77,7 @@ def translate(formula: str | Formula, *, backend: str = "own", simplify: bool = 
         depend on what happens to be installed. ``"spot"``: Spot's ``translate(f, "BA",
         "small", "high")`` (needs the extra ``ltl-envs[spot]``), read through our HOA reader
         into the same ``Buchi`` (same ``ap``, initial state 0, same budgets, errors and
-        caching, keyed by backend); see :mod:`._spot`.
+        caching, keyed by backend); see :mod:`.spot_backend`.
     simplify : bool
         Rewrite the formula first (:func:`~.simplify.simplify`); the automaton reductions
         are always applied. The ``"spot"`` backend is given the parsed formula and always
@@ -159,7 +159,7 @@ def _translate(formula: str | Formula, simplify: bool, key, backend: str = "own"
     f.check_depth("translate()")
     ap = tuple(sorted(f.props))
     if backend == "spot":
-        from ._spot import translate_spot
+        from .spot_backend import translate_spot
 
         g, run = f, translate_spot
     else:
@@ -182,9 +182,14 @@ def _translate(formula: str | Formula, simplify: bool, key, backend: str = "own"
 
 
 def cache_clear() -> None:
-    """Forget every cached translation (and the rewriting caches); for benchmarks."""
+    """Forget every cached translation (and the parser's and the rewriting caches); for benchmarks,
+    so that a timed call translates afresh. (The interned formula nodes keep their own NNF,
+    negation and text once computed.)"""
+    from .parse import _parse_cached
+
     _BY_INPUT.clear()
     _BY_FORMULA.clear()
+    _parse_cached.cache_clear()
     _clear_simplify_caches()
 
 

@@ -30,13 +30,13 @@ RANDOM_MAX_DEPTH = 6
 
 
 def _spot():
-    from ltl_envs.logic._spot import spot_module
+    from ltl_envs.logic.spot_backend import spot_module
 
     return spot_module()
 
 
 def _sf(f: Formula):
-    from ltl_envs.logic._spot import to_spot_formula
+    from ltl_envs.logic.spot_backend import to_spot_formula
 
     return to_spot_formula(f)
 

@@ -31,9 +31,13 @@ from ._budget import current as _current
 from .buchi import ltl2ba_state_names
 from .formula import FALSE, TRUE, Formula
 
-__all__ = ["spot_module", "to_spot_formula", "translate_spot", "SPOT_EXTRA"]
+__all__ = ["spot_module", "to_spot_formula", "spot_translate", "translate_spot", "SPOT_EXTRA", "SPOT_OPTIONS"]
 
 SPOT_EXTRA = "ltl-envs[spot]"
+
+SPOT_OPTIONS = ("BA", "sbacc", "small", "high")
+"""Spot's ``translate`` options of this backend: state-based Büchi automata, as small as Spot's
+"high" effort makes them (``"BA"`` already implies ``"sbacc"``; it is spelt out)."""
 
 IN_PROCESS = (6, 48)
 """Formulas with at most this many propositions and syntax-tree nodes run Spot in-process (a
@@ -143,10 +147,17 @@ def translate_spot(f: Formula, ap: tuple[str, ...]) -> tuple:
     return edges, (0,), accepting, ltl2ba_state_names(edges, acc, [0] * len(order))
 
 
+def spot_translate(sf):
+    """Spot's automaton (a ``spot.twa_graph``) of the ``spot.formula`` ``sf`` with :data:`SPOT_OPTIONS`,
+    in this process and unbounded: the call the backend makes (``benchmarks translate --vs spot``
+    times it alone)."""
+    return spot_module().translate(sf, *SPOT_OPTIONS)
+
+
 def _spot_hoa(spot, sf, max_states: int) -> tuple[str, str]:
     """Spot's automaton of ``sf``: ``("ok", HOA text)``, ``("states", n)`` past ``max_states``,
     or ``("acceptance", condition)`` when it is not state-based Büchi."""
-    aut = spot.translate(sf, "BA", "sbacc", "small", "high")
+    aut = spot_translate(sf)
     if aut.num_states() > max_states:
         return "states", str(aut.num_states())
     if not (aut.acc().is_buchi() and _state_based(aut)):
