@@ -38,6 +38,8 @@ states or classes (:data:`MAX_DBA_STATES`, :data:`MAX_CLASSES`).
 
 from __future__ import annotations
 
+from operator import or_
+
 from ._budget import current as _budget
 from .buchi import _on_cycle
 from .guards import simplify_guard
@@ -95,14 +97,20 @@ def determinize(edges, accepting: list[bool], negation=None, max_states: int | N
     fmask = sum(1 << q for q in range(n) if accepting[q])
     limit = MAX_DBA_STATES if max_states is None else max_states
 
-    by_class = [[succ[q][k] for q in range(n)] for k in k_all]
+    zero = [0] * len(cubes)
+    memo: dict[int, list[int]] = {0: zero}
 
-    def post(s: int, k: int) -> int:
-        row, out = by_class[k], 0
-        while s:
-            low = s & -s
-            out |= row[low.bit_length() - 1]
-            s ^= low
+    def post(s: int) -> list[int]:
+        """δ(s, k) for every class k of the state set ``s`` (a bitmask), memoised for this call:
+        the subset and breakpoint constructions meet the same sets again and again."""
+        out = memo.get(s)
+        if out is None:
+            out, rest = zero, s
+            while rest:
+                low = rest & -rest
+                out = list(map(or_, out, succ[low.bit_length() - 1]))
+                rest ^= low
+            memo[s] = out
         return out
 
     best = None  # (states, edges, accepting) of the smallest candidate that passed
@@ -224,8 +232,7 @@ def _subset(post, fmask, k_all):
         r = order[i]
         i += 1
         row = []
-        for k in k_all:
-            r2 = post(r, k)
+        for r2 in post(r):
             if not r2:
                 row.append(-1)
                 continue
@@ -293,12 +300,11 @@ def _breakpoint(post, fmask, k_all):
         r, b, _ = order[i]
         i += 1
         row = []
-        for k in k_all:
-            r2 = post(r, k)
+        for r2, pb in zip(post(r), post(b)):
             if not r2:
                 row.append(-1)
                 continue
-            b2 = (post(b, k) | (r2 & fmask)) & r2
+            b2 = (pb | (r2 & fmask)) & r2
             key = (r2, 0, True) if b2 == r2 else (r2, b2, False)
             j = ids.get(key)
             if j is None:

@@ -95,10 +95,16 @@ def _letter_matrix(edges: Edges) -> np.ndarray | None:
     s = np.zeros((n_letters, n, n), dtype=bool)
     edge_set = _edge_sets(letters, compress)
     n_bytes = (n_letters + 7) // 8
+    src, dst, sets = [], [], []
     for q, out in enumerate(edges):
         for t, cubes in out.items():
-            m = edge_set(cubes)
-            s[:, q, t] = np.unpackbits(np.frombuffer(m.to_bytes(n_bytes, "big"), dtype=np.uint8))[:n_letters]
+            src.append(q)
+            dst.append(t)
+            sets.append(edge_set(cubes).to_bytes(n_bytes, "big"))
+    if sets:  # every edge's letters unpacked in one call: (edges, letters)
+        bits = np.unpackbits(np.frombuffer(b"".join(sets), dtype=np.uint8).reshape(len(sets), n_bytes),
+                             axis=1, count=n_letters).astype(bool)
+        s[:, src, dst] = bits.T
     packed = np.packbits(s.reshape(n_letters, n * n), axis=1)
     first: dict[bytes, int] = {}
     for a in range(n_letters):
@@ -115,7 +121,7 @@ def _or_rows(s: np.ndarray, rows: np.ndarray) -> np.ndarray:
     a, r, r2 = np.nonzero(s)  # C order: sorted by (a, r)
     if len(a):
         key = a * n + r
-        starts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])
+        starts = np.flatnonzero(np.concatenate(([True], key[1:] != key[:-1])))
         out[key[starts]] = np.bitwise_or.reduceat(rows[r2], starts, axis=0)
     return out.reshape(n_letters, n, rows.shape[1])
 
@@ -137,9 +143,8 @@ def _simulation(s: np.ndarray, accepting: list[bool]) -> np.ndarray:
     while True:
         limits.check_time()
         d = _or_rows(s, np.packbits(g, axis=1))  # d[a, r]: states r's moves simulate, packed
-        viol = np.zeros((len(g), len(g)), dtype=bool)  # viol[q, r]: a move of q that r misses
-        for a in range(len(s)):
-            viol |= ((sp[a][:, None, :] & ~d[a][None, :, :]) != 0).any(axis=2)
+        # viol[q, r]: a move of q (on some letter class) that r misses
+        viol = ((sp[:, :, None, :] & ~d[:, None, :, :]) != 0).any(axis=(0, 3))
         new = g & ~viol.T
         if np.array_equal(new, g):
             return g
