@@ -248,3 +248,18 @@ def test_plan_command_translator_flag(capsys):
     assert own and cost_lines(["--scenario", "OfficeDeliver", "--translator", "spot"]) == own
     with pytest.raises(SystemExit):
         plan_command(["--scenario", "OfficeDeliver", "--translator", "ltl2ba"])
+
+
+def test_sweep_exports_have_a_translator_column(tmp_path):
+    import json
+
+    from benchmarks.sweep.store import Store
+
+    with Store(tmp_path / "s.sqlite") as st:
+        for key, kwargs in (("a", {}), ("b", {"translator": "spot"})):
+            params = json.dumps({"env": {"id": "ltl_envs/Grid-v0", "kwargs": kwargs}, "agent": {"name": "random"},
+                                 "seed": 0, "episodes": 1})
+            st.write(key, spec="t", params=params, outcome={"status": "done", "metrics": {"return": 0.0}})
+        cols, rows = st.table()
+    col = cols.index("translator")
+    assert cols[col - 1] == "env_kwargs" and {r[0]: r[col] for r in rows} == {"a": "own", "b": "spot"}

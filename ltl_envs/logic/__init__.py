@@ -6,6 +6,8 @@ parse(text) -> Formula          Spot and ltl2ba (Spin) syntax; errors name the c
 Formula                         immutable, hash-consed syntax tree (:mod:`.formula`)
 simplify(formula) -> Formula    ltl2ba's rewriting rules and further sound ones (:mod:`.simplify`)
 translate(formula) -> Buchi     LTL -> VWAA -> TGBA -> BA after Gastin & Oddoux (:mod:`.translate`)
+                                ``backend="spot"``: Spot's automaton as our Buchi (:mod:`.spot_backend`,
+                                extra ``ltl-envs[spot]``); ``check_backend`` for ``translator=`` arguments
 evaluate(formula, u, v) -> bool reference semantics on lasso words u·v^ω (:mod:`.evaluate`)
 Buchi                           state-based Büchi automaton with cube guards (:mod:`.buchi`)
 to_hoa / from_hoa               HOA v1 (:mod:`.hoa`)
