@@ -24,7 +24,8 @@ translations of each after one warm-up: ours from the text on cleared caches
 the bare ``spot.translate`` call on a prebuilt ``spot.formula`` (Spot keeps no translation cache
 across calls), and ``spot via`` the whole ``translate(f, backend="spot")`` on cleared caches
 (formula conversion, HOA text both ways, and for formulas beyond 6 propositions or 48 nodes the
-forked child that enforces the timeout). Then per-family and overall totals, the formulas where we
+forked child that enforces the timeout); ours and Spot's also as CPU time of this process
+(``own_cpu_ms``, ``spot_cpu_ms`` in the JSON), less inflated on a loaded machine. Then per-family and overall totals, the formulas where we
 are larger or smaller, and the deterministic counts among the formulas where Spot's automaton is
 deterministic. ``--json OUT`` writes every figure; without spottl the suite stops with one line.
 
@@ -63,26 +64,24 @@ def read_corpus(path: Path) -> list[dict]:
     return rows
 
 
-def _time(text: str, repeat: int, **kwargs) -> float:
-    """Median seconds of ``repeat`` fresh ``translate(text, **kwargs)`` calls after one warm-up."""
-    times = []
+def _medians(fn, repeat: int, before=None) -> tuple[float, float]:
+    """Median wall and CPU seconds (this process's) of ``repeat`` calls of ``fn()`` after one
+    warm-up, ``before()`` (untimed) ahead of each."""
+    wall, cpu = [], []
     for k in range(repeat + 1):  # run 0 is the warm-up
-        translate.cache_clear()
-        t0 = time.perf_counter()
-        translate(text, **kwargs)
-        if k:
-            times.append(time.perf_counter() - t0)
-    return statistics.median(times)
-
-
-def _time_call(fn, repeat: int) -> float:
-    times = []
-    for k in range(repeat + 1):
-        t0 = time.perf_counter()
+        if before is not None:
+            before()
+        t0, c0 = time.perf_counter(), time.process_time()
         fn()
         if k:
-            times.append(time.perf_counter() - t0)
-    return statistics.median(times)
+            wall.append(time.perf_counter() - t0)
+            cpu.append(time.process_time() - c0)
+    return statistics.median(wall), statistics.median(cpu)
+
+
+def _time(text: str, repeat: int, **kwargs) -> float:
+    """Median seconds of ``repeat`` fresh ``translate(text, **kwargs)`` calls after one warm-up."""
+    return _medians(lambda: translate(text, **kwargs), repeat, translate.cache_clear)[0]
 
 
 def compare_with_spot(rows: list[dict], repeat: int) -> list[dict]:
@@ -102,9 +101,12 @@ def compare_with_spot(rows: list[dict], repeat: int) -> list[dict]:
             "own_states": own.n_states, "own_transitions": own.n_transitions, "own_det": own.is_deterministic,
             "det_states": det.n_states, "det_transitions": det.n_transitions, "det_det": det.is_deterministic,
             "spot_states": spot.n_states, "spot_transitions": spot.n_transitions, "spot_det": spot.is_deterministic,
-            "own_ms": 1000 * _time(text, repeat), "det_ms": 1000 * _time(text, repeat, deterministic=True),
-            "spot_ms": 1000 * _time_call(lambda: spot_translate(sf), repeat),
+            "det_ms": 1000 * _time(text, repeat, deterministic=True),
             "spot_via_ms": 1000 * _time(text, repeat, backend="spot")})
+        own = _medians(lambda: translate(text), repeat, translate.cache_clear)
+        spot = _medians(lambda: spot_translate(sf), repeat)
+        out[-1].update({"own_ms": 1000 * own[0], "own_cpu_ms": 1000 * own[1],
+                        "spot_ms": 1000 * spot[0], "spot_cpu_ms": 1000 * spot[1]})
     return out
 
 
@@ -126,6 +128,8 @@ def family_totals(results: list[dict]) -> dict[str, dict]:
             t[f"{who}_det"] = sum(x[f"{who}_det"] for x in xs)
             t[f"{who}_ms_median"] = statistics.median(x[f"{who}_ms"] for x in xs)
         t["spot_via_ms_median"] = statistics.median(x["spot_via_ms"] for x in xs)
+        for who in ("own", "spot"):
+            t[f"{who}_cpu_ms_median"] = statistics.median(x[f"{who}_cpu_ms"] for x in xs)
         t["spot_det_formulas"] = len(spot_det)
         t["own_det_where_spot_det"] = sum(x["own_det"] for x in spot_det)
         t["det_det_where_spot_det"] = sum(x["det_det"] for x in spot_det)
@@ -187,6 +191,8 @@ def _vs_spot(args, rows: list[dict]) -> int:
     print(f"  median time <= Spot's:          {a['own_ms_median']:.2f} ms vs {a['spot_ms_median']:.2f} ms   "
           f"{'met' if a['own_ms_median'] <= a['spot_ms_median'] else 'NOT met'}   "
           f"(through translate(backend='spot'): {a['spot_via_ms_median']:.2f} ms)")
+    print(f"                                  CPU time: {a['own_cpu_ms_median']:.2f} ms vs {a['spot_cpu_ms_median']:.2f} ms "
+          f"(this process's, so a loaded machine inflates it less)")
     if args.json is not None:
         atomic_write(args.json, json.dumps({"spot_version": spot.version(), "repeat": args.repeat,
                                             "spot_options": ["BA", "sbacc", "small", "high"],
