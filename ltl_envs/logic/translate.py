@@ -38,11 +38,25 @@ from ._reduce import reduce_buchi, trim
 from ._tgba import build_tgba, degeneralize
 from ._vwaa import build_vwaa
 
-__all__ = ["translate", "BACKENDS", "DEFAULT_MAX_STATES", "DEFAULT_TIMEOUT"]
+__all__ = ["translate", "check_backend", "BACKENDS", "DEFAULT_MAX_STATES", "DEFAULT_TIMEOUT"]
 
 BACKENDS = ("own", "spot")
 """Values of ``translate(..., backend=)``: ``"own"`` (this module, the default) and ``"spot"``
-(Spot's ``translate(f, "BA", "small", "high")``, extra ``ltl-envs[spot]``; :mod:`._spot`)."""
+(Spot's ``translate(f, "BA", "small", "high")``, extra ``ltl-envs[spot]``; :mod:`.spot_backend`)."""
+
+
+
+def check_backend(backend: object, name: str = "backend") -> str:
+    """``backend`` if it is one of :data:`BACKENDS`, else a :class:`~ltl_envs.errors.ParameterError`
+    naming the argument ``name`` (``translator`` in the envs and planners).
+
+    >>> check_backend("spot", "translator")
+    'spot'
+    """
+    if not isinstance(backend, str) or backend not in BACKENDS:
+        raise ParameterError(f"{name} must be one of {', '.join(map(repr, BACKENDS))}, got {backend!r}")
+    return backend
+
 
 _BY_INPUT: dict[tuple[object, bool, bool, str], Buchi] = {}
 _BY_FORMULA: dict[tuple[Formula, tuple[str, ...], str, bool], tuple] = {}
@@ -63,7 +77,7 @@ def translate(formula: str | Formula, *, backend: str = "own", simplify: bool = 
         depend on what happens to be installed. ``"spot"``: Spot's ``translate(f, "BA",
         "small", "high")`` (needs the extra ``ltl-envs[spot]``), read through our HOA reader
         into the same ``Buchi`` (same ``ap``, initial state 0, same budgets, errors and
-        caching, keyed by backend); see :mod:`._spot`.
+        caching, keyed by backend); see :mod:`.spot_backend`.
     simplify : bool
         Rewrite the formula first (:func:`~.simplify.simplify`); the automaton reductions
         are always applied. The ``"spot"`` backend is given the parsed formula and always
@@ -124,9 +138,7 @@ def translate(formula: str | Formula, *, backend: str = "own", simplify: bool = 
     >>> a.accepts([set()], [{"goal"}]), a.accepts([], [set()])
     (True, False)
     """
-    if backend not in BACKENDS:
-        raise ParameterError(f"translate: backend must be one of {', '.join(map(repr, BACKENDS))}, "
-                             f"got {backend!r}")
+    check_backend(backend, "translate: backend")
     own = backend == "own"
     key = (formula, simplify if own else True, bool(deterministic) and own, backend)
     hit = _BY_INPUT.get(key)
@@ -147,7 +159,7 @@ def _translate(formula: str | Formula, simplify: bool, key, backend: str = "own"
     f.check_depth("translate()")
     ap = tuple(sorted(f.props))
     if backend == "spot":
-        from ._spot import translate_spot
+        from .spot_backend import translate_spot
 
         g, run = f, translate_spot
     else:
@@ -170,9 +182,14 @@ def _translate(formula: str | Formula, simplify: bool, key, backend: str = "own"
 
 
 def cache_clear() -> None:
-    """Forget every cached translation (and the rewriting caches); for benchmarks."""
+    """Forget every cached translation (and the parser's and the rewriting caches); for benchmarks,
+    so that a timed call translates afresh. (The interned formula nodes keep their own NNF,
+    negation and text once computed.)"""
+    from .parse import _parse_cached
+
     _BY_INPUT.clear()
     _BY_FORMULA.clear()
+    _parse_cached.cache_clear()
     _clear_simplify_caches()
 
 
