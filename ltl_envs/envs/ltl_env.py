@@ -35,6 +35,7 @@ GENERATORS = {
     "grid": "ltl_envs.scenarios.generators:grid_scenario",
     "random_partition": "ltl_envs.scenarios.generators:random_partition",
     "Grid": "ltl_envs.scenarios.generators:grid_scenario",
+    "zones": "ltl_envs.scenarios.zones:zones_scenario",
 }
 
 _TWO_PI = 2.0 * math.pi
@@ -250,6 +251,9 @@ class LtlEnv(WorldRendering, gymnasium.Env):
     | `sampler_kwargs`   | `None`           | the family's keywords (`{"depth": (1, 3)}`); only with a sampler name |
     | `task_obs`         | `"auto"`         | `obs["task"]`: `"reach_avoid"`, `"graph"`, `"tokens"` or None; `"auto"`: `"reach_avoid"` under a sampler, else None |
     | `task_obs_kwargs`  | `None`           | the encoder's caps (`steps`/`max_true`, `max_states`/`max_edges`, `max_len`) |
+    | `feasible_only`    | `False`          | with a sampler: redraw tasks until one is satisfiable in the episode's layout (its region abstraction × the task's Büchi automaton has an accepting lasso, :mod:`ltl_envs.envs.feasibility`); after 100 infeasible draws `ResourceLimitError` |
+    | `layouts`          | `None`           | a new layout every reset, drawn from the episode's seed before the task: a generator name (`"zones"`, called with `scenario_kwargs`) or a callable `layouts(rng) -> Scenario` with the same propositions and bounds (:mod:`ltl_envs.envs.layout_source`) |
+    | `lidar`            | `None`           | `True` or `{"n_rays": 16, "max_range": 3.0}`: add `obs["lidar"]`, `Box(0, 1, (n_props, n_rays))`, per region proposition the ray distance to the nearest disk region with it / max_range (:mod:`ltl_envs.envs.lidar`) |
 
     ``reset(options={"task": "F r3"})`` changes the task for that episode (translation cached); the
     task may be LTL text, a Formula or a TaskSpec, as for the constructor; it wins over a sampler
@@ -305,6 +309,9 @@ class LtlEnv(WorldRendering, gymnasium.Env):
         sampler_kwargs: Mapping[str, Any] | None = None,
         task_obs: str | None = TASK_OBS_AUTO,
         task_obs_kwargs: Mapping[str, Any] | None = None,
+        feasible_only: bool = False,
+        layouts: Any = None,
+        lidar: Any = None,
     ) -> None:
         # every argument is checked before anything is built, in the order of the signature's groups
         rewards = self._check_arguments(render_mode, dynamics, tracking, violation_reward,
@@ -341,10 +348,64 @@ class LtlEnv(WorldRendering, gymnasium.Env):
 
         self._sensing = make_sensing(sc, sensing, observe_belief)
         self._observe_belief = bool(observe_belief)
+        self._episode_hooks(layouts, scenario_kwargs, dynamics, lidar, feasible_only)
         self._make_spaces()
         self._clear_episode()
 
     # ------------------------------------------------------------------ construction steps
+    def _episode_hooks(self, layouts, scenario_kwargs, dynamics, lidar, feasible_only) -> None:
+        """Issue 19's hooks: per-episode layouts (:mod:`.layout_source`), the lidar (:mod:`.lidar`)
+        and ``feasible_only`` (:mod:`.feasibility`)."""
+        from ltl_envs.envs.lidar import RegionLidar, check_lidar
+
+        self.layouts = None
+        if layouts is not None:
+            if self._sensing is not None:
+                raise ParameterError("layouts and sensing cannot be combined: a sensed belief is of one workspace")
+            from ltl_envs.envs.layout_source import LayoutSource
+
+            self.layouts = LayoutSource(layouts, scenario_kwargs, self.scenario, dynamics)
+        kw = check_lidar(lidar)
+        self.lidar = None if kw is None else RegionLidar(region_propositions(self.scenario), **kw)
+        if self.lidar is not None:
+            self.lidar.use(self.scenario.workspace)
+        if not isinstance(feasible_only, (bool, np.bool_)):
+            raise ParameterError(f"feasible_only must be True or False, got {feasible_only!r}")
+        if feasible_only and self.tasks.sampler is None:
+            raise ParameterError("feasible_only=True keeps the satisfiable draws of a task_sampler; pass one")
+        if feasible_only and self.n_robots != 1:
+            raise ParameterError("feasible_only=True decides feasibility for one robot; the scenario has "
+                                 f"{self.n_robots}")
+        from ltl_envs.envs.feasibility import FeasibleTasks
+
+        self.feasible = FeasibleTasks() if feasible_only else None
+
+    def _use_layout(self, sc: "Scenario") -> None:
+        """Make ``sc`` (a layout of :attr:`layouts`) the episode's scenario: rebuild the region
+        masks, the membership and the lidar; spaces and automata stay."""
+        from ltl_envs.world.membership import RegionMembership
+
+        self.scenario = sc
+        self._compile_letters(sc)
+        self.membership = RegionMembership(sc.workspace, [r.radius for r in sc.robots], rule=self.membership.rule)
+        if self.lidar is not None:
+            self.lidar.use(sc.workspace)
+
+    def _feasible_task(self, entry) -> bool:
+        """``feasible_only``'s test of a drawn task in this episode's layout and start."""
+        return self.feasible.feasible(entry.text, entry.buchi)
+
+    def _start_nodes(self) -> tuple[int, ...]:
+        """The regions the robot may start in (-1: free space): a sampled start's regions, else where
+        its fixed start stands."""
+        sc = self.scenario
+        if sc.random_start:
+            return tuple(sc.workspace.region_index(r) for r in sc.starts[0].regions)
+        from ltl_envs.world.membership import RegionMembership
+
+        return tuple(RegionMembership(sc.workspace, [sc.robot.radius], rule=self.membership.rule)
+                     .reset([sc.robot.start]))
+
     def _check_arguments(self, render_mode, dynamics, tracking, *rewards: float) -> TaskRewards:
         """The arguments checked before the scenario is loaded; the four rewards as TaskRewards."""
         from ltl_envs.world.robot import DYNAMICS
@@ -429,6 +490,8 @@ class LtlEnv(WorldRendering, gymnasium.Env):
                                                   **self._sensing.observation_spaces()})
         if self.tasks.space is not None:  # task_obs=: one space for every task
             self.observation_space = spaces.Dict({**self.observation_space.spaces, "task": self.tasks.space})
+        if self.lidar is not None:
+            self.observation_space = spaces.Dict({**self.observation_space.spaces, "lidar": self.lidar.space})
         self._n_choice = 1 + len(self._actions)
         if self._actions:
             choice = (spaces.Discrete(self._n_choice) if n == 1 else spaces.MultiDiscrete([self._n_choice] * n))
@@ -519,14 +582,27 @@ class LtlEnv(WorldRendering, gymnasium.Env):
 
         options = check_reset_arguments(seed, options, RESET_OPTIONS)  # before anything changes
         before = (copy.deepcopy(self._np_random), self._np_random_seed, self.tasks.current)
+        layout = (self.scenario, self.membership, self._region_masks)
         super().reset(seed=seed)  # the episode's generator: a sampled task is drawn from it
         try:  # the episode's task: pinned, else drawn from this episode's np_random, else the fixed one
-            entry = self.tasks.episode(self.np_random, options.get("task"))
+            if self.layouts is not None:  # the episode's layout first, from the same generator
+                self._use_layout(self.layouts.draw(self.np_random, self.scenario.task))
+            accept = None
+            if self.feasible is not None:
+                self.feasible.use(self.scenario, self._start_nodes())
+                accept = self._feasible_task
+            from ltl_envs.envs.feasibility import MAX_DRAWS
+
+            entry = self.tasks.episode(self.np_random, options.get("task"), accept=accept, max_draws=MAX_DRAWS)
             buchi, monitor = entry.buchi, entry.monitor
             self.tasks.check_room(entry, self._automaton_states_needed(buchi, monitor), self.automaton_size,
                                   self._n_jump)
         except LtlEnvsError:  # a refused reset leaves the env as it was, its generator included
             self._np_random, self._np_random_seed, self.tasks.current = before
+            if self.scenario is not layout[0]:
+                self.scenario, self.membership, self._region_masks = layout
+                if self.lidar is not None:
+                    self.lidar.use(self.scenario.workspace)
             raise
         self.buchi, self.monitor = buchi, monitor
         robots = self.scenario.robots
@@ -694,6 +770,10 @@ class LtlEnv(WorldRendering, gymnasium.Env):
             obs.update(self._sensing.observation())
         if self.tasks.space is not None:
             obs["task"] = self.tasks.observation(self.progress.verdict)
+        if self.lidar is not None:
+            x, y, h = state.tolist() if self.n_robots == 1 else state[0].tolist()
+            unicycle = self.sim.robots[0].dynamics == "unicycle"
+            obs["lidar"] = self.lidar.observe(x, y, h if unicycle else 0.0)
         return obs
 
     def _get_info(self) -> dict[str, Any]:

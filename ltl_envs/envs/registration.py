@@ -9,6 +9,8 @@ Ids
 - ``ltl_envs/<Generator>-v0`` for each procedural generator, the CamelCase of its name
   (``grid`` -> ``Grid``, ``random_partition`` -> ``RandomPartition``), arguments in
   ``scenario_kwargs``;
+- ``ltl_envs/Zones-v0`` (:data:`LAYOUT_ENVS`): a new layout of 8 coloured disk zones every reset
+  (:func:`ltl_envs.scenarios.zones_scenario`, ``layouts="zones"``), with ``obs["lidar"]``;
 - ``ltl_envs/Scenario-v0``: any scenario, ``scenario=`` a file path, a built-in or generator name,
   a :class:`~ltl_envs.scenarios.Scenario` or a factory;
 - ``ltl_envs/<name>-v0`` for each :func:`register_scenario` call.
@@ -38,7 +40,7 @@ from typing import Any, Callable
 import gymnasium
 from gymnasium.envs.registration import WrapperSpec
 
-__all__ = ["ENTRY_POINT", "BUILTIN_ENVS", "GENERATOR_ENVS", "register_envs", "env_ids", "register_scenario",
+__all__ = ["ENTRY_POINT", "BUILTIN_ENVS", "GENERATOR_ENVS", "LAYOUT_ENVS", "register_envs", "env_ids", "register_scenario",
            "scenario_time_limit"]
 
 ENTRY_POINT = "ltl_envs.envs.ltl_env:LtlEnv"
@@ -69,6 +71,11 @@ GENERATOR_ENVS: dict[str, tuple[str, dict]] = {
     "RandomPartition": ("random_partition", {"n_regions": 10, "seed": 0}),
 }
 
+#: id name -> LtlEnv kwargs of the envs whose layout is drawn anew at every reset (issue 19)
+LAYOUT_ENVS: dict[str, dict] = {
+    "Zones": {"scenario": "zones", "layouts": "zones", "lidar": True},
+}
+
 _NAME_RE = re.compile(r"[A-Za-z][A-Za-z0-9_]*\Z")
 
 
@@ -91,7 +98,7 @@ def _register(name: str, kwargs: dict, max_episode_steps: int | None = None) -> 
 
 def env_ids() -> tuple[str, ...]:
     """The Gymnasium ids this module registers at import (not those of :func:`register_scenario`)."""
-    names = list(BUILTIN_ENVS) + list(GENERATOR_ENVS) + ["Scenario"]
+    names = list(BUILTIN_ENVS) + list(GENERATOR_ENVS) + list(LAYOUT_ENVS) + ["Scenario"]
     return tuple(f"ltl_envs/{name}-v0" for name in names)
 
 
@@ -100,6 +107,7 @@ def register_envs() -> None:
     registry = gymnasium.envs.registration.registry
     table = {name: dict(kw) for name, kw in BUILTIN_ENVS.items()}
     table.update({name: {"scenario": gen, "scenario_kwargs": dict(kw)} for name, (gen, kw) in GENERATOR_ENVS.items()})
+    table.update({name: dict(kw) for name, kw in LAYOUT_ENVS.items()})
     table["Scenario"] = {}
     for name, kwargs in table.items():
         if f"ltl_envs/{name}-v0" not in registry:

@@ -216,15 +216,32 @@ class TaskSource:
         """One task text from the sampler and ``rng``."""
         return self.sampler(rng)
 
-    def episode(self, rng: np.random.Generator, pinned: Any = None) -> TaskEntry:
+    def episode(self, rng: np.random.Generator, pinned: Any = None,
+                accept: Callable[[TaskEntry], bool] | None = None, max_draws: int = 1) -> TaskEntry:
         """The task of the episode starting now: ``pinned`` if given (a reset's ``options["task"]``),
         else a draw from ``rng`` under a sampler, else the fixed task. Under a sampler ``rng`` is
-        drawn from in every case (module docstring). Sets :attr:`current`."""
+        drawn from in every case (module docstring). Sets :attr:`current`.
+
+        ``accept`` (``feasible_only``): drawn tasks are redrawn until ``accept(entry)``, at most
+        ``max_draws`` draws, then :class:`~ltl_envs.errors.ResourceLimitError` naming
+        ``feasible_only``. A pinned task is not checked (drawn once, as always, then it wins)."""
         drawn = self.draw(rng) if self.sampler is not None else None
         if pinned is not None:
             entry = self.entry(pinned)
         elif drawn is not None:
             entry = self.entry(drawn, drawn=True)
+            draws = 1
+            while accept is not None and not accept(entry):
+                if draws >= max_draws:
+                    from ltl_envs.errors import ResourceLimitError
+
+                    raise ResourceLimitError(
+                        f"feasible_only=True: {draws} draws of the {self.name} in a row were infeasible in "
+                        f"this episode's layout (the last: {entry.text!r:.100}); the sampler's tasks "
+                        f"cannot be satisfied here: change the sampler or pass feasible_only=False",
+                        limit="feasible_only", value=max_draws, reached=draws)
+                entry = self.entry(self.draw(rng), drawn=True)
+                draws += 1
         else:
             entry = self.default
         self.current = entry

@@ -9,6 +9,8 @@ check_task(task, known)                   parse a TaskSpec's parts, check their 
 Scenario, TaskSpec, ActionSpec            the data types (:mod:`.schema`, which documents the file format)
 grid_scenario(n, seed=...)                n x n grid partitions for scaling studies (:mod:`.generators`)
 random_partition(n_regions, seed=...)     random rectangle partitions (:mod:`.generators`)
+zones_scenario(seed=..., rng=...)         DeepLTL-style open arena of coloured disk zones; zones_layout(rng)
+                                          draws one per episode (:mod:`.zones`, ``ltl_envs/Zones-v0``)
 ScenarioPropositionError                  ScenarioError that is also an UnknownPropositionError
 load_team_scenario, TeamScenario          team files, per-robot tasks (:mod:`.team`)
 
@@ -32,6 +34,7 @@ from ltl_envs.scenarios.loader import (
     scenario_from_dict,
 )
 from ltl_envs.scenarios.schema import ActionSpec, Scenario, TaskSpec
+from ltl_envs.scenarios.zones import zones_layout, zones_scenario
 
 __all__ = [
     "load_scenario",
@@ -44,4 +47,6 @@ __all__ = [
     "ScenarioPropositionError",
     "grid_scenario",
     "random_partition",
+    "zones_scenario",
+    "zones_layout",
 ]

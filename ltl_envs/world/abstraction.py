@@ -2,19 +2,22 @@
 
 Def. 2.3 assumes that for every edge (π_i, π_j) of the FTS a controller drives the robot from
 π_i into π_j without visiting a third region. :func:`verify_abstraction` tests that assumption
-by simulation with the controllers of :mod:`ltl_envs.world.control`.
+by simulation with the controllers of :mod:`ltl_envs.world.control`. :func:`region_abstraction` is
+the finite abstraction (regions, and free space when the regions lie in it) on which an env decides
+whether a task is satisfiable at all (``LtlEnv(feasible_only=True)``, :mod:`ltl_envs.envs.feasibility`).
 """
 
 from __future__ import annotations
 
 from dataclasses import replace
+from typing import NamedTuple, Sequence
 
 from ltl_envs.world.control import WaypointFollower, free_point, waypoints_between
 from ltl_envs.world.robot import RobotSpec
 from ltl_envs.world.sim import Simulation
 from ltl_envs.world.workspace import Workspace
 
-__all__ = ["verify_abstraction"]
+__all__ = ["verify_abstraction", "region_abstraction", "RegionAbstraction", "FREE_SPACE"]
 
 
 def verify_abstraction(
@@ -65,3 +68,47 @@ def verify_abstraction(
         if not ok:
             failed.append((u, v))
     return failed
+
+
+class RegionAbstraction(NamedTuple):
+    """A finite abstraction of where the robot can be: nodes with labels, successor lists, initial nodes.
+
+    ``names[n]`` and ``labels[n]`` per node: the workspace's regions in order, then, when the
+    regions lie in free space (``partition=False``), the node ``"free space"`` (label ∅).
+    ``succ[n]`` includes ``n`` itself (staying). ``initial`` are the nodes the robot may start in.
+    """
+
+    names: tuple[str, ...]
+    labels: tuple[frozenset[str], ...]
+    succ: tuple[tuple[int, ...], ...]
+    initial: tuple[int, ...]
+
+
+#: the name of the free-space node of :func:`region_abstraction`
+FREE_SPACE = "free space"
+
+
+def region_abstraction(workspace: Workspace, robot_radius: float, initial: Sequence[int]) -> RegionAbstraction:
+    """The region abstraction (thesis Def. 2.3) on which a task's satisfiability is decided.
+
+    A partition: the region graph ``workspace.region_graph(robot_radius)`` (``initial`` are region
+    indices). Regions in free space: free space plus the regions, with edges between free space and
+    every region both ways, and self-loops (``initial`` may hold -1: free space). This assumes, as
+    :func:`ltl_envs.scenarios.zones_scenario` guarantees, that free space is connected and every
+    region can be entered from it and left into it, and that regions do not touch (under footprint
+    membership the robot passes free space between two of them).
+    """
+    names = list(workspace.region_names)
+    labels = [r.props for r in workspace.regions]
+    n = len(names)
+    if workspace.partition:
+        graph = workspace.region_graph(robot_radius)
+        index = {name: k for k, name in enumerate(names)}
+        succ = [sorted({index[v] for v in graph.successors(u)} | {k}) for k, u in enumerate(names)]
+        init = tuple(int(k) for k in initial)
+    else:
+        names.append(FREE_SPACE)
+        labels.append(frozenset())
+        succ = [[k, n] for k in range(n)] + [list(range(n + 1))]
+        init = tuple(n if int(k) < 0 else int(k) for k in initial)
+    return RegionAbstraction(tuple(names), tuple(labels), tuple(tuple(s) for s in succ), init)

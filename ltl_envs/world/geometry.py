@@ -473,14 +473,19 @@ class Region:
     """A named region π_i of the workspace with its labels (thesis Def. 2.2).
 
     ``props`` always contains ``name`` itself; extra labels (e.g. ``"rball"``) are added to it.
+    With ``name_is_prop=False`` the name only names the region and ``props`` are its labels alone
+    (the zones of :func:`ltl_envs.scenarios.zones_scenario`: ``blue_0`` and ``blue_1`` are both
+    labelled ``blue``, and the task alphabet is the colours).
     """
 
     name: str
     shape: Shape
     props: frozenset[str] = frozenset()
+    name_is_prop: bool = True
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "props", frozenset(self.props) | {self.name})
+        own = {self.name} if self.name_is_prop else set()
+        object.__setattr__(self, "props", frozenset(self.props) | own)
 
 
 @dataclass(frozen=True)

@@ -276,7 +276,7 @@ class KnowledgeSpec:
         if self.complete:
             return truth
         self._check_labels(truth)
-        regions = [Region(r.name, r.shape, self.labels.get(r.name, r.props)) for r in truth.regions]
+        regions = [Region(r.name, r.shape, self.labels.get(r.name, r.props), r.name_is_prop) for r in truth.regions]
         return Workspace(truth.bounds, regions, truth.walls if self.walls is None else self.walls,
                          truth.obstacles if self.obstacles is None else self.obstacles, truth.partition,
                          boundary=truth.boundary, extra_props=truth.extra_props | set(truth.propositions))

@@ -1,0 +1,87 @@
+"""A lidar-like ring of distances per proposition to disk regions: ``obs["lidar"]`` (issue 19, Zones).
+
+``RegionLidar(propositions, n_rays=16, max_range=3.0)`` casts ``n_rays`` rays from the robot's
+centre, evenly spaced over the full circle (ray k at angle θ₀ + 2πk/n_rays; θ₀ = 0, world frame, for
+a single integrator, θ₀ = the heading for a unicycle), and reports for each proposition p and ray
+the distance along the ray to the nearest disk region labelled p, divided by ``max_range`` and
+clipped to [0, 1]: 1 means no such region within ``max_range`` metres on that ray, 0 that the robot's
+centre is inside one. The observation is ``Box(0, 1, (len(propositions), n_rays), float32)``, rows in
+the order of ``propositions``.
+
+Computed in numpy from the robot's position and the regions' disks (one ray–circle intersection
+per region and ray, all at once): t = b − sqrt(b² − |w|² + R²) with w = c − x, b = u·w for the unit
+ray u. Only disk regions (``Circle`` shapes) are seen: :meth:`use` refuses others.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Sequence
+
+import numpy as np
+from gymnasium import spaces
+
+from ltl_envs.errors import ParameterError
+
+__all__ = ["RegionLidar", "check_lidar"]
+
+
+def check_lidar(lidar: Any) -> dict[str, Any] | None:
+    """The keywords of a :class:`RegionLidar` from an env's ``lidar=`` (None/False, True or a dict)."""
+    if lidar is None or lidar is False:
+        return None
+    if lidar is True:
+        return {}
+    if isinstance(lidar, dict) and set(lidar) <= {"n_rays", "max_range"}:
+        return dict(lidar)
+    raise ParameterError(f"lidar must be None, True or a dict with the keys n_rays, max_range; got {lidar!r:.80}")
+
+
+class RegionLidar:
+    """Per-proposition ray distances to disk regions (module docstring)."""
+
+    def __init__(self, propositions: Sequence[str], *, n_rays: int = 16, max_range: float = 3.0) -> None:
+        if isinstance(n_rays, bool) or not isinstance(n_rays, (int, np.integer)) or not 1 <= n_rays <= 4096:
+            raise ParameterError(f"lidar n_rays must be an integer in 1..4096, got {n_rays!r}")
+        if isinstance(max_range, bool) or not isinstance(max_range, (int, float)) or not (
+                math.isfinite(max_range) and max_range > 0):
+            raise ParameterError(f"lidar max_range must be a positive finite number of metres, got {max_range!r}")
+        self.propositions = tuple(propositions)
+        self.n_rays = int(n_rays)
+        self.max_range = float(max_range)
+        angles = 2 * math.pi * np.arange(self.n_rays) / self.n_rays
+        self._angles = angles
+        self._dirs = np.stack([np.cos(angles), np.sin(angles)], axis=1)  # (n_rays, 2)
+        self.space = spaces.Box(0.0, 1.0, (len(self.propositions), self.n_rays), np.float32)
+        self._centres = np.zeros((0, 2))
+        self._radii = np.zeros(0)
+        self._rows = np.zeros((0, 0), dtype=bool)
+
+    def use(self, workspace: Any) -> None:
+        """Take the disk regions of ``workspace`` (called at construction and per layout)."""
+        from ltl_envs.world.geometry import Circle
+
+        regions = workspace.regions
+        bad = [r.name for r in regions if not isinstance(r.shape, Circle)]
+        if bad:
+            raise ParameterError(f"lidar sees disk regions only; regions {bad[:5]} are not disks")
+        self._centres = np.array([r.shape.center for r in regions], dtype=float).reshape(-1, 2)
+        self._radii = np.array([r.shape.radius for r in regions], dtype=float)
+        # rows[p, k]: region k is labelled with proposition p
+        self._rows = np.array([[p in r.props for r in regions] for p in self.propositions], dtype=bool).reshape(
+            len(self.propositions), len(regions))
+
+    def observe(self, x: float, y: float, heading: float = 0.0) -> np.ndarray:
+        """The ``(len(propositions), n_rays)`` float32 array at (x, y), rays turned by ``heading``."""
+        dirs = self._dirs
+        if heading:
+            c, s = math.cos(heading), math.sin(heading)
+            dirs = dirs @ np.array([[c, s], [-s, c]])
+        w = self._centres - (x, y)                                   # (n_regions, 2)
+        b = w @ dirs.T                                               # (n_regions, n_rays)
+        inside = np.einsum("ij,ij->i", w, w) - self._radii ** 2      # |w|² − R²
+        disc = b * b - inside[:, None]
+        t = np.where((disc >= 0) & (b > 0), b - np.sqrt(np.maximum(disc, 0.0)), np.inf)
+        t = np.where(inside[:, None] <= 0, 0.0, t)
+        per = np.where(self._rows[:, :, None], t[None, :, :], np.inf).min(axis=1, initial=np.inf)
+        return np.minimum(per / self.max_range, 1.0).astype(np.float32)
