@@ -49,6 +49,9 @@ SUITES: dict[str, tuple[str, str]] = {
                   "MPE2's simple_spread."),
     "translate": ("benchmarks.suites.translate",
                   "LTL -> Büchi translation over the corpus: our sizes and times against ltl2ba's sizes."),
+    "zeroshot": ("benchmarks.suites.zeroshot",
+                 "Zero-shot generalisation: PPO trained on a task sampler, scored on held-out formulas beside the "
+                 "planner."),
     "world_step": ("benchmarks.suites.world_step",
                    "Cost of one world step: ``sim.step(a); sim.label(0)`` for one robot in each built-in workspace."),
 }

@@ -10,6 +10,8 @@ no Dict action). :func:`evaluation_env` is the unshaped env a policy is scored o
 
 from __future__ import annotations
 
+from typing import Any, Mapping
+
 import gymnasium
 
 import ltl_envs  # noqa: F401  (registers the ids)
@@ -41,9 +43,13 @@ def env_id(name: str) -> str:
 
 
 def make_env(name: str, method: str = "raw", *, gamma: float = 0.99, max_episode_steps: int | None = None,
-             letters: str = "scenario", scale: float = 1.0) -> gymnasium.Env:
-    """The env of ``name`` with ``method``'s shaping wrapper (and a flat action for Dict actions)."""
-    kw = {} if max_episode_steps is None else {"max_episode_steps": max_episode_steps}
+             letters: str = "scenario", scale: float = 1.0, env_kwargs: Mapping[str, Any] | None = None) -> gymnasium.Env:
+    """The env of ``name`` with ``method``'s shaping wrapper (and a flat action for Dict actions);
+    ``env_kwargs`` go to ``gymnasium.make`` (e.g. ``task_sampler``, ``task_obs``, ``feasible_only``
+    of ``benchmarks zeroshot``)."""
+    kw = dict(env_kwargs or {})
+    if max_episode_steps is not None:
+        kw["max_episode_steps"] = max_episode_steps
     if method == "ldba":
         kw["tracking"] = "ldba"
     env = gymnasium.make(env_id(name), **kw)
@@ -58,7 +64,9 @@ def make_env(name: str, method: str = "raw", *, gamma: float = 0.99, max_episode
     return env
 
 
-def evaluation_env(name: str, method: str, *, max_episode_steps: int | None = None):
+def evaluation_env(name: str, method: str, *, max_episode_steps: int | None = None,
+                   env_kwargs: Mapping[str, Any] | None = None):
     """The unshaped env a policy trained with ``method`` is scored on: ``tracking="ldba"`` for
     ``"ldba"`` (its policies choose jumps, so its spaces differ), the raw env otherwise."""
-    return make_env(name, "ldba" if method == "ldba" else "raw", max_episode_steps=max_episode_steps)
+    return make_env(name, "ldba" if method == "ldba" else "raw", max_episode_steps=max_episode_steps,
+                    env_kwargs=env_kwargs)

@@ -142,23 +142,43 @@ class ProductShaping(PotentialShaping):
         if not (isinstance(plan_gamma, (int, float)) and plan_gamma > 0):
             raise ParameterError(f"plan_gamma must be positive, got {plan_gamma!r}")
         self.plan_gamma = float(plan_gamma)
-        self._tables: dict[tuple[int, int], tuple[Any, _Table]] = {}
+        self._tables: dict[tuple[int, int, int], tuple[Any, Any, _Table]] = {}
         self.table: _Table | None = None
 
     def start_episode(self, obs: Any, info: dict) -> None:
-        """The cost-to-go table of this episode's task and start region (built once per pair)."""
+        """The cost-to-go table of this episode's task, layout and start region (built once per
+        triple; a new layout, ``LtlEnv(layouts=...)``, drops the tables of the previous one).
+
+        In free space the start region is the nearest region from which the task is feasible
+        (the region graph has no free-space node; e.g. for ``!a U b`` next to an ``a`` zone, the
+        nearest ``b``-side region instead)."""
+        from ltl_envs.errors import InfeasibleTaskError
+
         u = self.env.unwrapped
         buchi = u.buchi
+        ws = u.scenario.workspace
+        if self._tables and next(iter(self._tables))[1] != id(ws):
+            self._tables.clear()  # per-episode layouts: only the current workspace's tables are kept
         start = u.membership.current[0]
-        if start < 0:  # free space: the nearest region
+        if start >= 0:
+            candidates = [start]
+        else:  # free space: the regions by distance
             x, y = u.sim.position(0)
-            start = int(np.argmin([reg.shape.distance_many(np.array([[x, y]]))[0]
-                                   for reg in u.scenario.workspace.regions]))
-        key = (id(buchi), start)
-        hit = self._tables.get(key)
-        if hit is None or hit[0] is not buchi:
-            hit = self._tables[key] = (buchi, _Table(self.env, buchi, start, self.plan_gamma))
-        self.table = hit[1]
+            candidates = [int(k) for k in np.argsort([reg.shape.distance_many(np.array([[x, y]]))[0]
+                                                      for reg in ws.regions], kind="stable")]
+        error = None
+        for k in candidates:
+            key = (id(buchi), id(ws), k)
+            hit = self._tables.get(key)
+            if hit is None or hit[0] is not buchi or hit[1] is not ws:
+                try:
+                    hit = self._tables[key] = (buchi, ws, _Table(self.env, buchi, k, self.plan_gamma))
+                except InfeasibleTaskError as err:
+                    error = err
+                    continue
+            self.table = hit[2]
+            return
+        raise error
 
     def potential(self, obs: Any, info: dict) -> float:
         states = info["automaton_states"]
