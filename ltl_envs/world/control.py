@@ -8,6 +8,8 @@
   centre may lie inside an obstacle (a pillar in a room): aiming at it drives into the obstacle.
 - :func:`inner_path` — waypoints between two points of one region that keep the robot clear
   (straight when that is clear, else a shortest path on the region's sampled free grid).
+- :func:`free_space_path` — waypoints from a point in free space into a region of a workspace whose
+  regions lie in free space, entering no other region (a start outside every region, e.g. in Zones).
 - :func:`waypoints_between` — the points that lead a robot from region u's free point through the
   opening into region v (the door midpoint, approached perpendicularly) and on to v's free
   point, so that following an edge of :meth:`Workspace.region_graph` does not hit walls.
@@ -29,8 +31,8 @@ from ltl_envs.world.geometry import segment_distance_many
 from ltl_envs.world.robot import RobotSpec
 from ltl_envs.world.workspace import Workspace
 
-__all__ = ["navigate", "free_point", "inner_path", "segment_clear", "waypoints_between",
-           "abstraction_problems", "WaypointFollower", "drive_path"]
+__all__ = ["navigate", "free_point", "inner_path", "free_space_path", "segment_clear", "waypoints_between",
+           "abstraction_problems", "WaypointFollower", "drive_path", "path_length"]
 
 #: proportional gain of the speed toward the target (1/s)
 K_SPEED = 2.0
@@ -279,6 +281,98 @@ def inner_path(workspace: Workspace, region: str | int, a, b, robot_radius: floa
         out.append(pts[far])
         here, k = pts[far], far + 1
     return out
+
+
+#: workspace → {(region, radius): (grid points, free mask, CSR graph)} of :func:`free_space_path`
+_FREE_GRIDS: "weakref.WeakKeyDictionary[Workspace, dict]" = weakref.WeakKeyDictionary()
+#: samples per axis (at most) of the free-space grid of :func:`free_space_path`
+_FREE_GRID_AXIS = 96
+
+
+def _free_grid(workspace: Workspace, j: int, r: float):
+    cache = _FREE_GRIDS.setdefault(workspace, {})
+    if (j, r) not in cache:
+        from scipy.sparse import coo_matrix
+
+        x0, y0, x1, y1 = workspace.bounds
+        nx = ny = _FREE_GRID_AXIS
+        xs = x0 + (np.arange(nx) + 0.5) * (x1 - x0) / nx
+        ys = y0 + (np.arange(ny) + 0.5) * (y1 - y0) / ny
+        gx, gy = np.meshgrid(xs, ys)
+        pts = np.column_stack([gx.ravel(), gy.ravel()])
+        at = workspace.regions_at_many(pts)
+        free = ((at == -1) | (at == j)) & (workspace.clearance_many(pts) >= r)
+        idx = np.arange(nx * ny).reshape(ny, nx)
+        rows, cols, w = [], [], []
+        for dy, dx in ((0, 1), (1, 0), (1, 1), (1, -1)):
+            a = idx[:ny - dy, max(0, -dx):nx - max(0, dx)].ravel()
+            b = idx[dy:, max(0, dx):nx - max(0, -dx)].ravel()
+            ok = free[a] & free[b]
+            rows.append(a[ok])
+            cols.append(b[ok])
+            w.append(np.hypot(*(pts[b[ok]] - pts[a[ok]]).T))
+        rr, cc, ww = np.concatenate(rows), np.concatenate(cols), np.concatenate(w)
+        n = len(pts)
+        graph = coo_matrix((np.concatenate([ww, ww]), (np.concatenate([rr, cc]), np.concatenate([cc, rr]))),
+                           shape=(n, n)).tocsr()
+        cache[(j, r)] = (pts, free, graph)
+    return cache[(j, r)]
+
+
+def free_space_path(workspace: Workspace, a, region: str | int, robot_radius: float = 0.0) -> list[Point] | None:
+    """Waypoints from the point ``a`` (in free space) to ``region``'s :func:`free_point` that keep the
+    robot's centre out of every other region (so the env never labels it there) and clear of walls
+    and obstacles (``a`` excluded, the free point last); None when there is no such path.
+
+    The straight move when it is clear (:func:`segment_clear` within free space and the region),
+    else a shortest path on a grid of the bounds (:data:`_FREE_GRID_AXIS` samples per axis, cached
+    per workspace, region and radius), shortened to the samples where it must turn. Only for
+    regions in free space (``partition=False``).
+    """
+    j = _index(workspace, region)
+    r = float(robot_radius)
+    b = free_point(workspace, j, r)
+    allowed = {-1, j}
+    if segment_clear(workspace, a, b, r, allowed):
+        return [b]
+    pts, free, graph = _free_grid(workspace, j, r)
+
+    def nearest(p) -> int:
+        d = np.hypot(pts[:, 0] - p[0], pts[:, 1] - p[1])
+        d[~free] = np.inf
+        k = int(np.argmin(d))
+        return k if np.isfinite(d[k]) else -1
+
+    s, t = nearest(a), nearest(b)
+    if s < 0 or t < 0:
+        return None
+    from scipy.sparse.csgraph import dijkstra
+
+    dist, pred = dijkstra(graph, indices=s, return_predecessors=True)
+    if not np.isfinite(dist[t]):
+        return None
+    chain = [t]
+    while chain[-1] != s:
+        chain.append(int(pred[chain[-1]]))
+    path = [tuple(map(float, pts[k])) for k in reversed(chain)] + [b]
+    out: list[Point] = []
+    here, k = (float(a[0]), float(a[1])), 0
+    while k < len(path):
+        far = k
+        while far + 1 < len(path) and segment_clear(workspace, here, path[far + 1], r, allowed):
+            far += 1
+        out.append(path[far])
+        here, k = path[far], far + 1
+    return out
+
+
+def path_length(a, waypoints: Sequence[Point]) -> float:
+    """Length of the polyline from ``a`` through ``waypoints`` (m)."""
+    total, here = 0.0, (float(a[0]), float(a[1]))
+    for p in waypoints:
+        total += math.hypot(p[0] - here[0], p[1] - here[1])
+        here = p
+    return total
 
 
 def _approach(workspace: Workspace, i: int, j: int, robot_radius: float):

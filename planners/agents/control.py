@@ -117,6 +117,14 @@ class RegionController:
             self.route_step += 1
         return navigate(state, route[self.route_step], self.robot, tolerance=0.02)
 
+    def follow_route(self, state, route: list[tuple[float, float]]) -> np.ndarray:
+        """One step along a given route (e.g. a start's free-space path), set on its first step."""
+        if self.route is None:
+            self.hold_key = None
+            self.route = list(route)
+            self.route_step = 0
+        return self.follow(state)
+
     def move(self, state, cur: str, nxt: str) -> np.ndarray:
         """One step of the edge ``cur`` → ``nxt`` (the route is planned on the edge's first step)."""
         if self.route is None:

@@ -7,6 +7,11 @@ controller of :mod:`ltl_envs.world.control` (eq. 2.12 for unicycles) executes it
 
 - the robot drives toward the next region of the plan, through the door between the regions
   (:func:`~ltl_envs.world.control.waypoints_between`);
+- a robot that starts in free space among regions that lie in it (``partition=False``, e.g.
+  ``ltl_envs/Zones-v0``) plans from the node :data:`FREE_START` (label ∅, the env's first letter)
+  with an edge into every region it can reach entering no other region
+  (:func:`~ltl_envs.world.control.free_space_path`, weight = the path's length), and drives along
+  that path into the plan's first region;
 - it switches to the following step as soon as the env labels it in that region (with footprint
   membership, once its whole disk is inside; the region-graph edge is
   realised, Def. 2.3);
@@ -48,7 +53,10 @@ from ..online.loop import EpisodeClock, OnlineMember
 from ..scenario_fts import env_task, initial_node, plan_or_relax, scenario_fts, start_region
 from .control import RegionController, format_move
 
-__all__ = ["PlannerAgent", "RandomAgent"]
+__all__ = ["PlannerAgent", "RandomAgent", "FREE_START"]
+
+#: the FTS node of a start in free space (regions in free space; module docstring)
+FREE_START = "free space (start)"
 
 #: times a refused action (``info["action_failed"]``) is retried before the plan moves on
 _ACTION_RETRIES = 3
@@ -190,7 +198,7 @@ class PlannerAgent:
         scen = self._u.scenario
         radius = float(self.robot.radius)
         key = (id(scen), radius)
-        if getattr(self, "_sound_key", None) == key:
+        if getattr(self, "_sound_key", None) == key and getattr(self, "_sound_owner", None) is scen:
             return
         problems = abstraction_problems(scen.workspace, radius)
         if problems:
@@ -200,6 +208,7 @@ class PlannerAgent:
                 + "; ".join(why for _, why in problems)
                 + ". Widen the free space there or remove the region")
         self._sound_key = key
+        self._sound_owner = scen  # held, so that a later scenario (a new layout) never reuses its id
 
     def _build_fts(self):
         """Region graph for the robot's radius (Def. 2.3), composed with the action model
@@ -207,13 +216,14 @@ class PlannerAgent:
         scen = self._u.scenario
         radius = float(self.robot.radius)
         key = (id(scen), radius)
-        if self._fts_key == key:
+        if self._fts_key == key and getattr(self, "_fts_owner", None) is scen:
             return self._fts
         fts = scenario_fts(scen, radius)
         self._composed = bool(fts.graph["composed"])
         actions = tuple(getattr(scen, "actions", ()) or ()) if self._composed else ()
         self._action_index = {a.name: k + 1 for k, a in enumerate(actions)}
         self._fts, self._fts_key = fts, key
+        self._fts_owner = scen
         self.stats["fts_nodes"] = fts.number_of_nodes()
         self.stats["fts_edges"] = fts.number_of_edges()
         self.stats["composed"] = self._composed
@@ -259,9 +269,20 @@ class PlannerAgent:
         state = state.reshape(-1)[:3]
         k0 = start_region(self.workspace, state[:2])
         region = self.workspace.region_names[k0]
-        initial = initial_node(fts, self._u.scenario, region)
+        # the switch follows the env's region membership rule (footprint hysteresis, issue 10)
+        rule = getattr(getattr(self._u, "membership", None), "rule", "center")
+        self._ctl = RegionController(self.workspace, self.robot, rule=rule)
+        inside = self._ctl.start(state) >= 0
+        self._free_routes = {}
+        start_key = None
+        if not inside and not self.workspace.partition and not self._composed:
+            fts, self._free_routes = self._free_start_fts(fts, state[:2])
+            initial = FREE_START
+            start_key = (round(float(state[0]), 9), round(float(state[1]), 9))
+        else:
+            initial = initial_node(fts, self._u.scenario, region)
         spec = env_task(self.env)
-        key = (spec, self._fts_key, initial, self.gamma, self.alpha, self.method)
+        key = (spec, self._fts_key, initial, start_key, self.gamma, self.alpha, self.method)
         if key != self._plan_key:
             t0 = time.perf_counter()
             self.plan, relaxed = self._solve(fts, initial, spec)
@@ -277,14 +298,27 @@ class PlannerAgent:
         if not self._prefix or self._prefix[0] != initial:
             self._prefix.insert(0, initial)
         self._k = 0
-        # the switch follows the env's region membership rule (footprint hysteresis, issue 10)
-        rule = getattr(getattr(self._u, "membership", None), "rule", "center")
-        self._ctl = RegionController(self.workspace, self.robot, rule=rule)
         self._pending_action = None
         self._retries = 0
-        # in free space the plan starts at the nearest region: drive into it first
-        inside = self._ctl.start(state) >= 0
-        self._enter_first = None if inside else k0
+        # in free space (a partition's gap) the plan starts at the nearest region: drive into it first
+        self._enter_first = None if inside or initial == FREE_START else k0
+
+    def _free_start_fts(self, fts, xy):
+        """``fts`` with the node :data:`FREE_START` (label ∅, a self-loop) and an edge into every
+        region reachable from ``xy`` entering no other region; and those routes by region name."""
+        from ltl_envs.world.control import free_space_path, path_length
+
+        ws, r = self.workspace, float(self.robot.radius)
+        g = fts.copy()
+        g.add_node(FREE_START, label=frozenset(), center=(float(xy[0]), float(xy[1])))
+        g.add_edge(FREE_START, FREE_START, weight=0.0)
+        routes = {}
+        for k, name in enumerate(ws.region_names):
+            route = free_space_path(ws, xy, k, r)
+            if route is not None:
+                routes[name] = route
+                g.add_edge(FREE_START, name, weight=path_length(xy, route))
+        return g, routes
 
     # ------------------------------------------------------------------ online (Sec. 3.3)
     def _reset_online(self, obs: dict, info: dict | None) -> None:
@@ -429,6 +463,15 @@ class PlannerAgent:
             cur, nxt = self.node(self._k), self.node(self._k + 1)
             rc, rn = self._region(cur), self._region(nxt)
             a = self._action(nxt)
+            if rc == FREE_START:  # the start in free space: along the free-space route into the first region
+                if rn == rc:
+                    self._k += 1
+                    return self._format(np.zeros(2))
+                if here == ws.region_index(rn):
+                    self._k += 1
+                    self._ctl.route = None
+                    continue
+                return self._format(self._ctl.follow_route(state, self._free_routes[rn]))
             if rn == rc:
                 if a is not None:  # an action, or its repetition (an action self-loop, e.g. photo again)
                     self._k += 1
