@@ -14,7 +14,7 @@ import ltl_envs
 from ltl_envs.envs.checks import check_determinism
 from ltl_envs.envs.registration import BUILTIN_ENVS, ENTRY_POINT, GENERATOR_ENVS, env_ids
 from ltl_envs.errors import ParameterError, ScenarioError
-from ltl_envs.scenarios import builtin_names, grid_scenario, load_scenario, random_partition
+from ltl_envs.scenarios import builtin_names, grid_scenario, load_scenario, random_partition, zones_scenario
 
 SPECS = [gymnasium.spec(i) for i in env_ids()]
 OFFICE = """\
@@ -37,7 +37,8 @@ def test_every_builtin_scenario_and_generator_is_registered():
     registered = {i for i in gymnasium.registry if i.startswith("ltl_envs/")}
     assert registered >= set(env_ids())
     assert set(builtin_names()) == set(BUILTIN_ENVS)
-    assert set(env_ids()) == {f"ltl_envs/{n}-v0" for n in [*builtin_names(), "Grid", "RandomPartition", "Scenario"]}
+    assert set(env_ids()) == {f"ltl_envs/{n}-v0" for n in [*builtin_names(), "Grid", "RandomPartition", "Zones",
+                                                           "Scenario"]}
     for spec in SPECS:
         assert spec.entry_point == ENTRY_POINT  # a string: importing ltl_envs stays light
 
@@ -57,6 +58,8 @@ def _expected_scenario(spec):
         return grid_scenario(**kwargs["scenario_kwargs"])
     if spec.id == "ltl_envs/RandomPartition-v0":
         return random_partition(**kwargs["scenario_kwargs"])
+    if spec.id == "ltl_envs/Zones-v0":
+        return zones_scenario()
     return load_scenario(kwargs.get("scenario", "OfficeDeliver"))
 
 
@@ -136,6 +139,11 @@ def test_seeds_vary_the_start(spec):
     """Every id whose start names a region: reset(seed=k) gives a different pose for each k, each
     one free and inside the start region; the same k gives the same pose."""
     sc = _expected_scenario(spec)
+    if spec.id == "ltl_envs/Zones-v0":  # a new layout per seed, its start in free space (tests/envs/test_zones.py)
+        env = gymnasium.make(spec.id)
+        poses = [tuple(env.reset(seed=k)[0]["state"].tolist()) for k in range(8)]
+        assert len(set(poses)) == 8 and tuple(env.reset(seed=3)[0]["state"].tolist()) == poses[3]
+        return
     assert sc.random_start  # every built-in and generated scenario starts in a region
     env = gymnasium.make(spec.id)
     region = sc.starts[0].regions

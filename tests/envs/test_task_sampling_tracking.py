@@ -93,7 +93,8 @@ def test_product_shaping_follows_the_task():
         except InfeasibleTaskError:
             continue
         u = env.unwrapped
-        assert env.table is env._tables[(id(u.buchi), u.membership.current[0])][1]  # noqa: SLF001
+        key = (id(u.buchi), id(u.scenario.workspace), u.membership.current[0])
+        assert env.table is env._tables[key][2]  # noqa: SLF001
         env.step(np.zeros(2, dtype=np.float32))
         built += 1
     assert built >= 3 and len({key[0] for key in env._tables}) >= 2  # noqa: SLF001
