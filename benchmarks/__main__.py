@@ -52,6 +52,9 @@ SUITES: dict[str, tuple[str, str]] = {
     "zeroshot": ("benchmarks.suites.zeroshot",
                  "Zero-shot generalisation: PPO trained on a task sampler, scored on held-out formulas beside the "
                  "planner."),
+    "zones_layouts": ("benchmarks.suites.zones_layouts",
+                      "Soundness of Zones layouts at scale: ``verify_abstraction`` and the free-space start routes on "
+                      "N layouts."),
     "world_step": ("benchmarks.suites.world_step",
                    "Cost of one world step: ``sim.step(a); sim.label(0)`` for one robot in each built-in workspace."),
 }
