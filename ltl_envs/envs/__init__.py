@@ -16,7 +16,9 @@ env_ids()                  the registered ids (:mod:`.registration`)
 Internal modules: :mod:`.tracker` (the tracker step), :mod:`.exactness` (the offline exactness
 test), :mod:`.letters`, :mod:`.validation` (argument and action checks), :mod:`.rendering`
 (``render()`` of both envs), :mod:`.sensing`, :mod:`.task_source` (per-episode tasks: the
-sampler, the cache by formula, ``obs["task"]``).
+sampler, the cache by formula, ``obs["task"]``), :mod:`.layout_source` (per-episode layouts,
+``layouts=``), :mod:`.feasibility` (``feasible_only=``: an accepting lasso in abstraction × automaton),
+:mod:`.lidar` (``obs["lidar"]``).
 
 Everything is imported lazily: ``import ltl_envs`` only runs :mod:`.registration` (plain data).
 """

@@ -163,6 +163,7 @@ class LtlEnv(WorldRendering, gymnasium.Env):
     | `belief`    | `MultiBinary((n_regions, n_props))` | only with `observe_belief=True`: the robot's believed labels, rows = `workspace.region_names`, columns = `workspace.propositions` |
     | `perceived` | `MultiBinary(n_regions)`          | only with `observe_belief=True`: the regions meeting the sensing disk now |
     | `task`      | `observation_space(task_obs, propositions, **task_obs_kwargs)` | only with a `task_obs` (the default under a `task_sampler`): the episode's task at S_t, one space for every task (:mod:`ltl_envs.tasks.observations`) |
+    | `lidar`     | `Box(0, 1, (n_props, n_rays))` float32 | only with `lidar=`: per region proposition (rows: the sorted propositions labelling a region) the distance along each ray to the nearest disk region with it, / `max_range`, 1 = none in range (:mod:`ltl_envs.envs.lidar`) |
 
     ## Action Space
 

@@ -11,18 +11,20 @@ Robots and simulation (:mod:`.robot`, :mod:`.sim`)
     ``Simulation`` — one pymunk space stepped at a fixed ``dt``.
 Control (:mod:`.control`, :mod:`.abstraction`)
     ``navigate`` (eq. 2.12), ``waypoints_between``, ``WaypointFollower``, ``drive_path``;
-    ``verify_abstraction`` — simulate every region-graph edge.
+    ``verify_abstraction`` — simulate every region-graph edge; ``region_abstraction`` — regions (and
+    free space) with their adjacency, on which ``feasible_only`` decides satisfiability;
+    ``control.free_space_path`` — a route from free space into a region entering no other.
 Drawing (:mod:`.render`, :mod:`.plot`; pygame / matplotlib imported lazily)
     ``render_rgb``, ``HumanWindow``, ``plot_trajectory``.
 
 Region graph
 ------------
 Nodes are region names with attributes ``label`` (frozenset of propositions, always including the
-region's own name) and ``center`` (x, y); edges carry ``weight`` (distance between centers) and
+region's own name unless ``Region(name_is_prop=False)``) and ``center`` (x, y); edges carry ``weight`` (distance between centers) and
 every node has a self-loop of weight ``self_loop_weight``.
 """
 
-from ltl_envs.world.abstraction import verify_abstraction
+from ltl_envs.world.abstraction import region_abstraction, verify_abstraction
 from ltl_envs.world.control import WaypointFollower, drive_path, navigate, waypoints_between
 from ltl_envs.world.geometry import Circle, Obstacle, Polygon, Rect, Region, Shape, Wall
 from ltl_envs.world.plot import plot_trajectory
@@ -52,6 +54,7 @@ __all__ = [
     "WaypointFollower",
     "drive_path",
     "verify_abstraction",
+    "region_abstraction",
     # drawing
     "render_rgb",
     "HumanWindow",
