@@ -217,12 +217,13 @@ class PlannerAgent:
         radius = float(self.robot.radius)
         key = (id(scen), radius)
         if self._fts_key == key and getattr(self, "_fts_owner", None) is scen:
-            return self._fts
+            return self._base_fts
         fts = scenario_fts(scen, radius)
         self._composed = bool(fts.graph["composed"])
         actions = tuple(getattr(scen, "actions", ()) or ()) if self._composed else ()
         self._action_index = {a.name: k + 1 for k, a in enumerate(actions)}
         self._fts, self._fts_key = fts, key
+        self._base_fts = fts  # self._fts is the FTS planned on (with a FREE_START node, see reset)
         self._fts_owner = scen
         self.stats["fts_nodes"] = fts.number_of_nodes()
         self.stats["fts_edges"] = fts.number_of_edges()
@@ -277,9 +278,11 @@ class PlannerAgent:
         start_key = None
         if not inside and not self.workspace.partition and not self._composed:
             fts, self._free_routes = self._free_start_fts(fts, state[:2])
+            self._fts = fts
             initial = FREE_START
             start_key = (round(float(state[0]), 9), round(float(state[1]), 9))
         else:
+            self._fts = fts
             initial = initial_node(fts, self._u.scenario, region)
         spec = env_task(self.env)
         key = (spec, self._fts_key, initial, start_key, self.gamma, self.alpha, self.method)
