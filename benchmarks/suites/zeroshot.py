@@ -86,7 +86,7 @@ def _filtered(env, keys=OBS_KEYS):
 
 
 def _learner_env(args, method: str, task: str | None = None):
-    return _filtered(make_env(args.env, method, gamma=args.gamma, max_episode_steps=args.max_episode_steps,
+    return _filtered(make_env(args.env, method, gamma=args.shaping_gamma, max_episode_steps=args.max_episode_steps,
                               env_kwargs=env_kwargs(args, task=task)))
 
 
@@ -317,7 +317,10 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--n-epochs", type=int, default=10)
     p.add_argument("--lr", type=float, default=3e-4)
     p.add_argument("--ent-coef", type=float, default=0.0)
-    p.add_argument("--gamma", type=float, default=0.99)
+    p.add_argument("--gamma", type=float, default=0.99, help="PPO discount")
+    p.add_argument("--shaping-gamma", type=float, default=1.0,
+                   help="γ of F = γΦ(s')−Φ(s) (default 1: F is the progress in metres; with γ < 1 the cost form "
+                        "pays (1−γ)|Φ| per step spent far from the goal, ltl_envs.envs.shaping)")
     p.add_argument("--net-arch", type=int, nargs="+", default=[128, 128])
     p.add_argument("--threads", type=int, default=1)
     p.add_argument("--max-episode-steps", type=int, default=None)
