@@ -25,7 +25,8 @@
 
 ``--planner-only`` trains nothing: the planner on ``--episodes`` tasks drawn by the sampler
 (``feasible_only=True``), one row per seed with file ``"<sampler>"`` (the Done-when check of issue 19).
-``--eval-only`` loads ``<models>/zeroshot_s<seed>.zip`` instead of training.
+``--eval-only`` loads ``<models>/zeroshot_s<seed>.zip`` instead of training (and the learning curve
+from ``<out>/zeroshot_s<seed>.log`` if there is one).
 """
 
 from __future__ import annotations
@@ -45,7 +46,7 @@ from benchmarks.harness import atomic_path, check_outputs, header
 from benchmarks.learning import env_id, make_env, require_sb3
 from ltl_envs.errors import ParameterError
 
-__all__ = ["main", "read_formulas", "OBS_KEYS", "ROW_KEYS", "env_kwargs", "score_rows"]
+__all__ = ["main", "read_formulas", "read_curve", "OBS_KEYS", "ROW_KEYS", "env_kwargs", "score_rows"]
 
 #: the observation keys the policy sees
 OBS_KEYS = ("state", "label", "lidar", "task")
@@ -67,6 +68,18 @@ def read_formulas(path: Path) -> list[str]:
             out.append(line)
     if not out:
         raise ParameterError(f"--heldout {path}: no formula in it (one per line, # comments)")
+    return out
+
+
+def read_curve(log: Path) -> list[tuple[int, float]]:
+    """``(steps, success of the last 200 training episodes)`` from a training log (empty if none)."""
+    out = []
+    if Path(log).exists():
+        for line in Path(log).read_text(encoding="utf-8").splitlines():
+            words = line.split()
+            fields = dict(zip(words[::2], words[1::2]))
+            if "steps" in fields and "success_last200" in fields:
+                out.append((int(fields["steps"]), float(fields["success_last200"])))
     return out
 
 
@@ -384,6 +397,7 @@ def main(argv: list[str] | None = None) -> int:
                 if not path.exists():
                     raise ParameterError(f"--eval-only: no model {path}")
                 model = PPO.load(str(path), device="cpu")
+                curves[seed] = read_curve(args.out / f"zeroshot_s{seed}.log")
             else:
                 model = _train(args, seed, curves)
             rows.extend(_evaluate(args, seed, model, heldout, planner_cache))

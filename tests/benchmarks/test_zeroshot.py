@@ -127,6 +127,9 @@ def test_zeroshot_smoke_run(tmp_path):
                  "--episodes", "1", "--json", str(tmp_path / "again.json"), "--out", str(out), "--eval-only",
                  "--no-planner", "--max-episode-steps", "150"]) == 0
     again = json.loads((tmp_path / "again.json").read_text())
+    from benchmarks.suites.zeroshot import read_curve
+
+    assert read_curve(out / "zeroshot_s0.log")[-1][0] == 128  # the curve of the eval-only figure
     assert [r["success_rate"] for r in again] == [r["success_rate"] for r in rows]
 
 
