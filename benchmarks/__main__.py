@@ -52,6 +52,12 @@ SUITES: dict[str, tuple[str, str]] = {
     "vector": ("benchmarks.suites.vector",
                "Vector env throughput: env-steps/s against N of the single env, Sync/AsyncVectorEnv, the batched env, "
                "bare pymunk."),
+    "zeroshot": ("benchmarks.suites.zeroshot",
+                 "Zero-shot generalisation: PPO trained on a task sampler, scored on held-out formulas beside the "
+                 "planner."),
+    "zones_layouts": ("benchmarks.suites.zones_layouts",
+                      "Soundness of Zones layouts at scale: ``verify_abstraction`` and the free-space start routes on "
+                      "N layouts."),
     "world_step": ("benchmarks.suites.world_step",
                    "Cost of one world step: ``sim.step(a); sim.label(0)`` for one robot in each built-in workspace."),
 }

@@ -14,7 +14,7 @@ autoreset where the env allows it. :func:`evaluation_env` is the unshaped env a 
 from __future__ import annotations
 
 import inspect
-from typing import Callable
+from typing import Any, Callable, Mapping
 
 import gymnasium
 from gymnasium.envs.registration import load_env_creator
@@ -68,8 +68,10 @@ def check_ids(ids: list[str]) -> None:
                                    f"or the full ltl_envs/NAME-v0)")
 
 
-def _make_kwargs(method: str, max_episode_steps: int | None) -> dict:
-    kw = {} if max_episode_steps is None else {"max_episode_steps": max_episode_steps}
+def _make_kwargs(method: str, max_episode_steps: int | None, env_kwargs: Mapping[str, Any] | None = None) -> dict:
+    kw = dict(env_kwargs or {})
+    if max_episode_steps is not None:
+        kw["max_episode_steps"] = max_episode_steps
     if method == "ldba":
         kw["tracking"] = "ldba"
     return kw
@@ -94,10 +96,12 @@ def _flat_action(env: gymnasium.Env) -> gymnasium.Env:
 
 
 def make_env(name: str, method: str = "raw", *, gamma: float = 0.99, max_episode_steps: int | None = None,
-             letters: str = "scenario", scale: float = 1.0) -> gymnasium.Env:
-    """The env of ``name`` with ``method``'s shaping wrapper (and a flat action for Dict actions)."""
+             letters: str = "scenario", scale: float = 1.0, env_kwargs: Mapping[str, Any] | None = None) -> gymnasium.Env:
+    """The env of ``name`` with ``method``'s shaping wrapper (and a flat action for Dict actions);
+    ``env_kwargs`` go to ``gymnasium.make`` (e.g. ``task_sampler``, ``task_obs``, ``feasible_only``
+    of ``benchmarks zeroshot``)."""
     wrappers = _wrappers(method, gamma, letters, scale)
-    env = gymnasium.make(env_id(name), **_make_kwargs(method, max_episode_steps))
+    env = gymnasium.make(env_id(name), **_make_kwargs(method, max_episode_steps, env_kwargs))
     for wrap in wrappers:
         env = wrap(env)
     return env
@@ -148,7 +152,9 @@ def make_vector_env(name: str, method: str = "raw", num_envs: int = 2, *, gamma:
     return venv, mode
 
 
-def evaluation_env(name: str, method: str, *, max_episode_steps: int | None = None):
+def evaluation_env(name: str, method: str, *, max_episode_steps: int | None = None,
+                   env_kwargs: Mapping[str, Any] | None = None):
     """The unshaped env a policy trained with ``method`` is scored on: ``tracking="ldba"`` for
     ``"ldba"`` (its policies choose jumps, so its spaces differ), the raw env otherwise."""
-    return make_env(name, "ldba" if method == "ldba" else "raw", max_episode_steps=max_episode_steps)
+    return make_env(name, "ldba" if method == "ldba" else "raw", max_episode_steps=max_episode_steps,
+                    env_kwargs=env_kwargs)

@@ -163,6 +163,10 @@ class LtlVectorEnv(VectorEnv):
             return "sensing"
         if env.tasks.sampler is not None or env.tasks.space is not None:
             return "a task sampler / task observation"
+        if env.layouts is not None:
+            return "per-episode layouts"
+        if env.lidar is not None:
+            return "a lidar observation"
         return None
 
     # ------------------------------------------------------------------ batched kernel: construction
