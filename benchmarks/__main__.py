@@ -28,6 +28,9 @@ SUITES: dict[str, tuple[str, str]] = {
              "Env throughput: steps/s of every registered ltl_envs id, through gymnasium.make and unwrapped."),
     "hostile": ("benchmarks.suites.hostile.runner",
                 "Issue 8's hostile inputs, each in a fresh process under a time and address-space limit."),
+    "marl": ("benchmarks.suites.marl",
+             "Shared-parameter PPO (SuperSuit + stable-baselines3) on a team env, raw and shaped, against the team "
+             "planner."),
     "online": ("benchmarks.suites.online",
                "Online planning in partially-known workspaces (thesis Sec. 3.3, 4.2): revisions, re-plans, "
                "knowledge transfer."),

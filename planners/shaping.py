@@ -39,13 +39,14 @@ import gymnasium
 import numpy as np
 
 from ltl_envs.envs.shaping import PotentialShaping
+from ltl_envs.multiagent.shaping import TeamPotentialShaping
 from ltl_envs.errors import ParameterError
 
 from .fts import compile_fts
 from .product import Product, build_product
 from .search import optimal_lasso
 
-__all__ = ["ProductShaping", "cost_to_go", "POTENTIALS"]
+__all__ = ["ProductShaping", "TeamProductShaping", "cost_to_go", "POTENTIALS"]
 
 #: the forms of Φ (see the module docstring)
 POTENTIALS = ("cost", "value")
@@ -175,3 +176,182 @@ class ProductShaping(PotentialShaping):
             return float(u.success_reward) * g ** tau
         cycle = max(1.0, float(self.table.lasso.suffix_cost) / step)
         return float(u.accept_reward) * g ** tau / (1.0 - g ** cycle)
+
+
+# ---------------------------------------------------------------------------- teams (issue 20)
+def _metre_graph(u, agent: str):
+    """``agent``'s region graph (its regions only, qualified labels) with every move weighted by
+    the distance between the region centres: the cost-to-go is in metres, like the single env's,
+    whatever ``edge_weight`` the scenario gives its planner; stays keep ``stay_weight``."""
+    g = u.region_graph(agent)
+    for a, b, d in g.edges(data=True):
+        if a != b:
+            ca, cb = g.nodes[a]["center"], g.nodes[b]["center"]
+            d["weight"] = float(math.hypot(ca[0] - cb[0], ca[1] - cb[1]))
+    return g
+
+
+class _ClusterTable:
+    """Per dependency cluster and start regions: V over (joint region, Ã_Θ state) and each
+    member's next-region geometry (the single-robot :class:`_Table`, member by member)."""
+
+    def __init__(self, u, members: list[str], start: dict[str, str], alpha: float, plan_gamma: float) -> None:
+        from .fts import compile_fts
+        from .team.compose import compose_fts
+        from .team.product import member_automaton, team_intersection, team_product
+
+        ws = u.scenario.workspace
+        graphs = [_metre_graph(u, a) for a in members]
+        cfts = [compile_fts(g, initial=[start[a]]) for g, a in zip(graphs, members)]
+        joint = compose_fts(cfts, method="full")
+        inter = team_intersection([member_automaton(u.automaton(a), None, None) for a in members])
+        product, _ = team_product(joint, inter, [1.0] * len(members), alpha=alpha)
+        lasso = optimal_lasso(product, gamma=plan_gamma)
+        v = cost_to_go(product, lasso.accepting_state)
+        finite = v[np.isfinite(v)]
+        x0, y0, x1, y1 = ws.bounds
+        cap = float(finite.max()) + len(members) * math.hypot(x1 - x0, y1 - y0)
+        self.values = np.where(np.isfinite(v), v, cap).reshape(joint.n_nodes, product.n_q)
+        self.m = len(members)
+        self.q_strides = inter.q_strides
+        sizes = [c.n_nodes for c in cfts]
+        strides = [1] * self.m  # joint ids: mixed radix over the members' compiled indices, first most significant
+        for i in range(self.m - 2, -1, -1):
+            strides[i] = strides[i + 1] * sizes[i + 1]
+        centers = np.asarray(ws.centers, dtype=float)
+        openings = ws.openings(float(u.scenario.robot(members[0]).spec.radius)) if ws.partition else {}
+        self.next: list[dict[int, tuple]] = []  # member -> region index -> (joint-id parts, points, tails)
+        for i, (a, g, c) in enumerate(zip(members, graphs, cfts)):
+            if ws.partition:
+                openings = ws.openings(float(u.scenario.robot(a).spec.radius))
+            per = {}
+            for name in g.nodes:
+                r = ws.region_index(name)
+                ids, pts, tails = [c.index[name] * strides[i]], [centers[r]], [0.0]
+                for nb in g.successors(name):
+                    if nb == name:
+                        continue
+                    j = ws.region_index(nb)
+                    mid = np.asarray(openings[(r, j)].midpoint) if ws.partition else centers[j]
+                    ids.append(c.index[nb] * strides[i])
+                    pts.append(mid)
+                    tails.append(float(np.hypot(*(centers[j] - mid))))
+                per[r] = (np.array(ids), np.array(pts), np.array(tails))
+            allowed = [ws.region_index(n) for n in g.nodes]
+            per[-1] = (np.array([c.index[ws.region_names[r]] * strides[i] for r in allowed]), centers[allowed],
+                       np.zeros(len(allowed)))
+            self.next.append(per)
+
+    def value(self, poses: list, regions: list[int], state_sets: list) -> float:
+        """min over the members' next regions and the Ã_Θ states of their tracked sets (any counter
+        k: the potential is a function of the env's state, which has no k) of Σ d + V."""
+        ids, dist = np.zeros(1, dtype=np.int64), np.zeros(1)
+        for i in range(self.m):
+            part, pts, tails = self.next[i][regions[i]]
+            x, y = poses[i]
+            d = np.hypot(pts[:, 0] - x, pts[:, 1] - y) + tails
+            ids = (ids[:, None] + part[None, :]).reshape(-1)
+            dist = (dist[:, None] + d[None, :]).reshape(-1)
+        qs = np.zeros(1, dtype=np.int64)
+        for i in range(self.m):
+            s = np.fromiter(state_sets[i], dtype=np.int64) * int(self.q_strides[i])
+            qs = (qs[:, None] + s[None, :]).reshape(-1)
+        qs = (qs[:, None] * self.m + np.arange(self.m)[None, :]).reshape(-1)
+        return float((dist[:, None] + self.values[np.ix_(ids, qs)]).min())
+
+
+class TeamProductShaping(TeamPotentialShaping):
+    """Per-agent potential-based shaping of a team env by the product cost-to-go (issue 20).
+
+    Agent a's Φ_a = −(cost-to-go, in metres, to the accepting state s* of the optimal lasso of
+    its dependency cluster Θ's relaxed team product A_r,Θ = T_Θ ⊗ Ã_Θ (thesis Def. 4.5, built by
+    :func:`planners.team.team_product` over the members' region graphs weighted by centre
+    distances, violations at ``alpha`` per unit of Dist), plus the members' distances to their
+    next regions), the single-robot :class:`ProductShaping` made joint: the product state is the
+    members' labelled regions and tracked automaton states (every counter k of Ã_Θ; the min over
+    the members' next regions and those states). Every member of a cluster shares one Φ; an
+    agent alone in its cluster has its own single-robot product. Departed members stay where they
+    parked, with their last automaton states (a violated task's: the last non-empty set). Terminal handling, ``infos`` keys and the
+    telescoping identity: :mod:`ltl_envs.multiagent.shaping`.
+
+    Parameters
+    ----------
+    env : pettingzoo.ParallelEnv
+        A team env of :mod:`ltl_envs.multiagent` (unwrapped or wrapped).
+    gamma, scale
+        The discount of F (use the learner's) and Φ's factor.
+    alpha : float
+        Weight of a violation in the relaxed product (as the team planner's α).
+    plan_gamma : float
+        The suffix weight of the lasso cost that picks s* (eq. 2.10).
+
+    Examples
+    --------
+    >>> from ltl_envs.multiagent import parallel_env
+    >>> env = TeamProductShaping(parallel_env("team_grid_v0"), gamma=0.99)
+    >>> obs, infos = env.reset(seed=0)
+    >>> infos["r0"]["potential"] < 0
+    True
+    >>> env.close()
+    """
+
+    def __init__(self, env, gamma: float = 0.99, scale: float = 1.0, alpha: float = 100.0,
+                 plan_gamma: float = 1.0) -> None:
+        from .team.deps import dependency_clusters, dependency_graph
+        from .validation import check_alpha
+
+        super().__init__(env, gamma=gamma, scale=scale)
+        if not (isinstance(plan_gamma, (int, float)) and plan_gamma > 0):
+            raise ParameterError(f"plan_gamma must be positive, got {plan_gamma!r}")
+        self.alpha = check_alpha(alpha)
+        self.plan_gamma = float(plan_gamma)
+        u = env.unwrapped
+        agents = list(u.possible_agents)
+        deps = dependency_graph({a: u.scenario.robot(a).propositions for a in agents}, u.tasks)
+        self.clusters = [sorted(c, key=agents.index) for c in dependency_clusters(deps)]
+        self._tables: dict[tuple, _ClusterTable] = {}
+        self._states: dict[str, frozenset] = {}
+        self.tables: list[_ClusterTable] = []
+
+    def start_episode(self, observations: dict, infos: dict) -> None:
+        """The cost-to-go tables of this episode's start regions (built once per cluster and start)."""
+        u = self.env.unwrapped
+        here = u.initial_regions()
+        ws = u.scenario.workspace
+        start = {}
+        for a, name in here.items():
+            if name is None:  # free space: the nearest of its regions
+                x, y = observations[a]["state"][:2]
+                own = list(u.region_graph(a).nodes)
+                name = min(own, key=lambda n: ws.regions[ws.region_index(n)].shape.distance_many(
+                    np.array([[x, y]]))[0])
+            start[a] = name
+        self.tables = []
+        for members in self.clusters:
+            key = tuple((a, start[a]) for a in members)
+            if key not in self._tables:
+                self._tables[key] = _ClusterTable(u, members, start, self.alpha, self.plan_gamma)
+            self.tables.append(self._tables[key])
+        self._states = {a: frozenset(i["automaton_states"]) or frozenset(u.automaton(a).initial)
+                        for a, i in infos.items()}
+
+    def potentials(self, observations: dict, infos: dict, agents: list[str]) -> dict[str, float]:
+        u = self.env.unwrapped
+        for a in agents:  # a violated member (S = ∅) keeps its last tracked states
+            if infos[a]["automaton_states"]:
+                self._states[a] = frozenset(infos[a]["automaton_states"])
+        state, layout = u.state(), u.state_layout()
+        names = u.initial_regions()
+        ws = u.scenario.workspace
+        live = set(agents)
+        out = {}
+        for members, table in zip(self.clusters, self.tables):
+            if not live.intersection(members):
+                continue
+            poses = [tuple(state[layout[a]["pose"]][:2]) for a in members]
+            regions = [ws.region_index(names[a]) if names[a] is not None else -1 for a in members]
+            phi = -table.value(poses, regions, [self._states[a] for a in members])
+            for a in members:
+                if a in live:
+                    out[a] = phi
+        return out

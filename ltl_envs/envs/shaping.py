@@ -39,7 +39,18 @@ import numpy as np
 from ltl_envs.errors import ParameterError
 from ltl_envs.logic.buchi import Buchi
 
-__all__ = ["PotentialShaping", "AutomatonShaping", "automaton_distances"]
+__all__ = ["PotentialShaping", "AutomatonShaping", "automaton_distances", "check_shaping"]
+
+
+def check_shaping(gamma: Any, scale: Any) -> tuple[float, float]:
+    """``(gamma, scale)`` of a shaping wrapper as floats: γ in (0, 1], scale a positive number
+    (else :class:`~ltl_envs.errors.ParameterError`); the team wrappers check theirs here too."""
+    if isinstance(gamma, bool) or not (isinstance(gamma, (int, float)) and 0 < gamma <= 1):
+        raise ParameterError(f"gamma (the shaping discount) must be in (0, 1], got {gamma!r}; "
+                             f"use the learner's discount")
+    if isinstance(scale, bool) or not (isinstance(scale, (int, float)) and scale > 0 and np.isfinite(scale)):
+        raise ParameterError(f"scale must be a positive number, got {scale!r}")
+    return float(gamma), float(scale)
 
 
 class PotentialShaping(gymnasium.Wrapper, gymnasium.utils.RecordConstructorArgs):
@@ -58,13 +69,7 @@ class PotentialShaping(gymnasium.Wrapper, gymnasium.utils.RecordConstructorArgs)
     def __init__(self, env: gymnasium.Env, gamma: float = 0.99, scale: float = 1.0, **kwargs: Any) -> None:
         gymnasium.utils.RecordConstructorArgs.__init__(self, gamma=gamma, scale=scale, **kwargs)
         gymnasium.Wrapper.__init__(self, env)
-        if not (isinstance(gamma, (int, float)) and 0 < gamma <= 1):
-            raise ParameterError(f"gamma (the shaping discount) must be in (0, 1], got {gamma!r}; "
-                                 f"use the learner's discount")
-        if not (isinstance(scale, (int, float)) and scale > 0 and np.isfinite(scale)):
-            raise ParameterError(f"scale must be a positive number, got {scale!r}")
-        self.gamma = float(gamma)
-        self.scale = float(scale)
+        self.gamma, self.scale = check_shaping(gamma, scale)
         self._phi = 0.0
 
     def potential(self, obs: Any, info: dict) -> float:

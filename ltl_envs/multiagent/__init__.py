@@ -10,6 +10,8 @@ two_agents_v0                  Example 4.1 (two agents with conflicting tasks)
 NAMES                          the built-ins' module names
 parallel_env(name, **kw)       ``import_module(name).parallel_env(**kw)``
 env(name, **kw)                the AEC env: ``import_module(name).env(**kw)``
+AutomatonShaping               per-agent potential-based shaping by automaton distance (:mod:`.shaping`)
+TeamPotentialShaping           the base: F_a = γΦ_a(s′) − Φ_a(s) per agent, a PettingZoo parallel wrapper
 check_parallel_determinism     same seed, same joint actions => same everything, every step (:mod:`.checks`)
 
 Make them with PettingZoo's registry, ``pettingzoo.make("parallel", "ltl_envs/FourRobots-v0")``
@@ -26,7 +28,8 @@ from typing import Any
 
 from ltl_envs.errors import UnknownNameError, did_you_mean
 
-__all__ = ["NAMES", "parallel_env", "env", "TeamEnv", "check_parallel_determinism"]
+__all__ = ["NAMES", "parallel_env", "env", "TeamEnv", "check_parallel_determinism", "AutomatonShaping",
+           "TeamPotentialShaping"]
 
 NAMES: tuple[str, ...] = ("aerial_ground_v0", "four_robots_v0", "team_grid_v0", "two_agents_v0")
 
@@ -53,6 +56,10 @@ def __getattr__(name: str):
         from ltl_envs.multiagent.team_env import TeamEnv
 
         return TeamEnv
+    if name in ("AutomatonShaping", "TeamPotentialShaping"):
+        from ltl_envs.multiagent import shaping
+
+        return getattr(shaping, name)
     if name == "check_parallel_determinism":
         from ltl_envs.multiagent.checks import check_parallel_determinism
 

@@ -168,7 +168,8 @@ class TeamEnv(WorldRendering, ParallelEnv):
 
     :meth:`region_graph` (agent's FTS with qualified labels and the scenario's weights),
     :meth:`region_graphs` (all of them), :attr:`tasks` (agent -> TaskSpec over qualified names),
-    :meth:`initial_regions` (agent -> the region it is in now).
+    :meth:`initial_regions` (agent -> the region it is in now), :meth:`automaton` (agent -> the
+    Büchi automaton its monitor tracks).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "name": "team_v0", "render_fps": 10,
@@ -705,6 +706,11 @@ class TeamEnv(WorldRendering, ParallelEnv):
         return i
 
     # ------------------------------------------------------------------ planner accessors
+    def automaton(self, agent: str):
+        """The Büchi automaton ``agent``'s monitor tracks (states numbered as its ``automaton``
+        observation and ``infos[agent]["automaton_states"]``; propositions qualified)."""
+        return self._monitors[self._agent_index(agent)].buchi
+
     def propositions(self, agent: str) -> tuple[str, ...]:
         """AP_i of ``agent``: the order of its ``label`` observation."""
         return self.scenario.robot(agent).propositions
