@@ -195,7 +195,10 @@ class _ClusterTable:
     """Per dependency cluster and start regions: V over (joint region, Ã_Θ state) and each
     member's next-region geometry (the single-robot :class:`_Table`, member by member)."""
 
-    def __init__(self, u, members: list[str], start: dict[str, str], alpha: float, plan_gamma: float) -> None:
+    def __init__(self, u, members: list[str], start: dict[str, str], alpha: float, plan_gamma: float,
+                 max_states: int) -> None:
+        from ltl_envs.errors import ResourceLimitError
+
         from .fts import compile_fts
         from .team.compose import compose_fts
         from .team.product import member_automaton, team_intersection, team_product
@@ -203,6 +206,12 @@ class _ClusterTable:
         ws = u.scenario.workspace
         graphs = [_metre_graph(u, a) for a in members]
         cfts = [compile_fts(g, initial=[start[a]]) for g, a in zip(graphs, members)]
+        n = math.prod(c.n_nodes for c in cfts) * math.prod(u.automaton(a).n_states for a in members) * len(members)
+        if n > max_states:
+            raise ResourceLimitError(f"TeamProductShaping: the team product of cluster {members} would have {n} "
+                                     f"states, above max_states={max_states}; pass a larger max_states or "
+                                     f"shape that cluster's agents by AutomatonShaping",
+                                     limit="max_states", value=max_states, reached=n)
         joint = compose_fts(cfts, method="full")
         inter = team_intersection([member_automaton(u.automaton(a), None, None) for a in members])
         product, _ = team_product(joint, inter, [1.0] * len(members), alpha=alpha)
@@ -284,6 +293,10 @@ class TeamProductShaping(TeamPotentialShaping):
         Weight of a violation in the relaxed product (as the team planner's α).
     plan_gamma : float
         The suffix weight of the lasso cost that picks s* (eq. 2.10).
+    max_states : int
+        The largest team product built (joint regions × Ã_Θ states), else a
+        :class:`~ltl_envs.errors.ResourceLimitError` before it is built (a 3-robot cluster of
+        ``team_grid_v0`` with meetings has 737,280).
 
     Examples
     --------
@@ -296,7 +309,7 @@ class TeamProductShaping(TeamPotentialShaping):
     """
 
     def __init__(self, env, gamma: float = 0.99, scale: float = 1.0, alpha: float = 100.0,
-                 plan_gamma: float = 1.0) -> None:
+                 plan_gamma: float = 1.0, max_states: int = 200_000) -> None:
         from .team.deps import dependency_clusters, dependency_graph
         from .validation import check_alpha
 
@@ -305,6 +318,9 @@ class TeamProductShaping(TeamPotentialShaping):
             raise ParameterError(f"plan_gamma must be positive, got {plan_gamma!r}")
         self.alpha = check_alpha(alpha)
         self.plan_gamma = float(plan_gamma)
+        if isinstance(max_states, bool) or not isinstance(max_states, int) or max_states < 1:
+            raise ParameterError(f"max_states must be an integer >= 1, got {max_states!r}")
+        self.max_states = max_states
         u = env.unwrapped
         agents = list(u.possible_agents)
         deps = dependency_graph({a: u.scenario.robot(a).propositions for a in agents}, u.tasks)
@@ -330,7 +346,7 @@ class TeamProductShaping(TeamPotentialShaping):
         for members in self.clusters:
             key = tuple((a, start[a]) for a in members)
             if key not in self._tables:
-                self._tables[key] = _ClusterTable(u, members, start, self.alpha, self.plan_gamma)
+                self._tables[key] = _ClusterTable(u, members, start, self.alpha, self.plan_gamma, self.max_states)
             self.tables.append(self._tables[key])
         self._states = {a: frozenset(i["automaton_states"]) or frozenset(u.automaton(a).initial)
                         for a, i in infos.items()}

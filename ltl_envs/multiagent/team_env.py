@@ -338,6 +338,7 @@ class TeamEnv(WorldRendering, ParallelEnv):
         specs = [dataclasses.replace(r.spec, start=(x, y), heading=h) for r, (x, y, h) in zip(sc.robots, poses)]
         self.sim = Simulation(sc.workspace, specs, dt=self.dt, substeps=self.substeps)
         self.collision_count = 0
+        self._robot_shapes = self._shapes_of_robots()
         if not self.collisions:
             import pymunk
 
@@ -433,6 +434,7 @@ class TeamEnv(WorldRendering, ParallelEnv):
             progress[i].record(info, (x, y), done or truncate)  # its task score; the summary at its last step
             if done:
                 live[i] = False
+                self._retire(i)
         if self.sensing:
             self._knowledge_infos(infos)
         obs = self._observations(agents)
@@ -445,6 +447,15 @@ class TeamEnv(WorldRendering, ParallelEnv):
         return obs, rewards, terms, truncs, infos
 
     # ------------------------------------------------------------------ internals
+    def _retire(self, i: int) -> None:
+        """Robot ``i``'s episode has ended: its body stays where it stopped but collides with nothing
+        (shape filter without categories), so the others pass through it (issue 20)."""
+        import pymunk
+
+        retired = pymunk.ShapeFilter(categories=0)  # in no category: no shape's mask lets it collide
+        for shape in self._robot_shapes[i]:
+            shape.filter = retired
+
     def _read_poses(self) -> None:
         """Poses (x, y, heading wrapped to [-π, π)) of every robot, as Python floats (the regions are
         :attr:`membership`'s, updated by the caller)."""
@@ -453,17 +464,22 @@ class TeamEnv(WorldRendering, ParallelEnv):
             p[2] = (p[2] + math.pi) % _TWO_PI - math.pi
         self._poses = poses
 
-    def _watch_contacts(self) -> None:
-        """pymunk callbacks on contacts between robot shapes of the new world: the robots' bodies are
-        the space's dynamic bodies, in the order the Simulation added them (robot order)."""
+    def _shapes_of_robots(self) -> list[list]:
+        """The pymunk shapes of every robot of the new world, in robot order (the space's dynamic
+        bodies, in the order the Simulation added them)."""
         import pymunk
 
-        space = self.sim.space
-        bodies = [b for b in space.bodies if b.body_type == pymunk.Body.DYNAMIC]
+        bodies = [b for b in self.sim.space.bodies if b.body_type == pymunk.Body.DYNAMIC]
         if len(bodies) != self.n_robots or any(
                 tuple(b.position) != self.sim.position(i) for i, b in enumerate(bodies)):  # pragma: no cover
             raise RuntimeError("internal: the pymunk space's dynamic bodies are not the robots in order")
-        shapes = [next(iter(b.shapes)) for b in bodies]
+        return [list(b.shapes) for b in bodies]
+
+    def _watch_contacts(self) -> None:
+        """pymunk callbacks on contacts between robot shapes of the new world: the robots' bodies are
+        the space's dynamic bodies, in the order the Simulation added them (robot order)."""
+        space = self.sim.space
+        shapes = [s[0] for s in self._robot_shapes]
         self._robot_of = {id(sh): i for i, sh in enumerate(shapes)}
         self._touching: set = set()      # robot pairs in contact now (begin adds, separate removes)
         self._touched: set = set()       # pairs in contact at some time during this step
