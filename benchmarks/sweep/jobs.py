@@ -41,7 +41,7 @@ import numpy as np
 import ltl_envs  # noqa: F401  (registers the ids)
 from benchmarks.agents import RandomTeamAgent
 from benchmarks.episodes import episode_seeds, run_episode, run_team_episode
-from benchmarks import learning
+from benchmarks import learning, team_learning
 from ltl_envs.errors import ParameterError, UnknownNameError, one_line
 from ltl_envs.multiagent import parallel_env
 from planners.agents import PlannerAgent, RandomAgent, TeamPlannerAgent
@@ -57,6 +57,10 @@ TIMING_METRICS = ("plan_seconds", "peak_mem_mb")
 #: kwargs of the ``ppo`` agent (PPO of stable-baselines3 through :mod:`benchmarks.learning`) and defaults
 PPO_KWARGS: dict[str, Any] = {"budget": 2048, "method": "raw", "n_steps": 256, "batch_size": 64, "n_envs": 1,
                               "lr": 3e-4, "gamma": 0.99, "ent_coef": 0.0, "shaping_scale": 1.0}
+#: kwargs of the ``ppo_team`` agent (shared-parameter PPO through :mod:`benchmarks.team_learning`) and defaults
+PPO_TEAM_KWARGS: dict[str, Any] = {"budget": 4096, "method": "raw", "n_steps": 64, "batch_size": 256,
+                                   "num_vec_envs": 2, "lr": 3e-4, "gamma": 0.99, "ent_coef": 0.0,
+                                   "shaping_scale": 1.0}
 _SCORE_KEYS = {"steps": "steps", "is_success": "is_success", "violation": "violation", "satisfied": "satisfied",
                "task_cost": "task_cost_steps", "task_cost_m": "task_cost_m",
                "first_accept_step": "first_accept_step", "accepting_visits": "accepting_visits"}
@@ -214,6 +218,46 @@ def _train_ppo(env: dict, kwargs: dict, seed: int):
     return model, learning.evaluation_env(env["id"], kw["method"], max_episode_steps=steps)
 
 
+def _train_ppo_team(env: dict, kwargs: dict, seed: int):
+    """Shared-parameter PPO (``MlpPolicy``) trained on :func:`benchmarks.team_learning.team_vec_env`
+    for ``budget`` agent-steps; the model and its evaluation env (unshaped, the learner's observations)."""
+    team_learning.require_marl()
+    import torch
+    from stable_baselines3 import PPO
+
+    kw = {**PPO_TEAM_KWARGS, **kwargs}
+    torch.set_num_threads(1)
+    env_kw = dict(env.get("kwargs") or {})
+    venv = team_learning.team_vec_env(env["name"], kw["method"], num_vec_envs=int(kw["num_vec_envs"]),
+                                      gamma=float(kw["gamma"]), scale=float(kw["shaping_scale"]), **env_kw)
+    batch = min(int(kw["batch_size"]), int(kw["n_steps"]) * venv.num_envs)
+    model = PPO("MlpPolicy", venv, n_steps=int(kw["n_steps"]), batch_size=batch, gamma=float(kw["gamma"]),
+                ent_coef=float(kw["ent_coef"]), learning_rate=float(kw["lr"]), seed=int(seed), device="cpu",
+                verbose=0)
+    model.learn(total_timesteps=int(kw["budget"]))
+    venv.close()
+    return model, team_learning.evaluation_env(env["name"], **env_kw)
+
+
+def _model_team_episode(env, model, seed: int) -> dict:
+    """One episode of a shared-parameter model on its evaluation env, scored by the env's own
+    per-agent task scores (the ``episode_task`` of each agent; identical to the planner rows')."""
+    obs, _ = env.reset(seed=int(seed))
+    returns: dict[str, float] = {a: 0.0 for a in env.possible_agents}
+    while env.agents:
+        obs, rewards, _te, _tr, _inf = env.step(team_learning.model_actions(model, env, obs))
+        for a, r in rewards.items():
+            returns[a] += float(r)
+    per = list(env.unwrapped.task_scores().values())
+    out = {}
+    for m, k in _SCORE_KEYS.items():
+        vals = [p.get(k) for p in per if p.get(k) is not None]
+        out[m] = float(np.mean([float(v) for v in vals])) if vals else None
+    out["return"] = float(np.mean(list(returns.values())))
+    out["all_success"] = float(all(p["is_success"] for p in per))
+    return out
+
+
 def peak_mem_mb() -> float:
     """This process's peak resident memory so far, MB (``ru_maxrss``: KiB on Linux, bytes on macOS)."""
     rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
@@ -227,12 +271,16 @@ def run_job(params: dict) -> dict[str, Any]:
     if agent_params["name"] == "ppo":
         model, env = _train_ppo(params["env"], agent_params.get("kwargs") or {}, seed)
         kind, agent = "single", _ModelAgent(model)
+    elif agent_params["name"] == "ppo_team":
+        model, env = _train_ppo_team(params["env"], agent_params.get("kwargs") or {}, seed)
+        kind, agent = "team_model", _ModelAgent(model)
     else:
         env, kind = make_env(params["env"])
         agent = make_agent(agent_params, env, kind, seed)
     tracker = _PlanTracker()
     try:
-        run = _single_episode if kind == "single" else _team_episode
+        run = {"single": _single_episode, "team": _team_episode,
+               "team_model": lambda e, _a, s, _t: _model_team_episode(e, model, s)}[kind]
         eps = [run(env, agent, s, tracker) for s in episode_seeds(seed, episodes)]
     finally:
         env.close()

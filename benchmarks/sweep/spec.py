@@ -1,7 +1,7 @@
 """The sweep SPEC (TOML): parse, validate, expand into jobs with stable keys.
 
 A SPEC names the envs (Gymnasium ids or PettingZoo modules of :mod:`ltl_envs.multiagent`, with
-kwargs), the agents (``planner``, ``random``, ``ppo``, with kwargs), the seeds and the episodes per
+kwargs), the agents (``planner``, ``random``, ``ppo``, ``ppo_team``, with kwargs), the seeds and the episodes per
 job. Each entry's ``grid`` is a table of lists expanded as a cross product into its kwargs; the
 jobs are the cross product envs × agents × seeds (in that order). Example::
 
@@ -41,7 +41,7 @@ import gymnasium
 
 import ltl_envs  # noqa: F401  (registers the ids)
 from benchmarks.learning import METHODS
-from benchmarks.sweep.jobs import METRICS, PPO_KWARGS, make_agent, make_env
+from benchmarks.sweep.jobs import METRICS, PPO_KWARGS, PPO_TEAM_KWARGS, make_agent, make_env
 from benchmarks.sweep.version import code_version
 from ltl_envs.envs.ltl_env import LtlEnv
 from ltl_envs.envs.registration import ENTRY_POINT
@@ -58,7 +58,7 @@ __all__ = ["SpecError", "Spec", "Job", "AGENTS", "MAX_JOBS", "load_spec", "parse
            "canonical_json", "validate_spec", "count_jobs"]
 
 #: agent names a SPEC may use
-AGENTS = ("planner", "random", "ppo")
+AGENTS = ("planner", "random", "ppo", "ppo_team")
 _TOP = ("name", "seeds", "episodes", "metrics", "envs", "agents")
 _ENV_KEYS = ("id", "name", "kwargs", "grid")
 _AGENT_KEYS = ("name", "kwargs", "grid")
@@ -403,6 +403,30 @@ def validate_spec(spec: Spec) -> None:
                 for kw in _combos(e):
                     _check_names(kw, ["max_episode_steps"], path, f"envs[{ek}].kwargs",
                                  f"{e['id']} with the ppo agent (benchmarks.learning.make_env)")
+        elif a["name"] == "ppo_team":
+            from benchmarks.team_learning import TEAM_METHODS
+
+            for kw in _combos(a):
+                _check_names(kw, list(PPO_TEAM_KWARGS), path, f"{where}.kwargs", "the ppo_team agent")
+                method = kw.get("method", PPO_TEAM_KWARGS["method"])
+                if method not in TEAM_METHODS:
+                    raise SpecError(f"unknown ppo_team method {method!r}{did_you_mean(str(method), TEAM_METHODS)} "
+                                    f"(one of {', '.join(TEAM_METHODS)})", path, f"{where}.kwargs.method")
+                for name, low, high in (("gamma", 0.0, 1.0), ("shaping_scale", 0.0, math.inf)):
+                    v = kw.get(name, PPO_TEAM_KWARGS[name])
+                    if isinstance(v, bool) or not isinstance(v, (int, float)) or not (low < v <= high) \
+                            or not math.isfinite(v):
+                        raise SpecError(f"ppo_team {name} must be a finite number in ({low:g}, {high:g}], got {v!r}",
+                                        path, f"{where}.kwargs.{name}")
+                for name in ("budget", "n_steps", "batch_size", "num_vec_envs"):
+                    v = kw.get(name, PPO_TEAM_KWARGS[name])
+                    if isinstance(v, bool) or not isinstance(v, int) or v < (2 if name in ("n_steps", "batch_size") else 1):
+                        raise SpecError(f"ppo_team {name} must be an integer >= "
+                                        f"{2 if name in ('n_steps', 'batch_size') else 1}, got {v!r}",
+                                        path, f"{where}.kwargs.{name}")
+            if "single" in kinds:
+                raise SpecError("the ppo_team agent runs multi-robot envs only (benchmarks.team_learning); "
+                                "the SPEC also has single-robot ids", path, f"{where}.name")
         else:
             for kind, cls in (("single", PlannerAgent), ("team", TeamPlannerAgent)):
                 if kind in kinds:
@@ -423,7 +447,7 @@ def validate_spec(spec: Spec) -> None:
                                 path, f"envs[{k}].kwargs") from None
             try:
                 for ak, a in enumerate(spec.agents):
-                    if a["name"] == "ppo":
+                    if a["name"] in ("ppo", "ppo_team"):
                         continue  # its kwargs are checked by name; training is the job
                     for akw in _combos(a):
                         try:
