@@ -142,7 +142,9 @@ class TeamEnv(WorldRendering, ParallelEnv):
     :class:`~ltl_envs.envs.progress.TaskProgress` (one per agent): ``violation_reward`` when its task is violated,
     ``success_reward`` when satisfied, else ``accept_reward`` on an accepting visit, plus
     ``step_reward``. An agent whose task is violated or satisfied terminates and leaves
-    ``agents``; its robot stops (zero velocity) and stays an obstacle. At ``max_cycles`` steps
+    ``agents``; its robot stops where it is and leaves the physics: its body stays there (pose,
+    label and :meth:`state` still report it, renders show it) but collides with nothing, so the
+    others pass through it and no contact with it is counted (issue 20). At ``max_cycles`` steps
     every remaining agent is truncated. ``infos[agent]`` has the single-robot env's keys:
     ``violation``, ``satisfied``, ``accepting``, ``accepting_visits``, ``automaton_states``,
     ``label`` (its own label, qualified), ``exact``, ``action_failed`` (always False: team

@@ -16,7 +16,9 @@ is realised at the env step the last member arrives: then all members are in pla
 
 Departed agents. An agent that has left ``env.agents`` (terminated: its task was violated or
 satisfied) gets no action and no longer holds its cluster back: the remaining members go on
-synchronised among themselves. Their plans stay the projections of the joint run, so what they
+synchronised among themselves. Its robot no longer blocks anyone: ``TeamEnv`` takes a finished
+robot out of the physics where it stopped (the others pass through it, so a robot parked on a
+path or in a shared goal region costs nothing; the controllers need no detour around it). Their plans stay the projections of the joint run, so what they
 needed from the departed agent (a meeting) no longer happens; their other obligations still do.
 
 Online (thesis Sec. 4.2, Alg. 17). In a partially-known env (one that senses: its infos carry
