@@ -16,7 +16,10 @@ parallel env, SuperSuit's ``pettingzoo_env_to_vec_env_v1`` (one vector slot per 
    have automata and labels of different sizes) and ``agent_indicator_v0`` (the agent-id one-hot
    appended), so heterogeneous tasks share one network;
 4. SuperSuit's ``black_death_v3`` (an agent whose task ended early gets zero observations and
-   zero rewards until the team's episode ends: the vector env keeps one slot per agent).
+   zero rewards until the team's episode ends: the vector env keeps one slot per agent). In
+   SuperSuit 3.11 it reports the team's end one step late (it ends an episode when every agent
+   is both terminated *and* truncated, so the step after the last one, with zero observations, is
+   the ``done`` step): one padded transition per episode, which SB3 sees as a termination.
 
 The team's timesteps are agent-steps (SB3 counts one per vector slot). :func:`evaluation_env` is
 the unshaped env with steps 2-3 (no black death: the evaluation loop acts for live agents only).

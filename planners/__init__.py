@@ -18,6 +18,7 @@ ActionModel, Action, compose, actions_of   action models, Sec. 3.4 (:mod:`.actio
 plan_or_relax                              exact plan, else least-violating (:mod:`.scenario_fts`, which
                                            also builds a scenario's FTS as PlannerAgent does)
 ProductShaping, cost_to_go                 potential-based shaping from the product (:mod:`.shaping`)
+TeamProductShaping                         per-agent shaping of a team env from its cluster's team product
 OnlinePlanner, Revision, update_fts        online revision on a belief, Sec. 3.3, Alg. 11-14, 17
                                            (the subpackage :mod:`.online`; its index names the modules)
 PlannerAgent, RandomAgent                  agents that drive the envs (the subpackage :mod:`.agents`;

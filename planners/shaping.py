@@ -28,6 +28,11 @@ at once, whereas with Φ = −cost and γ < 1 each step spent far from the goal 
 optimal policies of the γ-discounted task unchanged; the value form needs γ < 1. Terminal handling and the telescoping identity are those of
 :class:`ltl_envs.envs.shaping.PotentialShaping`. Single-robot scenarios without an action model
 (the product is over the region graph); the task must be feasible.
+
+:class:`TeamProductShaping` (issue 20) is the same potential for a team env, per agent: the
+product of the agent's dependency cluster (the relaxed team product of thesis Def. 4.5, so an
+infeasible task costs α per violation instead of having no plan), with the team shaping
+mechanism of :mod:`ltl_envs.multiagent.shaping`.
 """
 
 from __future__ import annotations
