@@ -20,7 +20,9 @@ task_cost, collisions, planner_team_success`` and the run's figures, from its la
 ``<out>/marl.csv`` (every evaluation: the learning curves; also appended to
 ``<out>/marl.partial.csv`` as they are made) and ``<out>/marl_<env>.png`` (team success,
 per-agent success, task cost and collisions over agent-steps, the planner dashed); tqdm
-progress bars. All files are written atomically. Needs the ``marl`` extra:
+progress bars. All files are written atomically. ``--from-csv A.csv B.csv ...`` trains nothing: it
+merges the curve CSVs of earlier runs (``marl.csv`` or ``marl.partial.csv``, e.g. one run per
+seed or method) into one table of each run's last evaluation and one PNG per env in ``--out``. Needs the ``marl`` extra:
 ``pip install "ltl-envs[marl]"``.
 
 Example (the CI smoke run)::
@@ -45,7 +47,7 @@ from benchmarks.harness import Table, atomic_path, atomic_write, check_outputs, 
 from benchmarks.team_learning import TEAM_METHODS, evaluation_env, model_actions, require_marl, team_vec_env
 from ltl_envs.errors import ParameterError, UnknownNameError, did_you_mean
 
-__all__ = ["main", "evaluate_team", "team_figures", "plot_team_curves", "COLUMNS"]
+__all__ = ["main", "evaluate_team", "team_figures", "plot_team_curves", "read_curves", "COLUMNS"]
 
 #: the CSV's columns (one row per evaluation)
 COLUMNS = ["env", "method", "seed", "timesteps", "wall_s", "episodes", "team_success", "agent_success", "task_cost",
@@ -229,7 +231,56 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--threads", type=int, default=1, help="torch threads")
     p.add_argument("--json", type=Path, default=None, help="the rows' JSON (default <out>/marl.json)")
     p.add_argument("--out", type=Path, default=Path("results"))
+    p.add_argument("--from-csv", type=Path, nargs="+", default=None,
+                   help="no training: merge the curve CSVs of earlier runs into one table and set of curves")
     return p
+
+
+def read_curves(paths: list[Path]) -> list[dict]:
+    """The rows of earlier runs' curve CSVs (:data:`COLUMNS`), typed; a file without those columns
+    is a :class:`~ltl_envs.errors.ParameterError` naming it. A planner row repeated across files
+    (every run evaluates it on the same seeds) is kept once per env."""
+    rows, planners = [], set()
+    for path in paths:
+        try:
+            with open(path, newline="", encoding="utf-8") as fh:
+                reader = csv.DictReader(fh)
+                missing = [c for c in COLUMNS if c not in (reader.fieldnames or [])]
+                if missing:
+                    raise ParameterError(f"--from-csv {str(path)!r}: not a marl CSV: it lacks {', '.join(missing)}")
+                for line, rec in enumerate(reader, start=2):
+                    try:
+                        row = {**rec, "timesteps": int(rec["timesteps"]), "wall_s": float(rec["wall_s"]),
+                               "episodes": int(rec["episodes"]),
+                               **{k: float(rec[k]) for k in (*_FIGS, "cost_defined")}}
+                    except ValueError as exc:
+                        raise ParameterError(f"--from-csv {str(path)!r}, line {line}: {exc}") from None
+                    if row["method"] == "planner":
+                        if row["env"] in planners:
+                            continue
+                        planners.add(row["env"])
+                    rows.append(row)
+        except OSError as exc:
+            raise ParameterError(f"--from-csv {str(path)!r}: cannot be read ({exc.strerror or exc})") from None
+    return rows
+
+
+def _summary(rows: list[dict]) -> None:
+    """Print each run's last evaluation (and the planner's) as a table."""
+    table = Table(["env", "method", "seed", "steps", "team succ", "agent succ", "task cost", "collisions", "wall s"],
+                  widths=[16, 14, 6, 10, 10, 11, 11, 11, 8])
+    print()
+    table.print_header()
+    runs: dict[tuple, dict] = {}
+    for r in rows:
+        key = (r["env"], r["method"], str(r["seed"]))
+        if key not in runs or r["timesteps"] >= runs[key]["timesteps"]:
+            runs[key] = r
+    order = {m: k for k, m in enumerate(("planner",) + TEAM_METHODS)}
+    for key in sorted(runs, key=lambda k: (k[0], order.get(k[1], 9), k[2])):
+        r = runs[key]
+        table.add([r["env"], r["method"], r["seed"], r["timesteps"], r["team_success"], r["agent_success"],
+                   r["task_cost"], r["collisions"], r["wall_s"]])
 
 
 def _check_args(args) -> None:
@@ -270,6 +321,14 @@ def _jsonable(x):
 
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
+    if args.from_csv:
+        check_outputs({f"--from-csv #{k + 1}": p for k, p in enumerate(args.from_csv)}, {"--out": args.out},
+                      folders=["--out"])
+        rows = read_curves(args.from_csv)
+        print(header("marl"))
+        _summary(rows)
+        print(f"\ncurves {', '.join(str(p) for p in plot_team_curves(rows, args.out))}")
+        return 0
     _check_args(args)
     json_path = args.json or args.out / "marl.json"
     csv_path = args.out / "marl.csv"
@@ -317,15 +376,7 @@ def main(argv: list[str] | None = None) -> int:
         w.writerows(rows)
     atomic_write(json_path, json.dumps(results, indent=1))
     pngs = plot_team_curves(rows, args.out)
-    table = Table(["method", "seed", "steps", "team succ", "agent succ", "task cost", "collisions", "wall s"],
-                  widths=[14, 6, 10, 10, 11, 11, 11, 8])
-    print()
-    table.print_header()
-    table.add(["planner", "-", 0, planner["team_success"], planner["agent_success"], planner["task_cost"],
-               planner["collisions"], planner["wall_s"]])
-    for r in results:
-        table.add([r["method"], r["seed"], r["timesteps"], r["team_success"], r["agent_success"], r["task_cost"],
-                   r["collisions"], r["wall_s"]])
+    _summary(rows)
     print(f"\nJSON {json_path}; CSV {csv_path}; curves {', '.join(str(p) for p in pngs)}")
     return 0
 

@@ -72,6 +72,10 @@ def test_marl_smoke_run(tmp_path):
     assert [c["method"] for c in curve].count("planner") == 1
     assert {c["timesteps"] for c in curve if c["method"] == "raw"} >= {"0", "64"}
     assert (out / "marl_two_agents_v0.png").stat().st_size > 1000
+    merged = tmp_path / "merged"
+    assert main(["marl", "--from-csv", str(out / "marl.csv"), str(out / "marl.partial.csv"), "--out", str(merged)]) == 0
+    assert (merged / "marl_two_agents_v0.png").stat().st_size > 1000
+    assert main(["marl", "--from-csv", str(out / "rows.json"), "--out", str(merged)]) == 1  # not a CSV of marl
 
 
 def test_marl_refuses_bad_flags_before_training(tmp_path):
