@@ -163,7 +163,8 @@ def _train(args, method: str, seed: int, eval_seeds: list[int], rows: list) -> d
 
 def plot_team_curves(rows: list[dict], out: Path) -> list[Path]:
     """One PNG per env of ``rows`` (``<out>/marl_<env>.png``): the four figures over agent-steps,
-    mean over seeds per method, the planner's as dashed lines; the paths written."""
+    per method the mean over the seeds evaluated at that step (a run stopped early contributes up
+    to its last evaluation), the planner's as dashed lines; the paths written."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -182,7 +183,8 @@ def plot_team_curves(rows: list[dict], out: Path) -> list[Path]:
             steps = sorted({r["timesteps"] for r in mine})
             for ax, key in zip(axes, _FIGS):
                 ys = [_mean([r[key] for r in mine if r["timesteps"] == s]) for s in steps]
-                ax.plot(steps, ys, marker="o", ms=3, label=f"PPO {m} ({len({r['seed'] for r in mine})} seeds)")
+                seeds = ",".join(sorted({str(r["seed"]) for r in mine}))
+                ax.plot(steps, ys, marker="o", ms=3, label=f"PPO {m} (seeds {seeds})")
         ref = [r for r in sel if r["method"] == "planner"]
         for ax, key in zip(axes, _FIGS):
             if ref and not math.isnan(ref[0][key]):
