@@ -233,11 +233,9 @@ class _ClusterTable:
         for i in range(self.m - 2, -1, -1):
             strides[i] = strides[i + 1] * sizes[i + 1]
         centers = np.asarray(ws.centers, dtype=float)
-        openings = ws.openings(float(u.scenario.robot(members[0]).spec.radius)) if ws.partition else {}
         self.next: list[dict[int, tuple]] = []  # member -> region index -> (joint-id parts, points, tails)
         for i, (a, g, c) in enumerate(zip(members, graphs, cfts)):
-            if ws.partition:
-                openings = ws.openings(float(u.scenario.robot(a).spec.radius))
+            openings = ws.openings(float(u.scenario.robot(a).spec.radius)) if ws.partition else {}
             per = {}
             for name in g.nodes:
                 r = ws.region_index(name)

@@ -26,7 +26,6 @@ adds the workspace and the dependency clusters (the team product's cost-to-go).
 from __future__ import annotations
 
 from itertools import product as cartesian
-from typing import Any
 
 import numpy as np
 from pettingzoo.utils.wrappers import BaseParallelWrapper

@@ -22,6 +22,8 @@ __all__ = ["RegionController", "format_move"]
 
 #: steps without entering the next region before the route is recomputed through the region's free point
 _STUCK_STEPS = 150
+#: gap (m) kept between the robot's disk and a standing robot's when passing it
+_PASS_GAP = 0.1
 
 
 def format_move(space, move, action: int = 0):
@@ -36,8 +38,8 @@ def format_move(space, move, action: int = 0):
 class RegionController:
     """Moves between adjacent regions and holds in a region, for one robot in one workspace.
 
-    State: the current route (waypoints, None when not moving), the waypoint reached, the steps
-    spent on the current edge (after ``_STUCK_STEPS`` the route is recomputed through the
+    State: the current route (waypoints, None when not moving; :meth:`pass_by` may insert one
+    beside a standing robot), the waypoint reached, the steps spent on the current edge (after ``_STUCK_STEPS`` the route is recomputed through the
     current region's free point), and the region being held (decided once per stay whether
     drifting to its free point keeps the robot inside it).
 
@@ -69,6 +71,7 @@ class RegionController:
         self.steps_on_edge = 0
         self.hold_key = None
         self.hold_ok = False
+        self.passes: set = set()  # the waypoints pass_by inserted
 
     def allowed_segment(self, a, b, allowed: set[int], *, free: bool = True) -> bool:
         """Whether the straight move a→b stays within ``allowed`` regions (and free space if
@@ -117,8 +120,9 @@ class RegionController:
             self.route_step += 1
         return navigate(state, route[self.route_step], self.robot, tolerance=0.02)
 
-    def move(self, state, cur: str, nxt: str) -> np.ndarray:
-        """One step of the edge ``cur`` → ``nxt`` (the route is planned on the edge's first step)."""
+    def move(self, state, cur: str, nxt: str, standing=()) -> np.ndarray:
+        """One step of the edge ``cur`` → ``nxt`` (the route is planned on the edge's first step);
+        ``standing``: (x, y, radius) of robots standing still nearby, passed beside (:meth:`pass_by`)."""
         if self.route is None:
             self.hold_key = None  # leaving: the next stay decides afresh how to hold
             self.route = self.make_route(state[:2], cur, nxt)
@@ -128,7 +132,45 @@ class RegionController:
         if self.steps_on_edge % _STUCK_STEPS == 0:  # stuck (e.g. on a corner): go via the center
             self.route = self.make_route(state[:2], cur, nxt, via_center=True)
             self.route_step = 0
+        if standing:
+            ws = self.workspace
+            self.pass_by(state, standing, {ws.region_index(cur), ws.region_index(nxt)})
         return self.follow(state)
+
+    def pass_by(self, state, standing, allowed: set[int]) -> bool:
+        """Re-route around a robot standing on the way: if the straight move to the current
+        waypoint passes within both radii + :data:`_PASS_GAP` of a standing robot's centre, insert
+        a waypoint beside it (on the robot's own side first, else the other), if the moves there
+        and on stay within ``allowed`` regions (and free space outside a partition) clear of walls.
+        Returns whether it inserted one."""
+        route = self.route
+        if not route or route[self.route_step] in self.passes:  # already on the way round one
+            return False
+        r = float(self.robot.radius)
+        px, py = float(state[0]), float(state[1])
+        wx, wy = route[self.route_step]
+        dx, dy = wx - px, wy - py
+        length2 = dx * dx + dy * dy
+        if length2 < 1e-12:
+            return False
+        free = not self.workspace.partition
+        for cx, cy, rb in standing:
+            clear = r + float(rb) + _PASS_GAP
+            t = min(1.0, max(0.0, ((cx - px) * dx + (cy - py) * dy) / length2))
+            if math.hypot(px + t * dx - cx, py + t * dy - cy) >= clear or t <= 0.0:
+                continue
+            length = math.sqrt(length2)
+            nx, ny = -dy / length, dx / length  # left of the direction of travel
+            side = -1.0 if (cx - px) * nx + (cy - py) * ny > 0 else 1.0  # the side away from it
+            for s in (side, -side):
+                via = (cx + s * nx * (clear + 0.05), cy + s * ny * (clear + 0.05))
+                if self.allowed_segment((px, py), via, allowed, free=free) and \
+                        self.allowed_segment(via, (wx, wy), allowed, free=free):
+                    route.insert(self.route_step, via)
+                    self.passes.add(via)
+                    return True
+            return False
+        return False
 
     def hold(self, state, region: str) -> np.ndarray:
         """Stay in ``region``: drift to its free point if the straight way there stays inside it."""

@@ -18,7 +18,10 @@ Departed agents. An agent that has left ``env.agents`` (terminated: its task was
 satisfied) gets no action and no longer holds its cluster back: the remaining members go on
 synchronised among themselves. Its robot no longer blocks anyone: ``TeamEnv`` takes a finished
 robot out of the physics where it stopped (the others pass through it, so a robot parked on a
-path or in a shared goal region costs nothing; the controllers need no detour around it). Their plans stay the projections of the joint run, so what they
+path or in a shared goal region costs nothing; the controllers need no detour around it). A robot *holding* in place (live, waiting for its
+cluster or staying in its region) still blocks: a robot whose straight move to its next waypoint
+passes through one inserts a waypoint beside it (:meth:`RegionController.pass_by`), if the moves
+there stay within the edge's two regions clear of walls. Their plans stay the projections of the joint run, so what they
 needed from the departed agent (a meeting) no longer happens; their other obligations still do.
 
 Online (thesis Sec. 4.2, Alg. 17). In a partially-known env (one that senses: its infos carry
@@ -337,14 +340,16 @@ class TeamPlannerAgent:
                 for a in present:
                     if self.node(a, target[c]) == self.node(a, reached[a]):  # a stay: reached at once
                         reached[a] = target[c]
+        holding = [a for a in offline if reached[a] >= target[self._cluster_of[a]]]
         for a in offline:
             t, k, ctl = target[self._cluster_of[a]], reached[a], self._ctl[a]
             if k >= t:
                 move = ctl.hold(states[a], self.node(a, k))
             elif k < 0:
                 move = ctl.enter(states[a], ws.region_index(self.node(a, 0)))
-            else:
-                move = ctl.move(states[a], self.node(a, k), self.node(a, t))
+            else:  # pass beside the robots holding in place (a finished robot is no obstacle at all)
+                standing = [(states[b][0], states[b][1], self._specs[b].radius) for b in holding if b != a]
+                move = ctl.move(states[a], self.node(a, k), self.node(a, t), standing)
             out[a] = format_move(u.action_space(a), move)
         return {a: out[a] for a in live}
 

@@ -46,6 +46,30 @@ def test_planner_reaches_both_goals_with_collisions_on(b):
         assert team["team_success"] and team["steps"] < 300, (seed, team)
 
 
+def test_the_planner_passes_a_live_robot_holding_on_its_path():
+    """r2 (``[]<>c``) holds at the centre of c, on r1's straight way a -> c -> b: r1 passes beside
+    it (before the pass-by waypoint it pressed against r2 until the 1,500-step limit)."""
+    env = TeamEnv(team_from_dict({
+        "name": "Pass", "max_episode_steps": 1500, "dt": 0.1,
+        "workspace": {"bounds": [0.0, 0.0, 10.0, 10.0], "partition": False,
+                      "regions": [{"name": "a", "rect": [0.7, 4.7, 1.3, 5.3], "props": ["a"]},
+                                  {"name": "c", "rect": [4.0, 4.0, 6.0, 6.0], "props": ["c"]},
+                                  {"name": "b", "rect": [8.7, 4.7, 9.3, 5.3], "props": ["b"]}]},
+        "team": {"collisions": True},
+        "robots": [{"name": "r1", "start": [1.0, 5.0], "radius": 0.2, "task": {"formula": "<> r1.b"}},
+                   {"name": "r2", "start": [5.0, 5.0], "radius": 0.2, "task": {"formula": "[]<> r2.c"}}]}))
+    agent = TeamPlannerAgent(env)
+    obs, infos = env.reset(seed=0)
+    agent.reset(obs, infos)
+    assert agent.plan.agents["r1"].prefix[:3] == ["a", "c", "b"]
+    steps = 0
+    while "r1" in env.agents:
+        obs, _r, terms, _tr, infos = env.step(agent.act(obs, infos))
+        steps += 1
+    assert terms["r1"] and infos["r1"]["is_success"] and steps < 200
+    assert env.collision_count == 0
+
+
 def test_a_finished_robot_is_passed_through_and_not_counted():
     """r1 finishes at once in b; r2 then drives straight through the spot where r1 stopped: with r1
     live (a task it never finishes) the same drive is blocked and counted as a contact."""
