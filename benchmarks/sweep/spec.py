@@ -230,7 +230,7 @@ def parse_spec(data: dict, path: str | None = None) -> Spec:
     >>> parse_spec({"name": "t", "seeds": [0], "envs": [{"id": "x"}], "agents": [{"name": "plan"}]})
     Traceback (most recent call last):
     ...
-    benchmarks.sweep.spec.SpecError: agents[0].name: unknown agent 'plan'; did you mean 'planner'? (one of planner, random, ppo)
+    benchmarks.sweep.spec.SpecError: agents[0].name: unknown agent 'plan'; did you mean 'planner'? (one of planner, random, ppo, ppo_team)
     """
     if not isinstance(data, dict):
         raise SpecError("a SPEC is a TOML table", path)
