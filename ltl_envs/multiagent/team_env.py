@@ -142,7 +142,9 @@ class TeamEnv(WorldRendering, ParallelEnv):
     :class:`~ltl_envs.envs.progress.TaskProgress` (one per agent): ``violation_reward`` when its task is violated,
     ``success_reward`` when satisfied, else ``accept_reward`` on an accepting visit, plus
     ``step_reward``. An agent whose task is violated or satisfied terminates and leaves
-    ``agents``; its robot stops (zero velocity) and stays an obstacle. At ``max_cycles`` steps
+    ``agents``; its robot stops where it is and leaves the physics: its body stays there (pose,
+    label and :meth:`state` still report it, renders show it) but collides with nothing, so the
+    others pass through it and no contact with it is counted (issue 20). At ``max_cycles`` steps
     every remaining agent is truncated. ``infos[agent]`` has the single-robot env's keys:
     ``violation``, ``satisfied``, ``accepting``, ``accepting_visits``, ``automaton_states``,
     ``label`` (its own label, qualified), ``exact``, ``action_failed`` (always False: team
@@ -168,7 +170,8 @@ class TeamEnv(WorldRendering, ParallelEnv):
 
     :meth:`region_graph` (agent's FTS with qualified labels and the scenario's weights),
     :meth:`region_graphs` (all of them), :attr:`tasks` (agent -> TaskSpec over qualified names),
-    :meth:`initial_regions` (agent -> the region it is in now).
+    :meth:`initial_regions` (agent -> the region it is in now), :meth:`automaton` (agent -> the
+    Büchi automaton its monitor tracks).
 
     ## Translator
 
@@ -346,6 +349,7 @@ class TeamEnv(WorldRendering, ParallelEnv):
         specs = [dataclasses.replace(r.spec, start=(x, y), heading=h) for r, (x, y, h) in zip(sc.robots, poses)]
         self.sim = Simulation(sc.workspace, specs, dt=self.dt, substeps=self.substeps)
         self.collision_count = 0
+        self._robot_shapes = self._shapes_of_robots()
         if not self.collisions:
             import pymunk
 
@@ -441,6 +445,7 @@ class TeamEnv(WorldRendering, ParallelEnv):
             progress[i].record(info, (x, y), done or truncate)  # its task score; the summary at its last step
             if done:
                 live[i] = False
+                self._retire(i)
         if self.sensing:
             self._knowledge_infos(infos)
         obs = self._observations(agents)
@@ -453,6 +458,15 @@ class TeamEnv(WorldRendering, ParallelEnv):
         return obs, rewards, terms, truncs, infos
 
     # ------------------------------------------------------------------ internals
+    def _retire(self, i: int) -> None:
+        """Robot ``i``'s episode has ended: its body stays where it stopped but collides with nothing
+        (shape filter without categories), so the others pass through it (issue 20)."""
+        import pymunk
+
+        retired = pymunk.ShapeFilter(categories=0)  # in no category: no shape's mask lets it collide
+        for shape in self._robot_shapes[i]:
+            shape.filter = retired
+
     def _read_poses(self) -> None:
         """Poses (x, y, heading wrapped to [-π, π)) of every robot, as Python floats (the regions are
         :attr:`membership`'s, updated by the caller)."""
@@ -461,17 +475,22 @@ class TeamEnv(WorldRendering, ParallelEnv):
             p[2] = (p[2] + math.pi) % _TWO_PI - math.pi
         self._poses = poses
 
-    def _watch_contacts(self) -> None:
-        """pymunk callbacks on contacts between robot shapes of the new world: the robots' bodies are
-        the space's dynamic bodies, in the order the Simulation added them (robot order)."""
+    def _shapes_of_robots(self) -> list[list]:
+        """The pymunk shapes of every robot of the new world, in robot order (the space's dynamic
+        bodies, in the order the Simulation added them)."""
         import pymunk
 
-        space = self.sim.space
-        bodies = [b for b in space.bodies if b.body_type == pymunk.Body.DYNAMIC]
+        bodies = [b for b in self.sim.space.bodies if b.body_type == pymunk.Body.DYNAMIC]
         if len(bodies) != self.n_robots or any(
                 tuple(b.position) != self.sim.position(i) for i, b in enumerate(bodies)):  # pragma: no cover
             raise RuntimeError("internal: the pymunk space's dynamic bodies are not the robots in order")
-        shapes = [next(iter(b.shapes)) for b in bodies]
+        return [list(b.shapes) for b in bodies]
+
+    def _watch_contacts(self) -> None:
+        """pymunk callbacks on contacts between robot shapes of the new world: the robots' bodies are
+        the space's dynamic bodies, in the order the Simulation added them (robot order)."""
+        space = self.sim.space
+        shapes = [s[0] for s in self._robot_shapes]
         self._robot_of = {id(sh): i for i, sh in enumerate(shapes)}
         self._touching: set = set()      # robot pairs in contact now (begin adds, separate removes)
         self._touched: set = set()       # pairs in contact at some time during this step
@@ -714,6 +733,11 @@ class TeamEnv(WorldRendering, ParallelEnv):
         return i
 
     # ------------------------------------------------------------------ planner accessors
+    def automaton(self, agent: str):
+        """The Büchi automaton ``agent``'s monitor tracks (states numbered as its ``automaton``
+        observation and ``infos[agent]["automaton_states"]``; propositions qualified)."""
+        return self._monitors[self._agent_index(agent)].buchi
+
     def propositions(self, agent: str) -> tuple[str, ...]:
         """AP_i of ``agent``: the order of its ``label`` observation."""
         return self.scenario.robot(agent).propositions
