@@ -28,7 +28,7 @@ from ltl_envs.errors import MissingDependencyError, ParameterError, UnknownNameE
 from planners.shaping import ProductShaping
 
 __all__ = ["METHODS", "VECTORIZATION", "env_id", "check_ids", "make_env", "make_vector_env", "evaluation_env",
-           "require_sb3"]
+           "require_sb3", "evaluate_every"]
 
 #: training methods: the wrapper applied to the training envs
 METHODS = ("raw", "automaton", "product", "product_value", "ldba")
@@ -158,3 +158,24 @@ def evaluation_env(name: str, method: str, *, max_episode_steps: int | None = No
     ``"ldba"`` (its policies choose jumps, so its spaces differ), the raw env otherwise."""
     return make_env(name, "ldba" if method == "ldba" else "raw", max_episode_steps=max_episode_steps,
                     env_kwargs=env_kwargs)
+
+
+def evaluate_every(bar, every: int, evaluate: Callable[[int], bool]):
+    """An SB3 callback that advances the tqdm ``bar`` by the envs stepped and calls
+    ``evaluate(num_timesteps)`` every ``every`` timesteps; training stops when it returns False
+    (the learners of ``benchmarks rl`` and ``benchmarks marl``)."""
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class EvaluateEvery(BaseCallback):
+        def __init__(self) -> None:
+            super().__init__()
+            self.next_eval = every
+
+        def _on_step(self) -> bool:
+            bar.update(self.training_env.num_envs)
+            if self.num_timesteps >= self.next_eval:
+                self.next_eval += every
+                return evaluate(self.num_timesteps)
+            return True
+
+    return EvaluateEvery()

@@ -44,6 +44,7 @@ from typing import Any
 import numpy as np
 
 from benchmarks.harness import Table, atomic_path, atomic_write, check_outputs, header, stems
+from benchmarks.learning import evaluate_every
 from benchmarks.team_learning import TEAM_METHODS, evaluation_env, model_actions, require_marl, team_vec_env
 from ltl_envs.errors import ParameterError, UnknownNameError, did_you_mean
 
@@ -118,7 +119,6 @@ def _train(args, method: str, seed: int, eval_seeds: list[int], rows: list) -> d
     """One PPO run; its evaluations are appended to ``rows``; returns its last one."""
     import torch
     from stable_baselines3 import PPO
-    from stable_baselines3.common.callbacks import BaseCallback
     from tqdm import tqdm
 
     torch.set_num_threads(args.threads)
@@ -137,24 +137,14 @@ def _train(args, method: str, seed: int, eval_seeds: list[int], rows: list) -> d
         _append_partial(args, row)
         bar.set_postfix(team=f"{row['team_success']:.2f}", agent=f"{row['agent_success']:.2f}")
 
-    class _Progress(BaseCallback):
-        def __init__(self) -> None:
-            super().__init__()
-            self.next_eval = args.eval_every
-
-        def _on_step(self) -> bool:
-            bar.update(self.training_env.num_envs)
-            if self.num_timesteps >= self.next_eval:
-                self.next_eval += args.eval_every
-                record(self.num_timesteps)
-                if args.stop_success is not None and rows[-1]["team_success"] >= args.stop_success:
-                    return False
-            return True
+    def evaluation_due(timesteps: int) -> bool:
+        record(timesteps)
+        return args.stop_success is None or rows[-1]["team_success"] < args.stop_success
 
     with tqdm(total=args.budget, desc=f"{args.env} {method} s{seed}", unit="agent-step", dynamic_ncols=True,
               mininterval=5.0) as bar:
         record(0)
-        model.learn(total_timesteps=args.budget, callback=_Progress())
+        model.learn(total_timesteps=args.budget, callback=evaluate_every(bar, args.eval_every, evaluation_due))
         if rows[-1]["timesteps"] < model.num_timesteps:
             record(model.num_timesteps)
     venv.close()

@@ -56,7 +56,7 @@ import numpy as np
 import ltl_envs  # noqa: F401  (registers the ids)
 from benchmarks.episodes import run_episode
 from benchmarks.learning import (METHODS, VECTORIZATION, check_ids, env_id, evaluation_env,  # noqa: F401 - re-exported
-                                 make_env, make_vector_env, require_sb3)
+                                 evaluate_every, make_env, make_vector_env, require_sb3)
 from benchmarks.harness import Table, atomic_path, check_outputs, header, stems
 from ltl_envs.errors import MissingDependencyError, ParameterError
 from planners.agents import PlannerAgent
@@ -153,7 +153,6 @@ def _label(key: tuple, keys: list[tuple]) -> str:
 def _train(args, name: str, method: str, seed: int, eval_seeds: list[int], rows: list, position: int) -> None:
     import torch
     from stable_baselines3 import PPO
-    from stable_baselines3.common.callbacks import BaseCallback
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import VecNormalize
     from tqdm import tqdm
@@ -202,24 +201,14 @@ def _train(args, name: str, method: str, seed: int, eval_seeds: list[int], rows:
         torch.set_rng_state(rng)
         bar.set_postfix(**post)
 
-    class _Progress(BaseCallback):
-        def __init__(self) -> None:
-            super().__init__()
-            self.next_eval = args.eval_every
-
-        def _on_step(self) -> bool:
-            bar.update(self.training_env.num_envs)
-            if self.num_timesteps >= self.next_eval:
-                self.next_eval += args.eval_every
-                record(self.num_timesteps)
-                if args.stop_success is not None and rows[-1][6] >= args.stop_success:
-                    return False  # reached the target success rate: the run stops here
-            return True
+    def evaluation_due(timesteps: int) -> bool:
+        record(timesteps)  # False: reached the target success rate, the run stops here
+        return args.stop_success is None or rows[-1][6] < args.stop_success
 
     with tqdm(total=args.budget, desc=f"{name} {method} s{seed} ({how})", unit="step", position=position,
               leave=True, dynamic_ncols=True, mininterval=2.0) as bar:
         record(0)
-        model.learn(total_timesteps=args.budget, callback=_Progress())
+        model.learn(total_timesteps=args.budget, callback=evaluate_every(bar, args.eval_every, evaluation_due))
         if rows[-1][3] < model.num_timesteps:
             record(model.num_timesteps)
     if args.save:
