@@ -46,7 +46,8 @@ from benchmarks.harness import atomic_path, check_outputs, header
 from benchmarks.learning import env_id, make_env, require_sb3
 from ltl_envs.errors import ParameterError
 
-__all__ = ["main", "read_formulas", "read_curve", "OBS_KEYS", "ROW_KEYS", "env_kwargs", "score_rows"]
+__all__ = ["main", "read_formulas", "read_curve", "OBS_KEYS", "ROW_KEYS", "env_kwargs", "score_rows", "TaskLidar",
+           "task_lidar"]
 
 #: the observation keys the policy sees
 OBS_KEYS = ("state", "label", "lidar", "task")
@@ -98,9 +99,51 @@ def _filtered(env, keys=OBS_KEYS):
     return gymnasium.wrappers.FilterObservation(env, have)
 
 
+class TaskLidar:
+    """The learner's input prior ``--features task_lidar``: ``obs["task_lidar"]``, the lidar rows
+    (``RegionLidar``, one per proposition) pooled by the first ``steps`` reach-avoid steps of
+    ``obs["task"]`` — per step the ray-wise minimum over the propositions to reach, then over those
+    to avoid (1 = nothing on that ray; all ones for an empty set or a padding step), shape
+    ``(2·steps, n_rays)``. Parameter-free and task-agnostic (it reads only the observation), so the
+    held-out evaluation sees exactly what training saw; the raw ``lidar`` and ``task`` stay in the
+    observation. Built by :func:`task_lidar`, a ``gymnasium.wrappers.TransformObservation``."""
+
+    def __init__(self, space, steps: int = 2) -> None:
+        n_props, self.n_rays = space["lidar"].shape
+        width = space["task"].shape[0]
+        per = 2 * n_props + 2  # reach, avoid, valid, all (ltl_envs.tasks.ReachAvoidEncoder)
+        if (width - 3) % per:
+            raise ParameterError(f"--features task_lidar needs task_obs='reach_avoid' over the lidar's "
+                                 f"{n_props} propositions; the task observation has {width} entries")
+        self.n_props, self.per, self.steps = n_props, per, min(steps, (width - 3) // per)
+
+    def __call__(self, obs: dict) -> dict:
+        lidar = np.asarray(obs["lidar"], np.float32)
+        task = np.asarray(obs["task"])
+        rows = []
+        for k in range(self.steps):
+            part = task[k * self.per:(k + 1) * self.per]
+            for mask in (part[:self.n_props], part[self.n_props:2 * self.n_props]):
+                sel = lidar[mask.astype(bool)]
+                rows.append(sel.min(axis=0) if len(sel) else np.ones(self.n_rays, np.float32))
+        return {**obs, "task_lidar": np.stack(rows).astype(np.float32)}
+
+
+def task_lidar(env, steps: int = 2):
+    """``env`` (Dict observation with ``lidar`` and a ``reach_avoid`` ``task``) with :class:`TaskLidar`."""
+    import gymnasium
+    from gymnasium import spaces
+
+    pool = TaskLidar(env.observation_space, steps)
+    space = spaces.Dict({**env.observation_space.spaces,
+                         "task_lidar": spaces.Box(0.0, 1.0, (2 * pool.steps, pool.n_rays), np.float32)})
+    return gymnasium.wrappers.TransformObservation(env, pool, space)
+
+
 def _learner_env(args, method: str, task: str | None = None):
-    return _filtered(make_env(args.env, method, gamma=args.shaping_gamma, max_episode_steps=args.max_episode_steps,
-                              env_kwargs=env_kwargs(args, task=task)))
+    env = _filtered(make_env(args.env, method, gamma=args.shaping_gamma, max_episode_steps=args.max_episode_steps,
+                             env_kwargs=env_kwargs(args, task=task)))
+    return task_lidar(env) if args.features == "task_lidar" else env
 
 
 def _mean(vals) -> float | None:
@@ -322,8 +365,13 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--out", type=Path, default=Path("results/zeroshot"), help="CSV, figures, logs")
     p.add_argument("--models", type=Path, default=None, help="model folder (default --out)")
     p.add_argument("--task-obs", default="reach_avoid", choices=("reach_avoid", "graph", "tokens"))
-    p.add_argument("--method", default="product", choices=("raw", "product"),
-                   help="raw rewards, or ProductShaping (planners.shaping, per task and layout)")
+    p.add_argument("--method", default="product", choices=("raw", "automaton", "product", "product_value"),
+                   help="raw rewards, AutomatonShaping, or ProductShaping (planners.shaping, per task and layout) "
+                        "with Φ = −cost-to-go (product) or the value estimate (product_value, needs "
+                        "--shaping-gamma < 1)")
+    p.add_argument("--features", default="raw", choices=("raw", "task_lidar"),
+                   help="the policy's input: the observation (raw) or also the lidar pooled by the task's "
+                        "reach/avoid sets (task_lidar, TaskLidar; needs lidar and --task-obs reach_avoid)")
     p.add_argument("--n-envs", type=int, default=8)
     p.add_argument("--n-steps", type=int, default=512)
     p.add_argument("--batch-size", type=int, default=512)

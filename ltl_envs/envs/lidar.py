@@ -5,7 +5,11 @@ centre, evenly spaced over the full circle (ray k at angle θ₀ + 2πk/n_rays; 
 a single integrator, θ₀ = the heading for a unicycle), and reports for each proposition p and ray
 the distance along the ray to the nearest disk region labelled p, divided by ``max_range`` and
 clipped to [0, 1]: 1 means no such region within ``max_range`` metres on that ray, 0 that the robot's
-centre is inside one. The observation is ``Box(0, 1, (len(propositions), n_rays), float32)``, rows in
+centre is inside one. A region is seen where its label turns on: each disk shrunk by ``depth``, the
+depth at which the env's membership enters it (:meth:`use`; under the footprint rule r_k of
+:mod:`ltl_envs.world.membership`, 0 under the centre rule). So the ring keeps pointing at a region
+until the robot is labelled in it (a reading of 0 on every ray of p means the label is on, or about
+to be), instead of going blank as soon as the centre crosses the border. The observation is ``Box(0, 1, (len(propositions), n_rays), float32)``, rows in
 the order of ``propositions``.
 
 Computed in numpy from the robot's position and the regions' disks (one ray–circle intersection
@@ -57,8 +61,9 @@ class RegionLidar:
         self._radii = np.zeros(0)
         self._rows = np.zeros((0, 0), dtype=bool)
 
-    def use(self, workspace: Any) -> None:
-        """Take the disk regions of ``workspace`` (called at construction and per layout)."""
+    def use(self, workspace: Any, depth: Sequence[float] | None = None) -> None:
+        """Take the disk regions of ``workspace`` (called at construction and per layout), each seen
+        shrunk by ``depth[k]`` metres (default 0; the env passes its membership's entry depths)."""
         from ltl_envs.world.geometry import Circle
 
         regions = workspace.regions
@@ -66,7 +71,10 @@ class RegionLidar:
         if bad:
             raise ParameterError(f"lidar sees disk regions only; regions {bad[:5]} are not disks")
         self._centres = np.array([r.shape.center for r in regions], dtype=float).reshape(-1, 2)
-        self._radii = np.array([r.shape.radius for r in regions], dtype=float)
+        radii = np.array([r.shape.radius for r in regions], dtype=float)
+        if depth is not None:
+            radii = np.maximum(radii - np.asarray(depth, dtype=float).reshape(-1), 0.0)
+        self._radii = radii
         # rows[p, k]: region k is labelled with proposition p
         self._rows = np.array([[p in r.props for r in regions] for p in self.propositions], dtype=bool).reshape(
             len(self.propositions), len(regions))

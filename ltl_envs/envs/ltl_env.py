@@ -378,7 +378,7 @@ class LtlEnv(WorldRendering, gymnasium.Env):
         kw = check_lidar(lidar)
         self.lidar = None if kw is None else RegionLidar(region_propositions(self.scenario), **kw)
         if self.lidar is not None:
-            self.lidar.use(self.scenario.workspace)
+            self.lidar.use(self.scenario.workspace, self._lidar_depth())
         if not isinstance(feasible_only, (bool, np.bool_)):
             raise ParameterError(f"feasible_only must be True or False, got {feasible_only!r}")
         if feasible_only and self.tasks.sampler is None:
@@ -390,6 +390,10 @@ class LtlEnv(WorldRendering, gymnasium.Env):
 
         self.feasible = FeasibleTasks() if feasible_only else None
 
+    def _lidar_depth(self) -> tuple[float, ...] | None:
+        """The depth at which robot 0's label turns on, per region (the lidar sees the disks shrunk by it)."""
+        return self.membership.enter_radius[0] if self.membership.rule == "footprint" else None
+
     def _use_layout(self, sc: "Scenario") -> None:
         """Make ``sc`` (a layout of :attr:`layouts`) the episode's scenario: rebuild the region
         masks, the membership and the lidar; spaces and automata stay."""
@@ -399,7 +403,7 @@ class LtlEnv(WorldRendering, gymnasium.Env):
         self._compile_letters(sc)
         self.membership = RegionMembership(sc.workspace, [r.radius for r in sc.robots], rule=self.membership.rule)
         if self.lidar is not None:
-            self.lidar.use(sc.workspace)
+            self.lidar.use(sc.workspace, self._lidar_depth())
 
     def _feasible_task(self, entry) -> bool:
         """``feasible_only``'s test of a drawn task in this episode's layout and start."""
@@ -626,7 +630,7 @@ class LtlEnv(WorldRendering, gymnasium.Env):
             if self.scenario is not layout[0]:
                 self.scenario, self.membership, self._region_masks = layout
                 if self.lidar is not None:
-                    self.lidar.use(self.scenario.workspace)
+                    self.lidar.use(self.scenario.workspace, self._lidar_depth())
             raise
         self.buchi, self.monitor = buchi, monitor
         robots = self.scenario.robots

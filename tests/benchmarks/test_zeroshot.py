@@ -111,7 +111,8 @@ def test_zeroshot_smoke_run(tmp_path):
     rc = main(["--env", "Zones", "--sampler", "reach_avoid", "--sampler-kwargs", '{"depth": [1, 2]}',
                "--budget", "128", "--seeds", "0", "--heldout", str(heldout), "--episodes", "1",
                "--json", str(tmp_path / "rows.json"), "--out", str(out), "--n-envs", "1", "--n-steps", "64",
-               "--batch-size", "64", "--n-epochs", "1", "--log-every", "64", "--max-episode-steps", "150"])
+               "--batch-size", "64", "--n-epochs", "1", "--log-every", "64", "--max-episode-steps", "150",
+               "--features", "task_lidar", "--method", "product_value", "--shaping-gamma", "0.99"])
     assert rc == 0
     rows = json.loads((tmp_path / "rows.json").read_text())
     assert [r["formula"] for r in rows] == ["F (green && F blue)", "G F yellow && G F blue"]
@@ -125,7 +126,7 @@ def test_zeroshot_smoke_run(tmp_path):
     # the saved model evaluates again without training
     assert main(["--env", "Zones", "--sampler", "reach_avoid", "--seeds", "0", "--heldout", str(heldout),
                  "--episodes", "1", "--json", str(tmp_path / "again.json"), "--out", str(out), "--eval-only",
-                 "--no-planner", "--max-episode-steps", "150"]) == 0
+                 "--no-planner", "--max-episode-steps", "150", "--features", "task_lidar"]) == 0
     again = json.loads((tmp_path / "again.json").read_text())
     from benchmarks.suites.zeroshot import read_curve
 
@@ -147,3 +148,27 @@ def test_zeroshot_planner_only_and_argument_errors(tmp_path, capsys):
     with pytest.raises(ParameterError, match="--budget"):
         main(["--env", "Zones", "--sampler", "reach_avoid", "--budget", "0", "--planner-only",
               "--json", str(tmp_path / "x.json")])
+
+
+def test_task_lidar_pools_the_lidar_by_the_reach_and_avoid_sets():
+    import gymnasium
+
+    from benchmarks.suites.zeroshot import task_lidar
+    from ltl_envs.tasks import make_task_encoder
+
+    env = task_lidar(gymnasium.make("ltl_envs/Zones-v0", task="!yellow U (blue && (!magenta U green))",
+                                    task_obs="reach_avoid"))
+    obs, _ = env.reset(seed=1)
+    assert env.observation_space.contains(obs) and obs["task_lidar"].shape == (4, 16)
+    u = env.unwrapped
+    props = list(u.propositions)
+    lid = obs["lidar"]
+    enc = make_task_encoder("reach_avoid", u.buchi, props, max_true=1)
+    seq = enc.sequence(u.buchi.initial)
+    for k in range(2):  # by hand: ray-wise minimum over the step's named propositions
+        for j, names in enumerate((seq[k].reach, seq[k].avoid)):
+            want = np.min([lid[props.index(p)] for p in names], axis=0) if names else np.ones(16)
+            np.testing.assert_array_equal(obs["task_lidar"][2 * k + j], want)
+    assert seq[0].reach == {"blue"} and seq[0].avoid == {"yellow"}
+    with pytest.raises(ParameterError, match="reach_avoid"):
+        task_lidar(gymnasium.make("ltl_envs/Zones-v0", task_obs="tokens"))

@@ -120,8 +120,10 @@ def test_free_space_routes_from_the_start_enter_no_other_zone():
             assert member.current[0] == j
 
 
-def _lidar_brute_force(ws, props, x, y, n_rays, max_range, step=1e-3):
-    """March along each ray in tiny steps (an independent reference): the first point inside a disk of p."""
+def _lidar_brute_force(ws, props, x, y, n_rays, max_range, step=1e-3, robot_radius=0.0):
+    """March along each ray in tiny steps (an independent reference): the first point where a robot
+    disk of ``robot_radius`` lies wholly inside a disk of p (the footprint rule's entry: depth
+    min(r, R/2), R/2 the disk's half inradius; the bare disk for ``robot_radius=0``)."""
     out = np.ones((len(props), n_rays))
     ts = np.arange(0.0, max_range + step, step)
     for k in range(n_rays):
@@ -132,26 +134,58 @@ def _lidar_brute_force(ws, props, x, y, n_rays, max_range, step=1e-3):
             for z in ws.regions:
                 if p in z.props:
                     (cx, cy), rr = z.shape.center, z.shape.radius
+                    rr -= min(robot_radius, rr / 2)
                     hit |= (px - cx) ** 2 + (py - cy) ** 2 <= rr * rr
             if hit.any():
                 out[i, k] = ts[np.argmax(hit)] / max_range
     return out
 
 
-def test_lidar_against_ray_marching():
-    env = gymnasium.make(ZONES, lidar={"n_rays": 24, "max_range": 2.5})
+@pytest.mark.parametrize("labels", ["footprint", "center"])
+def test_lidar_against_ray_marching(labels):
+    env = gymnasium.make(ZONES, lidar={"n_rays": 24, "max_range": 2.5}, labels=labels)
     for seed in (0, 3):
         obs, _ = env.reset(seed=seed)
         u = env.unwrapped
         x, y = obs["state"][:2].astype(float)
-        ref = _lidar_brute_force(u.scenario.workspace, u.propositions, x, y, 24, 2.5)
+        r = u.scenario.robots[0].radius if labels == "footprint" else 0.0
+        ref = _lidar_brute_force(u.scenario.workspace, u.propositions, x, y, 24, 2.5, robot_radius=r)
         assert obs["lidar"].shape == (4, 24)
         np.testing.assert_allclose(obs["lidar"], ref, atol=2e-3)
         assert (obs["lidar"] < 1).any() and (obs["lidar"] == 1).any()
-    # inside a zone its colour reads 0 on every ray
+    # at a zone's centre its colour reads 0 on every ray
     z = u.scenario.workspace.regions[0]
     inside = u.lidar.observe(*z.shape.center)
     assert (inside[u.propositions.index(next(iter(z.props)))] == 0).all()
+
+
+def test_lidar_reads_zero_where_the_label_turns_on():
+    """Walking straight at a zone, the zone's colour reads 0 on the ray ahead from the first step
+    at which the membership labels the robot in it, and not before (footprint rule)."""
+    from ltl_envs.world.membership import RegionMembership
+
+    env = gymnasium.make(ZONES, lidar={"n_rays": 16, "max_range": 3.0})
+    env.reset(seed=5)
+    u = env.unwrapped
+    ws, radius = u.scenario.workspace, u.scenario.robots[0].radius
+    z = ws.regions[0]
+    (cx, cy), rr = z.shape.center, z.shape.radius
+    row = u.propositions.index(next(iter(z.props)))
+    for k in range(16):  # approach along ray k's opposite direction, so ray k points at the centre
+        a = 2 * math.pi * k / 16
+        start = np.array([cx, cy]) - (rr + 0.3) * np.array([math.cos(a), math.sin(a)])
+        member = RegionMembership(ws, [radius])
+        member.reset([start])
+        for t in np.linspace(0.0, rr + 0.3, 400):
+            p = start + t * np.array([math.cos(a), math.sin(a)])
+            inside = member.update([p])[0] == 0
+            reading = u.lidar.observe(*p)[row, k]
+            if inside:
+                assert reading < 2e-3, (k, t)
+                break
+            assert reading > 0, (k, t)
+        else:
+            raise AssertionError(f"ray {k}: never entered")
 
 
 def test_unicycle_lidar_turns_with_the_heading():
