@@ -29,6 +29,17 @@ optimal policies of the γ-discounted task unchanged; the value form needs γ < 
 :class:`ltl_envs.envs.shaping.PotentialShaping`. Single-robot scenarios without an action model
 (the product is over the region graph); the task must be feasible.
 
+Nondeterministic automata: Φ takes the minimum over the tracked set S_t, which is optimistic. For
+an ω-task whose automaton is nondeterministic, a state at s* (or next to it) can stay in S_t after
+the accepting visit, so Φ keeps its maximum there and pulls the robot back instead of on to the
+next goal: on ``team_grid_v0`` before translation was deterministic by default, robot r1's
+``G F c1_3 & G F c2_0`` (a 3-state NBA) lost ≈ 3 m of Φ on the way from c1_3 to c2_0, and a
+shared PPO policy trained on it kept r1 near c1_3 (0 accepting visits in 5 evaluation episodes
+after 3·10⁵ agent-steps; earlier 2·10⁶-step runs stalled at 2 of 3 agents). Over a deterministic automaton S_t is
+one state and Φ is the cost to the *next* visit. The default translator returns a deterministic
+automaton whenever it finds one with no more states (:func:`ltl_envs.logic.translate`,
+``deterministic=True``); check ``env.unwrapped.buchi.is_deterministic`` for other tasks.
+
 :class:`TeamProductShaping` (issue 20) is the same potential for a team env, per agent: the
 product of the agent's dependency cluster (the relaxed team product of thesis Def. 4.5, so an
 infeasible task costs α per violation instead of having no plan), with the team shaping

@@ -19,8 +19,12 @@ the median of ``--repeat`` runs of about ``--env-steps`` env-steps each (at leas
 Then PPO end-to-end (``--ppo-id``, default the first id): SB3 PPO over DummyVecEnv of 2 envs against
 SB3 PPO over :class:`~ltl_envs.envs.vector.SB3VecEnv` of 64 envs
 (:func:`benchmarks.learning.make_vector_env`: the batched env when registered, else sync), same
-hyperparameters apart from n_envs (``MultiInputPolicy``, n_steps 128, batch 256, 10 epochs, lr 3e-4,
-torch 1 thread), 2 PPO iterations each; env-steps/s of ``model.learn``'s wall time. Prints the
+hyperparameters apart from n_envs (``MultiInputPolicy``, n_steps 128, 10 epochs, lr 3e-4, torch 1
+thread), 2 PPO iterations each; env-steps/s of ``model.learn``'s wall time. With n_envs the rollout
+grows, so one of two things is held fixed, each a row (:data:`PPO_RECIPES`): ``minibatch`` (batch
+256 on both sides: the same gradient work per sample, so PPO's update caps the gain) and
+``rollout`` (4 minibatches per rollout, CleanRL's ``num_minibatches=4``: the minibatch grows with
+the rollout, as vectorised PPO is usually run; batch 64 for 2 envs, 2,048 for 64). Prints the
 tables; ``--csv``, ``--json`` (the rows) and ``<out>/vector.png`` (steps/s against N, log-log, one
 line per method; the ``bench`` extra), each written atomically. Asserts nothing.
 """
@@ -43,7 +47,7 @@ from benchmarks.learning import check_ids, env_id, make_env, make_vector_env, re
 from ltl_envs.envs.vector import EpisodeTaskObject
 from ltl_envs.errors import ParameterError
 
-__all__ = ["main", "METHODS", "single_rate", "vector_rate", "pymunk_rate"]
+__all__ = ["main", "METHODS", "PPO_RECIPES", "ppo_batch_size", "single_rate", "vector_rate", "pymunk_rate"]
 
 DEFAULT_IDS = ["OfficeDeliver", "Surveillance", "PickDrop", "Grid"]
 DEFAULT_N = [1, 16, 256, 1024, 4096]
@@ -51,7 +55,18 @@ DEFAULT_N = [1, 16, 256, 1024, 4096]
 METHODS = ("single", "sync", "async", "batched", "pymunk")
 #: the PPO comparison: n_envs of each side, and the hyperparameters they share
 PPO_ENVS = (2, 64)
-PPO_KW = {"n_steps": 128, "batch_size": 256, "n_epochs": 10, "learning_rate": 3e-4}
+PPO_KW = {"n_steps": 128, "n_epochs": 10, "learning_rate": 3e-4}
+#: what is held fixed as n_envs grows: the minibatch (256 samples) or the minibatches per rollout (4)
+PPO_RECIPES = ("minibatch", "rollout")
+
+
+def ppo_batch_size(recipe: str, n_envs: int) -> int:
+    """The PPO minibatch of ``recipe`` (:data:`PPO_RECIPES`) at ``n_envs`` envs."""
+    if recipe == "minibatch":
+        return 256
+    if recipe == "rollout":
+        return PPO_KW["n_steps"] * n_envs // 4
+    raise ParameterError(f"PPO recipe must be one of {PPO_RECIPES}, got {recipe!r}")
 
 
 def _median_rate(run, steps: int, repeat: int) -> float:
@@ -129,7 +144,7 @@ def pymunk_rate(n: int, env_steps: int, repeat: int, seed: int, dt: float = 0.1)
     return _median_rate(run, calls * n, repeat)
 
 
-def _ppo_rate(name: str, n_envs: int, vector: bool, seed: int) -> tuple[float, str]:
+def _ppo_rate(name: str, n_envs: int, vector: bool, seed: int, recipe: str = "minibatch") -> tuple[float, str]:
     """Env-steps/s of 2 PPO iterations (``model.learn`` wall time), and what it ran on."""
     import torch
     from stable_baselines3 import PPO
@@ -144,7 +159,8 @@ def _ppo_rate(name: str, n_envs: int, vector: bool, seed: int) -> tuple[float, s
         venv.seed(seed)
     else:
         venv, how = make_vec_env(lambda: make_env(name, "raw"), n_envs=n_envs, seed=seed), f"DummyVecEnv({n_envs})"
-    model = PPO("MultiInputPolicy", venv, seed=seed, device="cpu", verbose=0, **PPO_KW)
+    model = PPO("MultiInputPolicy", venv, seed=seed, device="cpu", verbose=0,
+                batch_size=ppo_batch_size(recipe, n_envs), **PPO_KW)
     steps = 2 * PPO_KW["n_steps"] * n_envs
     t0 = time.perf_counter()
     model.learn(total_timesteps=steps)
@@ -270,14 +286,18 @@ def main(argv: list[str] | None = None) -> int:
     if not args.no_ppo:
         name = args.ppo_id or args.ids[0]
         print(f"\nPPO end-to-end on {env_id(name)}: MultiInputPolicy, {PPO_KW}, 2 iterations, torch 1 thread", flush=True)
-        ppo = Table(["on", "env-steps", "env-steps/s", "x DummyVecEnv"], widths=[34, 11, 13, 15])
+        ppo = Table(["recipe", "on", "batch", "env-steps", "env-steps/s", "x DummyVecEnv"],
+                    widths=[10, 34, 6, 11, 13, 15])
         ppo.print_header()
-        base = None
-        for n_envs, vector in ((PPO_ENVS[0], False), (PPO_ENVS[1], True)):
-            rate, how = _ppo_rate(name, n_envs, vector, args.seed)
-            base = base or rate
-            ppo_rows.append({"id": name, "on": how, "n_envs": n_envs, "ppo_steps_per_s": rate})
-            ppo.add([how, 2 * PPO_KW["n_steps"] * n_envs, rate, rate / base])
+        for recipe in PPO_RECIPES:
+            base = None
+            for n_envs, vector in ((PPO_ENVS[0], False), (PPO_ENVS[1], True)):
+                rate, how = _ppo_rate(name, n_envs, vector, args.seed, recipe)
+                base = base or rate
+                batch = ppo_batch_size(recipe, n_envs)
+                ppo_rows.append({"id": name, "recipe": recipe, "on": how, "n_envs": n_envs, "batch_size": batch,
+                                 "ppo_steps_per_s": rate, "x_dummy": rate / base})
+                ppo.add([recipe, how, batch, 2 * PPO_KW["n_steps"] * n_envs, rate, rate / base])
     table.write_csv(args.csv)
     if args.json is not None:
         atomic_write(args.json, json.dumps({"rows": rows, "ppo": ppo_rows}, indent=1) + "\n")
