@@ -26,9 +26,9 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Callable, Iterable, Sequence
 
-from ltl_envs.files import atomic_path, atomic_write, check_outputs  # noqa: F401 - re-exported
+from ltl_envs.files import atomic_path, atomic_write, check_outputs, save_figure  # noqa: F401 - re-exported
 
-__all__ = ["header", "Table", "median_time", "add_common_args", "commit", "CHECKOUT", "atomic_path",
+__all__ = ["header", "Table", "median_time", "add_common_args", "commit", "CHECKOUT", "atomic_path", "save_figure",
            "atomic_write", "check_outputs", "safe_stem", "stems"]
 
 #: the folder holding ``ltl_envs``, ``planners`` and ``benchmarks`` (a subprocess's ``PYTHONPATH``)

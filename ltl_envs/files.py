@@ -13,11 +13,11 @@ import contextlib
 import os
 import tempfile
 from pathlib import Path
-from typing import Iterable, Iterator, Mapping
+from typing import Any, Iterable, Iterator, Mapping
 
 from ltl_envs.errors import ParameterError
 
-__all__ = ["check_outputs", "atomic_path", "atomic_write"]
+__all__ = ["check_outputs", "atomic_path", "atomic_write", "save_figure"]
 
 
 def _identity(path: Path) -> tuple:
@@ -113,4 +113,13 @@ def atomic_write(path: "str | Path", data: "str | bytes", *, encoding: str = "ut
             tmp.write_bytes(data)
         else:
             tmp.write_text(data, encoding=encoding)
+    return Path(path)
+
+
+def save_figure(fig: Any, path: "str | Path", *, dpi: int = 110, tight: bool = False) -> Path:
+    """Write the matplotlib figure ``fig`` to ``path`` as a PNG through :func:`atomic_path` (a
+    half-written picture never replaces the old one); ``tight`` crops to the drawn content
+    (``bbox_inches="tight"``, e.g. a legend below the axes). The caller closes ``fig``."""
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=dpi, format="png", **({"bbox_inches": "tight"} if tight else {}))
     return Path(path)

@@ -32,7 +32,7 @@ from collections import defaultdict
 from pathlib import Path
 from typing import Iterable, Mapping, Sequence
 
-from benchmarks.harness import atomic_path, check_outputs, stems
+from benchmarks.harness import check_outputs, save_figure, stems
 from benchmarks.report.stats import Summary, config_label, is_rate, mean_ci, natural_key, pareto_front, short_value
 from benchmarks.report.store import Job
 
@@ -71,8 +71,7 @@ def _save(fig, path: Path, protect: Mapping[str, Path]) -> Path:
     try:
         check_outputs(protect, {"figure": path})
         fig.tight_layout()
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=110, format="png")
+        save_figure(fig, path)
     finally:
         _pyplot().close(fig)
     return path

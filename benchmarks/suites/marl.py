@@ -43,7 +43,7 @@ from typing import Any
 
 import numpy as np
 
-from benchmarks.harness import Table, atomic_path, atomic_write, check_outputs, header, stems
+from benchmarks.harness import Table, atomic_path, atomic_write, check_outputs, header, save_figure, stems
 from benchmarks.learning import evaluate_every
 from benchmarks.team_learning import TEAM_METHODS, evaluation_env, model_actions, require_marl, team_vec_env
 from ltl_envs.errors import ParameterError, UnknownNameError, did_you_mean
@@ -186,8 +186,7 @@ def plot_team_curves(rows: list[dict], out: Path) -> list[Path]:
         fig.suptitle(f"{env}: shared-parameter PPO vs the team planner (evaluation on the unshaped env)")
         fig.tight_layout()
         path = out / f"marl_{names[env]}.png"
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=110, format="png")
+        save_figure(fig, path)
         plt.close(fig)
         paths.append(path)
     return paths

@@ -69,7 +69,7 @@ from typing import Any, Callable
 import gymnasium
 
 import ltl_envs  # noqa: F401  (registers the ids)
-from benchmarks.harness import Table, add_common_args, atomic_path, header
+from benchmarks.harness import Table, add_common_args, atomic_path, header, save_figure
 from ltl_envs.envs.monitor import Monitor
 from ltl_envs.logic import parse, translate
 from ltl_envs.multiagent import parallel_env
@@ -445,8 +445,7 @@ def plot_costs(run: CaseRun, path: Path) -> Path:
         if sum(r.kind == kind for r in run.agents.values()) <= 10:
             ax.legend(fontsize=7, ncol=2)
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110, format="png")
+    save_figure(fig, path)
     plt.close(fig)
     return path
 

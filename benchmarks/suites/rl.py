@@ -57,7 +57,7 @@ import ltl_envs  # noqa: F401  (registers the ids)
 from benchmarks.episodes import run_episode
 from benchmarks.learning import (METHODS, VECTORIZATION, check_ids, env_id, evaluation_env,  # noqa: F401 - re-exported
                                  evaluate_every, make_env, make_vector_env, require_sb3)
-from benchmarks.harness import Table, atomic_path, check_outputs, header, stems
+from benchmarks.harness import Table, atomic_path, check_outputs, header, save_figure, stems
 from ltl_envs.errors import MissingDependencyError, ParameterError
 from planners.agents import PlannerAgent
 
@@ -270,8 +270,7 @@ def plot_curves(rows: list, planner: dict[str, list], out: Path) -> list[Path]:
         fig.suptitle(f"{name}: PPO vs the planner (evaluation on the unshaped env)")
         fig.tight_layout()
         path = out / f"rl_{names_of[name]}.png"
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=110, format="png")
+        save_figure(fig, path)
         plt.close(fig)
         paths.append(path)
     return paths

@@ -42,7 +42,7 @@ from typing import Any
 import numpy as np
 
 from benchmarks.episodes import episode_seeds, run_episode
-from benchmarks.harness import atomic_path, check_outputs, header
+from benchmarks.harness import atomic_path, check_outputs, header, save_figure
 from benchmarks.learning import env_id, make_env, require_sb3
 from ltl_envs.errors import ParameterError
 
@@ -314,8 +314,7 @@ def _write(args, rows: list[dict], curves: dict) -> None:
         ax.set_ylim(0, 1)
         ax.legend()
         ax.set_title(f"PPO on {args.sampler} ({args.env})")
-        with atomic_path(args.out / "zeroshot_curves.png") as tmp:
-            fig.savefig(tmp, format="png", dpi=100, bbox_inches="tight")
+        save_figure(fig, args.out / "zeroshot_curves.png", dpi=100, tight=True)
         plt.close(fig)
     formulas = list(dict.fromkeys((r["file"], r["formula"]) for r in rows))
     if formulas:
@@ -331,8 +330,7 @@ def _write(args, rows: list[dict], curves: dict) -> None:
         ax.set_xlabel("success rate (mean over seeds)")
         ax.set_xlim(0, 1)
         ax.legend()
-        with atomic_path(args.out / "zeroshot_success.png") as tmp:
-            fig.savefig(tmp, format="png", dpi=100, bbox_inches="tight")
+        save_figure(fig, args.out / "zeroshot_success.png", dpi=100, tight=True)
         plt.close(fig)
 
 

@@ -15,7 +15,7 @@ from typing import Sequence
 import numpy as np
 
 from ltl_envs.errors import MissingDependencyError
-from ltl_envs.files import atomic_path
+from ltl_envs.files import save_figure
 from ltl_envs.world.geometry import Circle, Polygon, Rect
 from ltl_envs.world.render import region_colors
 from ltl_envs.world.workspace import Workspace
@@ -180,8 +180,7 @@ def plot_trajectory(
         ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=min(4, len(handles)),
                   fontsize=8, frameon=False)
     fig.tight_layout()
-    with atomic_path(path) as tmp:  # a half-written PNG never replaces the old one
-        fig.savefig(tmp, dpi=100, format="png")
+    save_figure(fig, path, dpi=100)
 
 
 #: matplotlib's tab20 colours (a team of more than 10 robots)
@@ -274,5 +273,4 @@ def plot_team_trajectories(
     ax.legend(handles=handles, loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=ncol,
               fontsize=7 if len(handles) > 8 else 8, frameon=False)
     fig.tight_layout()
-    with atomic_path(path) as tmp:  # the legend below the axes included
-        fig.savefig(tmp, dpi=100, bbox_inches="tight", format="png")
+    save_figure(fig, path, dpi=100, tight=True)  # the legend below the axes included
