@@ -1,12 +1,19 @@
-"""Finite transition systems (thesis Def. 2.3): networkx graphs at the API, CSR arrays inside.
+"""Finite transition systems (thesis Def. 2.3): CSR arrays inside, networkx graphs accepted at the API.
 
-An FTS is a ``networkx.DiGraph`` whose nodes carry ``label`` (an iterable of proposition
-names; missing = no proposition) and whose edges carry ``weight`` (the cost ``W(π_i, π_j) >= 0``
-of the move; self-loops are "stay put"). The initial nodes come from the ``initial=`` argument
-or ``G.graph["initial"]``. :func:`compile_fts` turns it into :class:`CompiledFTS`, the integer
-CSR form every planner kernel uses; :func:`grid_fts` and :func:`fts_from_json` make graphs.
-:func:`as_label` reads a node's label as every planner does (also the online belief's,
-:mod:`planners.online`), :func:`as_hashable` a node id read from JSON.
+Every planner kernel works on :class:`CompiledFTS`, the integer CSR form (int32 successor
+indices, float64 weights, labels as bitmasks or frozensets). Two ways lead there:
+
+- :func:`fts_from_arrays` builds it directly from edge arrays (no networkx: the path for big
+  FTSs); :func:`grid_csr` is the Table 2.1 grid built that way;
+- :func:`compile_fts` compiles a ``networkx.DiGraph`` whose nodes carry ``label`` (an iterable
+  of proposition names; missing = no proposition) and whose edges carry ``weight`` (the cost
+  ``W(π_i, π_j) >= 0`` of the move; self-loops are "stay put"), with the initial nodes from
+  ``initial=`` or ``G.graph["initial"]``; :func:`grid_fts` and :func:`fts_from_json` make such
+  graphs, :func:`to_networkx` turns a CompiledFTS back into one (export).
+
+The two give identical compiled FTSs for the same graph. :func:`as_label` reads a node's label
+as every planner does (also the online belief's, :mod:`planners.online`), :func:`as_hashable` a
+node id read from JSON, :func:`used_props` the propositions an FTS's labels use.
 """
 
 from __future__ import annotations
@@ -14,16 +21,18 @@ from __future__ import annotations
 import json
 import math
 import numbers
+from collections.abc import Mapping as _MappingABC, Sequence as _SequenceABC
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Hashable, Iterable, Mapping, Sequence
+from typing import Any, Hashable, Iterable, Iterator, Mapping, Sequence
 
 import networkx as nx
 import numpy as np
 
 from ltl_envs.errors import ParameterError, ScenarioError
 
-__all__ = ["CompiledFTS", "compile_fts", "edge_weight", "label_masks", "grid_fts", "label_cells", "fts_from_json", "as_label",
+__all__ = ["CompiledFTS", "compile_fts", "fts_from_arrays", "grid_csr", "GridNodes", "MaskLabels", "to_networkx",
+           "used_props", "edge_weight", "label_masks", "grid_fts", "label_cells", "fts_from_json", "as_label",
            "as_hashable"]
 
 
@@ -33,17 +42,19 @@ class CompiledFTS:
 
     Attributes
     ----------
-    nodes : list
-        FTS node ids; node ``k`` of the arrays is ``nodes[k]``.
-    index : dict
-        ``node -> k``.
-    indptr, indices : numpy.ndarray of int64
+    nodes : sequence
+        FTS node ids; node ``k`` of the arrays is ``nodes[k]`` (a list, or a lazy sequence such
+        as ``range`` or :class:`GridNodes` for FTSs built from arrays).
+    index : mapping
+        ``node -> k`` (a dict, or the lazy inverse of the lazy ``nodes``).
+    indptr : numpy.ndarray of int64
+    indices : numpy.ndarray of int32 (int64 beyond 2**31 nodes)
         CSR adjacency: the successors of ``k`` are ``indices[indptr[k]:indptr[k+1]]``
-        (self-loops included, sorted by index).
+        (self-loops included, sorted by index, no repeats).
     weights : numpy.ndarray of float64
         ``W`` of each CSR edge.
-    labels : list of frozenset of str
-        ``L(π_k)``.
+    labels : sequence of frozenset of str
+        ``L(π_k)``: a list, or :class:`MaskLabels` (bitmasks over a tuple of propositions).
     initial : numpy.ndarray of int64
         Indices of the initial nodes.
     """
@@ -198,7 +209,293 @@ def compile_fts(fts: nx.DiGraph, initial: Any = None) -> CompiledFTS:
     indptr = np.zeros(n + 1, dtype=np.int64)
     np.cumsum(np.bincount(src, minlength=n), out=indptr[1:])
     init = np.asarray(sorted({index[x] for x in _initial_nodes(fts, initial)}), dtype=np.int64)
-    return CompiledFTS(nodes, index, indptr, dst, w, labels, init)
+    return CompiledFTS(nodes, index, indptr, dst.astype(_index_dtype(n)), w, labels, init)
+
+
+def _index_dtype(n: int):
+    """int32 node indices where they fit (half the memory of int64 in every CSR array)."""
+    return np.int32 if n < 2**31 - 1 else np.int64
+
+
+# ---- lazy node ids and labels of FTSs built from arrays ----------------------------------------------
+class GridNodes(_SequenceABC):
+    """The nodes ``(i, j)`` of an ``n x m`` grid in row-major order, computed, not stored.
+
+    >>> g = GridNodes(2, 3); len(g), g[4], g[-1], list(g)[:2]
+    (6, (1, 1), (1, 2), [(0, 0), (0, 1)])
+    """
+
+    __slots__ = ("n", "m")
+
+    def __init__(self, n: int, m: int) -> None:
+        self.n, self.m = int(n), int(m)
+
+    def __len__(self) -> int:
+        return self.n * self.m
+
+    def __getitem__(self, k):
+        if isinstance(k, slice):
+            return [self[x] for x in range(*k.indices(len(self)))]
+        k = int(k)
+        if k < 0:
+            k += len(self)
+        if not 0 <= k < len(self):
+            raise IndexError(f"grid node index {k} out of range 0..{len(self) - 1}")
+        return divmod(k, self.m)
+
+    def __iter__(self) -> Iterator[tuple[int, int]]:
+        return ((i, j) for i in range(self.n) for j in range(self.m))
+
+    def __contains__(self, x: object) -> bool:
+        return _grid_key(x, self.n, self.m) is not None
+
+    def __repr__(self) -> str:
+        return f"GridNodes({self.n}, {self.m})"
+
+
+def _grid_key(x: object, n: int, m: int) -> int | None:
+    if isinstance(x, tuple) and len(x) == 2 and all(isinstance(v, numbers.Integral) and not isinstance(v, bool)
+                                                    for v in x):
+        i, j = int(x[0]), int(x[1])
+        if 0 <= i < n and 0 <= j < m:
+            return i * m + j
+    return None
+
+
+class _SeqIndex(_MappingABC):
+    """``node -> k`` of a lazy node sequence (``range`` or :class:`GridNodes`), computed, not stored."""
+
+    __slots__ = ("nodes",)
+
+    def __init__(self, nodes) -> None:
+        self.nodes = nodes
+
+    def _key(self, x) -> int | None:
+        if isinstance(self.nodes, GridNodes):
+            return _grid_key(x, self.nodes.n, self.nodes.m)
+        if isinstance(x, numbers.Integral) and not isinstance(x, bool) and int(x) in self.nodes:
+            return self.nodes.index(int(x))
+        return None
+
+    def __getitem__(self, x) -> int:
+        k = self._key(x)
+        if k is None:
+            raise KeyError(x)
+        return k
+
+    def __contains__(self, x: object) -> bool:
+        try:
+            return self._key(x) is not None
+        except TypeError:
+            return False
+
+    def __iter__(self):
+        return iter(self.nodes)
+
+    def __len__(self) -> int:
+        return len(self.nodes)
+
+
+class MaskLabels(_SequenceABC):
+    """FTS labels as one bitmask per node over ``props`` (bit ``b`` = ``props[b]``): ``labels[k]``
+    is the frozenset of node ``k``'s propositions, made on access (one frozenset per distinct mask).
+
+    >>> lab = MaskLabels(("a", "b"), np.array([0, 2, 3]))
+    >>> len(lab), sorted(lab[1]), sorted(lab[2]), lab[0]
+    (3, ['b'], ['a', 'b'], frozenset())
+    """
+
+    __slots__ = ("props", "masks", "_sets")
+
+    def __init__(self, props: Sequence[str], masks: np.ndarray) -> None:
+        self.props = tuple(props)
+        self.masks = np.asarray(masks, dtype=np.int64)
+        self._sets: dict[int, frozenset] = {}
+
+    def __len__(self) -> int:
+        return int(self.masks.shape[0])
+
+    def _set(self, m: int) -> frozenset:
+        out = self._sets.get(m)
+        if out is None:
+            out = self._sets[m] = frozenset(p for b, p in enumerate(self.props) if m >> b & 1)
+        return out
+
+    def __getitem__(self, k):
+        if isinstance(k, slice):
+            return [self._set(int(m)) for m in self.masks[k]]
+        return self._set(int(self.masks[k]))
+
+    def __iter__(self):
+        return (self._set(m) for m in self.masks.tolist())
+
+    def __repr__(self) -> str:
+        return f"MaskLabels(props={self.props}, nodes={len(self)})"
+
+
+def used_props(cfts: CompiledFTS) -> set[str]:
+    """The propositions that some label of ``cfts`` holds (without a frozenset per node for :class:`MaskLabels`)."""
+    lab = cfts.labels
+    if isinstance(lab, MaskLabels):
+        bits = int(np.bitwise_or.reduce(lab.masks)) if lab.masks.size else 0
+        return {p for b, p in enumerate(lab.props) if bits >> b & 1}
+    return set().union(*lab) if len(lab) else set()
+
+
+# ---- the CSR-native constructor ------------------------------------------------------------------------
+def _mask_labels(labels: Any, n: int, index: Mapping) -> MaskLabels:
+    """``labels`` (None, MaskLabels, a mapping node -> props, or one entry per node) as bitmasks."""
+    if isinstance(labels, MaskLabels):
+        if len(labels) != n:
+            raise ParameterError(f"MaskLabels has {len(labels)} masks for {n} nodes")
+        return labels
+    props: dict[str, int] = {}
+    masks = np.zeros(n, dtype=np.int64)
+    if labels is None:
+        return MaskLabels((), masks)
+    if isinstance(labels, Mapping):
+        items = []
+        for node, value in labels.items():
+            if node not in index:
+                raise ParameterError(f"cannot label {node!r}: it is not a node of the FTS")
+            items.append((index[node], as_label(value, node)))
+    else:
+        if len(labels) != n:
+            raise ParameterError(f"labels has {len(labels)} entries for {n} nodes; give one per node or a mapping")
+        items = [(k, as_label(v, k)) for k, v in enumerate(labels)]
+    for k, lab in items:
+        m = 0
+        for p in sorted(lab):
+            b = props.setdefault(p, len(props))
+            if b > 62:
+                raise ParameterError(f"{len(props)} propositions do not fit a 64-bit label mask")
+            m |= 1 << b
+        masks[k] |= m
+    return MaskLabels(tuple(props), masks)
+
+
+def fts_from_arrays(src: Sequence[int] | np.ndarray, dst: Sequence[int] | np.ndarray,
+                    weights: Sequence[float] | np.ndarray, *, initial: Any, nodes: Sequence | None = None,
+                    n_nodes: int | None = None, labels: Any = None) -> CompiledFTS:
+    """An FTS (thesis Def. 2.3) built directly as CSR arrays, without a graph.
+
+    Parameters
+    ----------
+    src, dst : array of int, shape (n_edges,)
+        Edge ``e`` goes from node index ``src[e]`` to ``dst[e]`` (self-loops are "stay put");
+        any order, no repeated pair.
+    weights : array of float, shape (n_edges,)
+        ``W >= 0``, finite.
+    initial : node or iterable of nodes
+        Initial node ids (ids of ``nodes``).
+    nodes : sequence, optional
+        Node ids (a list, ``range``, :class:`GridNodes`, ...); default ``range(n_nodes)``.
+    n_nodes : int, optional
+        Number of nodes when ``nodes`` is not given (default ``max(src, dst) + 1``).
+    labels : optional
+        None (no propositions), a mapping ``node id -> iterable of str`` (unlisted nodes get the
+        empty label), one iterable per node, or a :class:`MaskLabels`.
+
+    Returns
+    -------
+    CompiledFTS
+        Equal array for array to :func:`compile_fts` of the same graph (edges sorted by
+        ``(src, dst)``, int32 indices).
+
+    Raises
+    ------
+    ParameterError
+        Arrays of different lengths, an index out of range, a repeated edge, a negative, NaN or
+        infinite weight, an unknown initial node; the message names it.
+
+    Examples
+    --------
+    >>> c = fts_from_arrays([1, 0], [0, 1], [2.0, 1.0], nodes=["a", "b"], labels={"b": {"goal"}}, initial="a")
+    >>> c.indices.tolist(), c.weights.tolist(), c.labels[1], c.index["b"]
+    ([1, 0], [1.0, 2.0], frozenset({'goal'}), 1)
+    """
+    src = np.asarray(src).reshape(-1)
+    dst = np.asarray(dst).reshape(-1)
+    w = np.asarray(weights, dtype=np.float64).reshape(-1)
+    if not (src.shape == dst.shape == w.shape):
+        raise ParameterError(f"src, dst and weights differ in length: {src.shape[0]}, {dst.shape[0]}, {w.shape[0]}")
+    for name, a in (("src", src), ("dst", dst)):
+        if a.size and not np.issubdtype(a.dtype, np.integer):
+            raise ParameterError(f"{name} must hold integer node indices, got dtype {a.dtype}")
+    if nodes is None:
+        if n_nodes is None:
+            n_nodes = int(max(src.max(), dst.max())) + 1 if src.size else 0
+        nodes = range(int(n_nodes))
+    n = len(nodes)
+    index: Mapping = _SeqIndex(nodes) if isinstance(nodes, (range, GridNodes)) else {u: k for k, u in enumerate(nodes)}
+    if len(index) != n:
+        raise ParameterError(f"nodes holds {n - len(index)} repeated ids")
+    for name, a in (("src", src), ("dst", dst)):
+        if a.size and (int(a.min()) < 0 or int(a.max()) >= n):
+            bad = int(a[(a < 0) | (a >= n)][0])
+            raise ParameterError(f"{name} holds node index {bad}, outside 0..{n - 1}")
+    bad = ~((w >= 0) & np.isfinite(w))
+    if bad.any():
+        e = int(np.flatnonzero(bad)[0])
+        raise ParameterError(f"FTS edge {nodes[int(src[e])]!r} -> {nodes[int(dst[e])]!r} has weight {w[e]!r}; "
+                             f"weights must be finite and >= 0")
+    itype = _index_dtype(n)
+    key = src.astype(np.int64) * max(n, 1) + dst
+    if key.size > 1 and not bool(np.all(key[1:] > key[:-1])):
+        order = np.argsort(key, kind="stable")
+        key = key[order]
+        rep = np.flatnonzero(key[1:] == key[:-1])
+        if rep.size:
+            u, v = divmod(int(key[rep[0]]), max(n, 1))
+            raise ParameterError(f"FTS edge {nodes[u]!r} -> {nodes[v]!r} is given twice; an FTS has one "
+                                 f"edge per pair (keep the least weight)")
+        src, dst, w = src[order], dst[order], w[order]
+    del key
+    indptr = np.zeros(n + 1, dtype=np.int64)
+    np.cumsum(np.bincount(src, minlength=n), out=indptr[1:])
+    lab = _mask_labels(labels, n, index)
+    items = _initial_items(initial, index)
+    init = np.asarray(sorted({index[x] for x in items}), dtype=np.int64)
+    return CompiledFTS(nodes, index, indptr, dst.astype(itype, copy=False), w, lab, init)
+
+
+def _initial_items(initial: Any, index: Mapping) -> list:
+    if initial is None:
+        raise ParameterError("the FTS has no initial node: pass initial=...")
+    try:
+        single = initial in index
+    except TypeError:
+        single = False
+    items = [initial] if single else list(initial) if isinstance(initial, Iterable) and not isinstance(initial, str) \
+        else [initial]
+    if not items:
+        raise ParameterError("the FTS has no initial node: the initial set is empty")
+    out = []
+    for x in items:
+        y = tuple(x) if isinstance(x, list) else x
+        try:
+            ok = y in index
+        except TypeError:
+            ok = False
+        if not ok:
+            raise ParameterError(f"initial node {x!r} is not a node of the FTS "
+                                 f"(nodes look like {next(iter(index), None)!r})")
+        out.append(y)
+    return out
+
+
+def to_networkx(cfts: CompiledFTS) -> nx.DiGraph:
+    """The FTS as a ``networkx.DiGraph`` (export; ``compile_fts`` of it gives ``cfts`` back):
+    node ``label`` frozensets, edge ``weight`` floats, ``graph["initial"]`` the initial nodes."""
+    g = nx.DiGraph()
+    g.add_nodes_from((u, {"label": lab}) for u, lab in zip(cfts.nodes, cfts.labels))
+    src = np.repeat(np.arange(cfts.n_nodes), np.diff(cfts.indptr)).tolist()
+    nodes = cfts.nodes
+    g.add_edges_from((nodes[i], nodes[j], {"weight": w})
+                     for i, j, w in zip(src, cfts.indices.tolist(), cfts.weights.tolist()))
+    init = [nodes[int(i)] for i in cfts.initial]
+    g.graph["initial"] = init[0] if len(init) == 1 else init
+    return g
 
 
 def label_masks(cfts: CompiledFTS, ap: Sequence[str]) -> np.ndarray:
@@ -215,6 +512,15 @@ def label_masks(cfts: CompiledFTS, ap: Sequence[str]) -> np.ndarray:
     bit = {p: 1 << i for i, p in enumerate(ap)}
     if len(bit) > 62:
         raise ParameterError(f"{len(bit)} propositions do not fit a 64-bit label mask")
+    if isinstance(cfts.labels, MaskLabels):  # remap the bits, one vectorised pass per proposition
+        lab = cfts.labels
+        if lab.props == tuple(ap)[:len(lab.props)]:
+            return lab.masks
+        out = np.zeros(len(lab), dtype=np.int64)
+        for b, p in enumerate(lab.props):
+            if p in bit:
+                out |= ((lab.masks >> b) & 1) << (bit[p].bit_length() - 1)
+        return out
     cache: dict[frozenset, int] = {}
     out = np.empty(len(cfts.labels), dtype=np.int64)
     for k, lab in enumerate(cfts.labels):
@@ -278,6 +584,59 @@ def grid_fts(n: int, m: int | None = None, *, seed: int = 0, weights: str = "uni
             ws = rng.random(len(nodes)) if weights == "uniform" else np.ones(len(nodes))
         g.add_edges_from((u, u, {"weight": float(x)}) for u, x in zip(nodes, ws))
     return g
+
+
+def grid_csr(n: int, m: int | None = None, *, seed: int = 0, weights: str = "uniform", self_loops: bool = True,
+             self_loop_weight: float | None = None, labels: Mapping[Hashable, Iterable[str]] | None = None,
+             initial: Any = (0, 0)) -> CompiledFTS:
+    """The grid of :func:`grid_fts` built directly as CSR arrays (no graph; O(n·m) numpy work).
+
+    Same parameters and the same seeded weights as :func:`grid_fts`; ``labels`` maps cells to
+    propositions (as :func:`label_cells`) and ``initial`` is the initial cell(s). Equal array for
+    array to ``compile_fts(label_cells(grid_fts(n, m, ...), labels), initial=initial)``, with
+    lazy node ids (:class:`GridNodes`) and bitmask labels (:class:`MaskLabels`).
+
+    >>> c = grid_csr(3, seed=1, labels={(2, 2): {"goal"}})
+    >>> c.n_nodes, c.n_edges, c.nodes[5], c.labels[8]
+    (9, 33, (1, 2), frozenset({'goal'}))
+    """
+    m = n if m is None else m
+    if n < 1 or m < 1:
+        raise ParameterError(f"a grid needs at least one row and column, got {n} x {m}")
+    if weights not in ("uniform", "unit"):
+        raise ParameterError(f"weights must be 'uniform' or 'unit', got {weights!r}")
+    n, m = int(n), int(m)
+    rng = np.random.default_rng(seed)
+    n_v, n_h, nn = (n - 1) * m, n * (m - 1), n * m
+    w = rng.random(n_v + n_h) if weights == "uniform" else np.ones(n_v + n_h)
+    wv = w[:n_v].reshape(n - 1, m)  # (i, j) -> (i + 1, j), drawn first, as grid_fts's pair list
+    wh = w[n_v:].reshape(n, m - 1)  # (i, j) -> (i, j + 1)
+    if self_loops:
+        if self_loop_weight is not None:
+            ws = np.full(nn, float(self_loop_weight))
+        else:
+            ws = rng.random(nn) if weights == "uniform" else np.ones(nn)
+    # the five possible successors of each cell in increasing index order: up, left, self, right, down
+    itype = _index_dtype(nn)
+    dst = np.full((n, m, 5), -1, dtype=itype)
+    wt = np.zeros((n, m, 5), dtype=np.float64)
+    k = np.arange(nn, dtype=itype).reshape(n, m)
+    dst[1:, :, 0], wt[1:, :, 0] = k[:-1], wv
+    dst[:, 1:, 1], wt[:, 1:, 1] = k[:, :-1], wh
+    if self_loops:
+        dst[:, :, 2], wt[:, :, 2] = k, ws.reshape(n, m)
+    dst[:, :-1, 3], wt[:, :-1, 3] = k[:, 1:], wh
+    dst[:-1, :, 4], wt[:-1, :, 4] = k[1:], wv
+    del k, w, wv, wh
+    keep = dst >= 0
+    indptr = np.zeros(nn + 1, dtype=np.int64)
+    np.cumsum(keep.reshape(nn, 5).sum(axis=1), out=indptr[1:])
+    indices, wts = dst[keep], wt[keep]
+    del dst, wt, keep
+    nodes = GridNodes(n, m)
+    index = _SeqIndex(nodes)
+    init = np.asarray(sorted({index[x] for x in _initial_items(initial, index)}), dtype=np.int64)
+    return CompiledFTS(nodes, index, indptr, indices, wts, _mask_labels(labels, nn, index), init)
 
 
 def label_cells(fts: nx.DiGraph, labels: Mapping[Hashable, Iterable[str]]) -> nx.DiGraph:

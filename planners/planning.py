@@ -28,7 +28,7 @@ from ltl_envs.errors import InfeasibleTaskError, ParameterError
 from ltl_envs.scenarios.schema import TaskSpec
 
 from .validation import check_alpha, check_gamma, check_method, check_translator
-from .fts import CompiledFTS
+from .fts import CompiledFTS, used_props
 from .hardsoft import plan_hard_soft
 from .plans import (Plan, TaskLike, as_compiled, assemble_plan, cost_scale, scale_value, scale_weights, to_buchi,
                     unscale_plan)
@@ -140,7 +140,7 @@ def plan(fts: nx.DiGraph | CompiledFTS, task: TaskLike | TaskSpec | None = None,
     t1 = time.perf_counter()
     buchi = to_buchi(task, **budgets)
     t_translate = time.perf_counter() - t1
-    used = set().union(*cfts.labels) if cfts.labels else set()
+    used = used_props(cfts)
     unused = sorted(p for p in buchi.ap if p not in used)
     s = cost_scale(cfts, buchi.n_states, gamma=gamma, alpha=alpha, n_props=len(buchi.ap))
     cfts = scale_weights(cfts, s)

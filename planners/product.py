@@ -289,29 +289,36 @@ class _Expander:
         return dst, w, d
 
 
-def _fill(exp: _Expander, states: np.ndarray, n_total: int):
-    """CSR rows for ``states`` (sorted) over the id space ``0 .. n_total-1``; other rows empty."""
-    deg = np.concatenate([exp.out_degree(states[a:a + _CHUNK_STATES])
-                          for a in range(0, max(states.shape[0], 1), _CHUNK_STATES)]) \
-        if states.shape[0] else np.zeros(0, dtype=np.int64)
-    counts = np.zeros(n_total, dtype=np.int64)
-    counts[states] = deg
+def _fill(exp: _Expander, states: np.ndarray | None, n_total: int):
+    """CSR rows for ``states`` (sorted; None = all ``n_total``) over the id space ``0 .. n_total-1``; other rows empty.
+
+    Lean in memory: the degrees are written straight into ``indptr`` (summed in place), the rows are
+    generated in chunks of about ``_CHUNK_EDGES`` edges, and no array of all states is made for
+    ``states=None``; beyond the output only O(chunk) temporaries live.
+    """
+    n_states = n_total if states is None else int(states.shape[0])
+    take = (lambda a, b: np.arange(a, b, dtype=np.int64)) if states is None else (lambda a, b: states[a:b])
     indptr = np.zeros(n_total + 1, dtype=np.int64)
-    np.cumsum(counts, out=indptr[1:])
+    for a in range(0, n_states, _CHUNK_STATES):
+        st = take(a, min(a + _CHUNK_STATES, n_states))
+        indptr[st + 1] = exp.out_degree(st)
+    np.cumsum(indptr, out=indptr)
     n_e = int(indptr[-1])
     itype = np.int32 if n_total < 2**31 - 1 else np.int64
     indices = np.empty(n_e, dtype=itype)
     weights = np.empty(n_e, dtype=np.float64)
     dist = np.empty(n_e, dtype=np.float64) if exp.has_dist else None
     # chunk boundaries by cumulative edge count, so every chunk's temporaries stay bounded
-    cum = np.cumsum(deg)
     a = 0
-    while a < states.shape[0]:
-        base = cum[a - 1] if a else 0
-        b = int(np.searchsorted(cum, base + _CHUNK_EDGES, side="right"))
-        b = max(b, a + 1)
-        lo, hi = int(indptr[states[a]]), int(indptr[states[b - 1] + 1])
-        dst, w, d = exp.edges(states[a:b])
+    while a < n_states:
+        first = a if states is None else int(states[a])
+        base = int(indptr[first])
+        row_end = int(np.searchsorted(indptr, base + _CHUNK_EDGES, side="right")) - 1  # rows wholly inside
+        b = row_end if states is None else int(np.searchsorted(states, row_end, side="left"))
+        b = min(max(b, a + 1), n_states, a + _CHUNK_STATES)
+        st = take(a, b)
+        lo, hi = base, int(indptr[int(st[-1]) + 1])
+        dst, w, d = exp.edges(st)
         indices[lo:hi] = dst
         weights[lo:hi] = w
         if dist is not None:
@@ -421,14 +428,16 @@ def product_from_distances(cfts: CompiledFTS, n_q: int, q_initial: Sequence[int]
     n_total = n_fts * n_q
     layers = None
     if method == "full":
-        states = np.arange(n_total, dtype=np.int64)
+        states, n_built = None, n_total
     else:
         states, layers = _reachable(exp, initial, n_total)
+        n_built = int(states.shape[0])
     indptr, indices, weights, dist_part = _fill(exp, states, n_total)
+    del states
     acc_q = np.zeros(n_q, dtype=bool)
     acc_q[np.asarray(list(q_accepting), dtype=np.int64)] = True
     accepting = np.tile(acc_q, n_fts)
-    stats = {"states": int(states.shape[0]), "edges": int(indices.shape[0]), "n_fts": n_fts, "n_q": n_q,
+    stats = {"states": n_built, "edges": int(indices.shape[0]), "n_fts": n_fts, "n_q": n_q,
              "automaton_edges": int(q_src.shape[0]), "method": method, "alpha": alpha,
              "seconds": time.perf_counter() - t0}
     if layers is not None:

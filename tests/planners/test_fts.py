@@ -67,7 +67,7 @@ def test_compile_matches_networkx():
     g = label_cells(grid_fts(4, 3, seed=5), {(1, 2): {"a"}})
     c = compile_fts(g, initial=(0, 0))
     assert c.nodes == list(g.nodes) and all(c.index[v] == k for k, v in enumerate(c.nodes))
-    assert c.indptr.dtype == c.indices.dtype == np.int64 and c.weights.dtype == np.float64
+    assert c.indptr.dtype == np.int64 and c.indices.dtype == np.int32 and c.weights.dtype == np.float64  # issue 22: int32 indices
     assert c.indptr[-1] == g.number_of_edges()
     for k, u in enumerate(c.nodes):
         row = slice(c.indptr[k], c.indptr[k + 1])
