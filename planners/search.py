@@ -33,6 +33,9 @@ from .product import Product, concat_ranges
 __all__ = ["LassoResult", "optimal_lasso"]
 
 _NO_PRED = -9999  # scipy's predecessor sentinel
+#: products with at least this many states compute SCCs only when a candidate has no self-loop
+LAZY_SCC_STATES = 1 << 22
+_LAZY_MAX = 8  # candidates examined by bounded Dijkstras before the SCC route takes over
 
 
 @dataclass
@@ -138,51 +141,114 @@ def optimal_lasso(product: Product, *, gamma: float = 1.0) -> LassoResult:
     if acc.shape[0] == 0:
         raise _infeasible(product, "no accepting product state is reachable")
     t1 = time.perf_counter()
-    # SCCs of the reachable part only matter; scipy labels all states (linear time).
-    n_comp, comp = connected_components(G, directed=True, connection="strong")
-    comp_size = np.bincount(comp, minlength=n_comp)
     indptr, indices = product.indptr, product.indices
-    on_cycle = comp_size[comp[acc]] > 1
-    for k in np.flatnonzero(~on_cycle):
-        s = acc[k]
-        on_cycle[k] = bool(np.any(indices[indptr[s]:indptr[s + 1]] == s))
-    cand = acc[on_cycle]
-    stats["scc_seconds"] = time.perf_counter() - t1
-    stats["candidates"] = int(cand.shape[0])
-    if cand.shape[0] == 0:
-        raise _infeasible(product, "no reachable accepting product state lies on a cycle")
-    cand = cand[np.argsort(d_pre[cand], kind="stable")]
-
     best = math.inf
     best_s = -1
     best_cycle: list[int] = []
     best_cyc_cost = math.inf
     examined = 0
-    sub_cache: dict[int, tuple] = {}
-    for s in cand.tolist():
-        pre = float(d_pre[s])
-        if pre >= best:
-            break
-        examined += 1
-        limit = (best - pre) / gamma if math.isfinite(best) else np.inf
-        c = int(comp[s])
-        if comp_size[c] == 1:  # a self-loop is the only cycle
-            row = slice(int(indptr[s]), int(indptr[s + 1]))
-            hits = indices[row] == s
-            cyc_cost = float(np.min(product.weights[row][hits]))
-            cycle = [s, s]
-        else:
-            cyc_cost, cycle = _cheapest_cycle(product, G, comp, c, int(comp_size[c]), s, limit, sub_cache)
-            stats["dijkstra_calls"] += 1
-        if cycle and pre + gamma * cyc_cost < best:
-            best = pre + gamma * cyc_cost
-            best_s, best_cycle, best_cyc_cost = s, cycle, cyc_cost
+    acc = acc[np.argsort(d_pre[acc], kind="stable")]
+    if product.n_states >= LAZY_SCC_STATES:
+        # big products: candidates with a self-loop need no SCCs (their cycle costs at most the
+        # self-loop's weight, so one Dijkstra bounded by it finds any cheaper one); the SCCs are
+        # computed only if the scan reaches a candidate without one
+        counts = indptr[acc + 1] - indptr[acc]
+        pos = concat_ranges(indptr[acc], counts)
+        owner = np.repeat(np.arange(acc.shape[0]), counts)
+        loop = np.flatnonzero(indices[pos] == acc[owner])
+        w_self = np.full(acc.shape[0], np.inf)
+        np.minimum.at(w_self, owner[loop], product.weights[pos[loop]])
+        del counts, pos, owner, loop
+        looped = np.flatnonzero(np.isfinite(w_self))  # positions in acc, by increasing prefix cost
+        k = 0
+        while k < looped.shape[0] and examined < _LAZY_MAX:
+            s = int(acc[looped[k]])
+            pre = float(d_pre[s])
+            if pre >= best:
+                break
+            examined += 1
+            ws = float(w_self[looped[k]])
+            k += 1
+            limit = min(ws, (best - pre) / gamma if math.isfinite(best) else math.inf)
+            cyc_cost, cycle = ws, [s, s]
+            if limit > 0:
+                c2, cyc2 = _cycle_within(product, G, s, limit)
+                stats["dijkstra_calls"] += 1
+                if c2 < cyc_cost:
+                    cyc_cost, cycle = c2, cyc2
+            if pre + gamma * cyc_cost < best:
+                best = pre + gamma * cyc_cost
+                best_s, best_cycle, best_cyc_cost = s, cycle, cyc_cost
+        rest = np.ones(acc.shape[0], dtype=bool)
+        rest[looped[:k]] = False  # examined exactly
+        acc = acc[rest & (d_pre[acc] < best)]
+        stats["lazy_scc"] = True
+    done = acc.shape[0] == 0 or float(d_pre[acc[0]]) >= best
+    stats["candidates"] = examined
+    if not done:
+        # SCCs of the reachable part only matter; scipy labels all states (linear time).
+        n_comp, comp = connected_components(G, directed=True, connection="strong")
+        comp_size = np.bincount(comp, minlength=n_comp)
+        on_cycle = comp_size[comp[acc]] > 1
+        for k in np.flatnonzero(~on_cycle):
+            s = acc[k]
+            on_cycle[k] = bool(np.any(indices[indptr[s]:indptr[s + 1]] == s))
+        cand = acc[on_cycle]
+        stats["candidates"] += int(cand.shape[0])
+        if cand.shape[0] == 0 and best_s < 0:
+            raise _infeasible(product, "no reachable accepting product state lies on a cycle")
+        sub_cache: dict[int, tuple] = {}
+        for s in cand.tolist():
+            pre = float(d_pre[s])
+            if pre >= best:
+                break
+            examined += 1
+            limit = (best - pre) / gamma if math.isfinite(best) else np.inf
+            c = int(comp[s])
+            if comp_size[c] == 1:  # a self-loop is the only cycle
+                row = slice(int(indptr[s]), int(indptr[s + 1]))
+                hits = indices[row] == s
+                cyc_cost = float(np.min(product.weights[row][hits]))
+                cycle = [s, s]
+            else:
+                cyc_cost, cycle = _cheapest_cycle(product, G, comp, c, int(comp_size[c]), s, limit, sub_cache)
+                stats["dijkstra_calls"] += 1
+            if cycle and pre + gamma * cyc_cost < best:
+                best = pre + gamma * cyc_cost
+                best_s, best_cycle, best_cyc_cost = s, cycle, cyc_cost
+    stats["scc_seconds"] = time.perf_counter() - t1
     stats["examined"] = examined
     stats["seconds"] = time.perf_counter() - t0
     if best_s < 0:  # pragma: no cover - every candidate lies on a cycle
         raise _infeasible(product, "no reachable accepting product state lies on a cycle")
     return LassoResult(_path(pred, best_s), best_cycle, float(d_pre[best_s]), best_cyc_cost, best, gamma,
                        best_s, stats)
+
+
+def _cycle_within(product: Product, G, s: int, limit: float) -> tuple[float, list[int]]:
+    """Cheapest cycle through ``s`` of cost ``< limit`` other than its self-loop, or ``(inf, [])``.
+
+    One Dijkstra out of ``s`` bounded by ``limit``; the in-edges ``p -> s`` are looked up in the
+    rows of the states it reached only (O(what the bound lets it explore) beyond the O(V) output).
+    """
+    d, pred = dijkstra(G, directed=True, indices=s, limit=limit, return_predecessors=True)
+    reached = np.flatnonzero(np.isfinite(d))
+    starts = product.indptr[reached]
+    counts = product.indptr[reached + 1] - starts
+    pos = concat_ranges(starts, counts)
+    hit = np.flatnonzero(product.indices[pos] == s)
+    rows = np.repeat(reached, counts)[hit]
+    keep = rows != s  # the self-loop is the caller's
+    if not keep.any():
+        return math.inf, []
+    rows, pos = rows[keep], pos[hit][keep]
+    tot = d[rows] + product.weights[pos]
+    k = int(np.argmin(tot))
+    if not tot[k] < limit:
+        return math.inf, []
+    path = _path(pred, int(rows[k]))
+    path.append(s)
+    return float(tot[k]), path
 
 
 def _cheapest_cycle(product: Product, G, comp: np.ndarray, c: int, size: int, s: int, limit: float,
