@@ -173,7 +173,8 @@ def _plan_parser():
     return p
 
 
-def _parse_initial(text: str, fts: nx.DiGraph) -> Any:
+def _parse_initial(text: str, fts: Any) -> Any:
+    """The ``--initial`` text as node id(s); ``fts`` is a container of the node ids (a graph or an index)."""
     try:
         initial = json.loads(text)
     except json.JSONDecodeError:
@@ -227,11 +228,13 @@ def plan_command(argv: Sequence[str]) -> int:
                 note = (f"the task is infeasible on this workspace: the least-violating plan "
                         f"(relaxed product, alpha = {_AGENT_ALPHA:g}, as PlannerAgent)")
     else:
-        from .fts import fts_from_json
+        from .fts import compiled_fts_from_json
         from .planning import plan
 
-        fts = fts_from_json(fts_path)
-        initial = None if ns.initial is None else _parse_initial(ns.initial, fts)
+        # CSR arrays straight from the file (no networkx graph); --initial is resolved against its node ids
+        fts = compiled_fts_from_json(fts_path, initial=None if ns.initial is None else
+                                     (lambda nodes: _parse_initial(ns.initial, nodes)))
+        initial = None
         if not (ns.hard or ns.soft or task):
             raise ParameterError("no task: give FORMULA, --task or --hard/--soft")
         p = plan(fts, task, gamma=gamma, initial=initial, method=ns.method, alpha=alpha,

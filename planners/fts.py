@@ -32,7 +32,7 @@ import numpy as np
 from ltl_envs.errors import ParameterError, ScenarioError
 
 __all__ = ["CompiledFTS", "compile_fts", "fts_from_arrays", "grid_csr", "GridNodes", "MaskLabels", "to_networkx",
-           "used_props", "edge_weight", "label_masks", "grid_fts", "label_cells", "fts_from_json", "as_label",
+           "used_props", "edge_weight", "label_masks", "grid_fts", "label_cells", "fts_from_json", "compiled_fts_from_json", "as_label",
            "as_hashable"]
 
 
@@ -657,17 +657,8 @@ def as_hashable(x: Any) -> Any:
     return tuple(as_hashable(y) for y in x) if isinstance(x, list) else x
 
 
-def fts_from_json(path: str | Path) -> nx.DiGraph:
-    """Read an FTS from networkx node-link JSON (``nx.node_link_data``).
-
-    Node ids written as JSON lists become tuples (``[0, 1]`` -> ``(0, 1)``); ``label`` lists
-    become frozensets; ``graph.initial`` is kept (converted the same way).
-
-    Raises
-    ------
-    ScenarioError
-        The file is missing, is not JSON, or is not node-link data; the message names the file.
-    """
+def _read_node_link(path: str | Path) -> tuple[dict, str]:
+    """The node-link dict of ``path`` and its edge key (``links`` or ``edges``); ScenarioError otherwise."""
     path = Path(path)
     try:
         data = json.loads(path.read_text())
@@ -683,6 +674,22 @@ def fts_from_json(path: str | Path) -> nx.DiGraph:
     edge_key = "links" if "links" in data else "edges" if "edges" in data else None
     if edge_key is None:
         raise ScenarioError("node-link JSON without 'links' (or 'edges')", path=str(path), field="links")
+    return data, edge_key
+
+
+def fts_from_json(path: str | Path) -> nx.DiGraph:
+    """Read an FTS from networkx node-link JSON (``nx.node_link_data``).
+
+    Node ids written as JSON lists become tuples (``[0, 1]`` -> ``(0, 1)``); ``label`` lists
+    become frozensets; ``graph.initial`` is kept (converted the same way).
+
+    Raises
+    ------
+    ScenarioError
+        The file is missing, is not JSON, or is not node-link data; the message names the file.
+    """
+    data, edge_key = _read_node_link(path)
+    path = Path(path)
     try:
         for k, nd in enumerate(data["nodes"]):
             nd["id"] = as_hashable(nd["id"])
@@ -703,3 +710,85 @@ def fts_from_json(path: str | Path) -> nx.DiGraph:
         g.graph["initial"] = as_hashable(init) if not (isinstance(init, list) and all(
             isinstance(x, list) for x in init)) else [as_hashable(x) for x in init]
     return g
+
+
+def compiled_fts_from_json(path: str | Path, initial: Any = None) -> CompiledFTS:
+    """Read a node-link JSON FTS straight into CSR arrays (no networkx graph; for ``plan --fts``).
+
+    ``initial`` is the initial node(s), default ``graph.initial`` of the file, or a function of
+    the mapping ``node id -> index`` returning them (how ``plan --initial`` tells a JSON list that
+    is one tuple node from a list of nodes).
+
+    The same file format, conversions and errors as :func:`fts_from_json`, and the same result as
+    ``compile_fts(fts_from_json(path), initial=initial)``: nodes in file order (then endpoints
+    only the links name), a repeated link updates the edge's attributes, ``directed: false``
+    data gets both directions, ``graph.initial`` is the default initial node(s).
+
+    Raises
+    ------
+    ScenarioError
+        As :func:`fts_from_json`.
+    ParameterError
+        As :func:`compile_fts` (a missing or bad weight, a malformed label, a bad initial node).
+    """
+    data, edge_key = _read_node_link(path)
+    path = Path(path)
+    if data.get("multigraph", False):
+        raise ScenarioError("parallel edges (a multigraph) are not an FTS: keep one edge per pair, "
+                            "with the least weight", path=str(path), field="multigraph")
+    directed = data.get("directed", True)
+    index: dict = {}
+    nodes: list = []
+    labels: dict = {}
+    edges: dict = {}
+    try:
+        for nd in data["nodes"]:
+            u = as_hashable(nd["id"])
+            if u not in index:
+                index[u] = len(nodes)
+                nodes.append(u)
+            if "label" in nd:
+                labels[u] = as_label(nd["label"], u)
+        for e in data[edge_key]:
+            u, v = as_hashable(e["source"]), as_hashable(e["target"])
+            for x in (u, v):
+                if x not in index:
+                    index[x] = len(nodes)
+                    nodes.append(x)
+            key = (v, u) if not directed and (v, u) in edges else (u, v)  # an undirected edge is one pair
+            edges.setdefault(key, {}).update({str(k): x for k, x in e.items() if k not in ("source", "target")})
+    except (KeyError, TypeError, ValueError) as exc:
+        raise ScenarioError(f"malformed node-link data: {exc}", path=str(path), field=edge_key) from None
+    if not directed:  # as Graph.to_directed(): both directions, the same attributes
+        edges.update({(v, u): d for (u, v), d in list(edges.items()) if u != v})
+    n = len(nodes)
+    src = np.empty(len(edges), dtype=np.int64)
+    dst = np.empty_like(src)
+    w = np.empty(len(edges), dtype=np.float64)
+    for k, ((u, v), d) in enumerate(edges.items()):
+        src[k], dst[k], w[k] = index[u], index[v], edge_weight(u, v, d.get("weight"))
+    if callable(initial):
+        initial = initial(index)
+    if initial is None:
+        graph = data.get("graph") or {}
+        initial = graph.get("initial") if isinstance(graph, dict) else None
+        if initial is None:
+            raise ParameterError("the FTS has no initial node: pass initial=... or set fts.graph['initial']")
+        if isinstance(initial, list) and all(isinstance(x, list) for x in initial):
+            initial = [as_hashable(x) for x in initial]
+        else:
+            initial = as_hashable(initial)
+    lab = [labels.get(u, frozenset()) for u in nodes]
+    out = fts_from_arrays(src, dst, w, nodes=nodes, labels=None, initial=_initial_of(initial, index))
+    out.labels = lab
+    return out
+
+
+def _initial_of(initial: Any, index: Mapping) -> Any:
+    """``initial`` as :func:`compile_fts` reads it: one node if it is a node, else an iterable of nodes."""
+    try:
+        if initial in index:
+            return [initial]
+    except TypeError:
+        pass
+    return initial

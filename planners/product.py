@@ -35,6 +35,7 @@ __all__ = ["Product", "product_from_distances", "guard_distances", "guard_table"
 
 _CHUNK_EDGES = 1 << 19  # product edges generated per numpy chunk: bounds the temporaries (~40 MB)
 _CHUNK_STATES = 1 << 17
+_GENERIC_FILL = False  # tests set it to compare the node-major full build with the generic one
 
 
 @dataclass(eq=False)
@@ -329,6 +330,100 @@ def _fill(exp: _Expander, states: np.ndarray | None, n_total: int):
     return indptr, indices, weights, dist
 
 
+def _fill_full(exp: _Expander, n_fts: int):
+    """:func:`_fill` for ``method="full"`` when the automaton reads the state being left (Def. 2.9).
+
+    Node-major: the rows of all ``q`` of FTS node ``i`` form one block whose layout depends only on
+    ``i``'s label class ``c`` and out-degree ``d``; one pattern ``(FTS edge offset, automaton edge)``
+    per ``(c, d)`` is laid over every node of that group at once (2-D numpy, no per-edge repeats),
+    and a run of consecutive nodes of one group is written as one slab. The same arrays as
+    :func:`_fill`, in about half the array passes.
+    """
+    n_q = exp.n_q
+    n_c = exp.table.shape[1]
+    cnt_cq = exp.n_enab.reshape(n_c, n_q)
+    f_deg, f_ptr = exp.f_deg, exp.f_indptr
+    n_total = n_fts * n_q
+    indptr = np.zeros(n_total + 1, dtype=np.int64)
+    step = max(1, _CHUNK_STATES // max(n_q, 1))
+    for a in range(0, n_fts, step):
+        b = min(n_fts, a + step)
+        indptr[1 + a * n_q:1 + b * n_q] = (f_deg[a:b, None] * cnt_cq[exp.node_class[a:b]]).reshape(-1)
+    np.cumsum(indptr, out=indptr)
+    n_e = int(indptr[-1])
+    itype = np.int32 if n_total < 2**31 - 1 else np.int64
+    indices = np.empty(n_e, dtype=itype)
+    weights = np.empty(n_e, dtype=np.float64)
+    dist = np.empty(n_e, dtype=np.float64) if exp.has_dist else None
+    d_max = int(f_deg.max()) if n_fts else 0
+    group = exp.node_class * (d_max + 1) + f_deg  # nodes with one block layout
+    patterns: dict[int, tuple] = {}
+
+    def pattern(g: int):
+        out = patterns.get(g)
+        if out is None:
+            c, d = divmod(g, d_max + 1)
+            fe, ee = [], []
+            for q in range(n_q):
+                es = exp.enab_e[exp.enab_ptr[c * n_q + q]:exp.enab_ptr[c * n_q + q + 1]]
+                fe.append(np.repeat(np.arange(d, dtype=np.int64), es.shape[0]))
+                ee.append(np.tile(es, d))
+            fe = np.concatenate(fe) if fe else np.zeros(0, dtype=np.int64)
+            ee = np.concatenate(ee) if ee else np.zeros(0, dtype=np.int64)
+            dd = exp.table[ee, c] if exp.has_dist else None
+            out = patterns[g] = (fe, exp.q_dst[ee], dd)
+        return out
+
+    block = np.diff(indptr[::n_q]) if n_q else np.zeros(n_fts, dtype=np.int64)  # edges per node block
+    cum = np.cumsum(block)
+    a = 0
+    while a < n_fts:
+        base = int(cum[a - 1]) if a else 0
+        b = int(np.searchsorted(cum, base + 4 * _CHUNK_EDGES, side="right"))
+        b = min(max(b, a + 1), n_fts)
+        gk = group[a:b]
+        cuts = np.flatnonzero(gk[1:] != gk[:-1]) + 1
+        runs = np.split(np.arange(a, b), cuts) if cuts.shape[0] * 16 < b - a else None
+        if runs is None:  # many short runs: one scatter per group instead
+            for g in np.unique(gk).tolist():
+                nodes = a + np.flatnonzero(gk == g)
+                _lay(exp, pattern(g), nodes, indptr, n_q, indices, weights, dist, slab=False)
+        else:
+            for nodes in runs:
+                _lay(exp, pattern(int(group[nodes[0]])), nodes, indptr, n_q, indices, weights, dist, slab=True)
+        a = b
+    del block, cum, group
+    if dist is None:
+        dist = np.broadcast_to(np.float64(0.0), (n_e,))
+    return indptr, indices, weights, dist
+
+
+def _lay(exp: _Expander, pat: tuple, nodes: np.ndarray, indptr: np.ndarray, n_q: int, indices: np.ndarray,
+         weights: np.ndarray, dist: np.ndarray | None, *, slab: bool) -> None:
+    """Write the node blocks of ``nodes`` (one layout ``pat``); ``slab``: they are consecutive."""
+    fe, qd, dd = pat
+    if fe.shape[0] == 0:
+        return
+    k2d = exp.f_indptr[nodes][:, None] + fe[None, :]
+    dst = exp.f_indices[k2d] * n_q + qd[None, :]
+    w = exp.f_weights[k2d]
+    if dd is not None and exp.alpha:
+        w = w + exp.alpha * dd[None, :]
+    if slab:
+        lo = int(indptr[int(nodes[0]) * n_q])
+        hi = lo + dst.size
+        indices[lo:hi] = dst.reshape(-1)
+        weights[lo:hi] = w.reshape(-1)
+        if dist is not None:
+            dist[lo:hi] = np.broadcast_to(dd[None, :], dst.shape).reshape(-1)
+    else:
+        pos = indptr[nodes * n_q][:, None] + np.arange(fe.shape[0], dtype=np.int64)[None, :]
+        indices[pos] = dst
+        weights[pos] = w
+        if dist is not None:
+            dist[pos] = dd[None, :]
+
+
 def _reachable(exp: _Expander, initial: np.ndarray, n_total: int) -> tuple[np.ndarray, int]:
     """States reachable from ``initial``, breadth-first with whole frontiers at once (Alg. 4)."""
     seen = np.zeros(n_total, dtype=bool)
@@ -432,7 +527,10 @@ def product_from_distances(cfts: CompiledFTS, n_q: int, q_initial: Sequence[int]
     else:
         states, layers = _reachable(exp, initial, n_total)
         n_built = int(states.shape[0])
-    indptr, indices, weights, dist_part = _fill(exp, states, n_total)
+    if method == "full" and buchi_initial_reads_label and not _GENERIC_FILL:
+        indptr, indices, weights, dist_part = _fill_full(exp, n_fts)
+    else:
+        indptr, indices, weights, dist_part = _fill(exp, states, n_total)
     del states
     acc_q = np.zeros(n_q, dtype=bool)
     acc_q[np.asarray(list(q_accepting), dtype=np.int64)] = True
