@@ -121,22 +121,31 @@ def _print_plan(p: Any, note: str | None = None) -> None:
 
 
 # ---- scenarios ------------------------------------------------------------------------------------------
-def scenario_problem(name_or_path: str, *, task: str | None = None, seed: int = 0, translator: str = "own"):
+def scenario_problem(name_or_path: str, *, task: str | None = None, seed: int = 0, translator: str = "own",
+                     compiled: bool = False):
     """``(fts, initial node, task)`` of a scenario as :class:`~planners.agents.PlannerAgent` sees it
     after ``env.reset(seed=seed)``: the FTS of :func:`planners.scenario_fts.scenario_fts` for the
-    simulated robot's radius, the node of the region the robot stands in, and the env's task."""
+    simulated robot's radius, the node of the region the robot stands in, and the env's task.
+    ``compiled``: the FTS in CSR form instead (:func:`planners.scenario_fts.scenario_compiled_fts`,
+    built without a graph when the scenario has no actions), with that node as its initial one."""
     from ltl_envs.envs.ltl_env import LtlEnv
 
-    from .scenario_fts import env_task, initial_node, scenario_fts, start_region
+    from .fts import compile_fts
+    from .scenario_fts import env_task, initial_node, scenario_compiled_fts, scenario_fts, start_region
 
     env = LtlEnv(scenario=name_or_path, task=task, translator=translator)
     try:
         obs, _ = env.reset(seed=seed)
         scen = env.scenario
-        fts = scenario_fts(scen, float(env.sim.robots[0].radius))
+        radius = float(env.sim.robots[0].radius)
         region = scen.workspace.region_names[start_region(scen.workspace, obs["state"][:2])]
         spec = env_task(env)
-        return fts, initial_node(fts, scen, region), spec if spec.combined else env.buchi
+        spec = spec if spec.combined else env.buchi
+        if compiled and not tuple(getattr(scen, "actions", ()) or ()):
+            return scenario_compiled_fts(scen, radius, region), region, spec
+        fts = scenario_fts(scen, radius)
+        initial = initial_node(fts, scen, region)
+        return (compile_fts(fts, initial=initial) if compiled else fts), initial, spec
     finally:
         env.close()
 
@@ -211,9 +220,10 @@ def plan_command(argv: Sequence[str]) -> int:
     alpha = None if ns.alpha is None else check_alpha(ns.alpha)
     note = None
     if ns.scenario is not None:
-        fts, initial, scen_task = scenario_problem(ns.scenario, task=task, seed=ns.seed, translator=ns.translator)
+        fts, initial, scen_task = scenario_problem(ns.scenario, task=task, seed=ns.seed, translator=ns.translator,
+                                                   compiled=True)
         if ns.initial is not None:
-            initial = _parse_initial(ns.initial, fts)
+            initial = _parse_initial(ns.initial, fts.index)
         if ns.hard or ns.soft or alpha is not None:
             from .planning import plan
 

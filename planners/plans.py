@@ -116,7 +116,7 @@ def _as_list(cfts: CompiledFTS, initial: Any) -> list:
             return [initial]
     except TypeError:
         pass
-    items = list(initial)
+    items = [initial] if isinstance(initial, str) or not isinstance(initial, Iterable) else list(initial)
     for x in items:
         if x not in cfts.index:
             raise ParameterError(f"initial node {x!r} is not a node of the FTS")

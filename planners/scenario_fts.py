@@ -6,6 +6,8 @@ One place builds it, for :class:`planners.agents.PlannerAgent` and for ``ltl-env
 - :func:`scenario_fts`: the region graph of the workspace for the robot's radius
   (``Workspace.region_graph``, Def. 2.3), composed with the scenario's action model
   (:func:`planners.actions.compose`, Sec. 3.4) when the scenario has actions;
+- :func:`scenario_compiled_fts`: the same FTS in CSR form, built from the workspace's arrays
+  (``Workspace.region_pairs``) without a graph when the scenario has no actions;
 - :func:`start_region`: the region the robot stands in (in free space, the nearest region);
 - :func:`initial_node`: the FTS node of that region (with the initial internal state and no
   action when the FTS is composed);
@@ -25,13 +27,14 @@ import numpy as np
 from ltl_envs.errors import InfeasibleTaskError, UnknownNameError
 from ltl_envs.scenarios.schema import TaskSpec
 
+from .fts import CompiledFTS, compile_fts, fts_from_arrays
 from .plans import Plan, TaskLike
 
 if TYPE_CHECKING:
     from ltl_envs.scenarios.schema import Scenario
     from ltl_envs.world.workspace import Workspace
 
-__all__ = ["scenario_fts", "start_region", "initial_node", "env_task", "plan_or_relax"]
+__all__ = ["scenario_fts", "scenario_compiled_fts", "start_region", "initial_node", "env_task", "plan_or_relax"]
 
 
 def scenario_fts(scenario: Scenario, robot_radius: float) -> nx.DiGraph:
@@ -53,6 +56,27 @@ def scenario_fts(scenario: Scenario, robot_radius: float) -> nx.DiGraph:
         fts = compose(fts, model)
     fts.graph["composed"] = bool(actions)
     return fts
+
+
+def scenario_compiled_fts(scenario: Scenario, robot_radius: float, initial: Hashable) -> CompiledFTS:
+    """:func:`scenario_fts` in CSR form with ``initial`` as its initial node (an :func:`initial_node`).
+
+    Without actions it is built from the workspace's regions and ``region_pairs`` directly (no
+    networkx graph): equal array for array to ``compile_fts(scenario_fts(...), initial=initial)``.
+    A scenario with actions is composed as a graph (:func:`planners.actions.compose`) and compiled.
+    """
+    if tuple(getattr(scenario, "actions", ()) or ()):
+        return compile_fts(scenario_fts(scenario, robot_radius), initial=initial)
+    ws = scenario.workspace
+    pairs = np.asarray(ws.region_pairs(float(robot_radius)), dtype=np.int64).reshape(-1, 2)
+    n = len(ws.regions)
+    w = np.asarray([math.dist(ws.centers[i], ws.centers[j]) for i, j in pairs.tolist()], dtype=np.float64)
+    loops = np.arange(n, dtype=np.int64)
+    src = np.concatenate([pairs[:, 0], pairs[:, 1], loops])
+    dst = np.concatenate([pairs[:, 1], pairs[:, 0], loops])
+    weights = np.concatenate([w, w, np.zeros(n)])
+    names = list(ws.region_names)
+    return fts_from_arrays(src, dst, weights, nodes=names, labels=[r.props for r in ws.regions], initial=initial)
 
 
 def start_region(workspace: Workspace, xy: Sequence[float] | np.ndarray) -> int:
@@ -110,7 +134,7 @@ def env_task(env) -> TaskSpec:
     return spec
 
 
-def plan_or_relax(fts: nx.DiGraph, initial: Hashable, task: TaskLike | TaskSpec, *, gamma: float = 1.0,
+def plan_or_relax(fts: nx.DiGraph | CompiledFTS, initial: Hashable, task: TaskLike | TaskSpec, *, gamma: float = 1.0,
                   alpha: float = 100.0, method: str = "full", translator: str = "own") -> tuple[Plan, bool]:
     """``(plan, relaxed)``: the exact optimum if one exists, else the least-violating plan.
 

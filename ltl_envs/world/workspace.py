@@ -546,6 +546,15 @@ class Workspace:
                     pairs.append((i, j))
         return pairs
 
+    def region_pairs(self, robot_radius: float = 0.0) -> list[tuple[int, int]]:
+        """The adjacent regions ``(i, j)``, ``i < j``, sorted, for a robot of radius ``robot_radius``:
+        the moves of :meth:`region_graph` (one edge each way, weighted by the distance between the
+        centers), for planners that build the FTS as arrays without a graph."""
+        robot_radius = nonnegative_number("region_pairs: robot_radius (m)", robot_radius)
+        if self.partition:
+            return sorted((i, j) for (i, j) in self.openings(robot_radius) if i < j)
+        return sorted(self._free_space_pairs(robot_radius))
+
     def region_graph(self, robot_radius: float = 0.0, self_loop_weight: float = 0.0) -> nx.DiGraph:
         """The region graph (FTS) of the workspace for a robot of radius ``robot_radius`` (Def. 2.3).
 
@@ -562,11 +571,7 @@ class Workspace:
         for r, c in zip(self.regions, self.centers):
             g.add_node(r.name, label=r.props, center=c)
         names = self.region_names
-        if self.partition:
-            pairs = [(i, j) for (i, j) in self.openings(robot_radius) if i < j]
-        else:
-            pairs = self._free_space_pairs(robot_radius)
-        for i, j in sorted(pairs):
+        for i, j in self.region_pairs(robot_radius):
             w = math.dist(self.centers[i], self.centers[j])
             g.add_edge(names[i], names[j], weight=w)
             g.add_edge(names[j], names[i], weight=w)
