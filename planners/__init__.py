@@ -7,7 +7,9 @@ Plan                                       prefix, suffix (repeated forever), co
                                            with the lasso -> Plan assembly and the cost scaling)
 check_gamma, check_alpha, check_method, check_calls   the argument checks every planner shares (:mod:`.validation`)
 compile_fts(G) -> CompiledFTS              networkx FTS -> CSR arrays (:mod:`.fts`, Def. 2.3)
-grid_fts(n), label_cells, fts_from_json    FTS generators and readers (:mod:`.fts`)
+fts_from_arrays(src, dst, w) -> CompiledFTS   the CSR FTS built from edge arrays, no networkx (:mod:`.fts`)
+grid_csr(n), compiled_fts_from_json        a grid / a node-link file straight to CSR arrays (:mod:`.fts`)
+grid_fts(n), label_cells, fts_from_json    FTS graph generators and readers; to_networkx exports (:mod:`.fts`)
 build_product(fts, buchi) -> Product       exact (Def. 2.9) or relaxed (Def. 3.1) product (:mod:`.product`)
 product_from_distances(...)                the generic product kernel, Alg. 1 / 4 (:mod:`.product`)
 guard_distances, edge_dists                Dist of eq. 3.3 per automaton edge and label (:mod:`.product`)
@@ -38,7 +40,8 @@ from __future__ import annotations
 
 import importlib
 
-from .fts import CompiledFTS, compile_fts, fts_from_json, grid_fts, label_cells, label_masks
+from .fts import (CompiledFTS, compile_fts, compiled_fts_from_json, fts_from_arrays, fts_from_json, grid_csr, grid_fts,
+                  label_cells, label_masks, to_networkx)
 from .planning import plan
 from .plans import Plan
 from .product import Product, build_product, guard_distances, product_from_distances
@@ -48,7 +51,8 @@ __all__ = [
     # planning
     "plan", "Plan",
     # FTS
-    "CompiledFTS", "compile_fts", "label_masks", "grid_fts", "label_cells", "fts_from_json",
+    "CompiledFTS", "compile_fts", "fts_from_arrays", "grid_csr", "compiled_fts_from_json", "to_networkx", "label_masks",
+    "grid_fts", "label_cells", "fts_from_json",
     # product and search
     "Product", "build_product", "product_from_distances", "guard_distances", "optimal_lasso", "LassoResult",
     # relaxed, hard/soft, actions, agents (loaded on first use)

@@ -12,6 +12,13 @@ A plan is a lasso of the product: a path from an initial state to an accepting s
    out of ``s`` restricted to ``s``'s SCC and bounded by ``(best - prefix(s)) / γ``; the scan
    stops at the first candidate whose prefix alone is no better than the best lasso so far.
 
+Products of at least :data:`LAZY_SCC_STATES` states first scan the accepting states that have a
+self-loop: such a state lies on a cycle, its cheapest cycle costs at most the self-loop's weight
+``w``, and one Dijkstra bounded by ``min(w, (best - prefix(s)) / γ)`` finds any cheaper one (exact,
+without the SCCs). The SCCs (step 2) are computed only if candidates without a self-loop, or
+more than ``_LAZY_MAX`` self-looped ones, could still beat the best lasso; on the Table 2.1 tasks
+they never are, which saves a linear pass over a 10^8-state product.
+
 Shortest paths run in ``scipy.sparse.csgraph.dijkstra`` over the product's CSR arrays, which
 treats stored zeros of a sparse matrix as zero-cost edges, so zero weights are exact.
 """
@@ -53,7 +60,9 @@ class LassoResult:
     gamma : float
     accepting_state : int
     stats : dict
-        ``reachable_states``, ``candidates``, ``examined``, ``dijkstra_calls``, ``seconds``.
+        ``reachable_states``, ``candidates`` (the candidates scanned: with ``lazy_scc``, the
+        self-looped ones examined plus those the SCC pass found), ``examined``, ``dijkstra_calls``,
+        ``seconds``.
     """
 
     prefix: list
