@@ -317,3 +317,24 @@ def test_planning_a_million_state_product_stays_within_an_rss_bound_per_state():
     assert row["states"] >= 10**6
     # measured 94.7 B/state (arrays 50, scipy's per-vertex Dijkstra state, build temporaries)
     assert row["grown"] / row["states"] <= 125, row
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_csr_and_networkx_pareto_sweeps_are_identical(seed):
+    from planners.relaxed import pareto
+
+    g = random_graph(300 + seed, n_max=6)
+    src, dst, w, nodes, labels = arrays_of(g)
+    c = fts_from_arrays(src, dst, w, nodes=nodes, labels=labels, initial=g.graph["initial"])
+    for formula in ("GF a & GF b & G !c", "F(a & b & c)"):
+        try:
+            ps = pareto(g, formula, [0.25, 1.0, 4.0, 16.0], gamma=1.5)
+        except Exception as exc:
+            with pytest.raises(type(exc)):
+                pareto(c, formula, [0.25, 1.0, 4.0, 16.0], gamma=1.5)
+            continue
+        qs = pareto(c, formula, [0.25, 1.0, 4.0, 16.0], gamma=1.5)
+        assert len(ps) == len(qs)
+        for p, q in zip(ps, qs):
+            assert_same_plan(p, q)
+            assert (p.cost_tau, p.dist_phi, p.alpha) == (q.cost_tau, q.dist_phi, q.alpha)
