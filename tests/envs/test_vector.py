@@ -181,9 +181,8 @@ def test_membership_update_many_is_update():
 
 @pytest.mark.parametrize("kwargs, reason", [
     ({"tracking": "ldba"}, "tracking='ldba'"),
-    ({"task_sampler": "reach_avoid"}, "a task sampler / task observation"),
     ({"observe_belief": True}, "sensing"),
-], ids=["ldba", "sampler", "belief"])
+], ids=["ldba", "belief"])
 def test_fallback_configurations_match_too(kwargs, reason):
     counts = run_both("ltl_envs/Grid-v0", 3, 120, 4, max_episode_steps=40, **kwargs)
     assert counts["episodes"] >= 6
@@ -192,10 +191,11 @@ def test_fallback_configurations_match_too(kwargs, reason):
     envs.close()
 
 
-def test_batched_reset_refuses_a_task_option():
+def test_batched_reset_refuses_unknown_options():
+    """The single env's options (``task``; tests/envs/test_vector_tasks.py) and ``reset_mask``, nothing else."""
     envs = gymnasium.make_vec("ltl_envs/Grid-v0", num_envs=2, vectorization_mode="vector_entry_point")
-    with pytest.raises(ParameterError, match="reset_mask"):
-        envs.reset(seed=0, options={"task": "<> p0"})
+    with pytest.raises(ParameterError, match="unknown key.*'reset_mask'"):
+        envs.reset(seed=0, options={"mask": np.ones(2, dtype=bool)})
     envs.close()
 
 

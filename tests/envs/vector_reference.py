@@ -33,8 +33,12 @@ def _equal(a, b, path: str) -> None:
         assert a.tolist() == b.tolist(), (path, a, b)
 
 
-def run_both(env_id: str, num_envs: int, steps: int, seed: int, *, mode: str = "NextStep", vec_kwargs=None, **kwargs):
-    """Same seeds and actions into both; every step's outputs compared; returns counts of what happened."""
+def run_both(env_id: str, num_envs: int, steps: int, seed: int, *, mode: str = "NextStep", vec_kwargs=None,
+             reset_options=None, batched=None, **kwargs):
+    """Same seeds and actions into both; every step's outputs compared; returns counts of what happened.
+
+    ``reset_options``: given to both first resets (e.g. ``{"task": ...}``); ``batched``: if not None,
+    whether the vector env must run its batched kernel."""
     autoreset = gymnasium.vector.AutoresetMode(mode)
     # EpisodeTaskObject: Gymnasium's SyncVectorEnv cannot batch episode_task's int-or-None fields
     ref = gymnasium.make_vec(env_id, num_envs=num_envs, vectorization_mode="sync", wrappers=[EpisodeTaskObject],
@@ -42,12 +46,15 @@ def run_both(env_id: str, num_envs: int, steps: int, seed: int, *, mode: str = "
     vec = gymnasium.make_vec(env_id, num_envs=num_envs, vectorization_mode="vector_entry_point",
                              autoreset_mode=autoreset, **(vec_kwargs or {}), **kwargs)
     assert vec.metadata["autoreset_mode"] == autoreset
+    if batched is not None:
+        assert vec.unwrapped.batched == batched, vec.unwrapped.fallback_reason
     assert vec.single_observation_space == ref.single_observation_space
     assert vec.single_action_space == ref.single_action_space
-    counts = {"violation": 0, "satisfied": 0, "truncated": 0, "episodes": 0}
+    counts = {"violation": 0, "satisfied": 0, "truncated": 0, "episodes": 0, "tasks": set()}
     try:
-        obs_v, info_v = vec.reset(seed=seed)
-        obs_r, info_r = ref.reset(seed=seed)
+        obs_v, info_v = vec.reset(seed=seed, options=reset_options)
+        obs_r, info_r = ref.reset(seed=seed, options=reset_options)
+        assert set(obs_v) == set(obs_r), (sorted(obs_v), sorted(obs_r))
         _equal(obs_v, obs_r, "reset obs")
         _equal(info_v, info_r, "reset info")
         space = ref.action_space
@@ -60,6 +67,7 @@ def run_both(env_id: str, num_envs: int, steps: int, seed: int, *, mode: str = "
                 _equal(a, b, f"step {t} {name}")
             assert vec.observation_space.contains(out_v[0]), t
             _, _, term, trunc, info = out_v
+            counts["tasks"].update(info["task"].tolist())
             ended = term | trunc
             if mode == "Disabled" and ended.any():
                 vec.reset(options={"reset_mask": ended.copy()})

@@ -7,31 +7,38 @@ envs reset with seeds s, s+1, …, s+N−1, through autoresets (tested against G
 
 The batched kernel (``env.batched`` is True)
 -------------------------------------------
-For a one-robot scenario with a fixed task, no action model, no sensing and subset or breakpoint
-tracking (every built-in id's default, and ``task=``, ``dynamics=``, ``labels=``, ``tracking=``
-"subset"/"breakpoint"/"auto"), one :meth:`LtlVectorEnv.step` is a handful of numpy calls over
-all N worlds, with nothing per env in Python:
+For a one-robot scenario with no action model, no sensing, subset or breakpoint tracking and a
+fixed layout (every built-in id's default but PickDrop's, sensing ids' and Zones', with ``task=``,
+``dynamics=``, ``labels=``, ``tracking=`` "subset"/"breakpoint"/"auto", ``task_sampler=``,
+``sampler_kwargs=``, ``task_obs=``, ``feasible_only=`` and ``reset(options={"task": F})``), one
+:meth:`LtlVectorEnv.step` is a handful of numpy calls over all N worlds, with nothing per env in
+Python:
 
 - physics: :class:`~ltl_envs.world.batch_sim.BatchSimulation` (robots in shared pymunk spaces,
   ``pymunk.batch`` reads and writes, the contact projection in numpy);
 - labels: :meth:`RegionMembership.update_many <ltl_envs.world.membership.RegionMembership.update_many>`,
   the footprint-hysteresis rule in numpy;
-- task: :class:`~ltl_envs.envs.vector.verdicts.VerdictTable`, integer tables (verdict × letter →
-  verdict, and per verdict the reward, termination, ``automaton``/``marks`` rows) filled lazily
-  from the single env's own :class:`~ltl_envs.envs.monitor.Monitor`;
+- task: :class:`~ltl_envs.envs.vector.verdicts.VerdictTable`, integer tables over rows =
+  (task, tracker state) (row × letter → row, and per row the reward, termination,
+  ``automaton``/``marks`` rows and the ``task`` observation) filled lazily from the single env's
+  own :class:`~ltl_envs.envs.monitor.Monitor` and task encoder; each env holds its row, so N envs
+  with N different tasks advance in one fancy index;
 - task score: :class:`~ltl_envs.envs.score.ScoreArrays` (its summary is the single env's rule).
 
-Python runs per env only where an episode starts or ends (a start pose sampled from that env's
-generator by :func:`~ltl_envs.world.start.sample_starts`, as the single env does; the
-``episode_task`` summary).
+Python runs per env only where an episode starts or ends: the episode's task drawn by the single
+env's own :class:`~ltl_envs.envs.task_source.TaskSource` from that env's generator (with
+``feasible_only``'s redraws), then a start pose sampled from the same generator by
+:func:`~ltl_envs.world.start.sample_starts`, in the single env's order; the ``episode_task``
+summary. A task met for the first time gets a slot in the table (its automaton and encoder
+are the single env's, cached by formula text).
 
 The fallback (``env.batched`` is False)
 ---------------------------------------
 Every other configuration (action models such as PickDrop's, ``tracking="ldba"``, sensing
-envs, task samplers, ``observe_belief``, several robots, ``reset(options={"task": ...})``)
-steps N single-env kernels through Gymnasium's own ``SyncVectorEnv``: the same API and results,
-at the single env's speed. :attr:`LtlVectorEnv.batched` and :attr:`LtlVectorEnv.fallback_reason`
-say which path is in use.
+envs and ``observe_belief``, several robots, per-episode ``layouts=``, ``lidar=``) steps N
+single-env kernels through Gymnasium's own ``SyncVectorEnv``: the same API and results, at the
+single env's speed. :attr:`LtlVectorEnv.batched` and :attr:`LtlVectorEnv.fallback_reason` say
+which path is in use.
 
 Conventions
 -----------
@@ -40,17 +47,21 @@ Conventions
   ``reset(options={"reset_mask": mask})``).
 - ``info``: a dict of arrays with ``_key`` masks, as ``SyncVectorEnv`` builds it. The batched
   kernel gives the single env's per-step scalar keys (``violation``, ``satisfied``,
-  ``accepting``, ``accepting_visits``, ``exact``, ``action_failed``, ``task``), not the set-valued
+  ``accepting``, ``accepting_visits``, ``exact``, ``action_failed``, ``task``: the episode's task
+  text), not the set-valued
   ``label`` and ``automaton_states`` (the observation has both). At episode ends, masked:
   ``is_success`` (bool) and ``episode_task``, an object array of the single env's summary dicts
   (None where the episode goes on) on both paths — whole dicts, since Gymnasium's field-by-field
   batching cannot hold their int-or-None fields (:class:`~ltl_envs.envs.vector.EpisodeTaskObject`).
 - ``reset(seed=s)``: env i is seeded s + i (a list gives one seed per env).
+  ``reset(options={"task": F})`` pins F in every env reset (as ``SyncVectorEnv`` passes the options
+  to each), for that episode; the autoresets after it draw again.
 - ``render()`` draws env 0; ``close()`` frees the spaces.
 """
 
 from __future__ import annotations
 
+import copy
 import math
 from typing import Any
 
@@ -59,12 +70,12 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from ltl_envs.envs.ltl_env import LtlEnv
+from ltl_envs.envs.ltl_env import RESET_OPTIONS, LtlEnv
 from ltl_envs.envs.score import ScoreArrays, is_cosafe
-from ltl_envs.envs.validation import check_move
+from ltl_envs.envs.validation import check_move, check_reset_arguments
 from ltl_envs.envs.vector.sync import EpisodeTaskObject
 from ltl_envs.envs.vector.verdicts import VerdictTable
-from ltl_envs.errors import InvalidActionError, ParameterError
+from ltl_envs.errors import InvalidActionError, LtlEnvsError, ParameterError
 
 __all__ = ["LtlVectorEnv", "DEFAULT_SHARD"]
 
@@ -161,8 +172,6 @@ class LtlVectorEnv(VectorEnv):
             return "tracking='ldba'"
         if env._sensing is not None:
             return "sensing"
-        if env.tasks.sampler is not None or env.tasks.space is not None:
-            return "a task sampler / task observation"
         if env.layouts is not None:
             return "per-episode layouts"
         if env.lidar is not None:
@@ -184,13 +193,19 @@ class LtlVectorEnv(VectorEnv):
         n_props = len(k.propositions)
         self._label_rows = np.array([[(x >> i) & 1 for i in range(n_props)] for x in self._col_letters],
                                     dtype=np.int8).reshape(len(self._col_letters), n_props)
-        self._table = VerdictTable(k.monitor, self._col_letters, k.progress.rewards, k.automaton_size)
-        self._cosafe = is_cosafe(k.buchi)
-        self._exact = k.monitor.exact
-        self._task_text = k.tasks.current.text
-        # info keys that are the same every step (the single env's types: bool, or None when undecided)
-        self._constant_info = (np.full(n, self._exact, dtype=bool if isinstance(self._exact, bool) else object),
-                               np.zeros(n, dtype=bool), np.full(n, self._task_text, dtype=object))
+        # the tasks: one slot of the verdict table per task text (its tracker, encoder, score class)
+        first = k.tasks.default
+        self._table = VerdictTable(first.monitor, self._col_letters, k.progress.rewards, k.automaton_size,
+                                   encoder=first.encoder, obs_space=k.tasks.space)
+        self._slots: dict[str, int] = {first.text: 0}
+        self._slot_text = np.array([first.text], dtype=object)
+        self._slot_cosafe = [is_cosafe(first.buchi)]
+        self._slot_exact = np.array([first.monitor.exact], dtype=object)
+        self._exact_decided = first.monitor.exact is not None
+        self._task = np.zeros(n, dtype=np.int64)  # each env's slot
+        self._no_failure = np.zeros(n, dtype=bool)  # info["action_failed"]: no action model here
+        if k.feasible is not None:  # feasible_only: one layout, so one abstraction for every episode
+            k.feasible.use(k.scenario, k._start_nodes())
         self._score = ScoreArrays(n, k.task_score.gamma)
         self._rngs: list[np.random.Generator | None] = [None] * n
         self._region = np.full(n, -1, dtype=np.int64)
@@ -216,11 +231,8 @@ class LtlVectorEnv(VectorEnv):
             seeds = list(seed)
         else:
             raise ParameterError(f"seed must be None, an int or a list of {n} seeds, got {seed!r:.80}")
-        options = dict(options or {})
+        options = check_reset_arguments(None, options, ("reset_mask", *RESET_OPTIONS))
         mask = options.pop("reset_mask", None)
-        if options:
-            raise ParameterError(f"the batched vector env takes only options['reset_mask'], got {sorted(options)} "
-                                 f"(a per-episode task: use a task sampler, which the fallback path steps)")
         if mask is None:
             mask = np.ones(n, dtype=bool)
         elif not (isinstance(mask, np.ndarray) and mask.shape == (n,) and mask.dtype == np.bool_ and mask.any()):
@@ -228,10 +240,20 @@ class LtlVectorEnv(VectorEnv):
                                  f"{mask!r:.80}")
         from gymnasium.utils import seeding
 
+        pinned = options.get("task")
+        if pinned is not None:  # a bad task is refused before anything changes
+            self.kernel.tasks.entry(pinned)
+        before = list(self._rngs)
         for i in np.flatnonzero(mask).tolist():
             if seeds[i] is not None or self._rngs[i] is None:
                 self._rngs[i], _ = seeding.np_random(seeds[i])
-        self._reset_worlds(mask)
+            else:  # the generator goes on; a refused reset (feasible_only, a task too big) restores it
+                self._rngs[i] = copy.deepcopy(self._rngs[i])
+        try:
+            self._reset_worlds(mask, pinned)
+        except LtlEnvsError:
+            self._rngs = before
+            raise
         self._pending &= ~mask
         self._ready = True
         obs = self._obs()
@@ -241,15 +263,23 @@ class LtlVectorEnv(VectorEnv):
                     for key, value in info.items()}
         return obs, info
 
-    def _reset_worlds(self, mask: np.ndarray) -> None:
-        """New episodes in the worlds of ``mask``: start poses from each env's generator, σ_0, S_0."""
+    def _reset_worlds(self, mask: np.ndarray, pinned: Any = None) -> None:
+        """New episodes in the worlds of ``mask``: each env's task and start pose from its generator
+        (the single env's draws, in its order), σ_0, S_0. Nothing changes before every draw is done."""
+        from ltl_envs.envs.feasibility import MAX_DRAWS
+
         k = self.kernel
         sc = k.scenario
         idx = np.flatnonzero(mask)
         poses = np.empty((len(idx), 3))
-        for j, i in enumerate(idx.tolist()):  # per episode start: the single env's own sampler
+        slots = np.empty(len(idx), dtype=np.int64)
+        accept = None if k.feasible is None else k._feasible_task
+        for j, i in enumerate(idx.tolist()):  # per episode start: the single env's own samplers
             rng = self._rngs[i]
-            k.tasks.episode(rng)  # the single env draws its task first (nothing for a fixed task)
+            entry = k.tasks.episode(rng, pinned, accept=accept, max_draws=MAX_DRAWS)  # the task first
+            k.tasks.check_room(entry, k._automaton_states_needed(entry.buchi, entry.monitor), k.automaton_size,
+                               k._n_jump)
+            slots[j] = self._slot(entry)
             robots = sc.robots
             if sc.random_start:
                 from ltl_envs.world.start import sample_starts
@@ -260,11 +290,24 @@ class LtlVectorEnv(VectorEnv):
         self.sim.teleport(mask, poses)
         self._states = self.sim.states()
         pts = poses[:, :2]
+        self._task[idx] = slots
         self._region[idx] = k.membership.reset_many(pts)
-        self._verdict[idx] = self._table.reset(self._region[idx] + 1)
+        self._verdict[idx] = self._table.reset(self._region[idx] + 1, slots)
         self._visits[idx] = 0
         self._elapsed[idx] = 0
         self._score.reset(mask, pts)
+
+    def _slot(self, entry: Any) -> int:
+        """The verdict-table slot of a task (a :class:`~ltl_envs.envs.task_source.TaskEntry`), added
+        the first time the task is drawn."""
+        slot = self._slots.get(entry.text)
+        if slot is None:
+            slot = self._slots[entry.text] = self._table.add(entry.monitor, entry.encoder)
+            self._slot_text = np.append(self._slot_text, np.array([entry.text], dtype=object))
+            self._slot_cosafe.append(is_cosafe(entry.buchi))
+            self._slot_exact = np.append(self._slot_exact, np.array([entry.monitor.exact], dtype=object))
+            self._exact_decided &= entry.monitor.exact is not None
+        return slot
 
     def step(self, actions: Any):
         """One step of every env (module docstring for autoreset and info)."""
@@ -328,8 +371,11 @@ class LtlVectorEnv(VectorEnv):
         st = self._states.copy()
         st[:, 2] = (st[:, 2] + math.pi) % _TWO_PI - math.pi
         v = self._verdict
-        return {"state": st.astype(np.float32), "label": self._label_rows[self._region + 1],
-                "automaton": self._table.auto[v], "marks": self._table.marks[v]}
+        obs = {"state": st.astype(np.float32), "label": self._label_rows[self._region + 1],
+               "automaton": self._table.auto[v], "marks": self._table.marks[v]}
+        if self._table.task_obs is not None:  # the episode's task at S_t: one row per (task, tracker state)
+            obs["task"] = self._table.task_obs[v]
+        return obs
 
     def _info(self, ended: np.ndarray | None = None, only: np.ndarray | None = None) -> dict[str, Any]:
         """The per-step keys of every env (or those of ``only``), and ``episode_task``/``is_success``
@@ -337,17 +383,20 @@ class LtlVectorEnv(VectorEnv):
         n, v, t = self.num_envs, self._verdict, self._table
         every = np.ones(n, dtype=bool) if only is None else only
         info: dict[str, Any] = {}
-        exact, failed, task = self._constant_info
+        exact = self._slot_exact[self._task]  # the single env's types: bool, or None when undecided
+        if self._exact_decided:
+            exact = exact.astype(bool)
         for key, value in (("violation", t.violation[v]), ("satisfied", t.satisfied[v]),
                            ("accepting", t.accepting[v]), ("accepting_visits", self._visits.copy()),
-                           ("exact", exact.copy()), ("action_failed", failed.copy()), ("task", task.copy())):
+                           ("exact", exact), ("action_failed", self._no_failure.copy()),
+                           ("task", self._slot_text[self._task])):
             info[key] = value
             info["_" + key] = every.copy()
         if ended is not None and ended.any():
             summaries = np.full(n, None, dtype=object)
             success = np.zeros(n, dtype=bool)
             for i in np.flatnonzero(ended).tolist():
-                summaries[i] = self._score.summary(i, self._cosafe)
+                summaries[i] = self._score.summary(i, self._slot_cosafe[self._task[i]])
                 success[i] = summaries[i]["is_success"]
             info.update(episode_task=summaries, _episode_task=ended.copy(), is_success=success,
                         _is_success=ended.copy())
