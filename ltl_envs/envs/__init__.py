@@ -19,7 +19,7 @@ test), :mod:`.letters`, :mod:`.validation` (argument and action checks), :mod:`.
 (``render()`` of both envs), :mod:`.sensing`, :mod:`.task_source` (per-episode tasks: the
 sampler, the cache by formula, ``obs["task"]``), :mod:`.layout_source` (per-episode layouts,
 ``layouts=``), :mod:`.feasibility` (``feasible_only=``: an accepting lasso in abstraction × automaton),
-:mod:`.lidar` (``obs["lidar"]``).
+:mod:`.lidar` (``obs["lidar"]``; ``ray_distances``: the rings of N robots at once, the vector env's).
 
 Everything is imported lazily: ``import ltl_envs`` only runs :mod:`.registration` (plain data)
 and :mod:`.rendering` (for the envs' ``metadata``).

@@ -11,6 +11,8 @@ the order of ``propositions``.
 Computed in numpy from the robot's position and the regions' disks (one ray–circle intersection
 per region and ray, all at once): t = b − sqrt(b² − |w|² + R²) with w = c − x, b = u·w for the unit
 ray u. Only disk regions (``Circle`` shapes) are seen: :meth:`use` refuses others.
+:func:`ray_distances` is that computation for N robots each among its own disks; the single env
+(:meth:`RegionLidar.observe`, N = 1) and the vector env call it alike.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ from gymnasium import spaces
 
 from ltl_envs.errors import ParameterError
 
-__all__ = ["RegionLidar", "check_lidar"]
+__all__ = ["RegionLidar", "check_lidar", "ray_distances"]
 
 
 def check_lidar(lidar: Any) -> dict[str, Any] | None:
@@ -52,6 +54,8 @@ class RegionLidar:
         angles = 2 * math.pi * np.arange(self.n_rays) / self.n_rays
         self._angles = angles
         self._dirs = np.stack([np.cos(angles), np.sin(angles)], axis=1)  # (n_rays, 2)
+        #: the unit rays at heading 0, (n_rays, 2)
+        self.directions = self._dirs
         self.space = spaces.Box(0.0, 1.0, (len(self.propositions), self.n_rays), np.float32)
         self._centres = np.zeros((0, 2))
         self._radii = np.zeros(0)
@@ -59,29 +63,50 @@ class RegionLidar:
 
     def use(self, workspace: Any) -> None:
         """Take the disk regions of ``workspace`` (called at construction and per layout)."""
+        self._centres, self._radii, self._rows = self.arrays(workspace)
+
+    def arrays(self, workspace: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(centres (K, 2), radii (K,), rows (n_props, K))`` of ``workspace``'s disk regions, as
+        :meth:`use` takes them (the vector env keeps one set per env: :func:`ray_distances`)."""
         from ltl_envs.world.geometry import Circle
 
         regions = workspace.regions
         bad = [r.name for r in regions if not isinstance(r.shape, Circle)]
         if bad:
             raise ParameterError(f"lidar sees disk regions only; regions {bad[:5]} are not disks")
-        self._centres = np.array([r.shape.center for r in regions], dtype=float).reshape(-1, 2)
-        self._radii = np.array([r.shape.radius for r in regions], dtype=float)
+        centres = np.array([r.shape.center for r in regions], dtype=float).reshape(-1, 2)
+        radii = np.array([r.shape.radius for r in regions], dtype=float)
         # rows[p, k]: region k is labelled with proposition p
-        self._rows = np.array([[p in r.props for r in regions] for p in self.propositions], dtype=bool).reshape(
+        rows = np.array([[p in r.props for r in regions] for p in self.propositions], dtype=bool).reshape(
             len(self.propositions), len(regions))
+        return centres, radii, rows
 
     def observe(self, x: float, y: float, heading: float = 0.0) -> np.ndarray:
         """The ``(len(propositions), n_rays)`` float32 array at (x, y), rays turned by ``heading``."""
-        dirs = self._dirs
-        if heading:
-            c, s = math.cos(heading), math.sin(heading)
-            dirs = dirs @ np.array([[c, s], [-s, c]])
-        w = self._centres - (x, y)                                   # (n_regions, 2)
-        b = w @ dirs.T                                               # (n_regions, n_rays)
-        inside = np.einsum("ij,ij->i", w, w) - self._radii ** 2      # |w|² − R²
-        disc = b * b - inside[:, None]
-        t = np.where((disc >= 0) & (b > 0), b - np.sqrt(np.maximum(disc, 0.0)), np.inf)
-        t = np.where(inside[:, None] <= 0, 0.0, t)
-        per = np.where(self._rows[:, :, None], t[None, :, :], np.inf).min(axis=1, initial=np.inf)
-        return np.minimum(per / self.max_range, 1.0).astype(np.float32)
+        return ray_distances(np.array([[x, y]]), np.array([heading]), self._centres[None], self._radii[None],
+                             self._rows[None], self._dirs, self.max_range)[0]
+
+
+def ray_distances(points: np.ndarray, headings: np.ndarray, centres: np.ndarray, radii: np.ndarray,
+                  rows: np.ndarray, dirs: np.ndarray, max_range: float) -> np.ndarray:
+    """The lidar of N robots, each among its own disks (module docstring): ``(N, n_props, n_rays)`` float32.
+
+    ``points`` (N, 2), ``headings`` (N,) (0 for a single integrator), ``centres`` (N, K, 2),
+    ``radii`` (N, K), ``rows`` (N, n_props, K) (disk k has proposition p), ``dirs`` (n_rays, 2)
+    the unit rays at heading 0. Element-wise arithmetic only (no matrix products), so a robot's
+    ring is the same bits whether it is computed alone (:meth:`RegionLidar.observe`, the single
+    env) or among N (the vector env).
+    """
+    c, s = np.cos(headings)[:, None], np.sin(headings)[:, None]       # (N, 1); heading 0 turns nothing, exactly
+    dx, dy = dirs[:, 0], dirs[:, 1]
+    ux = (dx * c - dy * s)[:, None, :]                                  # (N, 1, n_rays)
+    uy = (dx * s + dy * c)[:, None, :]
+    w = centres - points[:, None, :]                                    # (N, K, 2)
+    wx, wy = w[:, :, 0], w[:, :, 1]
+    b = wx[:, :, None] * ux + wy[:, :, None] * uy                       # (N, K, n_rays)
+    inside = wx * wx + wy * wy - radii * radii                          # |w|² − R²
+    disc = b * b - inside[:, :, None]
+    t = np.where((disc >= 0) & (b > 0), b - np.sqrt(np.maximum(disc, 0.0)), np.inf)
+    t[inside <= 0] = 0.0
+    per = np.where(rows[:, :, :, None], t[:, None, :, :], np.inf).min(axis=2, initial=np.inf)
+    return np.minimum(per / max_range, 1.0).astype(np.float32)

@@ -50,7 +50,8 @@ from ltl_envs.errors import ParameterError
 from ltl_envs.world.geometry import Circle, Rect, segment_distance_many
 from ltl_envs.world.workspace import Workspace
 
-__all__ = ["RegionMembership", "RULES", "region_depth", "region_depth_many", "inradius"]
+__all__ = ["RegionMembership", "LayoutMembership", "RULES", "region_depth", "region_depth_many", "inradius",
+           "footprint_start", "footprint_step"]
 
 #: membership rules (module docstring)
 RULES = ("footprint", "center")
@@ -102,6 +103,116 @@ def inradius(shape) -> float:
     pts = np.column_stack([np.repeat(xs, _SAMPLES), np.tile(ys, _SAMPLES)])
     edge = shape.edge_distance_many(pts)
     return max(0.0, float(np.where(shape.contains_many(pts), edge, -edge).max()))
+
+
+def footprint_start(c: np.ndarray, depth, enter) -> np.ndarray:
+    """The footprint rule's start in regions lying in free space, on arrays (module docstring):
+    the region ``c[j]`` containing robot j's centre if its footprint is wholly inside it, else -1.
+    ``depth(regions, idx)`` / ``enter(regions, idx)``: depth_k and r_k of region ``regions[m]``
+    for robot ``idx[m]``."""
+    out = np.full(len(c), -1, dtype=np.int64)
+    inside = np.flatnonzero(c >= 0)
+    if len(inside):
+        ok = depth(c[inside], inside) >= enter(c[inside], inside)
+        out[inside[ok]] = c[inside[ok]]
+    return out
+
+
+def footprint_step(c: np.ndarray, current: np.ndarray, depth, enter, radius: float, partition: bool) -> np.ndarray:
+    """One step of the footprint rule on arrays (module docstring), for robots of ``radius``: the
+    new regions from ``current`` and the regions ``c`` containing the new centres. ``depth`` and
+    ``enter`` as in :func:`footprint_start`. The one copy of the rule's batched form
+    (:meth:`RegionMembership.update_many`, :class:`LayoutMembership`)."""
+    k = current
+    out = k.copy()
+    cand = np.flatnonzero((c >= 0) & (c != k))
+    entered = np.zeros(len(c), dtype=bool)
+    if len(cand):  # rule 1: the footprint is wholly inside c
+        ok = depth(c[cand], cand) >= enter(c[cand], cand)
+        entered[cand[ok]] = True
+    rest = np.flatnonzero(~entered)
+    leave = np.zeros(len(c), dtype=bool)
+    if len(rest):  # rule 2: wholly outside k (or in free space)
+        free = k[rest] < 0
+        leave[rest[free]] = True
+        held = rest[~free]
+        if len(held):
+            leave[held] = depth(k[held], held) <= -radius
+    out[entered] = c[entered]
+    out[leave] = c[leave] if partition else -1
+    return out
+
+
+class LayoutMembership:
+    """:class:`RegionMembership` of N one-robot worlds, each with its own layout of K disk regions
+    (the vector env's per-episode layouts): the same rule (:func:`footprint_start`,
+    :func:`footprint_step`) and the same arithmetic as :func:`region_depth` and
+    :meth:`Circle.contains <ltl_envs.world.geometry.Circle.contains>`, on (N, K) arrays.
+
+    :meth:`use` takes world i's layout from that layout's own :class:`RegionMembership` (the single
+    env's, so r_k is its rule's).
+
+    >>> from ltl_envs.world import Circle, Region, Workspace
+    >>> ws = Workspace((0, 0, 4, 2), [Region("a", Circle((1, 1), 0.5)), Region("b", Circle((3, 1), 0.5))])
+    >>> m = LayoutMembership(1, 2, 0.2)
+    >>> m.use(0, RegionMembership(ws, [0.2]))
+    >>> cur = m.reset_many(np.array([0]), np.array([[1.0, 1.0]]))
+    >>> [int(m.update_many(np.array([[x, 1.0]]), cur)[0]) for x in (1.25, 1.45, 1.75)]
+    [0, 0, -1]
+    """
+
+    def __init__(self, n: int, k: int, radius: float, rule: str = "footprint", partition: bool = False) -> None:
+        if rule not in RULES:
+            raise ParameterError(f"labels must be one of {RULES}, got {rule!r}")
+        self.rule, self.radius, self.partition = rule, float(radius), bool(partition)
+        self.centres = np.zeros((n, k, 2))
+        self.radii = np.full((n, k), -np.inf)  # no region until use()
+        self.enter = np.zeros((n, k))
+        self._rows = np.arange(n)
+
+    def use(self, i: int, membership: "RegionMembership") -> None:
+        """World ``i``'s layout: the disk regions of ``membership``'s workspace (one robot of this radius)."""
+        shapes = [reg.shape for reg in membership.workspace.regions]
+        if len(shapes) != self.radii.shape[1] or not all(isinstance(sh, Circle) for sh in shapes):
+            raise ParameterError(f"a batched layout has {self.radii.shape[1]} disk regions; this one has "
+                                 f"{len(shapes)} regions of shapes {sorted({type(sh).__name__ for sh in shapes})}")
+        if membership.radii != (self.radius,) or membership.rule != self.rule \
+                or membership.workspace.partition != self.partition:
+            raise ParameterError("a batched layout must keep the robot's radius, the labels rule and partition")
+        self.centres[i] = [sh.center for sh in shapes]
+        self.radii[i] = [sh.radius for sh in shapes]
+        self.enter[i] = membership.enter_radius[0]
+
+    def regions_many(self, points: np.ndarray, idx: np.ndarray | None = None) -> np.ndarray:
+        """The first region of each world (or of worlds ``idx``) containing its robot's centre, or -1."""
+        idx = self._rows if idx is None else idx
+        dx = points[:, 0, None] - self.centres[idx, :, 0]
+        dy = points[:, 1, None] - self.centres[idx, :, 1]
+        r = self.radii[idx]
+        inside = dx * dx + dy * dy <= r * r
+        return np.where(inside.any(axis=1), inside.argmax(axis=1), -1)
+
+    def _depth(self, points: np.ndarray, worlds: np.ndarray):
+        def depth(regions: np.ndarray, m: np.ndarray) -> np.ndarray:
+            w = worlds[m]
+            dx, dy = points[m, 0] - self.centres[w, regions, 0], points[m, 1] - self.centres[w, regions, 1]
+            return self.radii[w, regions] - np.sqrt(dx * dx + dy * dy)
+        return depth
+
+    def reset_many(self, idx: np.ndarray, points: np.ndarray) -> np.ndarray:
+        """The regions of worlds ``idx`` whose robots start at ``points`` (len(idx) × 2)."""
+        c = self.regions_many(points, idx)
+        if self.rule == "center" or self.partition:
+            return c
+        return footprint_start(c, self._depth(points, idx), lambda regions, m: self.enter[idx[m], regions])
+
+    def update_many(self, points: np.ndarray, current: np.ndarray) -> np.ndarray:
+        """Every world's new region from ``current`` (N,) and the new ``points`` (N × 2)."""
+        c = self.regions_many(points)
+        if self.rule == "center":
+            return c
+        return footprint_step(c, current, self._depth(points, self._rows), lambda regions, m: self.enter[m, regions],
+                              self.radius, self.partition)
 
 
 class RegionMembership:
@@ -174,13 +285,9 @@ class RegionMembership:
         c = self.regions_many(points)
         if self.rule == "center" or self._partition:
             return c
-        out = np.full(len(c), -1, dtype=np.int64)
-        inside = np.flatnonzero(c >= 0)
-        if len(inside):
-            enter = np.array(self.enter_radius[robot])[c[inside]]
-            ok = self._depth_many(c[inside], points[inside]) >= enter
-            out[inside[ok]] = c[inside[ok]]
-        return out
+        enter_radius = np.array(self.enter_radius[robot])
+        return footprint_start(c, lambda regions, idx: self._depth_many(regions, points[idx]),
+                               lambda regions, idx: enter_radius[regions])
 
     def update_many(self, points: np.ndarray, current: np.ndarray, robot: int = 0) -> np.ndarray:
         """:meth:`update` of many robots of robot ``robot``'s radius: their new regions, from
@@ -188,25 +295,9 @@ class RegionMembership:
         c = self.regions_many(points)
         if self.rule == "center":
             return c
-        k = current
-        out = k.copy()
         enter_radius = np.array(self.enter_radius[robot])
-        cand = np.flatnonzero((c >= 0) & (c != k))
-        entered = np.zeros(len(c), dtype=bool)
-        if len(cand):  # rule 1: the footprint is wholly inside c
-            ok = self._depth_many(c[cand], points[cand]) >= enter_radius[c[cand]]
-            entered[cand[ok]] = True
-        rest = np.flatnonzero(~entered)
-        leave = np.zeros(len(c), dtype=bool)
-        if len(rest):  # rule 2: wholly outside k (or in free space)
-            free = k[rest] < 0
-            leave[rest[free]] = True
-            held = rest[~free]
-            if len(held):
-                leave[held] = self._depth_many(k[held], points[held]) <= -self.radii[robot]
-        out[entered] = c[entered]
-        out[leave] = c[leave] if self._partition else -1
-        return out
+        return footprint_step(c, current, lambda regions, idx: self._depth_many(regions, points[idx]),
+                              lambda regions, idx: enter_radius[regions], self.radii[robot], self._partition)
 
     def update(self, positions) -> list[int]:
         """Advance every robot to its new position; returns :attr:`current` (updated in place).

@@ -14,7 +14,7 @@ from tests.envs.vector_reference import run_both
 
 #: ids stepped by single-env kernels (the fallback), and why
 FALLBACK = {"ltl_envs/PickDrop-v0": "an action model", "ltl_envs/SurveillanceUnknown-v0": "sensing",
-            "ltl_envs/OfficeBlockedDoor-v0": "sensing", "ltl_envs/Zones-v0": "per-episode layouts"}
+            "ltl_envs/OfficeBlockedDoor-v0": "sensing"}
 
 
 @pytest.mark.parametrize("env_id", env_ids())

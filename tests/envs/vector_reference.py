@@ -34,11 +34,12 @@ def _equal(a, b, path: str) -> None:
 
 
 def run_both(env_id: str, num_envs: int, steps: int, seed: int, *, mode: str = "NextStep", vec_kwargs=None,
-             reset_options=None, batched=None, **kwargs):
+             reset_options=None, batched=None, actions=None, **kwargs):
     """Same seeds and actions into both; every step's outputs compared; returns counts of what happened.
 
     ``reset_options``: given to both first resets (e.g. ``{"task": ...}``); ``batched``: if not None,
-    whether the vector env must run its batched kernel."""
+    whether the vector env must run its batched kernel; ``actions``: ``actions(t) -> batch of actions``
+    instead of the action space's samples."""
     autoreset = gymnasium.vector.AutoresetMode(mode)
     # EpisodeTaskObject: Gymnasium's SyncVectorEnv cannot batch episode_task's int-or-None fields
     ref = gymnasium.make_vec(env_id, num_envs=num_envs, vectorization_mode="sync", wrappers=[EpisodeTaskObject],
@@ -60,7 +61,7 @@ def run_both(env_id: str, num_envs: int, steps: int, seed: int, *, mode: str = "
         space = ref.action_space
         space.seed(seed)
         for t in range(steps):
-            action = space.sample()
+            action = space.sample() if actions is None else actions(t)
             out_v = vec.step(action)
             out_r = ref.step(action)
             for name, a, b in zip(("obs", "reward", "terminated", "truncated", "info"), out_v, out_r):

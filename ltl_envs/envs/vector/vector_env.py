@@ -7,17 +7,23 @@ envs reset with seeds s, s+1, …, s+N−1, through autoresets (tested against G
 
 The batched kernel (``env.batched`` is True)
 -------------------------------------------
-For a one-robot scenario with no action model, no sensing, subset or breakpoint tracking and a
-fixed layout (every built-in id's default but PickDrop's, sensing ids' and Zones', with ``task=``,
-``dynamics=``, ``labels=``, ``tracking=`` "subset"/"breakpoint"/"auto", ``task_sampler=``,
-``sampler_kwargs=``, ``task_obs=``, ``feasible_only=`` and ``reset(options={"task": F})``), one
-:meth:`LtlVectorEnv.step` is a handful of numpy calls over all N worlds, with nothing per env in
-Python:
+For a one-robot scenario with no action model, no sensing and subset or breakpoint tracking
+(every built-in id's default but PickDrop's and the sensing ids', with ``task=``, ``dynamics=``,
+``labels=``, ``tracking=`` "subset"/"breakpoint"/"auto", ``task_sampler=``, ``sampler_kwargs=``,
+``task_obs=``, ``feasible_only=``, ``reset(options={"task": F})``, ``lidar=`` and the named
+per-episode ``layouts=`` of :data:`BATCHED_LAYOUTS`, i.e. Zones-v0), one :meth:`LtlVectorEnv.step`
+is a handful of numpy calls over all N worlds, with nothing per env in Python:
 
 - physics: :class:`~ltl_envs.world.batch_sim.BatchSimulation` (robots in shared pymunk spaces,
   ``pymunk.batch`` reads and writes, the contact projection in numpy);
 - labels: :meth:`RegionMembership.update_many <ltl_envs.world.membership.RegionMembership.update_many>`,
-  the footprint-hysteresis rule in numpy;
+  the footprint-hysteresis rule in numpy; under per-episode layouts
+  :class:`~ltl_envs.world.membership.LayoutMembership`, the same rule over each env's own disks
+  held as (N, K) arrays; env i's region r reads the table column ``region_col[i, r + 1]`` (its
+  layout's letter);
+- lidar: :func:`~ltl_envs.envs.lidar.ray_distances` over every env's own disks at once, the
+  function the single env's :meth:`RegionLidar.observe <ltl_envs.envs.lidar.RegionLidar.observe>`
+  calls with N = 1 (element-wise, so the same bits);
 - task: :class:`~ltl_envs.envs.vector.verdicts.VerdictTable`, integer tables over rows =
   (task, tracker state) (row × letter → row, and per row the reward, termination,
   ``automaton``/``marks`` rows and the ``task`` observation) filled lazily from the single env's
@@ -25,18 +31,20 @@ Python:
   with N different tasks advance in one fancy index;
 - task score: :class:`~ltl_envs.envs.score.ScoreArrays` (its summary is the single env's rule).
 
-Python runs per env only where an episode starts or ends: the episode's task drawn by the single
-env's own :class:`~ltl_envs.envs.task_source.TaskSource` from that env's generator (with
-``feasible_only``'s redraws), then a start pose sampled from the same generator by
-:func:`~ltl_envs.world.start.sample_starts`, in the single env's order; the ``episode_task``
-summary. A task met for the first time gets a slot in the table (its automaton and encoder
+Python runs per env only where an episode starts or ends: the episode's layout drawn by the
+single env's :class:`~ltl_envs.envs.layout_source.LayoutSource` (and rebuilt by its
+``_use_layout``), its task drawn by the single env's own
+:class:`~ltl_envs.envs.task_source.TaskSource` (with ``feasible_only``'s redraws), then a start pose
+sampled by :func:`~ltl_envs.world.start.sample_starts`, all from that env's generator in the single
+env's order; the ``episode_task`` summary. The physics of every layout is the first's (a
+layout that moved walls or obstacles is refused: a named generator's never do). A task met for the first time gets a slot in the table (its automaton and encoder
 are the single env's, cached by formula text).
 
 The fallback (``env.batched`` is False)
 ---------------------------------------
 Every other configuration (action models such as PickDrop's, ``tracking="ldba"``, sensing
-envs and ``observe_belief``, several robots, per-episode ``layouts=``, ``lidar=``) steps N
-single-env kernels through Gymnasium's own ``SyncVectorEnv``: the same API and results, at the
+envs and ``observe_belief``, several robots, ``layouts=`` given as a callable, whose layouts may
+move walls) steps N single-env kernels through Gymnasium's own ``SyncVectorEnv``: the same API and results, at the
 single env's speed. :attr:`LtlVectorEnv.batched` and :attr:`LtlVectorEnv.fallback_reason` say
 which path is in use.
 
@@ -56,7 +64,7 @@ Conventions
 - ``reset(seed=s)``: env i is seeded s + i (a list gives one seed per env).
   ``reset(options={"task": F})`` pins F in every env reset (as ``SyncVectorEnv`` passes the options
   to each), for that episode; the autoresets after it draw again.
-- ``render()`` draws env 0; ``close()`` frees the spaces.
+- ``render()`` draws env 0 (in its episode's layout); ``close()`` frees the spaces.
 """
 
 from __future__ import annotations
@@ -70,6 +78,8 @@ import numpy as np
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from ltl_envs.envs.layout_source import LAYOUTS
+from ltl_envs.envs.lidar import ray_distances
 from ltl_envs.envs.ltl_env import RESET_OPTIONS, LtlEnv
 from ltl_envs.envs.score import ScoreArrays, is_cosafe
 from ltl_envs.envs.validation import check_move, check_reset_arguments
@@ -77,10 +87,13 @@ from ltl_envs.envs.vector.sync import EpisodeTaskObject
 from ltl_envs.envs.vector.verdicts import VerdictTable
 from ltl_envs.errors import InvalidActionError, LtlEnvsError, ParameterError
 
-__all__ = ["LtlVectorEnv", "DEFAULT_SHARD"]
+__all__ = ["LtlVectorEnv", "DEFAULT_SHARD", "BATCHED_LAYOUTS"]
 
 #: robots per pymunk space in the batched kernel (measured: :mod:`ltl_envs.world.batch_sim`)
 DEFAULT_SHARD = 64
+#: the layout generators (by name) the batched kernel steps: their layouts keep the first's walls
+#: and obstacles (its physics) and have the same number of disk regions (checked at every draw)
+BATCHED_LAYOUTS = tuple(LAYOUTS)
 _TWO_PI = 2.0 * math.pi
 _MODES = {m.value: m for m in AutoresetMode}
 
@@ -172,10 +185,8 @@ class LtlVectorEnv(VectorEnv):
             return "tracking='ldba'"
         if env._sensing is not None:
             return "sensing"
-        if env.layouts is not None:
-            return "per-episode layouts"
-        if env.lidar is not None:
-            return "a lidar observation"
+        if env.layouts is not None and env.layouts.name not in BATCHED_LAYOUTS:
+            return "per-episode layouts from a callable"
         return None
 
     # ------------------------------------------------------------------ batched kernel: construction
@@ -187,16 +198,31 @@ class LtlVectorEnv(VectorEnv):
         self._robot = sc.robots[0]
         self.sim = BatchSimulation(sc.workspace, self._robot, n, dt=k.dt, substeps=k.substeps, shard=shard,
                                    threads=threads)
-        # letters by region column: 0 = free space, 1 + k = region k (no actions: the internal state is fixed)
-        masks = k._region_masks
-        self._col_letters = [masks[-1] | k._initial_internal] + [m | k._initial_internal for m in masks[:-1]]
-        n_props = len(k.propositions)
-        self._label_rows = np.array([[(x >> i) & 1 for i in range(n_props)] for x in self._col_letters],
-                                    dtype=np.int8).reshape(len(self._col_letters), n_props)
         # the tasks: one slot of the verdict table per task text (its tracker, encoder, score class)
         first = k.tasks.default
-        self._table = VerdictTable(first.monitor, self._col_letters, k.progress.rewards, k.automaton_size,
+        self._table = VerdictTable(first.monitor, [], k.progress.rewards, k.automaton_size,
                                    encoder=first.encoder, obs_space=k.tasks.space)
+        # letters: env i in region r (-1 = free space) reads column region_col[i, r + 1] of the table
+        # (no actions: the internal state is fixed); label_rows[column] is obs["label"]
+        self._label_rows = np.zeros((0, len(k.propositions)), dtype=np.int8)
+        n_regions = len(sc.workspace.regions)
+        self._region_col = np.tile(self._columns(k._region_masks), (n, 1))
+        self._env_index = np.arange(n)
+        # per-episode layouts (BATCHED_LAYOUTS): each env's disks as arrays; the physics is the first's
+        self._layouts: list[Any] = [sc] * n
+        self._membership = None
+        if k.layouts is not None:
+            from ltl_envs.world.membership import LayoutMembership
+
+            self._membership = LayoutMembership(n, n_regions, self._robot.radius, k.membership.rule,
+                                                sc.workspace.partition)
+            self._walls = (sc.workspace.all_walls, sc.workspace.obstacles)
+        # the lidar: every env's disks as (N, K, ...) arrays, one ray_distances call for all N
+        self._lidar = None
+        if k.lidar is not None:
+            centres, radii, rows = k.lidar.arrays(sc.workspace)
+            self._lidar = [np.tile(centres, (n, 1, 1)), np.tile(radii, (n, 1)), np.tile(rows, (n, 1, 1))]
+            self._unicycle = self._robot.dynamics == "unicycle"
         self._slots: dict[str, int] = {first.text: 0}
         self._slot_text = np.array([first.text], dtype=object)
         self._slot_cosafe = [is_cosafe(first.buchi)]
@@ -204,7 +230,7 @@ class LtlVectorEnv(VectorEnv):
         self._exact_decided = first.monitor.exact is not None
         self._task = np.zeros(n, dtype=np.int64)  # each env's slot
         self._no_failure = np.zeros(n, dtype=bool)  # info["action_failed"]: no action model here
-        if k.feasible is not None:  # feasible_only: one layout, so one abstraction for every episode
+        if k.feasible is not None and k.layouts is None:  # feasible_only: one layout, one abstraction
             k.feasible.use(k.scenario, k._start_nodes())
         self._score = ScoreArrays(n, k.task_score.gamma)
         self._rngs: list[np.random.Generator | None] = [None] * n
@@ -274,9 +300,19 @@ class LtlVectorEnv(VectorEnv):
         poses = np.empty((len(idx), 3))
         slots = np.empty(len(idx), dtype=np.int64)
         accept = None if k.feasible is None else k._feasible_task
+        layouts: list[tuple] = []
         for j, i in enumerate(idx.tolist()):  # per episode start: the single env's own samplers
             rng = self._rngs[i]
-            entry = k.tasks.episode(rng, pinned, accept=accept, max_draws=MAX_DRAWS)  # the task first
+            if k.layouts is not None:  # the layout first: the single env's draw and rebuild (LtlEnv._use_layout)
+                k._use_layout(k.layouts.draw(rng, k.scenario.task))
+                sc = k.scenario
+                if (sc.workspace.all_walls, sc.workspace.obstacles) != self._walls:
+                    raise ParameterError(f"layouts {k.layouts.name!r} moved walls or obstacles, which the batched "
+                                         f"vector env's physics keeps; use vectorization_mode='sync'")
+                if k.feasible is not None:
+                    k.feasible.use(sc, k._start_nodes())
+                layouts.append((i, sc, k.membership, self._columns(k._region_masks)))
+            entry = k.tasks.episode(rng, pinned, accept=accept, max_draws=MAX_DRAWS)  # then the task
             k.tasks.check_room(entry, k._automaton_states_needed(entry.buchi, entry.monitor), k.automaton_size,
                                k._n_jump)
             slots[j] = self._slot(entry)
@@ -291,11 +327,33 @@ class LtlVectorEnv(VectorEnv):
         self._states = self.sim.states()
         pts = poses[:, :2]
         self._task[idx] = slots
-        self._region[idx] = k.membership.reset_many(pts)
-        self._verdict[idx] = self._table.reset(self._region[idx] + 1, slots)
+        for i, layout, membership, cols in layouts:
+            self._layouts[i] = layout
+            self._membership.use(i, membership)
+            self._region_col[i] = cols
+            if self._lidar is not None:
+                for array, value in zip(self._lidar, k.lidar.arrays(layout.workspace)):
+                    array[i] = value
+        if self._membership is None:
+            self._region[idx] = k.membership.reset_many(pts)
+        else:
+            self._region[idx] = self._membership.reset_many(idx, pts)
+        self._verdict[idx] = self._table.reset(self._region_col[idx, self._region[idx] + 1], slots)
         self._visits[idx] = 0
         self._elapsed[idx] = 0
         self._score.reset(mask, pts)
+
+    def _columns(self, region_masks: list[int]) -> np.ndarray:
+        """The table columns of free space and of each region (``LtlEnv``'s region masks, free space
+        last), adding columns and ``label`` rows for letters not seen before."""
+        k = self.kernel
+        cols = [self._table.column(m | k._initial_internal) for m in [region_masks[-1], *region_masks[:-1]]]
+        have = len(self._label_rows)
+        if len(self._table.letters) > have:
+            n_props = len(k.propositions)
+            new = [[(x >> b) & 1 for b in range(n_props)] for x in self._table.letters[have:]]
+            self._label_rows = np.concatenate([self._label_rows, np.array(new, dtype=np.int8).reshape(-1, n_props)])
+        return np.array(cols, dtype=np.int64)
 
     def _slot(self, entry: Any) -> int:
         """The verdict-table slot of a task (a :class:`~ltl_envs.envs.task_source.TaskEntry`), added
@@ -330,10 +388,12 @@ class LtlVectorEnv(VectorEnv):
         self.sim.step(a, active)
         self._states = self.sim.states()
         pos = self.sim.positions
-        region = self.kernel.membership.update_many(pos, self._region)
+        membership = self.kernel.membership if self._membership is None else self._membership
+        region = membership.update_many(pos, self._region)
         self._region = np.where(active, region, self._region)
         table = self._table
-        verdict = np.where(active, table.advance(self._verdict, self._region + 1), self._verdict)
+        cols = self._region_col[self._env_index, self._region + 1]
+        verdict = np.where(active, table.advance(self._verdict, cols), self._verdict)
         self._verdict = verdict
         reward = np.where(active, table.reward[verdict], 0.0)
         terminated = active & table.terminal[verdict]
@@ -370,11 +430,18 @@ class LtlVectorEnv(VectorEnv):
     def _obs(self) -> dict[str, np.ndarray]:
         st = self._states.copy()
         st[:, 2] = (st[:, 2] + math.pi) % _TWO_PI - math.pi
+        state = st.astype(np.float32)
         v = self._verdict
-        obs = {"state": st.astype(np.float32), "label": self._label_rows[self._region + 1],
+        cols = self._region_col[self._env_index, self._region + 1]
+        obs = {"state": state, "label": self._label_rows[cols],
                "automaton": self._table.auto[v], "marks": self._table.marks[v]}
         if self._table.task_obs is not None:  # the episode's task at S_t: one row per (task, tracker state)
             obs["task"] = self._table.task_obs[v]
+        if self._lidar is not None:  # read from the float32 state, as the single env does
+            at = state.astype(float)
+            heading = at[:, 2] if self._unicycle else np.zeros(len(at))
+            lidar = self.kernel.lidar
+            obs["lidar"] = ray_distances(at[:, :2], heading, *self._lidar, lidar.directions, lidar.max_range)
         return obs
 
     def _info(self, ended: np.ndarray | None = None, only: np.ndarray | None = None) -> dict[str, Any]:
@@ -419,8 +486,8 @@ class LtlVectorEnv(VectorEnv):
             k = self.kernel
             self._renderer = EnvRenderer("rgb_array", title=f"ltl_envs {k.scenario.name}",
                                          fps=k.metadata["render_fps"], size=k.render_size)
-        k = self.kernel
-        return self._renderer.render(k.scenario.workspace, self._states[:1].copy(), k.scenario.robots, None)
+        sc = self._layouts[0]
+        return self._renderer.render(sc.workspace, self._states[:1].copy(), sc.robots, None)
 
     def close_extras(self, **kwargs: Any) -> None:
         """Free the pymunk spaces (and the fallback's envs)."""

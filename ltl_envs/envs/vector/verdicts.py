@@ -65,7 +65,8 @@ class VerdictTable:
 
     def __init__(self, monitor: Any, letters: Sequence[int], rewards: TaskRewards, size: int,
                  encoder: Any = None, obs_space: Any = None) -> None:
-        self.letters = [int(x) for x in letters]
+        self.letters: list[int] = []
+        self._columns: dict[int, int] = {}  # letter -> column
         self.rewards = rewards
         self.size = int(size)
         self.trackers: list[tuple[Any, Any]] = []  # (monitor, encoder) per slot
@@ -85,6 +86,18 @@ class VerdictTable:
         self.marks = np.zeros((0, self.size), dtype=np.int8)
         self.task_obs = None if obs_space is None else np.zeros((0, *obs_space.shape), dtype=obs_space.dtype)
         self.add(monitor, encoder)
+        for x in letters:  # the given letters are columns 0, 1, ... (a repeated letter gets no second column)
+            self.column(x)
+
+    def column(self, letter: int) -> int:
+        """The column of ``letter``, added (its successors unknown) the first time it is asked for."""
+        letter = int(letter)
+        col = self._columns.get(letter)
+        if col is None:
+            col = self._columns[letter] = len(self.letters)
+            self.letters.append(letter)
+            self.next = np.concatenate([self.next, np.full((len(self.next), 1), -1, dtype=np.int64)], axis=1)
+        return col
 
     @property
     def monitor(self) -> Any:
