@@ -14,6 +14,10 @@ in one run, for each id (monitor and labels on, as registered; no render) and ea
 - ``pymunk``: bare pymunk, N circle bodies in one space (apart, so they never touch), velocities
   written and positions read with ``pymunk.batch`` each step: bodies-steps/s, the reference of issue 21.
 
+Then the multi-task row :data:`ZONES_ROW` at ``--zones-n`` (default 1, 64, 256, 1,024; ``--no-zones``
+skips it): ``ltl_envs/Zones-v0`` with ``task_sampler="reach_avoid"``, ``task_obs="reach_avoid"`` and
+its default lidar (a new layout and task at every reset), measured the same way.
+
 Random actions are drawn before each timed loop; episodes end and autoreset inside it. A cell is
 the median of ``--repeat`` runs of about ``--env-steps`` env-steps each (at least 2 vector steps).
 Then PPO end-to-end (``--ppo-id``, default the first id): SB3 PPO over DummyVecEnv of 2 envs against
@@ -47,6 +51,9 @@ __all__ = ["main", "METHODS", "single_rate", "vector_rate", "pymunk_rate"]
 
 DEFAULT_IDS = ["OfficeDeliver", "Surveillance", "PickDrop", "Grid"]
 DEFAULT_N = [1, 16, 256, 1024, 4096]
+#: the multi-task row: (label, id, keyword arguments of every env) and its default N
+ZONES_ROW = ("Zones+reach_avoid", "ltl_envs/Zones-v0", {"task_sampler": "reach_avoid", "task_obs": "reach_avoid"})
+ZONES_N = [1, 64, 256, 1024]
 #: the columns of steps/s, in table order
 METHODS = ("single", "sync", "async", "batched", "pymunk")
 #: the PPO comparison: n_envs of each side, and the hyperparameters they share
@@ -64,9 +71,9 @@ def _median_rate(run, steps: int, repeat: int) -> float:
     return statistics.median(rates)
 
 
-def single_rate(name: str, env_steps: int, repeat: int, seed: int) -> float:
-    """Env-steps/s of ``gymnasium.make(id)``, one step per call, reset at episode ends."""
-    env = gymnasium.make(env_id(name))
+def single_rate(name: str, env_steps: int, repeat: int, seed: int, **kwargs) -> float:
+    """Env-steps/s of ``gymnasium.make(id, **kwargs)``, one step per call, reset at episode ends."""
+    env = gymnasium.make(env_id(name), **kwargs)
     env.action_space.seed(seed)
     actions = [env.action_space.sample() for _ in range(env_steps)]
     env.reset(seed=seed)
@@ -202,10 +209,13 @@ def _parser() -> argparse.ArgumentParser:
     p.add_argument("--repeat", type=int, default=3, help="runs per cell, the median is shown (default %(default)s)")
     p.add_argument("--sync-max", type=int, default=1024, help="largest N for SyncVectorEnv (default %(default)s)")
     p.add_argument("--async-max", type=int, default=16, help="largest N for AsyncVectorEnv (default %(default)s)")
+    p.add_argument("--zones-n", type=int, nargs="+", default=ZONES_N,
+                   help=f"numbers of envs of the {ZONES_ROW[0]} row (default %(default)s)")
+    p.add_argument("--no-zones", action="store_true", help=f"skip the {ZONES_ROW[0]} row")
     p.add_argument("--ppo-id", default=None, help="id of the PPO comparison (default: the first --ids)")
     p.add_argument("--no-ppo", action="store_true", help="skip the PPO comparison")
     p.add_argument("--quick", action="store_true",
-                   help="smoke run: N 1 and 4, 200 env-steps, 1 run, Sync/Async up to 4, no PPO")
+                   help="smoke run: N 1 and 4 (Zones too), 200 env-steps, 1 run, Sync/Async up to 4, no PPO")
     p.add_argument("--seed", type=int, default=2014)
     p.add_argument("--csv", type=Path, default=None, help="also write the rows as CSV")
     p.add_argument("--json", type=Path, default=None, metavar="OUT", help="also write the rows as JSON")
@@ -217,13 +227,14 @@ def _parser() -> argparse.ArgumentParser:
 def main(argv: list[str] | None = None) -> int:
     args = _parser().parse_args(argv)
     if args.quick:
-        args.n, args.env_steps, args.repeat, args.no_ppo = [1, 4], 200, 1, True
+        args.n, args.zones_n, args.env_steps, args.repeat, args.no_ppo = [1, 4], [1, 4], 200, 1, True
         args.sync_max, args.async_max = min(args.sync_max, 4), min(args.async_max, 4)
     for flag, value in (("--env-steps", args.env_steps), ("--repeat", args.repeat)):
         if value < 1:
             raise ParameterError(f"{flag} must be >= 1, got {value}")
-    if min(args.n) < 1:
-        raise ParameterError(f"--n must be >= 1, got {min(args.n)}")
+    for flag, ns in (("--n", args.n), ("--zones-n", args.zones_n)):
+        if min(ns) < 1:
+            raise ParameterError(f"{flag} must be >= 1, got {min(ns)}")
     check_ids(args.ids + ([args.ppo_id] if args.ppo_id else []))
     if not args.no_ppo:
         require_sb3()
@@ -233,29 +244,33 @@ def main(argv: list[str] | None = None) -> int:
           f"async up to N={args.async_max}", flush=True)
     table = Table(["id", "N", "single /s", "sync /s", "async /s", "batched /s", "pymunk body/s", "batched x single"],
                   widths=[16, 7, 12, 12, 12, 13, 15, 18])
-    bar = _progress(len(args.ids) * (1 + len(args.n)), args.quiet)
+    configs = [(name, env_id(name), {}, args.n) for name in args.ids]
+    if not args.no_zones:
+        configs.append((*ZONES_ROW, args.zones_n))
+    bar = _progress(sum(1 + len(set(ns)) for *_, ns in configs), args.quiet)
     rows: list[dict] = []
     table.print_header()
-    for name in args.ids:
-        full = env_id(name)
+    for name, full, kwargs, ns in configs:
         bar.set_description(f"{name} single")
-        single = single_rate(name, args.env_steps, args.repeat, args.seed)
+        single = single_rate(full, args.env_steps, args.repeat, args.seed, **kwargs)
         bar.update()
         has_batched = gymnasium.spec(full).vector_entry_point is not None
-        for n in sorted(set(args.n)):
+        for n in sorted(set(ns)):
             row = {"id": name, "n": n, "single": single}
             for mode, cap in (("sync", args.sync_max), ("async", args.async_max)):
                 if n > cap:
                     row[mode] = "capped"
                     continue
                 bar.set_description(f"{name} {mode} N={n}")
-                venv = gymnasium.make_vec(full, num_envs=n, vectorization_mode=mode, wrappers=[EpisodeTaskObject])
+                venv = gymnasium.make_vec(full, num_envs=n, vectorization_mode=mode, wrappers=[EpisodeTaskObject],
+                                          **kwargs)
                 row[mode] = vector_rate(venv, args.env_steps, args.repeat, args.seed)
                 venv.close()
             if has_batched:
                 bar.set_description(f"{name} batched N={n}")
-                venv = gymnasium.make_vec(full, num_envs=n, vectorization_mode="vector_entry_point")
+                venv = gymnasium.make_vec(full, num_envs=n, vectorization_mode="vector_entry_point", **kwargs)
                 row["batched"] = vector_rate(venv, args.env_steps, args.repeat, args.seed)
+                row["batched_kernel"] = bool(venv.unwrapped.batched)
                 venv.close()
             else:
                 row["batched"] = "n/a"

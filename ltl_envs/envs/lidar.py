@@ -25,7 +25,10 @@ from gymnasium import spaces
 
 from ltl_envs.errors import ParameterError
 
-__all__ = ["RegionLidar", "check_lidar", "ray_distances"]
+__all__ = ["RegionLidar", "check_lidar", "ray_distances", "BLOCK"]
+
+#: robots per block of :func:`ray_distances` (each robot's ring is independent of the blocking)
+BLOCK = 64
 
 
 def check_lidar(lidar: Any) -> dict[str, Any] | None:
@@ -97,6 +100,19 @@ def ray_distances(points: np.ndarray, headings: np.ndarray, centres: np.ndarray,
     ring is the same bits whether it is computed alone (:meth:`RegionLidar.observe`, the single
     env) or among N (the vector env).
     """
+    n = len(points)
+    if n <= BLOCK:
+        return _rings(points, headings, centres, radii, rows, dirs, max_range)
+    out = np.empty((n, rows.shape[1], len(dirs)), dtype=np.float32)
+    for lo in range(0, n, BLOCK):  # blocks that stay in cache (about 2x faster at N = 1,024 than one pass)
+        hi = lo + BLOCK
+        out[lo:hi] = _rings(points[lo:hi], headings[lo:hi], centres[lo:hi], radii[lo:hi], rows[lo:hi], dirs,
+                            max_range)
+    return out
+
+
+def _rings(points, headings, centres, radii, rows, dirs, max_range) -> np.ndarray:
+    """:func:`ray_distances` of one block of robots."""
     c, s = np.cos(headings)[:, None], np.sin(headings)[:, None]       # (N, 1); heading 0 turns nothing, exactly
     dx, dy = dirs[:, 0], dirs[:, 1]
     ux = (dx * c - dy * s)[:, None, :]                                  # (N, 1, n_rays)
@@ -106,7 +122,14 @@ def ray_distances(points: np.ndarray, headings: np.ndarray, centres: np.ndarray,
     b = wx[:, :, None] * ux + wy[:, :, None] * uy                       # (N, K, n_rays)
     inside = wx * wx + wy * wy - radii * radii                          # |w|² − R²
     disc = b * b - inside[:, :, None]
-    t = np.where((disc >= 0) & (b > 0), b - np.sqrt(np.maximum(disc, 0.0)), np.inf)
+    t = np.where((disc >= 0) & (b > 0), b - np.sqrt(np.maximum(disc, 0.0)), np.inf)   # the nearer crossing
     t[inside <= 0] = 0.0
-    per = np.where(rows[:, :, :, None], t[:, None, :, :], np.inf).min(axis=2, initial=np.inf)
+    if (rows == rows[:1]).all():  # the same labels in every layout (Zones): a min over each proposition's disks
+        per = np.full((len(t), rows.shape[1], t.shape[2]), np.inf)
+        for p, which in enumerate(rows[0]):
+            k = np.flatnonzero(which)
+            if len(k):
+                per[:, p] = t[:, k].min(axis=1)
+    else:
+        per = np.where(rows[:, :, :, None], t[:, None, :, :], np.inf).min(axis=2, initial=np.inf)
     return np.minimum(per / max_range, 1.0).astype(np.float32)

@@ -9,7 +9,7 @@ import gymnasium
 import numpy as np
 import pytest
 
-from ltl_envs.envs.lidar import RegionLidar, ray_distances
+from ltl_envs.envs.lidar import BLOCK, RegionLidar, ray_distances
 from ltl_envs.scenarios import zones_scenario
 from ltl_envs.scenarios.zones import COLOURS
 from ltl_envs.world.membership import LayoutMembership, RegionMembership
@@ -72,13 +72,14 @@ def test_a_layouts_callable_falls_back_and_matches():
 
 
 def test_ray_distances_of_n_robots_are_each_robots_own_bits():
-    """The vector env's one call over N layouts gives every robot the single env's ring, bit for bit."""
+    """The vector env's one call over N layouts (more than one BLOCK) gives every robot the single
+    env's ring, bit for bit."""
     rng = np.random.default_rng(0)
     lidar = RegionLidar(COLOURS)
-    layouts = [zones_scenario(seed=s) for s in range(32)]
+    layouts = [zones_scenario(seed=s) for s in range(BLOCK + 6)]
     arrays = [lidar.arrays(sc.workspace) for sc in layouts]
-    pts = rng.uniform(0, 6, (32, 2)).astype(np.float32).astype(float)
-    heading = np.where(rng.random(32) < 0.5, 0.0, rng.uniform(-math.pi, math.pi, 32).astype(np.float32))
+    pts = rng.uniform(0, 6, (BLOCK + 6, 2)).astype(np.float32).astype(float)
+    heading = np.where(rng.random(BLOCK + 6) < 0.5, 0.0, rng.uniform(-math.pi, math.pi, BLOCK + 6).astype(np.float32))
     many = ray_distances(pts, heading, *(np.stack(a) for a in zip(*arrays)), lidar.directions, lidar.max_range)
     for i, sc in enumerate(layouts):
         lidar.use(sc.workspace)
