@@ -13,7 +13,7 @@ from ltl_envs.errors import InvalidActionError, ParameterError
 from tests.envs.vector_reference import run_both
 
 #: ids stepped by single-env kernels (the fallback), and why
-FALLBACK = {"ltl_envs/PickDrop-v0": "an action model", "ltl_envs/SurveillanceUnknown-v0": "sensing",
+FALLBACK = {"ltl_envs/SurveillanceUnknown-v0": "sensing",
             "ltl_envs/OfficeBlockedDoor-v0": "sensing"}
 
 

@@ -30,7 +30,7 @@ def straight_runs(n: int, seed: int, every: int = 30, unicycle: bool = False):
     rng = np.random.default_rng(seed)
     angle = np.zeros(n)
 
-    def actions(t: int) -> np.ndarray:
+    def actions(t: int, obs=None) -> np.ndarray:
         if t % every == 0:
             angle[:] = rng.uniform(-math.pi, math.pi, n)
         if unicycle:

@@ -38,8 +38,8 @@ def run_both(env_id: str, num_envs: int, steps: int, seed: int, *, mode: str = "
     """Same seeds and actions into both; every step's outputs compared; returns counts of what happened.
 
     ``reset_options``: given to both first resets (e.g. ``{"task": ...}``); ``batched``: if not None,
-    whether the vector env must run its batched kernel; ``actions``: ``actions(t) -> batch of actions``
-    instead of the action space's samples."""
+    whether the vector env must run its batched kernel; ``actions``: ``actions(t, obs) -> batch of
+    actions`` (``obs``: the last batched observation) instead of the action space's samples."""
     autoreset = gymnasium.vector.AutoresetMode(mode)
     # EpisodeTaskObject: Gymnasium's SyncVectorEnv cannot batch episode_task's int-or-None fields
     ref = gymnasium.make_vec(env_id, num_envs=num_envs, vectorization_mode="sync", wrappers=[EpisodeTaskObject],
@@ -51,7 +51,8 @@ def run_both(env_id: str, num_envs: int, steps: int, seed: int, *, mode: str = "
         assert vec.unwrapped.batched == batched, vec.unwrapped.fallback_reason
     assert vec.single_observation_space == ref.single_observation_space
     assert vec.single_action_space == ref.single_action_space
-    counts = {"violation": 0, "satisfied": 0, "truncated": 0, "episodes": 0, "tasks": set()}
+    counts = {"violation": 0, "satisfied": 0, "truncated": 0, "episodes": 0, "tasks": set(), "action_failed": 0,
+              "held": np.zeros(vec.single_observation_space["label"].shape, dtype=bool)}
     try:
         obs_v, info_v = vec.reset(seed=seed, options=reset_options)
         obs_r, info_r = ref.reset(seed=seed, options=reset_options)
@@ -61,14 +62,17 @@ def run_both(env_id: str, num_envs: int, steps: int, seed: int, *, mode: str = "
         space = ref.action_space
         space.seed(seed)
         for t in range(steps):
-            action = space.sample() if actions is None else actions(t)
+            action = space.sample() if actions is None else actions(t, obs_v)
             out_v = vec.step(action)
+            obs_v = out_v[0]
             out_r = ref.step(action)
             for name, a, b in zip(("obs", "reward", "terminated", "truncated", "info"), out_v, out_r):
                 _equal(a, b, f"step {t} {name}")
             assert vec.observation_space.contains(out_v[0]), t
             _, _, term, trunc, info = out_v
             counts["tasks"].update(info["task"].tolist())
+            counts["action_failed"] += int(np.sum(info["action_failed"]))
+            counts["held"] |= out_v[0]["label"].astype(bool).any(axis=0)  # the propositions that held
             ended = term | trunc
             if mode == "Disabled" and ended.any():
                 vec.reset(options={"reset_mask": ended.copy()})

@@ -7,12 +7,13 @@ envs reset with seeds s, s+1, …, s+N−1, through autoresets (tested against G
 
 The batched kernel (``env.batched`` is True)
 -------------------------------------------
-For a one-robot scenario with no action model, no sensing and subset or breakpoint tracking
-(every built-in id's default but PickDrop's and the sensing ids', with ``task=``, ``dynamics=``,
-``labels=``, ``tracking=`` "subset"/"breakpoint"/"auto", ``task_sampler=``, ``sampler_kwargs=``,
-``task_obs=``, ``feasible_only=``, ``reset(options={"task": F})``, ``lidar=`` and the named
-per-episode ``layouts=`` of :data:`BATCHED_LAYOUTS`, i.e. Zones-v0), one :meth:`LtlVectorEnv.step`
-is a handful of numpy calls over all N worlds, with nothing per env in Python:
+For a one-robot scenario without sensing, with subset or breakpoint tracking (every built-in id's
+default but the sensing ids', with ``task=``, ``dynamics=``, ``labels=``, ``tracking=``
+"subset"/"breakpoint"/"auto", ``task_sampler=``, ``sampler_kwargs=``, ``task_obs=``,
+``feasible_only=``, ``reset(options={"task": F})``, ``lidar=``, the named per-episode ``layouts=``
+of :data:`BATCHED_LAYOUTS` (Zones-v0) and action models (PickDrop-v0)), one
+:meth:`LtlVectorEnv.step` is a handful of numpy calls over all N worlds, with nothing per env in
+Python:
 
 - physics: :class:`~ltl_envs.world.batch_sim.BatchSimulation` (robots in shared pymunk spaces,
   ``pymunk.batch`` reads and writes, the contact projection in numpy);
@@ -21,6 +22,10 @@ is a handful of numpy calls over all N worlds, with nothing per env in Python:
   :class:`~ltl_envs.world.membership.LayoutMembership`, the same rule over each env's own disks
   held as (N, K) arrays; env i's region r reads the table column ``region_col[i, r + 1]`` (its
   layout's letter);
+- actions (Table 3.1): each env's internal state is an int64 mask; a step checks every env's
+  discrete action's precondition against its current letter, applies the effects and the action
+  bit, and holds still the robots that acted, in array operations (``LtlEnv._perform``'s rule);
+  a letter's table column is then found by a sorted lookup (new letters get a column once);
 - lidar: :func:`~ltl_envs.envs.lidar.ray_distances` over every env's own disks at once, the
   function the single env's :meth:`RegionLidar.observe <ltl_envs.envs.lidar.RegionLidar.observe>`
   calls with N = 1 (element-wise, so the same bits);
@@ -42,9 +47,8 @@ are the single env's, cached by formula text).
 
 The fallback (``env.batched`` is False)
 ---------------------------------------
-Every other configuration (action models such as PickDrop's, ``tracking="ldba"``, sensing
-envs and ``observe_belief``, several robots, ``layouts=`` given as a callable, whose layouts may
-move walls) steps N single-env kernels through Gymnasium's own ``SyncVectorEnv``: the same API and results, at the
+Every other configuration (``tracking="ldba"``, sensing envs and ``observe_belief``, several
+robots, ``layouts=`` given as a callable, whose layouts may move walls) steps N single-env kernels through Gymnasium's own ``SyncVectorEnv``: the same API and results, at the
 single env's speed. :attr:`LtlVectorEnv.batched` and :attr:`LtlVectorEnv.fallback_reason` say
 which path is in use.
 
@@ -71,7 +75,7 @@ from __future__ import annotations
 
 import copy
 import math
-from typing import Any
+from typing import Any, Mapping
 
 import gymnasium
 import numpy as np
@@ -82,7 +86,7 @@ from ltl_envs.envs.layout_source import LAYOUTS
 from ltl_envs.envs.lidar import ray_distances
 from ltl_envs.envs.ltl_env import RESET_OPTIONS, LtlEnv
 from ltl_envs.envs.score import ScoreArrays, is_cosafe
-from ltl_envs.envs.validation import check_move, check_reset_arguments
+from ltl_envs.envs.validation import INTEGER_KINDS, check_move, check_reset_arguments
 from ltl_envs.envs.vector.sync import EpisodeTaskObject
 from ltl_envs.envs.vector.verdicts import VerdictTable
 from ltl_envs.errors import InvalidActionError, LtlEnvsError, ParameterError
@@ -179,8 +183,8 @@ class LtlVectorEnv(VectorEnv):
         """Why ``env``'s configuration is stepped by single-env kernels, or None when it is batched."""
         if env.n_robots != 1:
             return f"{env.n_robots} robots"
-        if env._actions:
-            return "an action model"
+        if env._actions and len(env.propositions) > 62:
+            return "an action model over more than 62 propositions (letters are int64 masks)"
         if env.tracking == "ldba":
             return "tracking='ldba'"
         if env._sensing is not None:
@@ -208,6 +212,16 @@ class LtlVectorEnv(VectorEnv):
         n_regions = len(sc.workspace.regions)
         self._region_col = np.tile(self._columns(k._region_masks), (n, 1))
         self._env_index = np.arange(n)
+        self._col = np.zeros(n, dtype=np.int64)  # each env's current column
+        # an action model (Table 3.1): each env's internal state and action bit; letters -> columns
+        self._action_masks = None
+        if k._actions:
+            self._action_masks = np.array(k._action_masks, dtype=np.int64).reshape(-1, 5)  # pos, neg, set, clear, bit
+            self._region_letters = np.tile(self._letters_of(k._region_masks), (n, 1))
+            self._internal = np.full(n, k._initial_internal, dtype=np.int64)
+            self._performed = np.zeros(n, dtype=np.int64)
+            self._letter_keys = np.zeros(0, dtype=np.int64)  # known letters, sorted, and their columns
+            self._letter_cols = np.zeros(0, dtype=np.int64)
         # per-episode layouts (BATCHED_LAYOUTS): each env's disks as arrays; the physics is the first's
         self._layouts: list[Any] = [sc] * n
         self._membership = None
@@ -229,7 +243,7 @@ class LtlVectorEnv(VectorEnv):
         self._slot_exact = np.array([first.monitor.exact], dtype=object)
         self._exact_decided = first.monitor.exact is not None
         self._task = np.zeros(n, dtype=np.int64)  # each env's slot
-        self._no_failure = np.zeros(n, dtype=bool)  # info["action_failed"]: no action model here
+        self._failed = np.zeros(n, dtype=bool)  # info["action_failed"]
         if k.feasible is not None and k.layouts is None:  # feasible_only: one layout, one abstraction
             k.feasible.use(k.scenario, k._start_nodes())
         self._score = ScoreArrays(n, k.task_score.gamma)
@@ -285,7 +299,7 @@ class LtlVectorEnv(VectorEnv):
         obs = self._obs()
         info = self._info()
         if not mask.all():  # only the reset envs' info (as SyncVectorEnv gives it)
-            info = {key: (np.where(mask, value, False) if key.startswith("_") else value)
+            info = {key: (np.where(mask, value, False) if key.startswith("_") else _blank_outside(value, mask))
                     for key, value in info.items()}
         return obs, info
 
@@ -311,7 +325,7 @@ class LtlVectorEnv(VectorEnv):
                                          f"vector env's physics keeps; use vectorization_mode='sync'")
                 if k.feasible is not None:
                     k.feasible.use(sc, k._start_nodes())
-                layouts.append((i, sc, k.membership, self._columns(k._region_masks)))
+                layouts.append((i, sc, k.membership, self._columns(k._region_masks), k._region_masks))
             entry = k.tasks.episode(rng, pinned, accept=accept, max_draws=MAX_DRAWS)  # then the task
             k.tasks.check_room(entry, k._automaton_states_needed(entry.buchi, entry.monitor), k.automaton_size,
                                k._n_jump)
@@ -327,10 +341,12 @@ class LtlVectorEnv(VectorEnv):
         self._states = self.sim.states()
         pts = poses[:, :2]
         self._task[idx] = slots
-        for i, layout, membership, cols in layouts:
+        for i, layout, membership, cols, masks in layouts:
             self._layouts[i] = layout
             self._membership.use(i, membership)
             self._region_col[i] = cols
+            if self._action_masks is not None:
+                self._region_letters[i] = self._letters_of(masks)
             if self._lidar is not None:
                 for array, value in zip(self._lidar, k.lidar.arrays(layout.workspace)):
                     array[i] = value
@@ -338,16 +354,47 @@ class LtlVectorEnv(VectorEnv):
             self._region[idx] = k.membership.reset_many(pts)
         else:
             self._region[idx] = self._membership.reset_many(idx, pts)
-        self._verdict[idx] = self._table.reset(self._region_col[idx, self._region[idx] + 1], slots)
+        self._failed[idx] = False
+        if self._action_masks is None:
+            self._col[idx] = self._region_col[idx, self._region[idx] + 1]
+        else:
+            self._internal[idx] = k._initial_internal
+            self._performed[idx] = 0
+            self._col[idx] = self._letter_columns(self._region_letters[idx, self._region[idx] + 1]
+                                                  | self._internal[idx])
+        self._verdict[idx] = self._table.reset(self._col[idx], slots)
         self._visits[idx] = 0
         self._elapsed[idx] = 0
         self._score.reset(mask, pts)
 
+    @staticmethod
+    def _letters_of(region_masks: list[int]) -> np.ndarray:
+        """Free space's and each region's letter (``LtlEnv``'s region masks have free space last)."""
+        return np.array([region_masks[-1], *region_masks[:-1]], dtype=np.int64)
+
     def _columns(self, region_masks: list[int]) -> np.ndarray:
-        """The table columns of free space and of each region (``LtlEnv``'s region masks, free space
-        last), adding columns and ``label`` rows for letters not seen before."""
+        """The table columns of free space and of each region with the initial internal state."""
+        return self._add_letters([int(m) | self.kernel._initial_internal for m in self._letters_of(region_masks)])
+
+    def _letter_columns(self, letters: np.ndarray) -> np.ndarray:
+        """The columns of ``letters`` (int64 masks; an action model's), by a sorted lookup; letters
+        not seen before get a column (once each)."""
+        keys = self._letter_keys
+        at = np.minimum(np.searchsorted(keys, letters), max(len(keys) - 1, 0))
+        if len(keys) == 0 or not (keys[at] == letters).all():
+            new = np.unique(letters if len(keys) == 0 else letters[keys[at] != letters])
+            cols = self._add_letters(new.tolist())
+            keys = np.concatenate([keys, new])
+            order = np.argsort(keys, kind="stable")
+            self._letter_keys, self._letter_cols = keys[order], np.concatenate([self._letter_cols, cols])[order]
+            keys = self._letter_keys
+            at = np.searchsorted(keys, letters)
+        return self._letter_cols[at]
+
+    def _add_letters(self, letters: list[int]) -> np.ndarray:
+        """The table columns of ``letters``, adding columns and ``label`` rows for letters not seen before."""
         k = self.kernel
-        cols = [self._table.column(m | k._initial_internal) for m in [region_masks[-1], *region_masks[:-1]]]
+        cols = [self._table.column(x) for x in letters]
         have = len(self._label_rows)
         if len(self._table.letters) > have:
             n_props = len(k.propositions)
@@ -377,13 +424,19 @@ class LtlVectorEnv(VectorEnv):
         n = self.num_envs
         pending = self._pending
         active = ~pending
-        a = actions
+        if self._action_masks is None:
+            a, choice = actions, None
+        else:
+            a, choice = self._split_action(actions, active)
         if not (a.__class__ is np.ndarray and a.shape == (n, 2) and a.dtype.kind == "f"):
-            a = check_move(a, (n, 2), f"the actions of the {n} envs")
+            a = check_move(a, (n, 2), f"the moves of the {n} envs" if choice is not None else
+                           f"the actions of the {n} envs")
         bad = ~np.isfinite(a).all(axis=1) & active
         if bad.any():
             i = int(np.flatnonzero(bad)[0])
             raise InvalidActionError(f"action of env {i} must be finite, got {a[i].tolist()}")
+        if choice is not None:  # the discrete actions, where the robots stand (they stay put that step)
+            a = self._perform(choice, active, a)
         # ---- physics, labels, automaton: every active world at once
         self.sim.step(a, active)
         self._states = self.sim.states()
@@ -392,8 +445,12 @@ class LtlVectorEnv(VectorEnv):
         region = membership.update_many(pos, self._region)
         self._region = np.where(active, region, self._region)
         table = self._table
-        cols = self._region_col[self._env_index, self._region + 1]
-        verdict = np.where(active, table.advance(self._verdict, cols), self._verdict)
+        if self._action_masks is None:
+            self._col = self._region_col[self._env_index, self._region + 1]
+        else:
+            self._col = self._letter_columns(self._region_letters[self._env_index, self._region + 1]
+                                             | self._internal | self._performed)
+        verdict = np.where(active, table.advance(self._verdict, self._col), self._verdict)
         self._verdict = verdict
         reward = np.where(active, table.reward[verdict], 0.0)
         terminated = active & table.terminal[verdict]
@@ -426,14 +483,55 @@ class LtlVectorEnv(VectorEnv):
             self._pending = ended if mode == AutoresetMode.NEXT_STEP else np.zeros(n, dtype=bool)
         return self._obs(), reward, terminated, truncated, info
 
+    def _split_action(self, actions: Any, active: np.ndarray) -> tuple[Any, np.ndarray]:
+        """An action model's ``{"move": (N, 2), "action": (N,) ints}``: the moves and the checked choices."""
+        n, k = self.num_envs, len(self.kernel._actions)
+        if not isinstance(actions, Mapping):
+            raise InvalidActionError(f"expected a dict {{'move': array of shape ({n}, 2), 'action': {n} integers "
+                                     f"in 0..{k}}}, got {type(actions).__name__} {actions!r:.80}")
+        if len(actions) != 2 or "move" not in actions or "action" not in actions:
+            raise InvalidActionError(f"expected a dict with exactly the keys 'move' and 'action', got keys "
+                                     f"{sorted(map(str, actions))}")
+        choice = actions["action"]
+        if not (isinstance(choice, np.ndarray) and choice.shape == (n,) and choice.dtype.kind in INTEGER_KINDS):
+            shown = (f"{choice.dtype} array of shape {choice.shape}" if isinstance(choice, np.ndarray)
+                     else type(choice).__name__)
+            raise InvalidActionError(f"the discrete actions of the {n} envs must be an integer array of shape "
+                                     f"({n},), got {shown}")
+        out = active & ((choice < 0) | (choice > k))
+        if out.any():
+            i = int(np.flatnonzero(out)[0])
+            raise InvalidActionError(f"the discrete action of env {i} must be an integer in 0..{k}, got "
+                                     f"{int(choice[i])}")
+        return actions["move"], choice.astype(np.int64)
+
+    def _perform(self, choice: np.ndarray, active: np.ndarray, move: np.ndarray) -> np.ndarray:
+        """Each env's action ``choice`` (1-based; 0: none) where its robot stands, as ``LtlEnv._perform``:
+        if the precondition holds in the current letter the effects update the internal state,
+        the action's bit joins this step's letter and the robot stays put; else
+        ``info["action_failed"]``. Returns the moves. (The single env re-reads the membership at the
+        unchanged position first, which leaves it as it is: the region is the last step's.)"""
+        go = active & (choice > 0)
+        self._performed = np.zeros(self.num_envs, dtype=np.int64)
+        self._failed = np.zeros(self.num_envs, dtype=bool)
+        if not go.any():
+            return move
+        m = self._action_masks[choice - 1]  # rows of choice 0 are read but never used
+        pos, neg, set_, clear, bit = m[:, 0], m[:, 1], m[:, 2], m[:, 3], m[:, 4]
+        cur = self._region_letters[self._env_index, self._region + 1] | self._internal
+        ok = go & ((cur & pos) == pos) & ((cur & neg) == 0)
+        self._internal = np.where(ok, (self._internal & ~clear) | set_, self._internal)
+        self._performed = np.where(ok, bit, 0)
+        self._failed = go & ~ok
+        return np.where((ok & (bit != 0))[:, None], 0.0, move)  # as LtlEnv.step: `if performed`
+
     # ------------------------------------------------------------------ observation / info
     def _obs(self) -> dict[str, np.ndarray]:
         st = self._states.copy()
         st[:, 2] = (st[:, 2] + math.pi) % _TWO_PI - math.pi
         state = st.astype(np.float32)
         v = self._verdict
-        cols = self._region_col[self._env_index, self._region + 1]
-        obs = {"state": state, "label": self._label_rows[cols],
+        obs = {"state": state, "label": self._label_rows[self._col],
                "automaton": self._table.auto[v], "marks": self._table.marks[v]}
         if self._table.task_obs is not None:  # the episode's task at S_t: one row per (task, tracker state)
             obs["task"] = self._table.task_obs[v]
@@ -455,9 +553,9 @@ class LtlVectorEnv(VectorEnv):
             exact = exact.astype(bool)
         for key, value in (("violation", t.violation[v]), ("satisfied", t.satisfied[v]),
                            ("accepting", t.accepting[v]), ("accepting_visits", self._visits.copy()),
-                           ("exact", exact), ("action_failed", self._no_failure.copy()),
+                           ("exact", exact), ("action_failed", self._failed.copy()),
                            ("task", self._slot_text[self._task])):
-            info[key] = value
+            info[key] = value if only is None else _blank_outside(value, only)
             info["_" + key] = every.copy()
         if ended is not None and ended.any():
             summaries = np.full(n, None, dtype=object)
@@ -502,6 +600,13 @@ class LtlVectorEnv(VectorEnv):
             self._renderer = None
         self.kernel.close()
         self._ready = False
+
+
+def _blank_outside(value: np.ndarray, mask: np.ndarray) -> np.ndarray:
+    """``value`` where ``mask``, elsewhere what Gymnasium's info batching leaves (None, or 0 / False)."""
+    if value.dtype == object:
+        return np.where(mask, value, None)
+    return np.where(mask, value, np.zeros((), dtype=value.dtype))
 
 
 def _whole_summaries(info: dict[str, Any]) -> dict[str, Any]:
