@@ -66,23 +66,22 @@ class RegionLidar:
 
     def use(self, workspace: Any) -> None:
         """Take the disk regions of ``workspace`` (called at construction and per layout)."""
-        self._centres, self._radii, self._rows = self.arrays(workspace)
-
-    def arrays(self, workspace: Any) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(centres (K, 2), radii (K,), rows (n_props, K))`` of ``workspace``'s disk regions, as
-        :meth:`use` takes them (the vector env keeps one set per env: :func:`ray_distances`)."""
         from ltl_envs.world.geometry import Circle
 
         regions = workspace.regions
         bad = [r.name for r in regions if not isinstance(r.shape, Circle)]
         if bad:
             raise ParameterError(f"lidar sees disk regions only; regions {bad[:5]} are not disks")
-        centres = np.array([r.shape.center for r in regions], dtype=float).reshape(-1, 2)
-        radii = np.array([r.shape.radius for r in regions], dtype=float)
+        self._centres = np.array([r.shape.center for r in regions], dtype=float).reshape(-1, 2)
+        self._radii = np.array([r.shape.radius for r in regions], dtype=float)
         # rows[p, k]: region k is labelled with proposition p
-        rows = np.array([[p in r.props for r in regions] for p in self.propositions], dtype=bool).reshape(
+        self._rows = np.array([[p in r.props for r in regions] for p in self.propositions], dtype=bool).reshape(
             len(self.propositions), len(regions))
-        return centres, radii, rows
+
+    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The disks seen since the last :meth:`use`: ``(centres (K, 2), radii (K,), rows (n_props, K))``
+        (the vector env keeps one set per env for :func:`ray_distances`)."""
+        return self._centres, self._radii, self._rows
 
     def observe(self, x: float, y: float, heading: float = 0.0) -> np.ndarray:
         """The ``(len(propositions), n_rays)`` float32 array at (x, y), rays turned by ``heading``."""

@@ -77,7 +77,10 @@ def test_ray_distances_of_n_robots_are_each_robots_own_bits():
     rng = np.random.default_rng(0)
     lidar = RegionLidar(COLOURS)
     layouts = [zones_scenario(seed=s) for s in range(BLOCK + 6)]
-    arrays = [lidar.arrays(sc.workspace) for sc in layouts]
+    arrays = []
+    for sc in layouts:
+        lidar.use(sc.workspace)
+        arrays.append(lidar.arrays())
     pts = rng.uniform(0, 6, (BLOCK + 6, 2)).astype(np.float32).astype(float)
     heading = np.where(rng.random(BLOCK + 6) < 0.5, 0.0, rng.uniform(-math.pi, math.pi, BLOCK + 6).astype(np.float32))
     many = ray_distances(pts, heading, *(np.stack(a) for a in zip(*arrays)), lidar.directions, lidar.max_range)

@@ -39,18 +39,33 @@ Python:
 Python runs per env only where an episode starts or ends: the episode's layout drawn by the
 single env's :class:`~ltl_envs.envs.layout_source.LayoutSource` (and rebuilt by its
 ``_use_layout``), its task drawn by the single env's own
-:class:`~ltl_envs.envs.task_source.TaskSource` (with ``feasible_only``'s redraws), then a start pose
-sampled by :func:`~ltl_envs.world.start.sample_starts`, all from that env's generator in the single
-env's order; the ``episode_task`` summary. The physics of every layout is the first's (a
-layout that moved walls or obstacles is refused: a named generator's never do). A task met for the first time gets a slot in the table (its automaton and encoder
-are the single env's, cached by formula text).
+:class:`~ltl_envs.envs.task_source.TaskSource` (with ``feasible_only``'s redraws), then a start
+pose sampled by :func:`~ltl_envs.world.start.sample_starts`, all from that env's generator in the
+single env's order; the ``episode_task`` summary. A task met for the first time gets a slot in
+the table (its automaton and encoder are the single env's, cached by formula text). The physics
+of every layout is the first's (a layout that moved walls or obstacles is refused: a named
+generator's never do).
 
 The fallback (``env.batched`` is False)
 ---------------------------------------
-Every other configuration (``tracking="ldba"``, sensing envs and ``observe_belief``, several
-robots, ``layouts=`` given as a callable, whose layouts may move walls) steps N single-env kernels through Gymnasium's own ``SyncVectorEnv``: the same API and results, at the
-single env's speed. :attr:`LtlVectorEnv.batched` and :attr:`LtlVectorEnv.fallback_reason` say
-which path is in use.
+Every other configuration steps N single-env kernels through Gymnasium's own ``SyncVectorEnv``:
+the same API and results, at the single env's speed. :attr:`LtlVectorEnv.batched` and
+:attr:`LtlVectorEnv.fallback_reason` say which path is in use. What still falls back, and why:
+
+- ``tracking="ldba"``: the agent's ε-jump moves the tracker before the letter is read, so a
+  batched step needs a (row, jump) → row table besides the letter table, and
+  :class:`~ltl_envs.envs.ldba_tracking.LdbaTracker` has no stateless successor (its pre-initial
+  verdict shares its index with the initial LDBA state, its sink is −1, where the table keys rows
+  by a Monitor's interned index with 0 = Q_0); ``info["jump_candidates"]`` is a tuple per env;
+- sensing (``sensing=True``, partial knowledge, ``observe_belief``): each env's sensed belief is a
+  :class:`~ltl_envs.world.knowledge.Belief` updated from the regions and passages meeting the
+  sensing disk, and ``info["sensed"]`` a :class:`~ltl_envs.world.knowledge.Sense` per env and
+  step: Python objects that would need a numpy form of :mod:`ltl_envs.envs.sensing` first;
+- several robots per env: :class:`~ltl_envs.world.batch_sim.BatchSimulation` has one robot per
+  world (the letter would be the OR over (N, robots) memberships);
+- ``layouts=`` given as a callable: its layouts may move walls or obstacles, and the worlds of a
+  pymunk space share its static geometry (the named generators' layouts never do);
+- an action model over more than 62 propositions (letters are int64 masks).
 
 Conventions
 -----------
@@ -60,8 +75,8 @@ Conventions
 - ``info``: a dict of arrays with ``_key`` masks, as ``SyncVectorEnv`` builds it. The batched
   kernel gives the single env's per-step scalar keys (``violation``, ``satisfied``,
   ``accepting``, ``accepting_visits``, ``exact``, ``action_failed``, ``task``: the episode's task
-  text), not the set-valued
-  ``label`` and ``automaton_states`` (the observation has both). At episode ends, masked:
+  text), not the set-valued ``label`` and ``automaton_states`` (the observation has both). At
+  episode ends, masked:
   ``is_success`` (bool) and ``episode_task``, an object array of the single env's summary dicts
   (None where the episode goes on) on both paths — whole dicts, since Gymnasium's field-by-field
   batching cannot hold their int-or-None fields (:class:`~ltl_envs.envs.vector.EpisodeTaskObject`).
@@ -234,7 +249,7 @@ class LtlVectorEnv(VectorEnv):
         # the lidar: every env's disks as (N, K, ...) arrays, one ray_distances call for all N
         self._lidar = None
         if k.lidar is not None:
-            centres, radii, rows = k.lidar.arrays(sc.workspace)
+            centres, radii, rows = k.lidar.arrays()  # the disks the single env's lidar sees
             self._lidar = [np.tile(centres, (n, 1, 1)), np.tile(radii, (n, 1)), np.tile(rows, (n, 1, 1))]
             self._unicycle = self._robot.dynamics == "unicycle"
         self._slots: dict[str, int] = {first.text: 0}
@@ -325,7 +340,8 @@ class LtlVectorEnv(VectorEnv):
                                          f"vector env's physics keeps; use vectorization_mode='sync'")
                 if k.feasible is not None:
                     k.feasible.use(sc, k._start_nodes())
-                layouts.append((i, sc, k.membership, self._columns(k._region_masks), k._region_masks))
+                layouts.append((i, sc, k.membership, self._columns(k._region_masks), k._region_masks,
+                                None if k.lidar is None else k.lidar.arrays()))
             entry = k.tasks.episode(rng, pinned, accept=accept, max_draws=MAX_DRAWS)  # then the task
             k.tasks.check_room(entry, k._automaton_states_needed(entry.buchi, entry.monitor), k.automaton_size,
                                k._n_jump)
@@ -341,14 +357,14 @@ class LtlVectorEnv(VectorEnv):
         self._states = self.sim.states()
         pts = poses[:, :2]
         self._task[idx] = slots
-        for i, layout, membership, cols, masks in layouts:
+        for i, layout, membership, cols, masks, seen in layouts:
             self._layouts[i] = layout
             self._membership.use(i, membership)
             self._region_col[i] = cols
             if self._action_masks is not None:
                 self._region_letters[i] = self._letters_of(masks)
             if self._lidar is not None:
-                for array, value in zip(self._lidar, k.lidar.arrays(layout.workspace)):
+                for array, value in zip(self._lidar, seen):
                     array[i] = value
         if self._membership is None:
             self._region[idx] = k.membership.reset_many(pts)
