@@ -15,6 +15,8 @@ the order of ``propositions``.
 Computed in numpy from the robot's position and the regions' disks (one ray–circle intersection
 per region and ray, all at once): t = b − sqrt(b² − |w|² + R²) with w = c − x, b = u·w for the unit
 ray u. Only disk regions (``Circle`` shapes) are seen: :meth:`use` refuses others.
+:func:`ray_distances` is that computation for N robots each among its own disks; the single env
+(:meth:`RegionLidar.observe`, N = 1) and the vector env call it alike.
 """
 
 from __future__ import annotations
@@ -27,7 +29,10 @@ from gymnasium import spaces
 
 from ltl_envs.errors import ParameterError
 
-__all__ = ["RegionLidar", "check_lidar"]
+__all__ = ["RegionLidar", "check_lidar", "ray_distances", "BLOCK"]
+
+#: robots per block of :func:`ray_distances` (each robot's ring is independent of the blocking)
+BLOCK = 64
 
 
 def check_lidar(lidar: Any) -> dict[str, Any] | None:
@@ -56,6 +61,8 @@ class RegionLidar:
         angles = 2 * math.pi * np.arange(self.n_rays) / self.n_rays
         self._angles = angles
         self._dirs = np.stack([np.cos(angles), np.sin(angles)], axis=1)  # (n_rays, 2)
+        #: the unit rays at heading 0, (n_rays, 2)
+        self.directions = self._dirs
         self.space = spaces.Box(0.0, 1.0, (len(self.propositions), self.n_rays), np.float32)
         self._centres = np.zeros((0, 2))
         self._radii = np.zeros(0)
@@ -79,17 +86,57 @@ class RegionLidar:
         self._rows = np.array([[p in r.props for r in regions] for p in self.propositions], dtype=bool).reshape(
             len(self.propositions), len(regions))
 
+    def arrays(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The disks seen since the last :meth:`use`: ``(centres (K, 2), radii (K,), rows (n_props, K))``
+        (the vector env keeps one set per env for :func:`ray_distances`)."""
+        return self._centres, self._radii, self._rows
+
     def observe(self, x: float, y: float, heading: float = 0.0) -> np.ndarray:
         """The ``(len(propositions), n_rays)`` float32 array at (x, y), rays turned by ``heading``."""
-        dirs = self._dirs
-        if heading:
-            c, s = math.cos(heading), math.sin(heading)
-            dirs = dirs @ np.array([[c, s], [-s, c]])
-        w = self._centres - (x, y)                                   # (n_regions, 2)
-        b = w @ dirs.T                                               # (n_regions, n_rays)
-        inside = np.einsum("ij,ij->i", w, w) - self._radii ** 2      # |w|² − R²
-        disc = b * b - inside[:, None]
-        t = np.where((disc >= 0) & (b > 0), b - np.sqrt(np.maximum(disc, 0.0)), np.inf)
-        t = np.where(inside[:, None] <= 0, 0.0, t)
-        per = np.where(self._rows[:, :, None], t[None, :, :], np.inf).min(axis=1, initial=np.inf)
-        return np.minimum(per / self.max_range, 1.0).astype(np.float32)
+        return ray_distances(np.array([[x, y]]), np.array([heading]), self._centres[None], self._radii[None],
+                             self._rows[None], self._dirs, self.max_range)[0]
+
+
+def ray_distances(points: np.ndarray, headings: np.ndarray, centres: np.ndarray, radii: np.ndarray,
+                  rows: np.ndarray, dirs: np.ndarray, max_range: float) -> np.ndarray:
+    """The lidar of N robots, each among its own disks (module docstring): ``(N, n_props, n_rays)`` float32.
+
+    ``points`` (N, 2), ``headings`` (N,) (0 for a single integrator), ``centres`` (N, K, 2),
+    ``radii`` (N, K), ``rows`` (N, n_props, K) (disk k has proposition p), ``dirs`` (n_rays, 2)
+    the unit rays at heading 0. Element-wise arithmetic only (no matrix products), so a robot's
+    ring is the same bits whether it is computed alone (:meth:`RegionLidar.observe`, the single
+    env) or among N (the vector env).
+    """
+    n = len(points)
+    if n <= BLOCK:
+        return _rings(points, headings, centres, radii, rows, dirs, max_range)
+    out = np.empty((n, rows.shape[1], len(dirs)), dtype=np.float32)
+    for lo in range(0, n, BLOCK):  # blocks that stay in cache (about 2x faster at N = 1,024 than one pass)
+        hi = lo + BLOCK
+        out[lo:hi] = _rings(points[lo:hi], headings[lo:hi], centres[lo:hi], radii[lo:hi], rows[lo:hi], dirs,
+                            max_range)
+    return out
+
+
+def _rings(points, headings, centres, radii, rows, dirs, max_range) -> np.ndarray:
+    """:func:`ray_distances` of one block of robots."""
+    c, s = np.cos(headings)[:, None], np.sin(headings)[:, None]       # (N, 1); heading 0 turns nothing, exactly
+    dx, dy = dirs[:, 0], dirs[:, 1]
+    ux = (dx * c - dy * s)[:, None, :]                                  # (N, 1, n_rays)
+    uy = (dx * s + dy * c)[:, None, :]
+    w = centres - points[:, None, :]                                    # (N, K, 2)
+    wx, wy = w[:, :, 0], w[:, :, 1]
+    b = wx[:, :, None] * ux + wy[:, :, None] * uy                       # (N, K, n_rays)
+    inside = wx * wx + wy * wy - radii * radii                          # |w|² − R²
+    disc = b * b - inside[:, :, None]
+    t = np.where((disc >= 0) & (b > 0), b - np.sqrt(np.maximum(disc, 0.0)), np.inf)   # the nearer crossing
+    t[inside <= 0] = 0.0
+    if (rows == rows[:1]).all():  # the same labels in every layout (Zones): a min over each proposition's disks
+        per = np.full((len(t), rows.shape[1], t.shape[2]), np.inf)
+        for p, which in enumerate(rows[0]):
+            k = np.flatnonzero(which)
+            if len(k):
+                per[:, p] = t[:, k].min(axis=1)
+    else:
+        per = np.where(rows[:, :, :, None], t[:, None, :, :], np.inf).min(axis=2, initial=np.inf)
+    return np.minimum(per / max_range, 1.0).astype(np.float32)
