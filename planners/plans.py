@@ -100,13 +100,23 @@ def to_buchi(task: TaskLike, *, max_states: int | None = None, timeout: float | 
              translator: str = "own") -> Buchi:
     """The task's Büchi automaton; text and formulas are translated by :func:`ltl_envs.logic.translate`
     with ``backend=translator`` (``"own"`` or ``"spot"``) within its budgets (``None``: its documented
-    defaults); a ``Buchi`` is used as it is."""
+    defaults); a ``Buchi`` is used as it is.
+
+    The own backend runs with ``deterministic=False`` (a deterministic automaton only where it is
+    smaller): plan costs are properties of the automaton, not only of its language. The cost of
+    eq. 2.10 counts one cycle of the product, and a deterministic automaton may need several
+    rounds of the FTS cycle to close one (``F a & G F b`` on one of the random FTSs of
+    tests/planners/test_search.py: 2.811 with the 3-state nondeterministic automaton, 3.957 with
+    the 3-state deterministic one). The relaxed distance of Def. 3.1 is measured to an edge's
+    guard, and a determinised automaton splits guards (``two_agents_v0``'s team plan, thesis
+    Example 4.1: cost 108 vs 208). So plans stay those of the thesis's
+    automata, and the envs' monitors get the deterministic ones (one tracked state, exact)."""
     if isinstance(task, Buchi):
         return task
     if isinstance(task, (str, Formula)):
         from ltl_envs.logic.translate import translate
 
-        return translate(task, backend=translator, max_states=max_states, timeout=timeout)
+        return translate(task, backend=translator, deterministic=False, max_states=max_states, timeout=timeout)
     raise TypeError(f"a task is LTL text, a Formula or a Buchi, got {type(task).__name__}")
 
 

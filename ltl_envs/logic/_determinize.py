@@ -115,8 +115,13 @@ def determinize(edges, accepting: list[bool], negation=None, max_states: int | N
 
     best = None  # (states, edges, accepting) of the smallest candidate that passed
     if same_size and not all(x & (x - 1) == 0 for row in succ for x in row):
+        tried: set[tuple] = set()
         for rank in _ranks(n, succ):
             delta = _choose(succ, rank)
+            key = tuple(map(tuple, delta))
+            if key in tried:  # another order chose the same targets: already refuted
+                continue
+            tried.add(key)
             if _covers(n, succ, accepting, delta, accepting, k_all):
                 pruned = _pruned(edges, rank)
                 if pruned is not None:

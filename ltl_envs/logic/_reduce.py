@@ -151,9 +151,97 @@ def _simulation(s: np.ndarray, accepting: list[bool]) -> np.ndarray:
         g = new
 
 
+_SMALL_WORK = 1 << 12  # letters * states^2 up to which the simulation runs on Python ints
+
+
+def _small_letter_moves(edges: Edges) -> list[list[int]] | None:
+    """``moves[a][q]``: the successors of ``q`` on letter class ``a`` as a bitmask (Python int),
+    letters as in :func:`_letter_matrix`, classes with identical moves merged; None when the
+    automaton is too large for :func:`_small_simulation` (then the numpy path runs)."""
+    n = len(edges)
+    letters, compress = _letters(edges)
+    if letters is None or len(letters) * n * n > _SMALL_WORK:
+        return None
+    cubes = {}
+    for q, out in enumerate(edges):
+        for t, cs in out.items():
+            for c in cs:
+                cubes[(q, t, c)] = None  # degeneralised guards repeat cubes: each once
+    table = [(q, 1 << t, compress(p), compress(ng)) for q, t, (p, ng) in cubes]
+    seen: dict[tuple[int, ...], None] = {}
+    for x in range(len(letters)):
+        row = [0] * n
+        for q, bit, p, ng in table:
+            if x & p == p and not x & ng:
+                row[q] |= bit
+        seen.setdefault(tuple(row), None)
+    return [list(r) for r in seen]
+
+
+def _small_simulation(moves: list[list[int]], accepting: list[bool]):
+    """:func:`_by_letters` on Python-int bitsets for small automata (no numpy set-up cost; the
+    same greatest direct simulation, so the same result)."""
+    n = len(accepting)
+    acc = sum(1 << q for q in range(n) if accepting[q])
+    full = (1 << n) - 1
+    sim = []  # sim[q]: the states r that simulate q
+    enabled = [sum(1 << r for r in range(n) if row[r]) for row in moves]  # states with a move
+    for q in range(n):
+        m = acc if accepting[q] else full
+        for en in enabled:
+            if en >> q & 1:
+                m &= en
+        sim.append(m)
+    limits = _budget()
+    changed = True
+    while changed:
+        limits.check_time()
+        changed = False
+        for q in range(n):
+            keep = sim[q]
+            rest = keep
+            while rest:
+                low = rest & -rest
+                rest ^= low
+                r = low.bit_length() - 1
+                for row in moves:
+                    sq, sr = row[q], row[r]
+                    while sq:
+                        b = sq & -sq
+                        sq ^= b
+                        if not sr & sim[b.bit_length() - 1]:
+                            break
+                    else:
+                        continue
+                    keep &= ~low
+                    break
+            if keep != sim[q]:
+                sim[q] = keep
+                changed = True
+    up = [sum(1 << r for r in range(n) if sim[q] >> r & 1 and not sim[r] >> q & 1) for q in range(n)]
+    g = [[bool(sim[q] >> r & 1) for q in range(n)] for r in range(n)]  # g[r][q]: r simulates q
+    dominated = [[True] * n for _ in range(n)]
+    partly = [[False] * n for _ in range(n)]
+    for row in moves:
+        for q in range(n):
+            sq = row[q]
+            while sq:
+                b = sq & -sq
+                sq ^= b
+                t = b.bit_length() - 1
+                if row[q] & up[t]:
+                    partly[q][t] = True
+                else:
+                    dominated[q][t] = False
+    return g, dominated, partly
+
+
 def _by_letters(edges: Edges, accepting: list[bool]):
     """``(G, dominated, partly)`` computed on letter classes, or None when too costly."""
     n = len(edges)
+    moves = _small_letter_moves(edges)
+    if moves is not None:
+        return _small_simulation(moves, accepting)
     s = _letter_matrix(edges)
     if s is None or s.shape[0] * n ** 3 > _MAX_WORK:
         return None
@@ -255,8 +343,14 @@ def _letters(edges: Edges):
     free = support & ~(common_pos | common_neg)
     bits = [i for i in range(free.bit_length()) if free >> i & 1]
 
-    def compress(x: int) -> int:
-        return sum(1 << j for j, b in enumerate(bits) if x >> b & 1)
+    if bits == list(range(len(bits))):  # the free propositions are the low bits: no renumbering
+        mask = (1 << len(bits)) - 1
+
+        def compress(x: int) -> int:
+            return x & mask
+    else:
+        def compress(x: int) -> int:
+            return sum(1 << j for j, b in enumerate(bits) if x >> b & 1)
 
     if 1 << len(bits) > max(_MAX_LETTERS, _MAX_SET_LETTERS):
         return None, compress
@@ -309,21 +403,20 @@ def _reduce_once(edges: Edges, accepting: list[bool]):
                 for t, cubes in edges[q].items():
                     new_edges[q].setdefault(rep[t], []).extend(cubes)
         return new_edges
-    g, dominated, partly = found
-    eq = g & g.T
-    rep = [int(np.argmax(eq[q])) for q in range(n)]  # smallest equivalent state (0 stays 0)
-    strict = g & ~g.T
+    g, dominated, partly = (x.tolist() if isinstance(x, np.ndarray) else x for x in found)
+    rep = [next(r for r in range(n) if g[q][r] and g[r][q]) for q in range(n)]  # smallest equivalent state
+    strict = [[g[u][t] and not g[t][u] for t in range(n)] for u in range(n)]
     changed = any(rep[q] != q for q in range(n))
     new_edges: Edges = [dict() for _ in range(n)]
     for q in range(n):
         if rep[q] != q:
             continue
         for t, cubes in edges[q].items():
-            if dominated[q, t]:
+            if dominated[q][t]:
                 changed = True
                 continue
-            if partly[q, t]:
-                bigger = simplify_guard(c for u, cs in edges[q].items() if strict[u, t] for c in cs)
+            if partly[q][t]:
+                bigger = simplify_guard(c for u, cs in edges[q].items() if strict[u][t] for c in cs)
                 narrowed = _guard_minus(cubes, bigger)
                 if narrowed is not None and len(narrowed) <= len(simplify_guard(cubes)):
                     cubes = narrowed

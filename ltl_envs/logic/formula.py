@@ -270,12 +270,24 @@ def _make(op: str, args: tuple[Formula, ...] = (), name: str | None = None) -> F
         object.__setattr__(f, "op", op)
         object.__setattr__(f, "args", args)
         object.__setattr__(f, "name", name)
-        for slot in ("_str", "_props", "_size", "_nnf", "_neg", "_classes", "_key"):
+        for slot in _MEMO_SLOTS:
             object.__setattr__(f, slot, None)
         object.__setattr__(f, "_depth", 1 + max((a._depth for a in args), default=-1))
         object.__setattr__(f, "_hash", hash(key))
         _TABLE[key] = f
     return f
+
+
+_MEMO_SLOTS = ("_str", "_props", "_size", "_nnf", "_neg", "_classes", "_key")
+
+
+def _forget_memos() -> None:
+    """Reset what every interned node memoises (text, propositions, size, NNF, negation, sort
+    key), so that a benchmark's timed translation computes them afresh (the nodes stay interned:
+    identity is equality). The values are pure functions of the node, recomputed on demand."""
+    for f in _TABLE.values():
+        for slot in _MEMO_SLOTS:
+            object.__setattr__(f, slot, None)
 
 
 def _rebuild(op: str, name: str | None, args: tuple[Formula, ...]) -> Formula:

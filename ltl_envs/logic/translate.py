@@ -24,7 +24,6 @@ References
 
 from __future__ import annotations
 
-import random
 import time
 
 from ._budget import DEFAULT_MAX_STATES, DEFAULT_TIMEOUT, budget as _budget, current as _current_budget
@@ -64,7 +63,7 @@ _CACHE_LIMIT = 4096
 
 
 def translate(formula: str | Formula, *, backend: str = "own", simplify: bool = True,
-              deterministic: bool = False, max_states: int | None = None,
+              deterministic: bool = True, max_states: int | None = None,
               timeout: float | None = None) -> Buchi:
     """Translate an LTL formula into a state-based Büchi automaton.
 
@@ -106,8 +105,8 @@ def translate(formula: str | Formula, *, backend: str = "own", simplify: bool = 
         removes), ``formula`` the ``str`` of the input formula, state names as ltl2ba
         prints them (``T0_init``, ``accept_S2``, ``T1_S3``, ``accept_all``). A valid
         formula the rewriting misses (e.g. ``F (a -> G a)``) is recognised by translating its
-        negation whenever the automaton has at most 64 states, a complete initial state and
-        accepts a few probe words, and becomes the one-state ``true`` automaton. Results are
+        negation (exactly: its automaton is empty) whenever the automaton has at most 64 states
+        and a complete initial state, and becomes the one-state ``true`` automaton. Results are
         cached per input and per rewritten formula; the automaton is immutable, so sharing
         it is safe.
 
@@ -182,15 +181,18 @@ def _translate(formula: str | Formula, simplify: bool, key, backend: str = "own"
 
 
 def cache_clear() -> None:
-    """Forget every cached translation (and the parser's and the rewriting caches); for benchmarks,
-    so that a timed call translates afresh. (The interned formula nodes keep their own NNF,
-    negation and text once computed.)"""
+    """Forget every cached translation, the parser's and the rewriting caches, and what the
+    interned formula nodes memoise (NNF, negation, text, sort keys); for benchmarks, so that a
+    timed call translates afresh, as cold as a first call (only the interning of the nodes
+    stays: identity is equality for formulas)."""
+    from .formula import _forget_memos
     from .parse import _parse_cached
 
     _BY_INPUT.clear()
     _BY_FORMULA.clear()
     _parse_cached.cache_clear()
     _clear_simplify_caches()
+    _forget_memos()
 
 
 translate.cache_clear = cache_clear  # type: ignore[attr-defined]  # like functools caches
@@ -214,11 +216,18 @@ def _translate_nnf(g: Formula, ap: tuple[str, ...], deterministic: bool = False)
         for reverse, enter in others:
             best = min(best, _to_buchi(tgba, reverse, enter)[0], key=lambda b: b[0])
     _, guards, acc, levels = best
-    if len(guards) > 1 and _may_be_universal(guards, acc, ap) and _is_valid(g, ap):
+    memo: list = []
+
+    def negation():  # A(!g), built at most once per translation (validity and determinisation)
+        if not memo:
+            memo.append(_negation(g, ap))
+        return memo[0]
+
+    if len(guards) > 1 and _may_be_universal(guards) and (neg := negation()) is not None and not any(neg[1]):
         guards, acc, levels = [[(0, TRUE_GUARD)]], [True], [0]
     elif len(guards) > 1 and not _is_deterministic(guards):
         most = len(guards) if deterministic else len(guards) - 1
-        det = _deterministic(guards, acc, lambda: _negation(g, ap), most, deterministic)
+        det = _deterministic(guards, acc, negation, most, deterministic)
         if det is not None and len(det[0]) <= most:
             guards, acc = det
             levels = [0] * len(guards)
@@ -226,39 +235,14 @@ def _translate_nnf(g: Formula, ap: tuple[str, ...], deterministic: bool = False)
 
 
 _VALIDITY_CHECK_STATES = 64  # larger automata are not checked for validity
-_VALIDITY_PROBES = 24  # random lasso words an automaton must accept before the exact check
 
 
-def _may_be_universal(guards, acc, ap: tuple[str, ...]) -> bool:
+def _may_be_universal(guards) -> bool:
     """Cheap necessary condition for the initial state to accept every word: the automaton has
-    at most ``_VALIDITY_CHECK_STATES`` states, its initial state is complete and it accepts
-    ``_VALIDITY_PROBES`` fixed pseudo-random lasso words. Non-valid tasks (a safety constraint,
-    a pending goal) almost always fail one of these at once."""
-    if len(guards) > _VALIDITY_CHECK_STATES:
-        return False
-    if not is_tautology(tuple(c for _, gd in guards[0] for c in gd)):
-        return False
-    a = Buchi(ap, guards, (0,), [q for q in range(len(acc)) if acc[q]])
-    rng = random.Random(len(guards))
-    n = len(ap)
-    for _ in range(_VALIDITY_PROBES):
-        prefix = [rng.getrandbits(n) if n else 0 for _ in range(rng.randint(0, 3))]
-        cycle = [rng.getrandbits(n) if n else 0 for _ in range(rng.randint(1, 3))]
-        if not a.accepts(prefix, cycle):
-            return False
-    return True
-
-
-def _is_valid(g: Formula, ap: tuple[str, ...]) -> bool:
-    """True when NNF ``g`` is a tautology: the generalized Büchi automaton of its negation
-    has no reachable accepting cycle. Used so that a valid formula the rewriting missed
-    (e.g. ``F (a -> G a)``) still translates to the one-state ``true`` automaton, whose
-    state :attr:`.Buchi.universal` then recognises."""
-    neg = _simplify_formula(g.negate())
-    tgba = build_tgba(build_vwaa(neg, ap))
-    raw, acc, _, _ = degeneralize(tgba)
-    _, acc, _ = trim(raw, acc)
-    return not any(acc)
+    at most ``_VALIDITY_CHECK_STATES`` states and its initial state is complete. The exact test
+    is then the emptiness of the negation's automaton (:func:`_negation`), which the
+    determinisation needs anyway, so it is built once per translation."""
+    return len(guards) <= _VALIDITY_CHECK_STATES and is_tautology(tuple(c for _, gd in guards[0] for c in gd))
 
 
 def _is_deterministic(guards) -> bool:
@@ -274,7 +258,8 @@ def _is_deterministic(guards) -> bool:
 
 def _negation(g: Formula, ap: tuple[str, ...]):
     """The trimmed, unreduced Büchi automaton of ``!g`` as ``(edges, accepting)``, for the
-    determinisation's exactness check; built under a budget of its own (the translation's
+    validity test (``g`` is valid iff it has no accepting state) and the determinisation's
+    exactness check; built under a budget of its own (the translation's
     ``max_states`` and remaining time), None when that budget or the depth limit refuses it."""
     outer = _current_budget()
     left = outer.deadline - time.monotonic()

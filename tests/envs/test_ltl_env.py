@@ -14,6 +14,7 @@ import ltl_envs  # noqa: F401  (registers the ids)
 from ltl_envs.envs.ltl_env import LtlEnv
 from ltl_envs.errors import InvalidActionError, LtlEnvsError, ParameterError, UnknownPropositionError
 from ltl_envs.scenarios import load_scenario
+from ltl_envs.logic import translate
 
 
 def _teleport(env: LtlEnv, region: str) -> None:
@@ -121,8 +122,8 @@ def test_exact_flag_in_info():
     assert LtlEnv("OfficeDeliver", task="F r2").reset()[1]["exact"] is True
     # <>[] r1 (persistence) cannot be exact under any deterministic tracking
     assert LtlEnv("OfficeDeliver").reset()[1]["exact"] is False
-    env = LtlEnv("Surveillance")
-    assert env.reset()[1]["exact"] is True and env.monitor.tracking == "breakpoint"
+    env = LtlEnv("Surveillance")  # a deterministic automaton (issue 23): one tracked state, exact
+    assert env.reset()[1]["exact"] is True and env.monitor.tracking == "subset" and env.buchi.is_deterministic
 
 
 def _visits(env: LtlEnv, regions) -> list[float]:
@@ -138,16 +139,35 @@ def _visits(env: LtlEnv, regions) -> list[float]:
 @pytest.mark.parametrize("tracking", ["subset", "auto"])
 def test_recurrence_reward_cannot_be_farmed(tracking):
     # Surveillance: G F a1 & G F a2 & G F a3 & G !a4 (a1 in s1, a2 in s4, a3 in s12). Patrolling
-    # earns visits; then standing still in s1 must not, yet subset tracking keeps paying there.
+    # earns visits; then standing still in s1 must not. The env's automaton is deterministic, so
+    # both trackings run its one state and are exact (the NBA's case is the next test).
     env = LtlEnv("Surveillance", tracking=tracking)
     env.reset(seed=0)
     patrol = _visits(env, ["s12", "s4", "s1"] * 4)
     stay = _visits(env, ["s1"] * 10)
     assert sum(patrol) >= 2
-    assert env.monitor.exact is (tracking == "auto")  # both branches below are taken, one per tracking
-    if env.monitor.exact:
-        assert sum(stay) <= 1
-        assert env._get_obs()["marks"].any() or sum(stay) == 1
+    assert env.buchi.is_deterministic and env.monitor.exact is True and env.monitor.tracking == "subset"
+    assert sum(stay) <= 1
+
+
+@pytest.mark.parametrize("tracking", ["subset", "auto"])
+def test_recurrence_reward_cannot_be_farmed_on_the_nondeterministic_automaton(tracking):
+    # the same trace through translate(task, deterministic=False): subset tracking over-counts
+    # (and says so: exact=False), "auto" picks the exact breakpoint tracker
+    from ltl_envs.envs.monitor import Monitor
+
+    env = LtlEnv("Surveillance")
+    text = env.scenario.task.formula
+    m = Monitor(translate(text, deterministic=False), formula=text, tracking=tracking)
+    label = {"s1": {"a1"}, "s4": {"a2"}, "s12": {"a3"}}
+    m.reset(set())
+    patrol = [m.advance(label[r]).accepting for r in ["s12", "s4", "s1"] * 4]
+    stay = [m.advance(label["s1"]).accepting for _ in range(10)]
+    assert sum(patrol) >= 2
+    assert m.exact is (tracking == "auto")  # both branches below are taken, one per tracking
+    if m.exact:
+        assert m.tracking == "breakpoint" and sum(stay) <= 1
+        assert m.marks() or sum(stay) == 1
     else:
         assert sum(stay) >= 9  # the over-count that the exact flag warns about
 

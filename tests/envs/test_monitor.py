@@ -8,6 +8,7 @@ formula rejects.
 from __future__ import annotations
 
 import itertools
+import random
 
 import pytest
 from hypothesis import given, settings
@@ -17,6 +18,7 @@ from tests.logic.strategies import formulas, lassos
 
 from ltl_envs.envs.exactness import (subset_automaton, subset_exactness, tracker_table, tracking_automaton,
                                      tracking_exactness)
+from benchmarks.data import corpus_path
 from ltl_envs.envs.monitor import Monitor, Verdict
 from ltl_envs.errors import ParameterError, ResourceLimitError, UnknownPropositionError
 from ltl_envs.logic.guards import label_mask
@@ -282,7 +284,7 @@ def test_default_budgets_allow_the_builtin_sizes(k):
     # tracker had no accepting states (letter classes split per target, not per (source, target)
     # transition); before the tabulated construction k = 9, 10 took minutes
     text = " & ".join(f"G F p{i}" for i in range(k))
-    b = translate(text)
+    b = translate(text, deterministic=False)  # the nondeterministic automaton: breakpoint tracking
     m = Monitor(b)
     assert (m.tracking, m.exact, m.exact_reason) == ("breakpoint", True, None)
     d = tracker_table(b, "breakpoint")  # the exactness test's D, built apart from the monitor
@@ -326,17 +328,18 @@ def test_table_bound_falls_back_to_undecided(monkeypatch):
     monkeypatch.setattr(exactness, "MAX_TABLE", 16)
     text = "G F r0 & G F r1 & G F (r0 & r2)"  # no other test's formula: not cached
     with pytest.warns(RuntimeWarning, match="MAX_TABLE=16"):
-        m = Monitor(translate(text), formula=text)
+        m = Monitor(translate(text, deterministic=False), formula=text)
     assert m.exact is None and "too large" in m.exact_reason
     with pytest.raises(ResourceLimitError) as e:
-        exactness.tracker_table(translate(text), "breakpoint")
+        exactness.tracker_table(translate(text, deterministic=False), "breakpoint")
     assert e.value.limit == "max_table"
 
 
 def test_env_passes_the_monitor_budget_through():
     from ltl_envs.envs.ltl_env import LtlEnv
 
-    task = " & ".join(f"G F p{i}" for i in range(3)) + " & G F (p0 & p1)"
+    # F G p3: no deterministic automaton, so the exactness test runs (and times out)
+    task = " & ".join(f"G F p{i}" for i in range(3)) + " & G F (p0 & p1) & F G p3"
     kw = dict(scenario="grid", scenario_kwargs={"n": 3, "n_labels": 4, "seed": 0}, task=task)
     with pytest.warns(RuntimeWarning, match="timeout"):
         env = LtlEnv(**kw, monitor_budget={"timeout": 0})
@@ -478,7 +481,10 @@ def test_pickdrop_task_is_exact_under_breakpoint_tracking():
     # component afresh at every drop_b does not count, so (drop_b)^ω after the drops is no visit
     ap = ("drop_a", "drop_b", "photo")
     f = parse("F (drop_a & F drop_b) & G F photo")
-    m = Monitor(translate(f), ap, formula=f)
+    # the default automaton is deterministic: one tracked state, exact (issue 23); the breakpoint
+    # tracker is checked on the nondeterministic one
+    assert (Monitor(translate(f), ap, formula=f).tracking, Monitor(translate(f), ap, formula=f).exact) == ("subset", True)
+    m = Monitor(translate(f, deterministic=False), ap, formula=f)
     assert (m.tracking, m.exact) == ("breakpoint", True)
     letters = [frozenset(p for p, bit in zip(ap, bits) if bit) for bits in itertools.product((0, 1), repeat=3)]
     a, b, photo = ({"drop_a"}, {"drop_b"}, {"photo"})
@@ -488,3 +494,28 @@ def test_pickdrop_task_is_exact_under_breakpoint_tracking():
             for nv in (1, 2):
                 for v in itertools.product(letters, repeat=nv):
                     assert _monitor_accepts(m, list(u), list(v)) == evaluate(f, list(u), list(v)), (u, v)
+
+
+_CORPUS = [ln.split("\t") for ln in corpus_path().read_text().splitlines()[1:] if ln.strip()]
+
+
+def test_deterministic_corpus_tasks_track_one_state_exactly():
+    """Issue 23, Deliver 4: wherever the default translation is deterministic, ``tracking="auto"``
+    picks subset tracking, ``exact`` is True (checked: a deterministic automaton is its own
+    subset tracker) and the tracked set S_t never holds more than one state on random traces."""
+    rng = random.Random(23)
+    n_det = 0
+    for fid, _, text, *_ in _CORPUS:
+        a = translate(text)
+        if not a.is_deterministic:
+            continue
+        n_det += 1
+        m = Monitor(a, formula=text)
+        assert (m.tracking, m.exact) == ("subset", True), fid
+        props = sorted(a.ap)
+        for _ in range(5):
+            m.reset({p for p in props if rng.random() < 0.5})
+            for _ in range(12):
+                assert len(m.states) <= 1, (fid, m.states)
+                m.advance({p for p in props if rng.random() < 0.5})
+    assert n_det >= 68

@@ -1,6 +1,7 @@
 """The determinisation stage (ltl_envs.logic._determinize): candidates are kept only when checked
-to have the automaton's language, so translate(..., deterministic=True) and the default (which
-keeps a deterministic automaton only when it is smaller) accept exactly the formula's lassos."""
+to have the automaton's language, so the default translate(...) (deterministic=True: a
+deterministic automaton with no more states is kept) and deterministic=False (kept only when
+smaller) accept exactly the formula's lassos."""
 
 from __future__ import annotations
 
@@ -27,7 +28,7 @@ ROWS = [ln.split("\t") for ln in corpus_path().read_text().splitlines()[1:] if l
 @given(formulas(PROPS, max_depth=4), st.lists(lassos(PROPS, 4, 4), min_size=10, max_size=10))
 def test_deterministic_translation_matches_semantics(f, words):
     a = translate(f, deterministic=True)
-    assert a.n_states <= translate(f).n_states
+    assert a is translate(f) and a.n_states <= translate(f, deterministic=False).n_states
     for prefix, cycle in words:
         assert a.accepts(prefix, cycle) == evaluate(f, prefix, cycle), (str(f), prefix, cycle)
 
@@ -41,7 +42,7 @@ def test_deterministic_translation_is_disjoint_from_the_negation(f):
 @pytest.mark.parametrize("fid,text", [(r[0], r[2]) for r in ROWS], ids=[r[0] for r in ROWS])
 def test_corpus_deterministic_variant(fid, text):
     f = parse(text)
-    a, d = translate(f), translate(f, deterministic=True)
+    a, d = translate(f, deterministic=False), translate(f)
     assert d.n_states <= a.n_states
     rng = random.Random(fid)
     props = sorted(f.props)

@@ -1,7 +1,7 @@
 """Spot as a test oracle: ``spot.are_equivalent`` between our automata (written as HOA, read by
 Spot) and the formula, on the vendored corpus, on seeded random formulas (``spot.randltl``), for
 the LDBA (``to_ldba``, its ε-jumps folded into the next letter) and for the negated-task automata
-the monitor's exactness test uses, for ``translate(..., deterministic=True)``; and backend parity
+the monitor's exactness test uses, for ``translate(..., deterministic=False)``; and backend parity
 on the corpus. Skipped only when spottl is
 not importable (it is in the dev extra). This adds to, and replaces nothing of, the independent
 evaluator and lasso checks of the other test files."""
@@ -141,9 +141,9 @@ def test_corpus_equivalent_to_the_formula(fid, text):
     _assert_equivalent(spot_automaton(a), f, f"corpus {fid}: translate()")
     _assert_equivalent(spot_automaton(translate(f.negate())), f.negate(),
                        f"corpus {fid}: the negated task's automaton")
-    d = translate(f, deterministic=True)
+    d = translate(f, deterministic=False)
     if d is not a:
-        _assert_equivalent(spot_automaton(d), f, f"corpus {fid}: translate(deterministic=True)")
+        _assert_equivalent(spot_automaton(d), f, f"corpus {fid}: translate(deterministic=False)")
     # backend parity: Spot's automaton, through our HOA reader and writer, has the same language
     _assert_equivalent(spot_automaton(translate(f, backend="spot")), f, f"corpus {fid}: backend='spot'")
 
@@ -161,8 +161,8 @@ def test_random_formulas_equivalent():
     assert len(fs) == RANDOM_COUNT and len({len(f.props) for f in fs}) >= 4
     for k, f in enumerate(fs):
         _assert_equivalent(spot_automaton(translate(f)), f, "translate()")
-        if k % 4 == 1:  # the deterministic variant on a quarter of them
-            _assert_equivalent(spot_automaton(translate(f, deterministic=True)), f, "deterministic=True")
+        if k % 4 == 1:  # the variant without same-size determinisation on a quarter of them
+            _assert_equivalent(spot_automaton(translate(f, deterministic=False)), f, "deterministic=False")
         if k % 4 == 0:  # the monitor's A_¬φ and the LDBA on a quarter of them
             _assert_equivalent(spot_automaton(translate(f.negate())), f.negate(), "negated task")
             _assert_equivalent(_spot().automaton(ldba_as_buchi_hoa(to_ldba(translate(f)))), f, "to_ldba()")
@@ -171,3 +171,17 @@ def test_random_formulas_equivalent():
 def test_random_formulas_unsimplified_equivalent():
     for f in random_formulas(300, RANDOM_SEED + 1):
         _assert_equivalent(spot_automaton(translate(f, simplify=False)), f, "translate(simplify=False)")
+
+
+def test_corpus_deterministic_where_spot_is():
+    """Issue 23, Deliver 4: the default automaton is deterministic on at least 90% of the corpus
+    formulas where Spot's is, and never has more states than without same-size determinisation;
+    its language is checked by ``test_corpus_equivalent_to_the_formula``."""
+    spot_det = ours = 0
+    for fid, text in CORPUS:
+        a, nd = translate(text), translate(text, deterministic=False)
+        assert a.n_states <= nd.n_states, fid
+        if translate(text, backend="spot").is_deterministic:
+            spot_det += 1
+            ours += a.is_deterministic
+    assert spot_det == 75 and ours >= 0.9 * spot_det, (ours, spot_det)

@@ -23,6 +23,7 @@ from ltl_envs.logic.translate import translate
 
 from planners.fts import compile_fts
 from planners import plan
+from planners.plans import to_buchi
 from planners.product import build_product, product_from_distances
 from planners.search import optimal_lasso
 
@@ -67,7 +68,10 @@ def _reference(formula: str, seed: int):
     """(graph, initial, gamma, eq. 2.10 optimum, cheapest satisfying bounded lasso), shared by both methods."""
     g, init = random_fts(seed)
     gamma = [1.0, 0.5, 3.0][seed % 3]
-    return g, init, gamma, run_optimum(g, translate(formula), init, gamma), semantic_optimum(g, formula, init, gamma)
+    # eq. 2.10 on the automaton plan() uses (planners.plans.to_buchi): the optimum depends on the
+    # automaton, not only on the language (a product cycle may have to go round an FTS cycle
+    # several times), so the reference is computed on the same one
+    return g, init, gamma, run_optimum(g, to_buchi(formula), init, gamma), semantic_optimum(g, formula, init, gamma)
 
 
 def _labels(g, nodes):
