@@ -335,19 +335,18 @@ def _covers(n, succ, accepting, delta, d_acc, k_all) -> bool:
         q, d = nodes[i]
         i += 1
         row = []
-        for k in k_all:
-            d2 = delta[d][k] if d >= 0 else -1  # -1: D has no run (a rejecting sink)
-            ts, t = succ[q][k], 0
+        drow = delta[d] if d >= 0 else None
+        for k, ts in enumerate(succ[q]):
+            d2 = drow[k] if drow is not None else -1  # -1: D has no run (a rejecting sink)
             while ts:
-                if ts & 1:
-                    key = (t, d2)
-                    j = index.get(key)
-                    if j is None:
-                        j = index[key] = len(nodes)
-                        nodes.append(key)
-                    row.append(j)
-                ts >>= 1
-                t += 1
+                low = ts & -ts
+                ts ^= low
+                key = (low.bit_length() - 1, d2)
+                j = index.get(key)
+                if j is None:
+                    j = index[key] = len(nodes)
+                    nodes.append(key)
+                row.append(j)
         adj.append(row)
     keep = [d < 0 or not d_acc[d] for _, d in nodes]
     sub = [[y for y in row if keep[y]] if keep[x] else [] for x, row in enumerate(adj)]

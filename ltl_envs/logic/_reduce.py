@@ -192,32 +192,43 @@ def _small_simulation(moves: list[list[int]], accepting: list[bool]):
             if en >> q & 1:
                 m &= en
         sim.append(m)
-    limits = _budget()
-    changed = True
-    while changed:
-        limits.check_time()
-        changed = False
-        for q in range(n):
-            keep = sim[q]
-            rest = keep
+    pred = []  # pred[a][s]: the states with a move to s on letter class a
+    for row in moves:
+        p = [0] * n
+        for r in range(n):
+            rest = row[r]
             while rest:
                 low = rest & -rest
                 rest ^= low
-                r = low.bit_length() - 1
-                for row in moves:
-                    sq, sr = row[q], row[r]
-                    while sq:
-                        b = sq & -sq
-                        sq ^= b
-                        if not sr & sim[b.bit_length() - 1]:
-                            break
-                    else:
-                        continue
-                    keep &= ~low
-                    break
+                p[low.bit_length() - 1] |= 1 << r
+        pred.append(p)
+    limits = _budget()
+    changed = True
+    while changed:  # r keeps simulating q while every move q -a-> q' has r -a-> r' with r' in sim[q']
+        limits.check_time()
+        changed = False
+        good: dict[tuple[int, int], int] = {}  # (a, q') -> the states with an a-move into sim[q']
+        for q in range(n):
+            keep = sim[q]
+            for a, row in enumerate(moves):
+                sq = row[q]
+                while sq and keep:
+                    b = sq & -sq
+                    sq ^= b
+                    q2 = b.bit_length() - 1
+                    g = good.get((a, q2))
+                    if g is None:
+                        g, rest, pa = 0, sim[q2], pred[a]
+                        while rest:
+                            low = rest & -rest
+                            rest ^= low
+                            g |= pa[low.bit_length() - 1]
+                        good[(a, q2)] = g
+                    keep &= g
             if keep != sim[q]:
                 sim[q] = keep
                 changed = True
+                good.clear()
     up = [sum(1 << r for r in range(n) if sim[q] >> r & 1 and not sim[r] >> q & 1) for q in range(n)]
     g = [[bool(sim[q] >> r & 1) for q in range(n)] for r in range(n)]  # g[r][q]: r simulates q
     dominated = [[True] * n for _ in range(n)]

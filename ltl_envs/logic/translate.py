@@ -9,12 +9,12 @@ state, then degeneralised into a state-based Büchi automaton (:mod:`._tgba`), e
 the paper's simplifications. The result is then reduced further than ltl2ba does
 (:mod:`._reduce`): per-SCC degeneralisation counters, trimming of unreachable and dead
 states, and direct-simulation quotienting with little-brother edge removal. Last, a
-deterministic automaton of the same language is looked for (:mod:`._determinize`: subset and
-breakpoint constructions, each checked exactly, minimised) and kept when it has fewer states,
-or, with ``deterministic=True``, no more. On the vendored corpus
-(``benchmarks/data/ltl_corpus.tsv``) no automaton has more states than ltl2ba's, and in total
-they have 581 states where Spot 2.13's state-based ``"BA"`` has 562 (``deterministic=True``:
-580, deterministic wherever Spot's is); see ``python -m benchmarks translate``.
+deterministic automaton of the same language is looked for (:mod:`._determinize`: one target
+per letter, subset and breakpoint constructions, each proven language-equivalent before it is
+used, minimised) and kept when it has no more states (``deterministic=False``: fewer). On the
+vendored corpus (``benchmarks/data/ltl_corpus.tsv``) no automaton has more states than ltl2ba's,
+and in total they have 580 states where Spot 2.13's state-based ``"BA"`` has 562, deterministic
+on all 75 formulas where Spot's is; see ``python -m benchmarks translate --vs spot``.
 
 References
 ----------
@@ -82,12 +82,14 @@ def translate(formula: str | Formula, *, backend: str = "own", simplify: bool = 
         are always applied. The ``"spot"`` backend is given the parsed formula and always
         applies Spot's own rewriting.
     deterministic : bool
-        Own backend: also use a deterministic automaton of the language when one with no more
-        states than the reduced automaton is found (:mod:`._determinize`; within the budget).
-        By default a deterministic automaton is used only when it is strictly smaller, so the
-        guards of automata that do not shrink stay as they were (relaxed plans measure
-        distances on guards, and the envs pick a tracker by determinism). Ignored by
-        ``"spot"``.
+        Own backend: use a deterministic automaton of the language when one with no more
+        states than the reduced automaton is found within the budget (default True;
+        :mod:`._determinize`, every candidate proven equivalent first: L(D) ⊆ L(A) by emptiness
+        of D × A(¬φ) or by construction, L(A) ⊆ L(D) by the emptiness of A × D's co-Büchi
+        complement). Monitors then track one state, exactly. ``False``: only when it is
+        strictly smaller, so the guards of automata that do not shrink stay as they were (the
+        planners use this: plan costs depend on the automaton, see
+        :func:`planners.plans.to_buchi`). Ignored by ``"spot"``.
     max_states : int, optional
         Most states any construction stage (alternating, generalized Büchi, Büchi) may
         build, and ``32 * max_states`` transitions; default :data:`DEFAULT_MAX_STATES`
