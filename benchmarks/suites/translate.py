@@ -17,7 +17,8 @@ time of one build from the Büchi automaton. It is opt-in because it is slow on 
 ``--vs spot`` compares, in the same run, our automata with Spot's (:mod:`ltl_envs.logic.spot_backend`:
 ``spot.translate(f, "BA", "sbacc", "small", "high")``, state-based Büchi automata, as sizes are
 comparable only between state-based automata): per formula the states, transitions (guard cubes,
-as above) and determinism of ``translate(f)``, of ``translate(f, deterministic=True)`` and of
+as above) and determinism of ``translate(f)`` (deterministic wherever a deterministic automaton of no
+more states is found), of ``translate(f, deterministic=False)`` (only where it is smaller) and of
 Spot's automaton (read through our HOA reader), and the median wall time of ``--repeat`` fresh
 translations of each after one warm-up: ours from the text on cleared caches
 (:func:`~ltl_envs.logic.translate.cache_clear`: parser, rewriting and translation caches), Spot's
@@ -85,7 +86,7 @@ def _time(text: str, repeat: int, **kwargs) -> float:
 
 
 def compare_with_spot(rows: list[dict], repeat: int) -> list[dict]:
-    """Per corpus row: our default and ``deterministic=True`` automata and Spot's, sizes,
+    """Per corpus row: our default and ``deterministic=False`` automata and Spot's, sizes,
     determinism and median milliseconds (module docstring), as dicts. Needs spottl."""
     from ltl_envs.logic.parse import parse
     from ltl_envs.logic.spot_backend import spot_translate, to_spot_formula
@@ -94,14 +95,14 @@ def compare_with_spot(rows: list[dict], repeat: int) -> list[dict]:
     for r in rows:
         text = r["formula"]
         translate.cache_clear()
-        own, det, spot = translate(text), translate(text, deterministic=True), translate(text, backend="spot")
+        own, nd, spot = translate(text), translate(text, deterministic=False), translate(text, backend="spot")
         sf = to_spot_formula(parse(text))
         out.append({
             "id": r["id"], "family": r["family"], "formula": text,
             "own_states": own.n_states, "own_transitions": own.n_transitions, "own_det": own.is_deterministic,
-            "det_states": det.n_states, "det_transitions": det.n_transitions, "det_det": det.is_deterministic,
+            "nd_states": nd.n_states, "nd_transitions": nd.n_transitions, "nd_det": nd.is_deterministic,
             "spot_states": spot.n_states, "spot_transitions": spot.n_transitions, "spot_det": spot.is_deterministic,
-            "det_ms": 1000 * _time(text, repeat, deterministic=True),
+            "nd_ms": 1000 * _time(text, repeat, deterministic=False),
             "spot_via_ms": 1000 * _time(text, repeat, backend="spot")})
         own = _medians(lambda: translate(text), repeat, translate.cache_clear)
         spot = _medians(lambda: spot_translate(sf), repeat)
@@ -122,7 +123,7 @@ def family_totals(results: list[dict]) -> dict[str, dict]:
     for fam, xs in groups.items():
         spot_det = [x for x in xs if x["spot_det"]]
         t = {"formulas": len(xs)}
-        for who in ("own", "det", "spot"):
+        for who in ("own", "nd", "spot"):
             t[f"{who}_states"] = sum(x[f"{who}_states"] for x in xs)
             t[f"{who}_transitions"] = sum(x[f"{who}_transitions"] for x in xs)
             t[f"{who}_det"] = sum(x[f"{who}_det"] for x in xs)
@@ -132,8 +133,9 @@ def family_totals(results: list[dict]) -> dict[str, dict]:
             t[f"{who}_cpu_ms_median"] = statistics.median(x[f"{who}_cpu_ms"] for x in xs)
         t["spot_det_formulas"] = len(spot_det)
         t["own_det_where_spot_det"] = sum(x["own_det"] for x in spot_det)
-        t["det_det_where_spot_det"] = sum(x["det_det"] for x in spot_det)
-        for who in ("own", "det"):
+        t["nd_det_where_spot_det"] = sum(x["nd_det"] for x in spot_det)
+        t["own_larger_than_nd"] = sum(x["own_states"] > x["nd_states"] for x in xs)
+        for who in ("own", "nd"):
             t[f"{who}_larger"] = sum(x[f"{who}_states"] > x["spot_states"] for x in xs)
             t[f"{who}_smaller"] = sum(x[f"{who}_states"] < x["spot_states"] for x in xs)
             t[f"{who}_ratio"] = t[f"{who}_states"] / max(1, t["spot_states"])
@@ -151,8 +153,8 @@ def _vs_spot(args, rows: list[dict]) -> int:
         print(f"benchmarks translate --vs spot: {exc}")
         return 1
     print(header("translate", seed=args.seed) + f"   vs Spot {spot.version()}   repeat {args.repeat}")
-    cols = ["id", "family", "ours st", "ours tr", "det", "det=T st", "det=T det", "spot st", "spot tr",
-            "spot det", "ours ms", "det=T ms", "spot ms", "spot via ms"]
+    cols = ["id", "family", "ours st", "ours tr", "det", "det=F st", "det=F det", "spot st", "spot tr",
+            "spot det", "ours ms", "det=F ms", "spot ms", "spot via ms"]
     table = Table(cols, widths=[5, 13, 8, 8, 4, 9, 10, 8, 8, 9, 8, 9, 8, 12])
     table.print_header()
     results = []
@@ -160,24 +162,24 @@ def _vs_spot(args, rows: list[dict]) -> int:
         (x,) = compare_with_spot([r], args.repeat)
         results.append(x)
         yn = {True: "y", False: "n"}
-        table.add([x["id"], x["family"], x["own_states"], x["own_transitions"], yn[x["own_det"]], x["det_states"],
-                   yn[x["det_det"]], x["spot_states"], x["spot_transitions"], yn[x["spot_det"]], x["own_ms"],
-                   x["det_ms"], x["spot_ms"], x["spot_via_ms"]])
+        table.add([x["id"], x["family"], x["own_states"], x["own_transitions"], yn[x["own_det"]], x["nd_states"],
+                   yn[x["nd_det"]], x["spot_states"], x["spot_transitions"], yn[x["spot_det"]], x["own_ms"],
+                   x["nd_ms"], x["spot_ms"], x["spot_via_ms"]])
     table.write_csv(args.csv)
     totals = family_totals(results)
     print()
-    fam = Table(["family", "n", "ours st", "det=T st", "spot st", "ratio", "det=T ratio", "larger", "smaller",
-                 "spot det", "ours det", "det=T det", "ours ms", "spot ms"],
+    fam = Table(["family", "n", "ours st", "det=F st", "spot st", "ratio", "det=F ratio", "larger", "smaller",
+                 "spot det", "ours det", "det=F det", "ours ms", "spot ms"],
                 widths=[13, 4, 8, 9, 8, 6, 12, 7, 8, 9, 9, 10, 8, 8])
     fam.print_header()
     for name in sorted(totals, key=lambda k: (k == "all", k)):
         t = totals[name]
-        fam.add([name, t["formulas"], t["own_states"], t["det_states"], t["spot_states"], f"{t['own_ratio']:.2f}",
-                 f"{t['det_ratio']:.2f}", t["own_larger"], t["own_smaller"], t["spot_det_formulas"],
-                 t["own_det_where_spot_det"], t["det_det_where_spot_det"], t["own_ms_median"], t["spot_ms_median"]])
+        fam.add([name, t["formulas"], t["own_states"], t["nd_states"], t["spot_states"], f"{t['own_ratio']:.2f}",
+                 f"{t['nd_ratio']:.2f}", t["own_larger"], t["own_smaller"], t["spot_det_formulas"],
+                 t["own_det_where_spot_det"], t["nd_det_where_spot_det"], t["own_ms_median"], t["spot_ms_median"]])
     a = totals["all"]
-    print("\n(ours st / det=T st: translate(f) / translate(f, deterministic=True); spot det: formulas where Spot's "
-          "automaton is deterministic; ours det / det=T det: how many of those ours is deterministic on)")
+    print("\n(ours st / det=F st: translate(f) / translate(f, deterministic=False); spot det: formulas where Spot's "
+          "automaton is deterministic; ours det / det=F det: how many of those ours is deterministic on)")
     larger = [f"{x['id']} ({x['own_states']} > {x['spot_states']})" for x in results
               if x["own_states"] > x["spot_states"]]
     print(f"larger than Spot's: {', '.join(larger) if larger else 'none'}")
@@ -187,7 +189,8 @@ def _vs_spot(args, rows: list[dict]) -> int:
           f"{'met' if a['own_ratio'] <= 1.05 else 'NOT met'}")
     print(f"  deterministic >= 90% of Spot's: {a['own_det_where_spot_det']} of {a['spot_det_formulas']} = "
           f"{a['own_det_where_spot_det'] / n_det:.0%}   {'met' if a['own_det_where_spot_det'] >= 0.9 * n_det else 'NOT met'}"
-          f"   (deterministic=True: {a['det_det_where_spot_det']} of {a['spot_det_formulas']})")
+          f"   (deterministic=False: {a['nd_det_where_spot_det']} of {a['spot_det_formulas']}; formulas where the "
+          f"default is larger than deterministic=False: {a['own_larger_than_nd']})")
     print(f"  median time <= Spot's:          {a['own_ms_median']:.2f} ms vs {a['spot_ms_median']:.2f} ms   "
           f"{'met' if a['own_ms_median'] <= a['spot_ms_median'] else 'NOT met'}   "
           f"(through translate(backend='spot'): {a['spot_via_ms_median']:.2f} ms)")

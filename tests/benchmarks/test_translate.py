@@ -77,7 +77,8 @@ def test_vs_spot_figures_match_each_translator(tmp_path, capsys):
         assert rows[fid]["spot_states"] == aut.num_states()
         assert rows[fid]["spot_det"] == bool(spot.is_deterministic(aut))
         assert rows[fid]["own_states"] == translate(f).n_states
-        assert rows[fid]["det_states"] == translate(f, deterministic=True).n_states
+        assert rows[fid]["nd_states"] == translate(f, deterministic=False).n_states
+        assert rows[fid]["own_det"] == translate(f).is_deterministic
         assert rows[fid]["own_ms"] > 0 and rows[fid]["spot_ms"] > 0
     fam = data["families"]
     assert fam["x"]["formulas"] == 2 and fam["all"]["formulas"] == 3
