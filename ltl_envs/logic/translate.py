@@ -183,17 +183,19 @@ def _translate(formula: str | Formula, simplify: bool, key, backend: str = "own"
 
 
 def cache_clear() -> None:
-    """Forget every cached translation, the parser's and the rewriting caches, and what the
-    interned formula nodes memoise (NNF, negation, text, sort keys); for benchmarks, so that a
-    timed call translates afresh, as cold as a first call (only the interning of the nodes
-    stays: identity is equality for formulas)."""
+    """Forget every cached translation, the parser's, the rewriting and the guard minimisation
+    caches, and what the interned formula nodes memoise (NNF, negation, text, sort keys); for
+    benchmarks, so that a timed call translates afresh, as cold as a first call (only the
+    interning of the nodes stays: identity is equality for formulas)."""
     from .formula import _forget_memos
+    from .guards import _SIMPLIFIED
     from .parse import _parse_cached
 
     _BY_INPUT.clear()
     _BY_FORMULA.clear()
     _parse_cached.cache_clear()
     _clear_simplify_caches()
+    _SIMPLIFIED.clear()
     _forget_memos()
 
 
