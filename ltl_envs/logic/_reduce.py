@@ -202,28 +202,28 @@ def _small_simulation(moves: list[list[int]], accepting: list[bool]):
                 rest ^= low
                 p[low.bit_length() - 1] |= 1 << r
         pred.append(p)
+    out_moves = [[(a, row[q]) for a, row in enumerate(moves) if row[q]] for q in range(n)]
     limits = _budget()
     changed = True
     while changed:  # r keeps simulating q while every move q -a-> q' has r -a-> r' with r' in sim[q']
         limits.check_time()
         changed = False
-        good: dict[tuple[int, int], int] = {}  # (a, q') -> the states with an a-move into sim[q']
+        good: dict[int, int] = {}  # a * n + q' -> the states with an a-move into sim[q']
         for q in range(n):
             keep = sim[q]
-            for a, row in enumerate(moves):
-                sq = row[q]
+            for a, sq in out_moves[q]:
                 while sq and keep:
                     b = sq & -sq
                     sq ^= b
                     q2 = b.bit_length() - 1
-                    g = good.get((a, q2))
+                    g = good.get(a * n + q2)
                     if g is None:
                         g, rest, pa = 0, sim[q2], pred[a]
                         while rest:
                             low = rest & -rest
                             rest ^= low
                             g |= pa[low.bit_length() - 1]
-                        good[(a, q2)] = g
+                        good[a * n + q2] = g
                     keep &= g
             if keep != sim[q]:
                 sim[q] = keep
@@ -233,17 +233,18 @@ def _small_simulation(moves: list[list[int]], accepting: list[bool]):
     g = [[bool(sim[q] >> r & 1) for q in range(n)] for r in range(n)]  # g[r][q]: r simulates q
     dominated = [[True] * n for _ in range(n)]
     partly = [[False] * n for _ in range(n)]
-    for row in moves:
-        for q in range(n):
-            sq = row[q]
+    for q in range(n):
+        dq, pq = dominated[q], partly[q]
+        for _, succ in out_moves[q]:
+            sq = succ
             while sq:
                 b = sq & -sq
                 sq ^= b
                 t = b.bit_length() - 1
-                if row[q] & up[t]:
-                    partly[q][t] = True
+                if succ & up[t]:
+                    pq[t] = True
                 else:
-                    dominated[q][t] = False
+                    dq[t] = False
     return g, dominated, partly
 
 
