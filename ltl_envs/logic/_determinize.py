@@ -139,10 +139,10 @@ def determinize(edges, accepting: list[bool], negation=None, max_states: int | N
         sub = _subset(post, fmask, k_all)
         if sub is not None:
             delta, d_acc = _minimise(*sub)
-            if better(delta):
-                cand = _as_edges(delta, d_acc, cubes)
-                neg = negation() if cand is not None else None
+            if better(delta) and _joins_few_classes(delta):
+                neg = negation()
                 if neg is not None and _disjoint(delta, d_acc, cubes, neg):
+                    cand = _as_edges(delta, d_acc, cubes)  # guards are minimised only once it passed
                     best = (len(delta), *cand)
     if best is None:
         bp = _breakpoint(post, fmask, k_all)
@@ -207,6 +207,19 @@ def _pruned(edges, rank):
             before.extend(g)
         out.append(sorted(new_row))
     return out
+
+
+def _joins_few_classes(delta) -> bool:
+    """No edge of ``delta`` joins more than :data:`MAX_EDGE_CLASSES` letter classes (the test
+    :func:`_as_edges` makes, without minimising any guard)."""
+    for row in delta:
+        count: dict[int, int] = {}
+        for t in row:
+            if t >= 0:
+                count[t] = count.get(t, 0) + 1
+        if any(c > MAX_EDGE_CLASSES for c in count.values()):
+            return False
+    return True
 
 
 def _as_edges(delta, d_acc, cubes):
