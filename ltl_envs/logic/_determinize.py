@@ -115,8 +115,13 @@ def determinize(edges, accepting: list[bool], negation=None, max_states: int | N
 
     best = None  # (states, edges, accepting) of the smallest candidate that passed
     if same_size and not all(x & (x - 1) == 0 for row in succ for x in row):
+        tried: set[tuple] = set()
         for rank in _ranks(n, succ):
             delta = _choose(succ, rank)
+            key = tuple(map(tuple, delta))
+            if key in tried:  # another order chose the same targets: already refuted
+                continue
+            tried.add(key)
             if _covers(n, succ, accepting, delta, accepting, k_all):
                 pruned = _pruned(edges, rank)
                 if pruned is not None:
@@ -134,10 +139,10 @@ def determinize(edges, accepting: list[bool], negation=None, max_states: int | N
         sub = _subset(post, fmask, k_all)
         if sub is not None:
             delta, d_acc = _minimise(*sub)
-            if better(delta):
-                cand = _as_edges(delta, d_acc, cubes)
-                neg = negation() if cand is not None else None
+            if better(delta) and _joins_few_classes(delta):
+                neg = negation()
                 if neg is not None and _disjoint(delta, d_acc, cubes, neg):
+                    cand = _as_edges(delta, d_acc, cubes)  # guards are minimised only once it passed
                     best = (len(delta), *cand)
     if best is None:
         bp = _breakpoint(post, fmask, k_all)
@@ -202,6 +207,19 @@ def _pruned(edges, rank):
             before.extend(g)
         out.append(sorted(new_row))
     return out
+
+
+def _joins_few_classes(delta) -> bool:
+    """No edge of ``delta`` joins more than :data:`MAX_EDGE_CLASSES` letter classes (the test
+    :func:`_as_edges` makes, without minimising any guard)."""
+    for row in delta:
+        count: dict[int, int] = {}
+        for t in row:
+            if t >= 0:
+                count[t] = count.get(t, 0) + 1
+        if any(c > MAX_EDGE_CLASSES for c in count.values()):
+            return False
+    return True
 
 
 def _as_edges(delta, d_acc, cubes):
@@ -330,19 +348,18 @@ def _covers(n, succ, accepting, delta, d_acc, k_all) -> bool:
         q, d = nodes[i]
         i += 1
         row = []
-        for k in k_all:
-            d2 = delta[d][k] if d >= 0 else -1  # -1: D has no run (a rejecting sink)
-            ts, t = succ[q][k], 0
+        drow = delta[d] if d >= 0 else None
+        for k, ts in enumerate(succ[q]):
+            d2 = drow[k] if drow is not None else -1  # -1: D has no run (a rejecting sink)
             while ts:
-                if ts & 1:
-                    key = (t, d2)
-                    j = index.get(key)
-                    if j is None:
-                        j = index[key] = len(nodes)
-                        nodes.append(key)
-                    row.append(j)
-                ts >>= 1
-                t += 1
+                low = ts & -ts
+                ts ^= low
+                key = (low.bit_length() - 1, d2)
+                j = index.get(key)
+                if j is None:
+                    j = index[key] = len(nodes)
+                    nodes.append(key)
+                row.append(j)
         adj.append(row)
     keep = [d < 0 or not d_acc[d] for _, d in nodes]
     sub = [[y for y in row if keep[y]] if keep[x] else [] for x, row in enumerate(adj)]
