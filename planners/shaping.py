@@ -76,6 +76,20 @@ def cost_to_go(product: Product, target: int) -> np.ndarray:
     return dijkstra(rev, directed=True, indices=int(target))
 
 
+def _next_distances(table, x: float, y: float, region: int, js: np.ndarray, pts: np.ndarray,
+                    tails: np.ndarray) -> np.ndarray:
+    """d(x, j) for the next regions ``js`` of ``region``: through the opening's midpoint, except
+    straight to c_j once the centre lies in j (in a partition the footprint rule labels j only
+    when the whole disk is in, r past the border: measured through the midpoint, d would grow
+    there and Φ would peak at the opening, a point the robot then never leaves)."""
+    d = np.hypot(pts[:, 0] - x, pts[:, 1] - y) + tails
+    if table.region_at is not None and region >= 0:
+        at = table.region_at(x, y)
+        if at >= 0 and at != region:
+            d = np.where(js == at, math.hypot(table.centers[at][0] - x, table.centers[at][1] - y), d)
+    return d
+
+
 class _Table:
     """Per task and start region: V per (region, q) and the next-region geometry per region."""
 
@@ -113,10 +127,12 @@ class _Table:
             self.next.append((np.array(js), np.array(pts), np.array(tails)))
         everywhere = np.arange(len(ws.regions))
         self.free = (everywhere, centers, np.zeros(len(ws.regions)))
+        self.centers = centers
+        self.region_at = ws.region_at if ws.partition else None
 
     def value(self, x: float, y: float, region: int, states) -> float:
         js, pts, tails = self.next[region] if region >= 0 else self.free
-        d = np.hypot(pts[:, 0] - x, pts[:, 1] - y) + tails
+        d = _next_distances(self, x, y, region, js, pts, tails)
         vals = self.values[np.ix_(js, list(states))]
         return float((d[:, None] + vals).min())
 
@@ -270,7 +286,7 @@ class _ClusterTable:
             per = {}
             for name in g.nodes:
                 r = ws.region_index(name)
-                ids, pts, tails = [c.index[name] * strides[i]], [centers[r]], [0.0]
+                ids, pts, tails, js = [c.index[name] * strides[i]], [centers[r]], [0.0], [r]
                 for nb in g.successors(name):
                     if nb == name:
                         continue
@@ -279,20 +295,23 @@ class _ClusterTable:
                     ids.append(c.index[nb] * strides[i])
                     pts.append(mid)
                     tails.append(float(np.hypot(*(centers[j] - mid))))
-                per[r] = (np.array(ids), np.array(pts), np.array(tails))
+                    js.append(j)
+                per[r] = (np.array(ids), np.array(pts), np.array(tails), np.array(js))
             allowed = [ws.region_index(n) for n in g.nodes]
             per[-1] = (np.array([c.index[ws.region_names[r]] * strides[i] for r in allowed]), centers[allowed],
-                       np.zeros(len(allowed)))
+                       np.zeros(len(allowed)), np.array(allowed))
             self.next.append(per)
+        self.centers = centers
+        self.region_at = ws.region_at if ws.partition else None
 
     def value(self, poses: list, regions: list[int], state_sets: list) -> float:
         """min over the members' next regions and the Ã_Θ states of their tracked sets (any counter
         k: the potential is a function of the env's state, which has no k) of Σ d + V."""
         ids, dist = np.zeros(1, dtype=np.int64), np.zeros(1)
         for i in range(self.m):
-            part, pts, tails = self.next[i][regions[i]]
+            part, pts, tails, js = self.next[i][regions[i]]
             x, y = poses[i]
-            d = np.hypot(pts[:, 0] - x, pts[:, 1] - y) + tails
+            d = _next_distances(self, x, y, regions[i], js, pts, tails)
             ids = (ids[:, None] + part[None, :]).reshape(-1)
             dist = (dist[:, None] + d[None, :]).reshape(-1)
         qs = np.zeros(1, dtype=np.int64)

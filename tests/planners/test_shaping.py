@@ -52,7 +52,8 @@ def test_cost_to_go_matches_networkx(buchi, seed, n):
 
 def _brute_potential(env) -> float:
     """−min over next regions j and q in S_t of [d(x, j) + V(<j, q>)], V by networkx on the hand-built
-    product to the optimal lasso's accepting state (taken from the planner)."""
+    product to the optimal lasso's accepting state (taken from the planner); d through the opening's
+    midpoint, or straight to j's centre once the robot's centre lies in j."""
     u = env.unwrapped
     ws = u.scenario.workspace
     graph = ws.region_graph(u.scenario.robots[0].radius)
@@ -67,7 +68,7 @@ def _brute_potential(env) -> float:
     best = np.inf
     for q in u._get_info()["automaton_states"]:
         for j in set(graph.successors(name)) | {name}:
-            if j == name:
+            if j == name or ws.region_at(x, y) == ws.region_index(j):  # straight once the centre is in j
                 d = np.hypot(x - ws.center(j)[0], y - ws.center(j)[1])
             else:
                 m = ws.openings(u.scenario.robots[0].radius)[(i, ws.region_index(j))].midpoint
@@ -213,3 +214,37 @@ def test_value_potential_parameters():
         ProductShaping(gymnasium.make("ltl_envs/Grid-v0"), gamma=1.0, potential="value")
     with pytest.raises(LtlEnvsError, match="potential"):
         ProductShaping(gymnasium.make("ltl_envs/Grid-v0"), potential="exp")
+
+
+def test_cost_to_go_keeps_falling_past_the_opening_while_the_label_lags():
+    """Under the footprint rule the label changes r past a border; walking from a region's centre
+    straight to a neighbour's, the cost-to-go through that neighbour must keep falling after the
+    opening's midpoint too (through the midpoint it grew there: Φ peaked at the opening)."""
+    env = ProductShaping(gymnasium.make("ltl_envs/Grid-v0"), gamma=0.99)
+    _, info = env.reset(seed=0)
+    u = env.unwrapped
+    ws = u.scenario.workspace
+    i = u.membership.current[0]
+    states = info["automaton_states"]
+    js, _, _ = env.table.next[i]
+    checked = 0
+    for j in js[1:]:  # every neighbour: the cost through it alone, label held at i
+        ci, cj = np.asarray(ws.centers[i]), np.asarray(ws.centers[j])
+        v = env.table.values[j, list(states)].min()
+        costs = []
+        for t in np.linspace(0.0, 0.9, 46):
+            x, y = ci + t * (cj - ci)
+            d = _next_distance_through(env.table, float(x), float(y), i, int(j))
+            costs.append(d + v)
+        assert all(b <= a + 1e-9 for a, b in zip(costs, costs[1:])), (i, j, costs)
+        checked += 1
+    assert checked >= 2
+    env.close()
+
+
+def _next_distance_through(table, x, y, i, j):
+    from planners.shaping import _next_distances
+
+    js, pts, tails = table.next[i]
+    k = int(np.flatnonzero(js == j)[0])
+    return float(_next_distances(table, x, y, i, js, pts, tails)[k])
