@@ -26,7 +26,7 @@ from __future__ import annotations
 
 import time
 
-from ._budget import DEFAULT_MAX_STATES, DEFAULT_TIMEOUT, budget as _budget, current as _current_budget
+from ._budget import DEFAULT_MAX_STATES, DEFAULT_TIMEOUT, Budget, budget as _budget, current as _current_budget
 from ..errors import ParameterError, ResourceLimitError
 from .buchi import Buchi, ltl2ba_state_names
 from .formula import Formula
@@ -97,7 +97,7 @@ def translate(formula: str | Formula, *, backend: str = "own", simplify: bool = 
     timeout : float, optional
         Seconds before the translation gives up; default :data:`DEFAULT_TIMEOUT` (10 s).
         Both are checked inside the construction loops, so memory stays proportional to the
-        states built. A cached result is returned whatever the budget; a refused
+        states built. A cached result is returned whatever the (valid) budget; a refused
         translation is not cached.
 
     Returns
@@ -140,6 +140,7 @@ def translate(formula: str | Formula, *, backend: str = "own", simplify: bool = 
     (True, False)
     """
     check_backend(backend, "translate: backend")
+    Budget("translate", max_states, timeout)  # a bad budget is an error even when the result is cached
     own = backend == "own"
     key = (formula, simplify if own else True, bool(deterministic) and own, backend)
     hit = _BY_INPUT.get(key)

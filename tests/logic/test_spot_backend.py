@@ -148,3 +148,12 @@ def test_hostile_errors_are_the_same(backend):
         translate("F a", backend=backend, max_states=0)
     a = translate("G (" + " | ".join(f"p{i}" for i in range(1500)) + ")", backend=backend)
     assert a.accepts([], [{"p7"}]) and not a.accepts([], [set()]) and len(a.ap) == 1500
+
+
+@pytest.mark.parametrize("backend", ["own", pytest.param("spot", marks=needs_spot)])
+def test_a_bad_budget_is_refused_even_for_a_cached_formula(backend):
+    translate("F a", backend=backend)  # now cached
+    with pytest.raises(ParameterError, match="max_states"):
+        translate("F a", backend=backend, max_states=0)
+    with pytest.raises(ParameterError, match="timeout"):
+        translate("F a", backend=backend, timeout=-1.0)

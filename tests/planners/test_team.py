@@ -16,8 +16,9 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from ltl_envs.errors import InfeasibleTaskError, LtlEnvsError, ParameterError, UnknownNameError
-from ltl_envs.logic import evaluate, translate
+from ltl_envs.logic import evaluate
 
+from planners.plans import to_buchi
 from planners.team import dependency_clusters, dependency_graph, pareto, plan_team
 
 from .brute_force import team_generalized_optimum, team_run_optimum
@@ -302,7 +303,7 @@ def teams(draw, n_agents, max_regions, hard_soft=False):
 
 def _brute(ftss, tasks, initial, alpha, beta, gamma, exact=False):
     names = list(ftss)
-    autos = [translate(tasks[a]) for a in names]
+    autos = [to_buchi(tasks[a]) for a in names]  # the planner's automata: plan costs depend on them
     args = dict(alpha=alpha, beta=[beta.get(a, 1.0) for a in names], gamma=gamma)
     run = team_run_optimum([ftss[a] for a in names], autos, [initial[a] for a in names], exact=exact, **args)
     return run, autos, args
