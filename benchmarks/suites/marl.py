@@ -52,7 +52,9 @@ __all__ = ["main", "evaluate_team", "team_figures", "plot_team_curves", "read_cu
 
 #: the CSV's columns (one row per evaluation)
 COLUMNS = ["env", "method", "seed", "timesteps", "wall_s", "episodes", "team_success", "agent_success", "task_cost",
-           "cost_defined", "collisions", "gamma", "shaping_gamma", "shaping_scale"]
+           "cost_defined", "collisions", "gamma", "shaping_gamma", "shaping_scale", "agent_success_by"]
+#: columns a ``--from-csv`` file may lack (written by later versions)
+_OPTIONAL = ("agent_success_by",)
 _FIGS = ("team_success", "agent_success", "task_cost", "collisions")
 
 
@@ -68,16 +70,20 @@ def evaluate_team(name: str, seeds: list[int], *, model=None, planner: bool = Fa
     try:
         agent = TeamPlannerAgent(raw) if planner else None
         for seed in seeds:
+            succeeded: dict[str, bool] = {}
             if planner:
                 obs, infos = raw.reset(seed=int(seed))
                 agent.reset(obs, infos)
                 while raw.agents:
                     obs, _r, _te, _tr, infos = raw.step(agent.act(obs, infos))
+                    succeeded.update({a: bool(i["is_success"]) for a, i in infos.items() if "is_success" in i})
             else:
                 obs, infos = env.reset(seed=int(seed))
                 while env.agents:
                     obs, _r, _te, _tr, infos = env.step(model_actions(model, env, obs))
-            out.append(raw.team_task())
+                    succeeded.update({a: bool(i["is_success"]) for a, i in infos.items() if "is_success" in i})
+            out.append({**raw.team_task(),
+                        "agent_succeeded": {a: succeeded.get(a, False) for a in raw.possible_agents}})
     finally:
         env.close()
     return out
@@ -85,14 +91,17 @@ def evaluate_team(name: str, seeds: list[int], *, model=None, planner: bool = Fa
 
 def team_figures(episodes: list[dict]) -> dict[str, float]:
     """Means over episodes: ``team_success``, ``agent_success`` (fraction of agents), ``task_cost``
-    (``task_cost_steps_sum`` where defined, NaN if never), ``cost_defined``, ``collisions``."""
+    (``task_cost_steps_sum`` where defined, NaN if never), ``cost_defined``, ``collisions``, and
+    ``agent_success_by`` (each agent's success rate, ``"r0=1.00 r1=0.00"``: which agent fails)."""
     costs = [e["task_cost_steps_sum"] for e in episodes if e["task_cost_steps_sum"] is not None]
     n = len(episodes)
     return {"team_success": float(np.mean([e["team_success"] for e in episodes])) if n else math.nan,
             "agent_success": float(np.mean([e["agents_succeeded"] / e["n_agents"] for e in episodes])) if n else math.nan,
             "task_cost": float(np.mean(costs)) if costs else math.nan,
             "cost_defined": len(costs) / n if n else math.nan,
-            "collisions": float(np.mean([e["collisions"] for e in episodes])) if n else math.nan}
+            "collisions": float(np.mean([e["collisions"] for e in episodes])) if n else math.nan,
+            "agent_success_by": " ".join(f"{a}={np.mean([e['agent_succeeded'][a] for e in episodes]):.2f}"
+                                         for a in (episodes[0].get("agent_succeeded") or {})) if n else ""}
 
 
 def _row(args, method: str, seed: Any, steps: int, wall: float, episodes: list[dict]) -> dict:
@@ -236,12 +245,12 @@ def read_curves(paths: list[Path]) -> list[dict]:
         try:
             with open(path, newline="", encoding="utf-8") as fh:
                 reader = csv.DictReader(fh)
-                missing = [c for c in COLUMNS if c not in (reader.fieldnames or [])]
+                missing = [c for c in COLUMNS if c not in (reader.fieldnames or []) and c not in _OPTIONAL]
                 if missing:
                     raise ParameterError(f"--from-csv {str(path)!r}: not a marl CSV: it lacks {', '.join(missing)}")
                 for line, rec in enumerate(reader, start=2):
                     try:
-                        row = {**rec, "timesteps": int(rec["timesteps"]), "wall_s": float(rec["wall_s"]),
+                        row = {"agent_success_by": "", **rec, "timesteps": int(rec["timesteps"]), "wall_s": float(rec["wall_s"]),
                                "episodes": int(rec["episodes"]),
                                **{k: float(rec[k]) for k in (*_FIGS, "cost_defined")}}
                     except ValueError as exc:
@@ -354,6 +363,7 @@ def main(argv: list[str] | None = None) -> int:
             last = _train(args, method, seed, eval_seeds, rows)
             results.append({"env": args.env, "seed": seed, "method": method,
                             **{k: _jsonable(last[k]) for k in _FIGS}, "cost_defined": _jsonable(last["cost_defined"]),
+                            "agent_success_by": last["agent_success_by"],
                             "planner_team_success": planner["team_success"],
                             "planner_agent_success": planner["agent_success"],
                             "planner_task_cost": _jsonable(planner["task_cost"]),

@@ -67,8 +67,13 @@ def test_marl_smoke_run(tmp_path):
                 "planner_team_success"} <= set(r)
         assert 0 <= r["team_success"] <= r["agent_success"] <= 1 or r["team_success"] == 0
         assert r["timesteps"] >= 64 and r["eval_seeds"] == [1000, 1001]
+        by = dict(part.split("=") for part in r["agent_success_by"].split())  # which agent succeeds
+        assert set(by) == set(parallel_env("two_agents_v0").possible_agents) and all(0 <= float(v) <= 1 for v in by.values())
+        assert np.mean([float(v) for v in by.values()]) == pytest.approx(r["agent_success"], abs=0.01)
     with open(out / "marl.csv", newline="") as fh:
         curve = list(csv.DictReader(fh))
+    planner_row = next(c for c in curve if c["method"] == "planner")
+    assert planner_row["agent_success_by"].startswith("agent1=")
     assert [c["method"] for c in curve].count("planner") == 1
     assert {c["timesteps"] for c in curve if c["method"] == "raw"} >= {"0", "64"}
     assert (out / "marl_two_agents_v0.png").stat().st_size > 1000
