@@ -46,7 +46,7 @@ import gymnasium
 import numpy as np
 
 import ltl_envs  # noqa: F401  (registers the ids)
-from benchmarks.harness import Table, atomic_path, atomic_write, check_outputs, header
+from benchmarks.harness import Table, atomic_write, check_outputs, header, save_figure
 from benchmarks.learning import check_ids, env_id, make_env, make_vector_env, require_sb3
 from ltl_envs.envs.vector import EpisodeTaskObject
 from ltl_envs.errors import ParameterError
@@ -212,8 +212,7 @@ def _figure(rows: list[dict], path: Path) -> None:
     axes[0][0].set_ylabel("env-steps/s (pymunk: body-steps/s)")
     axes[0][0].legend(fontsize=8)
     fig.tight_layout()
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110, format="png")
+    save_figure(fig, path)
     plt.close(fig)
 
 
