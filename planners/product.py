@@ -290,6 +290,16 @@ class _Expander:
         return dst, w, d
 
 
+def _edge_arrays(indptr: np.ndarray, n_total: int, has_dist: bool):
+    """After the degrees are in ``indptr``: prefix-sum it in place and allocate the edge arrays
+    (``n_e``, ``indices`` int32 where the state count allows, ``weights``, ``dist`` or None)."""
+    np.cumsum(indptr, out=indptr)
+    n_e = int(indptr[-1])
+    itype = np.int32 if n_total < 2**31 - 1 else np.int64
+    dist = np.empty(n_e, dtype=np.float64) if has_dist else None
+    return n_e, np.empty(n_e, dtype=itype), np.empty(n_e, dtype=np.float64), dist
+
+
 def _fill(exp: _Expander, states: np.ndarray | None, n_total: int):
     """CSR rows for ``states`` (sorted; None = all ``n_total``) over the id space ``0 .. n_total-1``; other rows empty.
 
@@ -303,12 +313,7 @@ def _fill(exp: _Expander, states: np.ndarray | None, n_total: int):
     for a in range(0, n_states, _CHUNK_STATES):
         st = take(a, min(a + _CHUNK_STATES, n_states))
         indptr[st + 1] = exp.out_degree(st)
-    np.cumsum(indptr, out=indptr)
-    n_e = int(indptr[-1])
-    itype = np.int32 if n_total < 2**31 - 1 else np.int64
-    indices = np.empty(n_e, dtype=itype)
-    weights = np.empty(n_e, dtype=np.float64)
-    dist = np.empty(n_e, dtype=np.float64) if exp.has_dist else None
+    n_e, indices, weights, dist = _edge_arrays(indptr, n_total, exp.has_dist)
     # chunk boundaries by cumulative edge count, so every chunk's temporaries stay bounded
     a = 0
     while a < n_states:
@@ -349,12 +354,7 @@ def _fill_full(exp: _Expander, n_fts: int):
     for a in range(0, n_fts, step):
         b = min(n_fts, a + step)
         indptr[1 + a * n_q:1 + b * n_q] = (f_deg[a:b, None] * cnt_cq[exp.node_class[a:b]]).reshape(-1)
-    np.cumsum(indptr, out=indptr)
-    n_e = int(indptr[-1])
-    itype = np.int32 if n_total < 2**31 - 1 else np.int64
-    indices = np.empty(n_e, dtype=itype)
-    weights = np.empty(n_e, dtype=np.float64)
-    dist = np.empty(n_e, dtype=np.float64) if exp.has_dist else None
+    n_e, indices, weights, dist = _edge_arrays(indptr, n_total, exp.has_dist)
     d_max = int(f_deg.max()) if n_fts else 0
     group = exp.node_class * (d_max + 1) + f_deg  # nodes with one block layout
     patterns: dict[int, tuple] = {}

@@ -14,7 +14,7 @@ import numpy as np
 from gymnasium import spaces
 
 from ltl_envs.envs.rendering import ENV_METADATA, WorldRendering
-from ltl_envs.envs.validation import (INTEGER_KINDS, check_discrete, check_move, check_render_mode, check_reset_arguments,
+from ltl_envs.envs.validation import (INTEGER_KINDS, check_action_dict, check_discrete, check_move, check_render_mode, check_reset_arguments,
                                        check_render_size, check_substeps_needed, check_tracking, finite_number,
                                        check_episode_steps)
 from ltl_envs.envs.monitor import Monitor
@@ -666,12 +666,7 @@ class LtlEnv(WorldRendering, gymnasium.Env):
         if self._n_jump:
             action, jump = self._split_jump(action)
         if self._actions:
-            if action.__class__ is not dict and not isinstance(action, Mapping):
-                raise InvalidActionError(f"expected a dict {{'move': array of shape {self._move_shape}, 'action': "
-                                         f"{self._choice_text}}}, got {type(action).__name__} {action!r:.80}")
-            if len(action) != 2 or "move" not in action or "action" not in action:
-                raise InvalidActionError(f"expected a dict with exactly the keys 'move' and 'action', got keys "
-                                         f"{sorted(map(str, action))}")
+            check_action_dict(action, f"{{'move': array of shape {self._move_shape}, 'action': {self._choice_text}}}")
             move = action["move"]
             if not (move.__class__ is np.ndarray and move.shape == self._move_shape and move.dtype.kind == "f"):
                 move = self._coerce_move(move)

@@ -15,7 +15,7 @@ import numpy as np
 
 from ltl_envs.errors import InvalidActionError, ParameterError, did_you_mean
 
-__all__ = ["MAX_RENDER_SIDE", "INTEGER_KINDS", "finite_number", "check_render_mode", "check_render_size", "check_tracking",
+__all__ = ["MAX_RENDER_SIDE", "INTEGER_KINDS", "finite_number", "check_action_dict", "check_render_mode", "check_render_size", "check_tracking",
            "check_substeps_needed", "check_move", "check_discrete", "check_reset_arguments",
            "check_episode_steps"]
 
@@ -94,6 +94,17 @@ def check_move(move: Any, shape: tuple[int, ...], what: str = "the motion") -> n
     if not np.isfinite(arr).all():
         raise InvalidActionError(f"{what} must be finite, got {arr.tolist()}")
     return arr
+
+
+def check_action_dict(action: Any, expected: str) -> None:
+    """An action model's action is a mapping with exactly the keys ``move`` and ``action``, else
+    :class:`~ltl_envs.errors.InvalidActionError`; ``expected`` describes it for the message (the
+    single env and the vector env give their own shapes)."""
+    if action.__class__ is not dict and not isinstance(action, Mapping):
+        raise InvalidActionError(f"expected a dict {expected}, got {type(action).__name__} {action!r:.80}")
+    if len(action) != 2 or "move" not in action or "action" not in action:
+        raise InvalidActionError(f"expected a dict with exactly the keys 'move' and 'action', got keys "
+                                 f"{sorted(map(str, action))}")
 
 
 def check_discrete(value: Any, n: int, what: str) -> int:

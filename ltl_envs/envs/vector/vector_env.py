@@ -101,7 +101,7 @@ from ltl_envs.envs.layout_source import LAYOUTS
 from ltl_envs.envs.lidar import ray_distances
 from ltl_envs.envs.ltl_env import RESET_OPTIONS, LtlEnv
 from ltl_envs.envs.score import ScoreArrays, is_cosafe
-from ltl_envs.envs.validation import INTEGER_KINDS, check_move, check_reset_arguments
+from ltl_envs.envs.validation import INTEGER_KINDS, check_action_dict, check_move, check_reset_arguments
 from ltl_envs.envs.vector.sync import EpisodeTaskObject
 from ltl_envs.envs.vector.verdicts import VerdictTable
 from ltl_envs.errors import InvalidActionError, LtlEnvsError, ParameterError
@@ -502,12 +502,7 @@ class LtlVectorEnv(VectorEnv):
     def _split_action(self, actions: Any, active: np.ndarray) -> tuple[Any, np.ndarray]:
         """An action model's ``{"move": (N, 2), "action": (N,) ints}``: the moves and the checked choices."""
         n, k = self.num_envs, len(self.kernel._actions)
-        if not isinstance(actions, Mapping):
-            raise InvalidActionError(f"expected a dict {{'move': array of shape ({n}, 2), 'action': {n} integers "
-                                     f"in 0..{k}}}, got {type(actions).__name__} {actions!r:.80}")
-        if len(actions) != 2 or "move" not in actions or "action" not in actions:
-            raise InvalidActionError(f"expected a dict with exactly the keys 'move' and 'action', got keys "
-                                     f"{sorted(map(str, actions))}")
+        check_action_dict(actions, f"{{'move': array of shape ({n}, 2), 'action': {n} integers in 0..{k}}}")
         choice = actions["action"]
         if not (isinstance(choice, np.ndarray) and choice.shape == (n,) and choice.dtype.kind in INTEGER_KINDS):
             shown = (f"{choice.dtype} array of shape {choice.shape}" if isinstance(choice, np.ndarray)
